@@ -1,0 +1,42 @@
+# Every target bootstraps .venv itself, so `make test` and `make demo` work on a fresh clone.
+SHELL := /bin/bash
+
+# python3.12 from PATH, else a pyenv-installed 3.12 (pyenv's shim refuses when 3.12 is not global).
+PYTHON312 ?= $(shell for p in python3.12 $(HOME)/.pyenv/versions/3.12*/bin/python3.12 /usr/local/bin/python3.12 /usr/bin/python3.12; do \
+	  $$p -c 'import sys; assert sys.version_info[:2] == (3, 12)' 2>/dev/null && { echo $$p; break; }; done)
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+MODELICA_SOURCES := $(shell find modelica -name '*.mo' -o -name 'package.order' 2>/dev/null)
+COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null | grep -v '/build/')
+
+.PHONY: setup fmus demo test bench clean
+
+setup: $(STAMP)
+
+$(STAMP): pyproject.toml
+	@test -n "$(PYTHON312)" || { echo "error: python3.12 not found (needed by the modelica front end)"; exit 2; }
+	test -x $(PY) || $(PYTHON312) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev,hil]'
+	touch $@
+
+# Incremental: fmus/build/.stamp is newer than every source, so a second run does nothing.
+fmus: fmus/build/.stamp
+
+fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports.toml
+	$(PY) -m fmus build-all --config fmus/exports.toml --out fmus/build
+	touch $@
+
+demo: fmus
+	$(PY) -m experiments.demo --out experiments/out/demo
+
+test: $(STAMP)
+	$(PY) -m pytest -q
+
+bench: fmus
+	$(PY) -m bench --out bench/out
+
+clean:
+	rm -rf fmus/build experiments/out bench/out

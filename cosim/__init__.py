@@ -1,0 +1,1 @@
+"""Co-simulation master: scenarios of FMUs and Python blocks."""
