@@ -1,0 +1,142 @@
+"""``modelDescription.xml`` for FMI 2.0 and FMI 3.0 from the translated model."""
+
+from __future__ import annotations
+
+import datetime
+import math
+from xml.sax.saxutils import quoteattr
+
+from fmus.translate import Model, Variable
+
+__all__ = ["model_description"]
+
+_TOOL = "gyrocosim fmus (modelica 0.0.205 front end, CasADi 3.8.2 code generation)"
+_CATEGORIES = ("logStatusError", "logStatusWarning", "logAll")
+
+
+def _num(value: float) -> str:
+    return repr(float(value)) if math.isfinite(value) else ("INF" if value > 0 else "-INF")
+
+
+def _attrs(pairs: list[tuple[str, object]]) -> str:
+    return " ".join(f"{k}={quoteattr(str(v))}" for k, v in pairs if v is not None and v != "")
+
+
+def _real_attrs(v: Variable, *, with_start: bool, vr_of_index: bool) -> list[tuple[str, object]]:
+    pairs: list[tuple[str, object]] = [("unit", v.unit or None)]
+    if v.minimum is not None:
+        pairs.append(("min", _num(v.minimum)))
+    if v.maximum is not None:
+        pairs.append(("max", _num(v.maximum)))
+    if v.nominal is not None:
+        pairs.append(("nominal", _num(v.nominal)))
+    if with_start and v.start is not None:
+        pairs.append(("start", _num(v.start)))
+    if v.derivative_of is not None:
+        pairs.append(("derivative", v.derivative_of + 1 if vr_of_index else v.derivative_of))
+    return pairs
+
+
+def _has_start(v: Variable) -> bool:
+    return v.causality in ("parameter", "input") or v.initial in ("exact", "approx")
+
+
+def _initial(v: Variable) -> str | None:
+    return None if v.causality == "input" or (v.causality == "parameter") else v.initial
+
+
+def _initial_unknowns(model: Model) -> list[Variable]:
+    out = []
+    for v in model.variables:
+        if v.causality == "output" and v.initial in ("approx", "calculated"):
+            out.append(v)
+        elif v.causality == "calculatedParameter":
+            out.append(v)
+        elif v.segment in ("x", "dx") and v.initial in ("approx", "calculated"):
+            out.append(v)
+    return out
+
+
+def _header(model: Model, version: str) -> list[str]:
+    exp = model.experiment
+    stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
+    units = sorted({v.unit for v in model.variables if v.unit})
+    step = f" stepSize={quoteattr(_num(exp.interval))}" if exp.interval else ""
+    lines = [
+        "  <UnitDefinitions>" if units else "",
+        *[f"    <Unit name={quoteattr(u)}/>" for u in units],
+        "  </UnitDefinitions>" if units else "",
+        "  <LogCategories>",
+        *[f"    <Category name={quoteattr(c)}/>" for c in _CATEGORIES],
+        "  </LogCategories>",
+        f"  <DefaultExperiment startTime={quoteattr(_num(exp.start_time))} stopTime={quoteattr(_num(exp.stop_time))}"
+        f" tolerance={quoteattr(_num(exp.tolerance))}{step}/>",
+    ]
+    return [line for line in lines if line]
+
+
+def _fmi2(model: Model, token: str) -> str:
+    mid = model.name
+    caps = 'canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"'
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<fmiModelDescription fmiVersion="2.0" {_attrs([("modelName", model.name), ("guid", token), ("description", model.description)])}'
+        f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
+        ' variableNamingConvention="structured" numberOfEventIndicators="0">',
+        f'  <ModelExchange modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded="true" {caps}/>',
+        f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
+        *_header(model, "2.0"),
+        "  <ModelVariables>",
+    ]
+    for v in model.variables:
+        attrs = _attrs([("name", v.name), ("valueReference", v.vr), ("description", v.description),
+                        ("causality", v.causality), ("variability", v.variability), ("initial", _initial(v))])
+        real = _attrs(_real_attrs(v, with_start=_has_start(v), vr_of_index=True))
+        lines.append(f"    <ScalarVariable {attrs}>")
+        lines.append(f"      <Real {real}/>" if real else "      <Real/>")
+        lines.append("    </ScalarVariable>")
+    lines.append("  </ModelVariables>")
+    lines.append("  <ModelStructure>")
+    outputs = [v for v in model.variables if v.causality == "output"]
+    derivs = [v for v in model.variables if v.segment == "dx"]
+    for tag, group in (("Outputs", outputs), ("Derivatives", derivs), ("InitialUnknowns", _initial_unknowns(model))):
+        if group:
+            lines.append(f"    <{tag}>")
+            lines += [f'      <Unknown index="{v.vr + 1}"/>' for v in group]
+            lines.append(f"    </{tag}>")
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def _fmi3(model: Model, token: str) -> str:
+    mid = model.name
+    caps = 'canGetAndSetFMUState="true" canSerializeFMUState="true"'
+    time_vr = len(model.variables)
+    lines = [
+        '<?xml version="1.0" encoding="UTF-8"?>',
+        f'<fmiModelDescription fmiVersion="3.0" {_attrs([("modelName", model.name), ("instantiationToken", token), ("description", model.description)])}'
+        f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
+        ' variableNamingConvention="structured">',
+        f'  <ModelExchange modelIdentifier={quoteattr(mid)} {caps}/>',
+        f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
+        *_header(model, "3.0"),
+        "  <ModelVariables>",
+        f'    <Float64 name="time" valueReference="{time_vr}" causality="independent" variability="continuous" description="Simulation time"/>',
+    ]
+    for v in model.variables:
+        attrs = _attrs([("name", v.name), ("valueReference", v.vr), ("description", v.description),
+                        ("causality", v.causality), ("variability", v.variability), ("initial", _initial(v))])
+        real = _attrs(_real_attrs(v, with_start=_has_start(v), vr_of_index=False))
+        lines.append(f"    <Float64 {attrs} {real}/>" if real else f"    <Float64 {attrs}/>")
+    lines.append("  </ModelVariables>")
+    lines.append("  <ModelStructure>")
+    lines += [f'    <Output valueReference="{v.vr}"/>' for v in model.variables if v.causality == "output"]
+    lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"/>' for v in model.variables if v.segment == "dx"]
+    lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in _initial_unknowns(model)]
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def model_description(model: Model, token: str, fmi_version: int) -> str:
+    """The ``modelDescription.xml`` text for FMI ``fmi_version`` (2 or 3)."""
+    return _fmi2(model, token) if fmi_version == 2 else _fmi3(model, token)

@@ -1,0 +1,209 @@
+"""Flatten and causalize a model with the ``modelica`` front end, guarding its known traps.
+
+* Trap 1 of ``shared/notes/fmu-pipeline.md``: alias elimination folds piecewise-constant
+  expressions of unknowns (``if v > 0 then a else b``, ``sign(v)``) into constants. Wrapping
+  the *whole* expression in ``noEvent(...)`` keeps it intact (measured: wrapping only the
+  condition does not), so :func:`guard_discontinuities` does that before causalization. We
+  generate no events, so ``noEvent`` semantics is what the FMU computes anyway. The
+  self-check (:mod:`fmus.selfcheck`) still verifies the result against the flat equations.
+* Constructs we cannot translate are refused here, with file and line.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, replace
+
+from modelica.ir import nodes as ir
+from modelica.ir.flat import FlatModel
+from modelica.ir.flatten import FlattenError
+from modelica.ir.rewrite import names
+from modelica.ir.system import System
+from modelica.sim import CausalizationError, causalize, flatten
+
+from fmus.errors import ModelError
+from fmus.source import Sources
+
+__all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
+
+# Calls whose value is piecewise constant in their argument: the ones trap 1 folds.
+_PIECEWISE_CALLS = frozenset({"sign", "floor", "ceil", "integer", "div", "mod", "rem"})
+_RELATIONS = frozenset({"<", "<=", ">", ">=", "==", "<>", "and", "or"})
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """The model's ``experiment`` annotation (defaults where absent)."""
+
+    start_time: float = 0.0
+    stop_time: float = 1.0
+    tolerance: float = 1e-6
+    interval: float | None = None
+
+
+@dataclass(frozen=True)
+class Frontend:
+    """Everything the translator needs about one model."""
+
+    model: str
+    flat: FlatModel
+    system: System
+    experiment: Experiment
+    description: str
+    sources: Sources
+
+
+def _wrap(node: ir.Expr) -> ir.Expr:
+    return ir.Call(name="noEvent", args=(node,))
+
+
+def guard_discontinuities(node: ir.Expr, inside: bool = False) -> ir.Expr:
+    """Wrap every piecewise-constant sub-expression in ``noEvent(...)``, once."""
+    match node:
+        case ir.Call(name="noEvent" | "smooth"):
+            args = tuple(guard_discontinuities(a, True) for a in node.args)
+            return replace(node, args=args)
+        case ir.Call():
+            args = tuple(guard_discontinuities(a, inside) for a in node.args)
+            new = replace(node, args=args)
+            return new if inside or node.name not in _PIECEWISE_CALLS else _wrap(new)
+        case ir.IfExpr():
+            new = ir.IfExpr(
+                guard_discontinuities(node.condition, True),
+                guard_discontinuities(node.then, inside),
+                guard_discontinuities(node.otherwise, inside),
+            )
+            return new if inside else _wrap(new)
+        case ir.Binary():
+            new = replace(node, lhs=guard_discontinuities(node.lhs, inside or node.op in _RELATIONS),
+                          rhs=guard_discontinuities(node.rhs, inside or node.op in _RELATIONS))
+            return new if inside or node.op not in _RELATIONS else _wrap(new)
+        case ir.Unary():
+            new = replace(node, operand=guard_discontinuities(node.operand, inside or node.op == "not"))
+            return new if inside or node.op != "not" else _wrap(new)
+        case _:
+            return node
+
+
+def _find_class(program: ir.Program, dotted: str) -> ir.Class | None:
+    classes: tuple[ir.Class, ...] = program.classes
+    found = None
+    for part in dotted.split("."):
+        found = next((c for c in classes if c.name == part), None)
+        if found is None:
+            return None
+        classes = found.classes
+    return found
+
+
+def _literal(mod: ir.Modification | None) -> float | None:
+    if mod is None or mod.value is None:
+        return None
+    value = mod.value
+    sign = 1.0
+    if isinstance(value, ir.Unary) and value.op == "-":
+        sign, value = -1.0, value.operand
+    if isinstance(value, ir.RealLiteral | ir.IntLiteral):
+        return sign * float(value.value)
+    return None
+
+
+def _experiment(cls: ir.Class) -> Experiment:
+    annotation = cls.annotation
+    entries = annotation.entries.get("experiment") if annotation else None
+    if entries is None:
+        return Experiment()
+    get = {k: _literal(v) for k, v in entries.entries.items()}
+    default = Experiment()
+    return Experiment(
+        start_time=get.get("StartTime") if get.get("StartTime") is not None else default.start_time,
+        stop_time=get.get("StopTime") if get.get("StopTime") is not None else default.stop_time,
+        tolerance=get.get("Tolerance") if get.get("Tolerance") is not None else default.tolerance,
+        interval=get.get("Interval"),
+    )
+
+
+def _located(sources: Sources, message: str, fallback: str) -> ModelError:
+    """A front-end message turned into ``file:line: message``, locating a quoted name in it."""
+    match = re.search(r"(\S+\.mo):(\d+)", message)
+    if match:
+        return ModelError(message, match.group(1), int(match.group(2)))
+    quoted = re.findall(r"'([^']+)'", message) or [fallback]
+    file, line = sources.locate(quoted[0].split(".")[-1].split("[")[0])
+    return ModelError(message, file, line)
+
+
+def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
+    if flat.whens:
+        file, line = sources.locate("when")
+        raise ModelError("'when' clauses (events, reinit) are not supported yet", file, line)
+    if flat.asserts:
+        span = getattr(flat.asserts[0], "span", None)
+        file, line = (span.file, span.line) if span else sources.locate("assert")
+        raise ModelError("'assert' is not supported yet", file, line)
+    for var in flat.variables:
+        if var.variability == "discrete" or (var.base_type != "Real" and not var.is_constant):
+            file, line = sources.locate(var.name.split(".")[-1].split("[")[0])
+            kind = "discrete" if var.variability == "discrete" else f"{var.base_type} (non-parameter)"
+            raise ModelError(f"{kind} variable {var.name!r} is not supported yet (no events)", file, line)
+        if var.base_type == "String":
+            file, line = sources.locate(var.name.split(".")[-1])
+            raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
+
+
+def _refuse_switching_modes(system: System, sources: Sources, model: str) -> None:
+    """Several state sets whose pivot moves with the state: we would silently stay on one."""
+    if len(system.modes) < 2:
+        return
+    constant = {v.name for v in system.parameters}
+    for mode in system.modes:
+        if mode.pivot is not None and set(names(mode.pivot)) - constant - {"time"}:
+            file, line = sources.locate(model.split(".")[-1])
+            sets = " / ".join("(" + ", ".join(m.states) + ")" for m in system.modes)
+            raise ModelError(
+                f"{model}: several state sets with a pivot that changes along the trajectory "
+                f"({sets}): dynamic state selection is not supported", file, line)
+
+
+def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
+    """Flatten and causalize ``model``, refusing what we cannot translate.
+
+    Parameters
+    ----------
+    sources : Sources
+        Parsed program (see :func:`fmus.source.load`).
+    model : str
+        Qualified class name, e.g. ``StabilizedPlatform.Systems.PitchAxis``.
+    guard : bool
+        Apply :func:`guard_discontinuities` before causalization (only tests turn it off,
+        to show the self-check catching the front end's trap).
+
+    Raises
+    ------
+    ModelError
+        Unknown class, unbalanced or singular model, unsupported construct; with file:line.
+    """
+    cls = _find_class(sources.program, model)
+    if cls is None:
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"no class named {model!r} in the given sources", file, line)
+    try:
+        flat = flatten(sources.program, model)
+    except FlattenError as exc:
+        raise _located(sources, str(exc), model) from None
+    _refuse_unsupported(flat, sources, model)
+    if guard:
+        equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
+                          for e in flat.equations)
+        flat = replace(flat, equations=equations)
+    if not flat.is_balanced():
+        unknowns = [v.name for v in flat.unknowns]
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
+                         f"{len(unknowns)} unknowns", file, line)
+    try:
+        system = causalize(flat)
+    except CausalizationError as exc:
+        raise _located(sources, str(exc), model) from None
+    _refuse_switching_modes(system, sources, model)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources)

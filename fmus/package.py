@@ -1,0 +1,68 @@
+"""Compile the C sources and zip the FMU (atomically: no partial ``.fmu`` is ever left)."""
+
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+import tempfile
+import zipfile
+from pathlib import Path
+
+import fmpy
+
+from fmus.errors import BuildError
+
+__all__ = ["RUNTIME", "compile_library", "platform_folder", "write_fmu"]
+
+RUNTIME = Path(__file__).parent / "runtime"
+FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
+_CFLAGS = ["-shared", "-fPIC", "-O2", "-std=gnu99", "-Wall", "-Wno-unused-variable", "-Wno-unused-function"]
+
+
+def platform_folder(fmi_version: int) -> str:
+    """``binaries/`` sub-folder for this machine (FMI 2 and FMI 3 spell it differently)."""
+    machine = platform.machine().lower()
+    system = platform.system().lower()
+    if fmi_version == 2:
+        return f"{system}{64 if machine in ('x86_64', 'amd64', 'aarch64', 'arm64') else 32}"
+    arch = {"amd64": "x86_64", "arm64": "aarch64"}.get(machine, machine)
+    return f"{arch}-{system}"
+
+
+def compile_library(sources: list[Path], fmi_version: int, out: Path) -> Path:
+    """gcc the generated sources with the shared runtime into ``out`` (a shared library)."""
+    runtime = [RUNTIME / "runtime.c", RUNTIME / f"fmi{fmi_version}.c"]
+    command = ["gcc", *_CFLAGS, f"-I{RUNTIME}", f"-I{FMI_HEADERS}", f"-I{sources[0].parent}",
+               *map(str, runtime + sources), "-o", str(out), "-lm"]
+    try:
+        done = subprocess.run(command, capture_output=True, text=True, check=False)
+    except FileNotFoundError:
+        raise BuildError("gcc not found: a C compiler is needed to build FMUs") from None
+    if done.returncode != 0:
+        raise BuildError(f"C compilation failed:\n{done.stderr[-4000:]}")
+    return out
+
+
+def write_fmu(target: Path, model_identifier: str, description: str, library: Path, fmi_version: int,
+              extra: dict[str, str] | None = None) -> Path:
+    """Zip ``modelDescription.xml``, the binary and extra text files into ``target``.
+
+    The archive is written next to the target and renamed over it, so a failure leaves
+    either the previous FMU or none, never a truncated one.
+    """
+    target.parent.mkdir(parents=True, exist_ok=True)
+    suffix = ".dll" if platform.system() == "Windows" else ".dylib" if platform.system() == "Darwin" else ".so"
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.stem}-", suffix=".fmu.part")
+    os.close(fd)
+    try:
+        with zipfile.ZipFile(tmp, "w", zipfile.ZIP_DEFLATED) as archive:
+            archive.writestr("modelDescription.xml", description)
+            archive.write(library, f"binaries/{platform_folder(fmi_version)}/{model_identifier}{suffix}")
+            for name, text in (extra or {}).items():
+                archive.writestr(name, text)
+        os.replace(tmp, target)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return target

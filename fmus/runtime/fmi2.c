@@ -1,0 +1,279 @@
+/* FMI 2.0 layer (Model Exchange and Co-Simulation) over the shared runtime. */
+#include "fmi2Functions.h"
+#include "runtime.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    Instance *rt;
+    fmi2CallbackFunctions cb;
+    char name[256];
+} Fmi2;
+
+static void log2(void *env, int status, const char *category, const char *message) {
+    Fmi2 *f = env;
+    if (f->cb.logger) f->cb.logger(f->cb.componentEnvironment, f->name, (fmi2Status)status, category, "%s", message);
+}
+
+#define C2(c) ((Fmi2 *)(c))
+#define RT(c) (C2(c)->rt)
+#define GUARD(fn, states) \
+    if (!c) return fmi2Error; \
+    if (!rt_allowed(RT(c), fn, states)) return fmi2Error;
+
+const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
+const char *fmi2GetVersion(void) { return fmi2Version; }
+
+fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on, size_t n, const fmi2String cats[]) {
+    (void)n; (void)cats;
+    GUARD("fmi2SetDebugLogging", ST_ANY)
+    rt_set_logging(RT(c), on);
+    return fmi2OK;
+}
+
+fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, fmi2String location,
+                              const fmi2CallbackFunctions *cb, fmi2Boolean visible, fmi2Boolean logging) {
+    Fmi2 *f;
+    (void)location; (void)visible;
+    if (!cb || !cb->logger) return NULL;
+    if (!guid || strcmp(guid, MODEL.token) != 0) {
+        cb->logger(cb->componentEnvironment, name, fmi2Error, "logStatusError",
+                   "GUID mismatch: expected %s, got %s", MODEL.token, guid ? guid : "(null)");
+        return NULL;
+    }
+    f = calloc(1, sizeof *f);
+    if (!f) return NULL;
+    f->cb = *cb;
+    snprintf(f->name, sizeof f->name, "%s", name ? name : "");
+    f->rt = rt_instantiate(name, type == fmi2CoSimulation, log2, f, logging);
+    if (!f->rt) { free(f); return NULL; }
+    return f;
+}
+
+void fmi2FreeInstance(fmi2Component c) {
+    if (!c) return;
+    rt_free(RT(c));
+    free(c);
+}
+
+fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tolDefined, fmi2Real tol, fmi2Real start,
+                               fmi2Boolean stopDefined, fmi2Real stop) {
+    GUARD("fmi2SetupExperiment", ST_INSTANTIATED)
+    return (fmi2Status)rt_setup(RT(c), tolDefined, tol, start, stopDefined, stop);
+}
+
+fmi2Status fmi2EnterInitializationMode(fmi2Component c) {
+    GUARD("fmi2EnterInitializationMode", ST_INSTANTIATED)
+    return (fmi2Status)rt_enter_init(RT(c));
+}
+
+fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
+    GUARD("fmi2ExitInitializationMode", ST_INIT)
+    return (fmi2Status)rt_exit_init(RT(c));
+}
+
+fmi2Status fmi2Terminate(fmi2Component c) {
+    GUARD("fmi2Terminate", ST_EVENT | ST_CONT | ST_STEP | ST_ERROR)
+    rt_set_state(RT(c), ST_TERMINATED);
+    return fmi2OK;
+}
+
+fmi2Status fmi2Reset(fmi2Component c) {
+    GUARD("fmi2Reset", ST_ANY)
+    return (fmi2Status)rt_reset(RT(c));
+}
+
+fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real value[]) {
+    GUARD("fmi2GetReal", ST_ANY & ~ST_ERROR)
+    return (fmi2Status)rt_get(RT(c), vr, n, value);
+}
+
+fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real value[]) {
+    GUARD("fmi2SetReal", ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONT | ST_STEP)
+    return (fmi2Status)rt_set(RT(c), vr, n, value);
+}
+
+/* The models have Real variables only. */
+#define NO_VARIABLES(fn, T)                                                                     \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value) {        \
+        (void)vr; (void)value;                                                                  \
+        if (!c) return fmi2Error;                                                               \
+        if (n == 0) return fmi2OK;                                                              \
+        rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": the model has no such variables");   \
+        return fmi2Error;                                                                       \
+    }
+NO_VARIABLES(fmi2GetInteger, fmi2Integer *)
+NO_VARIABLES(fmi2GetBoolean, fmi2Boolean *)
+NO_VARIABLES(fmi2GetString, fmi2String *)
+NO_VARIABLES(fmi2SetInteger, const fmi2Integer *)
+NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean *)
+NO_VARIABLES(fmi2SetString, const fmi2String *)
+
+fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    GUARD("fmi2GetFMUstate", ST_ANY & ~ST_ERROR)
+    *state = rt_get_fmu_state(RT(c));
+    return *state ? fmi2OK : fmi2Error;
+}
+
+fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state) {
+    GUARD("fmi2SetFMUstate", ST_ANY & ~ST_ERROR)
+    return (fmi2Status)rt_set_fmu_state(RT(c), state);
+}
+
+fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state) {
+    if (!c || !state) return fmi2Error;
+    rt_free_fmu_state(*state);
+    *state = NULL;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_t *size) {
+    (void)state;
+    if (!c) return fmi2Error;
+    *size = rt_serialized_size(RT(c));
+    return fmi2OK;
+}
+
+fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
+    if (!c) return fmi2Error;
+    return (fmi2Status)rt_serialize(RT(c), state, bytes, size);
+}
+
+fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
+    if (!c) return fmi2Error;
+    *state = rt_deserialize(RT(c), bytes, size);
+    return *state ? fmi2OK : fmi2Error;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
+                                        const fmi2ValueReference z[], size_t nz, const fmi2Real du[], fmi2Real dz[]) {
+    (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz;
+    if (!c) return fmi2Error;
+    rt_log(RT(c), RT_ERROR, "logStatusError", "fmi2GetDirectionalDerivative is not provided");
+    return fmi2Error;
+}
+
+/* ---- Model Exchange ---- */
+
+fmi2Status fmi2EnterEventMode(fmi2Component c) {
+    GUARD("fmi2EnterEventMode", ST_EVENT | ST_CONT)
+    rt_set_state(RT(c), ST_EVENT);
+    return fmi2OK;
+}
+
+fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    GUARD("fmi2NewDiscreteStates", ST_EVENT)
+    info->newDiscreteStatesNeeded = fmi2False;
+    info->terminateSimulation = fmi2False;
+    info->nominalsOfContinuousStatesChanged = fmi2False;
+    info->valuesOfContinuousStatesChanged = fmi2False;
+    info->nextEventTimeDefined = fmi2False;
+    info->nextEventTime = 0;
+    return fmi2OK;
+}
+
+fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
+    GUARD("fmi2EnterContinuousTimeMode", ST_EVENT)
+    rt_set_state(RT(c), ST_CONT);
+    return fmi2OK;
+}
+
+fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStatePrior, fmi2Boolean *enterEventMode,
+                                       fmi2Boolean *terminate) {
+    (void)noSetFMUStatePrior;
+    GUARD("fmi2CompletedIntegratorStep", ST_CONT)
+    *enterEventMode = fmi2False;
+    *terminate = fmi2False;
+    return fmi2OK;
+}
+
+fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {
+    GUARD("fmi2SetTime", ST_EVENT | ST_CONT)
+    return (fmi2Status)rt_set_time(RT(c), time);
+}
+
+fmi2Status fmi2SetContinuousStates(fmi2Component c, const fmi2Real x[], size_t nx) {
+    GUARD("fmi2SetContinuousStates", ST_CONT)
+    return (fmi2Status)rt_set_states(RT(c), x, nx);
+}
+
+fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
+    GUARD("fmi2GetDerivatives", ST_INIT | ST_EVENT | ST_CONT | ST_TERMINATED)
+    return (fmi2Status)rt_get_derivatives(RT(c), dx, nx);
+}
+
+fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real ind[], size_t ni) {
+    (void)ind;
+    GUARD("fmi2GetEventIndicators", ST_INIT | ST_EVENT | ST_CONT | ST_TERMINATED)
+    return ni == 0 ? fmi2OK : fmi2Error;
+}
+
+fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    GUARD("fmi2GetContinuousStates", ST_INIT | ST_EVENT | ST_CONT | ST_TERMINATED)
+    return (fmi2Status)rt_get_states(RT(c), x, nx);
+}
+
+fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {
+    GUARD("fmi2GetNominalsOfContinuousStates", ST_ANY & ~ST_ERROR)
+    return (fmi2Status)rt_get_nominals(RT(c), x, nx);
+}
+
+/* ---- Co-Simulation ---- */
+
+fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                       const fmi2Integer order[], const fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    if (!c) return fmi2Error;
+    rt_log(RT(c), RT_ERROR, "logStatusError", "canInterpolateInputs is false");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
+                                        const fmi2Integer order[], fmi2Real value[]) {
+    (void)vr; (void)n; (void)order; (void)value;
+    if (!c) return fmi2Error;
+    rt_log(RT(c), RT_ERROR, "logStatusError", "maxOutputDerivativeOrder is 0");
+    return fmi2Error;
+}
+
+fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePrior) {
+    (void)noSetFMUStatePrior;
+    GUARD("fmi2DoStep", ST_STEP)
+    return (fmi2Status)rt_do_step(RT(c), t, h);
+}
+
+fmi2Status fmi2CancelStep(fmi2Component c) {
+    GUARD("fmi2CancelStep", ST_STEP)
+    rt_log(RT(c), RT_ERROR, "logStatusError", "fmi2CancelStep: doStep is synchronous");
+    return fmi2Error;
+}
+
+fmi2Status fmi2GetStatus(fmi2Component c, const fmi2StatusKind s, fmi2Status *value) {
+    (void)s; (void)value;
+    if (!c) return fmi2Error;
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetRealStatus(fmi2Component c, const fmi2StatusKind s, fmi2Real *value) {
+    if (!c) return fmi2Error;
+    if (s == fmi2LastSuccessfulTime) { *value = rt_time(RT(c)); return fmi2OK; }
+    return fmi2Discard;
+}
+
+fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Integer *value) {
+    (void)s; (void)value;
+    return c ? fmi2Discard : fmi2Error;
+}
+
+fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
+    (void)s; (void)value;
+    return c ? fmi2Discard : fmi2Error;
+}
+
+fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {
+    (void)s; (void)value;
+    return c ? fmi2Discard : fmi2Error;
+}

@@ -1,0 +1,558 @@
+/* Model-independent core of the FMI runtime; see runtime.h. */
+#include "runtime.h"
+#include "model_gen.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NEWTON_MAX_ITER 50
+#define NEWTON_TOL 1e-10
+#define MAX_SUBSTEPS 1000000L
+
+typedef int (*casadi_fn)(const casadi_real **, casadi_real **, casadi_int *, casadi_real *, int);
+typedef int (*casadi_work)(casadi_int *, casadi_int *, casadi_int *, casadi_int *);
+
+struct Instance {
+    char name[256];
+    int is_cs, state, logging_on;
+    rt_logger log;
+    void *log_env;
+    double time, tolerance, h_next;
+    int dirty, initialized;
+    double *v;            /* value array: p | x | dx | u | w */
+    double *z, *dv;       /* loop unknowns (warm start), non-state derivatives */
+    char *user_set;       /* per variable: set by the importer before initialization */
+    /* scratch */
+    const casadi_real **arg;
+    casadi_real **res;
+    casadi_int *iw;
+    casadi_real *w;
+    double *y, *R, *J, *dy, *ytry;
+    int *piv;
+    double *k[7], *xs, *xe, *x0;
+};
+
+/* Segment offsets in v. */
+#define OFF_P 0
+#define OFF_X (MODEL.np)
+#define OFF_DX (MODEL.np + MODEL.nx)
+#define OFF_U (MODEL.np + 2 * MODEL.nx)
+#define OFF_W (MODEL.np + 2 * MODEL.nx + MODEL.nu)
+
+static const char *status_category(int status) {
+    return status >= RT_ERROR ? "logStatusError" : status == RT_WARNING ? "logStatusWarning" : "logAll";
+}
+
+void rt_log(Instance *c, int status, const char *category, const char *fmt, ...) {
+    char msg[2048];
+    va_list ap;
+    if (!c || !c->log || (!c->logging_on && status < RT_WARNING)) return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    c->log(c->log_env, status, category ? category : status_category(status), msg);
+}
+
+static int fail(Instance *c, int status, const char *fmt, ...) {
+    char msg[2048];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    rt_log(c, status, status_category(status), "%s", msg);
+    if (status >= RT_ERROR) c->state = ST_ERROR;
+    return status;
+}
+
+int rt_allowed(Instance *c, const char *fn, int states) {
+    if (!c) return 0;
+    if (c->state & states) return 1;
+    rt_log(c, RT_ERROR, "logStatusError", "%s: illegal call sequence", fn);
+    return 0;
+}
+
+void rt_set_state(Instance *c, int state) { c->state = state; }
+int rt_state(Instance *c) { return c->state; }
+void rt_set_logging(Instance *c, int on) { c->logging_on = on; }
+double rt_time(Instance *c) { return c->time; }
+
+static void max_work(casadi_work f, casadi_int *a, casadi_int *r, casadi_int *i, casadi_int *w) {
+    casadi_int sa, sr, si, sw;
+    f(&sa, &sr, &si, &sw);
+    if (sa > *a) *a = sa;
+    if (sr > *r) *r = sr;
+    if (si > *i) *i = si;
+    if (sw > *w) *w = sw;
+}
+
+static void *zalloc(size_t n, size_t size) { return calloc(n ? n : 1, size); }
+
+Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_env, int logging_on) {
+    Instance *c = zalloc(1, sizeof *c);
+    casadi_int sa = 0, sr = 0, si = 0, sw = 0;
+    int i, n = MODEL.ny > MODEL.nz ? MODEL.ny : MODEL.nz;
+    if (!c) return NULL;
+    snprintf(c->name, sizeof c->name, "%s", name ? name : "");
+    c->is_cs = is_cs;
+    c->log = log;
+    c->log_env = log_env;
+    c->logging_on = logging_on;
+    max_work(gm_resid_work, &sa, &sr, &si, &sw);
+    max_work(gm_eval_work, &sa, &sr, &si, &sw);
+    max_work(gm_init_work, &sa, &sr, &si, &sw);
+    max_work(gm_bind_work, &sa, &sr, &si, &sw);
+    max_work(gm_start_work, &sa, &sr, &si, &sw);
+    c->arg = zalloc(sa, sizeof *c->arg);
+    c->res = zalloc(sr, sizeof *c->res);
+    c->iw = zalloc(si, sizeof *c->iw);
+    c->w = zalloc(sw, sizeof *c->w);
+    c->v = zalloc(MODEL.nvars, sizeof *c->v);
+    c->user_set = zalloc(MODEL.nvars, 1);
+    c->z = zalloc(MODEL.nz, sizeof *c->z);
+    c->dv = zalloc(MODEL.ndv, sizeof *c->dv);
+    c->y = zalloc(n, sizeof *c->y);
+    c->ytry = zalloc(n, sizeof *c->ytry);
+    c->dy = zalloc(n, sizeof *c->dy);
+    c->R = zalloc(MODEL.nR > n ? MODEL.nR : n, sizeof *c->R);
+    c->J = zalloc((size_t)n * n, sizeof *c->J);
+    c->piv = zalloc(n, sizeof *c->piv);
+    for (i = 0; i < 7; i++) c->k[i] = zalloc(MODEL.nx, sizeof(double));
+    c->xs = zalloc(MODEL.nx, sizeof(double));
+    c->xe = zalloc(MODEL.nx, sizeof(double));
+    c->x0 = zalloc(MODEL.nx, sizeof(double));
+    rt_reset(c);
+    return c;
+}
+
+void rt_free(Instance *c) {
+    int i;
+    if (!c) return;
+    free((void *)c->arg); free(c->res); free(c->iw); free(c->w); free(c->v); free(c->user_set);
+    free(c->z); free(c->dv); free(c->y); free(c->ytry); free(c->dy); free(c->R); free(c->J);
+    free(c->piv);
+    for (i = 0; i < 7; i++) free(c->k[i]);
+    free(c->xs); free(c->xe); free(c->x0);
+    free(c);
+}
+
+int rt_reset(Instance *c) {
+    int i;
+    for (i = 0; i < MODEL.nvars; i++) c->v[i] = MODEL.start[i];
+    memset(c->user_set, 0, MODEL.nvars);
+    memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
+    c->time = MODEL.start_time;
+    c->tolerance = MODEL.tolerance;
+    c->h_next = 0.0;
+    c->dirty = 1;
+    c->initialized = 0;
+    c->state = ST_INSTANTIATED;
+    return RT_OK;
+}
+
+int rt_setup(Instance *c, int tolerance_defined, double tolerance, double start_time,
+             int stop_defined, double stop_time) {
+    (void)stop_defined; (void)stop_time;
+    if (tolerance_defined && tolerance > 0) c->tolerance = tolerance;
+    c->time = start_time;
+    return RT_OK;
+}
+
+/* ---- CasADi calls ------------------------------------------------------------------- */
+
+/* ---- dense linear algebra and Newton ------------------------------------------------- */
+
+static int lu_factor(double *A, int n, int *piv) {  /* column-major, partial pivoting */
+    int i, j, k;
+    for (k = 0; k < n; k++) {
+        int p = k;
+        double big = fabs(A[k + k * n]);
+        for (i = k + 1; i < n; i++)
+            if (fabs(A[i + k * n]) > big) { big = fabs(A[i + k * n]); p = i; }
+        piv[k] = p;
+        if (big == 0.0 || !isfinite(big)) return -1;
+        if (p != k)
+            for (j = 0; j < n; j++) { double t = A[k + j * n]; A[k + j * n] = A[p + j * n]; A[p + j * n] = t; }
+        for (i = k + 1; i < n; i++) {
+            A[i + k * n] /= A[k + k * n];
+            for (j = k + 1; j < n; j++) A[i + j * n] -= A[i + k * n] * A[k + j * n];
+        }
+    }
+    return 0;
+}
+
+static void lu_solve(const double *A, int n, const int *piv, double *b) {
+    int i, j;
+    for (i = 0; i < n; i++) { double t = b[i]; b[i] = b[piv[i]]; b[piv[i]] = t; }
+    for (i = 0; i < n; i++) for (j = 0; j < i; j++) b[i] -= A[i + j * n] * b[j];
+    for (i = n - 1; i >= 0; i--) {
+        for (j = i + 1; j < n; j++) b[i] -= A[i + j * n] * b[j];
+        b[i] /= A[i + i * n];
+    }
+}
+
+static double inf_norm(const double *a, int n) {
+    double m = 0;
+    int i;
+    for (i = 0; i < n; i++) {
+        if (!isfinite(a[i])) return INFINITY;
+        if (fabs(a[i]) > m) m = fabs(a[i]);
+    }
+    return m;
+}
+
+/* Residual of the system being solved: loop residuals (init = 0) or initial equations
+ * plus loop residuals (init = 1), at unknowns y, written to R (and J if J != NULL). */
+static int residual(Instance *c, int init, double t, const double *x, const double *y, double *R, double *J) {
+    int i, nf = init ? MODEL.nfree : 0;
+    double *xs = c->x0;
+    memcpy(xs, x, sizeof(double) * MODEL.nx);
+    for (i = 0; i < nf; i++) xs[MODEL.x_free[i]] = y[i];
+    memcpy(c->z, y + nf, sizeof(double) * MODEL.nz);
+    c->arg[0] = &t;
+    c->arg[1] = xs;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->res[0] = R;
+    c->res[1] = J;
+    return (init ? gm_init : gm_resid)(c->arg, c->res, c->iw, c->w, 0);
+}
+
+/* Damped Newton on n unknowns y (in place). Returns RT_OK, or RT_ERROR with a message. */
+static int newton(Instance *c, int init, double t, double *x, double *y, int n, int nR) {
+    int it, i;
+    double norm, trial_norm, lambda, scale;
+    if (n == 0) return RT_OK;
+    if (residual(c, init, t, x, y, c->R, c->J)) return fail(c, RT_ERROR, "residual evaluation failed");
+    norm = inf_norm(c->R, nR);
+    for (it = 0; it < NEWTON_MAX_ITER; it++) {
+        scale = 1.0 + inf_norm(y, n);
+        if (norm <= NEWTON_TOL * scale) return RT_OK;
+        if (lu_factor(c->J, n, c->piv)) break;
+        for (i = 0; i < n; i++) c->dy[i] = -c->R[i];
+        lu_solve(c->J, n, c->piv, c->dy);
+        for (lambda = 1.0; lambda > 1e-4; lambda *= 0.5) {
+            for (i = 0; i < n; i++) c->ytry[i] = y[i] + lambda * c->dy[i];
+            if (residual(c, init, t, x, c->ytry, c->R, NULL)) return fail(c, RT_ERROR, "residual evaluation failed");
+            trial_norm = inf_norm(c->R, nR);
+            if (trial_norm < (1.0 - 1e-4 * lambda) * norm) break;
+        }
+        if (lambda <= 1e-4) { /* no decrease: converged to round-off, or stuck */
+            if (inf_norm(c->dy, n) <= 1e-12 * scale && norm <= 1e-8 * scale) return RT_OK;
+            break;
+        }
+        memcpy(y, c->ytry, sizeof(double) * n);
+        norm = trial_norm;
+        if (residual(c, init, t, x, y, c->R, c->J)) return fail(c, RT_ERROR, "residual evaluation failed");
+    }
+    if (norm <= NEWTON_TOL * (1.0 + inf_norm(y, n))) return RT_OK;
+    if (init)
+        return fail(c, RT_ERROR, "initialization: Newton did not converge at t=%g (|residual| = %g after %d iterations)",
+                    t, norm, it);
+    return fail(c, RT_ERROR, "nonlinear algebraic loop in %s%s did not converge at t=%g (|residual| = %g after %d iterations)",
+                MODEL.nz ? MODEL.z_names[0] : "?", MODEL.nz > 1 ? ", ..." : "", t, norm, it);
+}
+
+/* Solve the loops at (t, x) and evaluate derivatives into dx (and w, dv into v / c->dv). */
+static int evaluate(Instance *c, double t, const double *x, double *dx, int all) {
+    int status;
+    memcpy(c->y, c->z, sizeof(double) * MODEL.nz);
+    status = newton(c, 0, t, (double *)x, c->y, MODEL.nz, MODEL.nz);
+    if (status != RT_OK) return status;
+    memcpy(c->z, c->y, sizeof(double) * MODEL.nz);
+    c->arg[0] = &t;
+    c->arg[1] = x;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->res[0] = dx;
+    c->res[1] = all ? c->v + OFF_W : NULL;
+    c->res[2] = all ? c->dv : NULL;
+    if (gm_eval(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "model evaluation failed");
+    return RT_OK;
+}
+
+static int update(Instance *c) {
+    int status;
+    if (!c->dirty) return RT_OK;
+    status = evaluate(c, c->time, c->v + OFF_X, c->v + OFF_DX, 1);
+    if (status == RT_OK) c->dirty = 0;
+    return status;
+}
+
+/* ---- initialization ------------------------------------------------------------------ */
+
+static int initialize(Instance *c) {
+    int i, status, nf = MODEL.nfree;
+    /* dependent parameters */
+    {
+        double *tmp = malloc(sizeof(double) * (MODEL.np ? MODEL.np : 1));
+        c->arg[0] = c->v + OFF_P;
+        c->res[0] = tmp;
+        if (gm_bind(c->arg, c->res, c->iw, c->w, 0)) { free(tmp); return fail(c, RT_ERROR, "parameter binding failed"); }
+        memcpy(c->v + OFF_P, tmp, sizeof(double) * MODEL.np);
+        free(tmp);
+    }
+    /* parameter-bound state starts and loop guesses */
+    {
+        double *xs = malloc(sizeof(double) * (MODEL.nx ? MODEL.nx : 1));
+        c->arg[0] = c->v + OFF_P;
+        c->res[0] = xs;
+        c->res[1] = c->initialized ? NULL : c->z;
+        if (gm_start(c->arg, c->res, c->iw, c->w, 0)) { free(xs); return fail(c, RT_ERROR, "start values failed"); }
+        for (i = 0; i < MODEL.nparam_start; i++) {
+            int k = MODEL.param_start[i];
+            if (!c->user_set[OFF_X + k]) c->v[OFF_X + k] = xs[k];
+        }
+        free(xs);
+    }
+    c->initialized = 1;
+    /* initial equations: Newton over (free states, loop unknowns) */
+    if (nf > 0) {
+        for (i = 0; i < nf; i++) c->y[i] = c->v[OFF_X + MODEL.x_free[i]];
+        memcpy(c->y + nf, c->z, sizeof(double) * MODEL.nz);
+        status = newton(c, 1, c->time, c->v + OFF_X, c->y, MODEL.ny, MODEL.nR);
+        if (status != RT_OK) return status;
+        for (i = 0; i < nf; i++) c->v[OFF_X + MODEL.x_free[i]] = c->y[i];
+        memcpy(c->z, c->y + nf, sizeof(double) * MODEL.nz);
+    }
+    c->dirty = 1;
+    return update(c);
+}
+
+int rt_enter_init(Instance *c) {
+    c->state = ST_INIT;
+    c->dirty = 1;
+    return RT_OK;
+}
+
+int rt_exit_init(Instance *c) {
+    int status = initialize(c);
+    if (status != RT_OK) return status;
+    c->state = c->is_cs ? ST_STEP : ST_EVENT;
+    return RT_OK;
+}
+
+/* ---- get / set ----------------------------------------------------------------------- */
+
+int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value) {
+    size_t i;
+    int status = RT_OK;
+    for (i = 0; i < n; i++)
+        if (vr[i] > (unsigned)MODEL.nvars) return fail(c, RT_ERROR, "get: unknown value reference %u", vr[i]);
+    if (c->state == ST_INIT && c->dirty) status = initialize(c);
+    else if (c->state & (ST_EVENT | ST_CONT | ST_STEP | ST_TERMINATED)) status = update(c);
+    if (status != RT_OK) return status;
+    /* vr == nvars is the independent variable (time) of FMI 3 */
+    for (i = 0; i < n; i++) value[i] = vr[i] == (unsigned)MODEL.nvars ? c->time : c->v[vr[i]];
+    return RT_OK;
+}
+
+int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        unsigned int r = vr[i];
+        int kind;
+        if (r >= (unsigned)MODEL.nvars) return fail(c, RT_ERROR, "set: unknown value reference %u", r);
+        kind = MODEL.settable[r];
+        if (kind == 0)
+            return fail(c, RT_ERROR, "variable %s cannot be set (it is computed by the model)", MODEL.names[r]);
+        if ((kind == 1 || kind == 2) && !(c->state & (ST_INSTANTIATED | ST_INIT)))
+            return fail(c, RT_ERROR, "%s %s can only be set before initialization ends",
+                        kind == 1 ? "parameter" : "state start", MODEL.names[r]);
+        c->v[r] = value[i];
+        c->user_set[r] = 1;
+    }
+    c->dirty = 1;
+    return RT_OK;
+}
+
+/* ---- Model Exchange ------------------------------------------------------------------ */
+
+int rt_set_time(Instance *c, double t) { c->time = t; c->dirty = 1; return RT_OK; }
+
+int rt_set_states(Instance *c, const double *x, size_t n) {
+    if (n != (size_t)MODEL.nx) return fail(c, RT_ERROR, "expected %d states, got %zu", MODEL.nx, n);
+    memcpy(c->v + OFF_X, x, sizeof(double) * n);
+    c->dirty = 1;
+    return RT_OK;
+}
+
+int rt_get_states(Instance *c, double *x, size_t n) {
+    if (n != (size_t)MODEL.nx) return fail(c, RT_ERROR, "expected %d states, got %zu", MODEL.nx, n);
+    memcpy(x, c->v + OFF_X, sizeof(double) * n);
+    return RT_OK;
+}
+
+int rt_get_derivatives(Instance *c, double *dx, size_t n) {
+    int status;
+    if (n != (size_t)MODEL.nx) return fail(c, RT_ERROR, "expected %d derivatives, got %zu", MODEL.nx, n);
+    status = update(c);
+    if (status != RT_OK) return status;
+    memcpy(dx, c->v + OFF_DX, sizeof(double) * n);
+    return RT_OK;
+}
+
+int rt_get_nominals(Instance *c, double *x, size_t n) {
+    (void)c;
+    memcpy(x, MODEL.nominal_x, sizeof(double) * n);
+    return RT_OK;
+}
+
+/* ---- Co-Simulation: Dormand-Prince 5(4) with a PI step-size controller ---------------- */
+
+static const double DP_C[7] = {0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1, 1};
+static const double DP_A[7][6] = {
+    {0},
+    {1.0 / 5},
+    {3.0 / 40, 9.0 / 40},
+    {44.0 / 45, -56.0 / 15, 32.0 / 9},
+    {19372.0 / 6561, -25360.0 / 2187, 64448.0 / 6561, -212.0 / 729},
+    {9017.0 / 3168, -355.0 / 33, 46732.0 / 5247, 49.0 / 176, -5103.0 / 18656},
+    {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
+static const double DP_E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
+
+int rt_do_step(Instance *c, double t, double H) {
+    const int n = MODEL.nx;
+    const double rtol = c->tolerance, t_end = t + H;
+    double h, err_prev = 1e-4;
+    long steps = 0;
+    int i, j, s, status;
+    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(t)))
+        rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
+    c->time = t;
+    if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
+    if (n == 0 || H == 0) { c->time = t_end; c->dirty = 1; return update(c); }
+    memcpy(c->xs, c->v + OFF_X, sizeof(double) * n);
+    status = evaluate(c, t, c->xs, c->k[0], 0);
+    if (status != RT_OK) return status;
+    h = c->h_next > 0 ? c->h_next : H;
+    while (t < t_end) {
+        double err = 0, factor;
+        int last = 0;
+        if (++steps > MAX_SUBSTEPS) return fail(c, RT_ERROR, "doStep: more than %ld internal steps at t=%g", MAX_SUBSTEPS, t);
+        if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
+        for (s = 1; s < 7; s++) {
+            for (i = 0; i < n; i++) {
+                double acc = c->xs[i];
+                for (j = 0; j < s; j++) acc += h * DP_A[s][j] * c->k[j][i];
+                c->xe[i] = acc;
+            }
+            status = evaluate(c, t + DP_C[s] * h, c->xe, c->k[s], 0);
+            if (status != RT_OK) return status;
+        }
+        for (i = 0; i < n; i++) {  /* xe holds the 5th-order solution (FSAL stage 7) */
+            double e = 0, sc;
+            for (s = 0; s < 7; s++) e += DP_E[s] * c->k[s][i];
+            sc = 1e-3 * rtol * MODEL.nominal_x[i] + rtol * fmax(fabs(c->xs[i]), fabs(c->xe[i]));
+            e = h * e / sc;
+            err += e * e;
+        }
+        err = sqrt(err / n);
+        if (!isfinite(err)) err = 1e10;
+        if (err <= 1.0) {
+            t = last ? t_end : t + h;
+            memcpy(c->xs, c->xe, sizeof(double) * n);
+            memcpy(c->k[0], c->k[6], sizeof(double) * n);
+            factor = 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5);
+            factor = fmin(5.0, fmax(0.2, factor));
+            err_prev = fmax(err, 1e-4);
+            if (!last) c->h_next = h * factor;
+            else if (h * factor > c->h_next) c->h_next = h * factor;
+            h = h * factor;
+        } else {
+            h *= fmax(0.1, 0.9 * pow(err, -0.2));
+            if (h < 1e-14 * (1.0 + fabs(t))) return fail(c, RT_ERROR, "doStep: step size underflow at t=%g", t);
+        }
+    }
+    memcpy(c->v + OFF_X, c->xs, sizeof(double) * n);
+    c->time = t_end;
+    c->dirty = 1;
+    return update(c);
+}
+
+/* ---- FMU state ----------------------------------------------------------------------- */
+
+typedef struct { double time, h_next; int initialized, state; double data[]; } Snapshot;
+
+static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz; }
+
+void *rt_get_fmu_state(Instance *c) {
+    Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
+    if (!s) return NULL;
+    s->time = c->time; s->h_next = c->h_next; s->initialized = c->initialized; s->state = c->state;
+    memcpy(s->data, c->v, sizeof(double) * MODEL.nvars);
+    memcpy(s->data + MODEL.nvars, c->z, sizeof(double) * MODEL.nz);
+    return s;
+}
+
+int rt_set_fmu_state(Instance *c, const void *state) {
+    const Snapshot *s = state;
+    if (!s) return fail(c, RT_ERROR, "setFMUstate: null state");
+    c->time = s->time; c->h_next = s->h_next; c->initialized = s->initialized; c->state = s->state;
+    memcpy(c->v, s->data, sizeof(double) * MODEL.nvars);
+    memcpy(c->z, s->data + MODEL.nvars, sizeof(double) * MODEL.nz);
+    c->dirty = 1;
+    return RT_OK;
+}
+
+void rt_free_fmu_state(void *s) { free(s); }
+
+size_t rt_serialized_size(Instance *c) { (void)c; return sizeof(Snapshot) + sizeof(double) * snapshot_doubles(); }
+
+int rt_serialize(Instance *c, const void *s, char *bytes, size_t size) {
+    if (size < rt_serialized_size(c)) return fail(c, RT_ERROR, "serialize: buffer too small");
+    memcpy(bytes, s, rt_serialized_size(c));
+    return RT_OK;
+}
+
+void *rt_deserialize(Instance *c, const char *bytes, size_t size) {
+    void *s;
+    if (size != rt_serialized_size(c)) { fail(c, RT_ERROR, "deserialize: %zu bytes, expected %zu", size, rt_serialized_size(c)); return NULL; }
+    s = malloc(size);
+    if (s) memcpy(s, bytes, size);
+    return s;
+}
+
+/* ---- build-time self-check entry point (not part of FMI) ------------------------------ */
+
+static char check_message[1024];
+
+static void check_logger(void *env, int status, const char *category, const char *message) {
+    (void)env; (void)category;
+    if (status >= RT_WARNING) snprintf(check_message, sizeof check_message, "%s", message);
+}
+
+/* Evaluate the model at one point exactly as the FMU does: p (in: independent values,
+ * out: bound), x, u, t in; dx, w, dv out. Returns an RT_ status; message() says why. */
+int fmus_evaluate(double t, double *p, const double *x, const double *u, double *dx, double *w, double *dv) {
+    Instance *c = rt_instantiate("selfcheck", 0, check_logger, NULL, 0);
+    int status, i;
+    if (!c) return RT_FATAL;
+    check_message[0] = 0;
+    memcpy(c->v + OFF_P, p, sizeof(double) * MODEL.np);
+    memcpy(c->v + OFF_X, x, sizeof(double) * MODEL.nx);
+    memcpy(c->v + OFF_U, u, sizeof(double) * MODEL.nu);
+    for (i = 0; i < MODEL.nx; i++) c->user_set[OFF_X + i] = 1;
+    c->time = t;
+    c->state = ST_INIT;
+    /* bind parameters and take the loop guesses, but keep the given states */
+    c->arg[0] = c->v + OFF_P;
+    c->res[0] = p;
+    gm_bind(c->arg, c->res, c->iw, c->w, 0);
+    memcpy(c->v + OFF_P, p, sizeof(double) * MODEL.np);
+    c->res[0] = c->xe;
+    c->res[1] = c->z;
+    gm_start(c->arg, c->res, c->iw, c->w, 0);
+    status = evaluate(c, t, c->v + OFF_X, c->v + OFF_DX, 1);
+    memcpy(dx, c->v + OFF_DX, sizeof(double) * MODEL.nx);
+    memcpy(w, c->v + OFF_W, sizeof(double) * MODEL.nw);
+    memcpy(dv, c->dv, sizeof(double) * MODEL.ndv);
+    rt_free(c);
+    return status;
+}
+
+const char *fmus_message(void) { return check_message; }

@@ -1,0 +1,85 @@
+/* Shared FMI runtime of every FMU built by `fmus`: the model-independent core.
+ *
+ * The generated part of an FMU is `model_gen.c` (CasADi functions gm_resid, gm_eval,
+ * gm_init, gm_bind, gm_start) and `model_data.c` (the ModelInfo below). This core keeps
+ * the value array, runs Newton on algebraic loops and initial equations, and integrates
+ * in Co-Simulation with an error-controlled Dormand-Prince 5(4). fmi2.c and fmi3.c map
+ * the two FMI versions onto it.
+ */
+#ifndef FMUS_RUNTIME_H
+#define FMUS_RUNTIME_H
+
+#include <stddef.h>
+
+enum { RT_OK = 0, RT_WARNING = 1, RT_DISCARD = 2, RT_ERROR = 3, RT_FATAL = 4 };
+
+/* Call-sequence states (a bit each, so a function lists the states it is allowed in). */
+enum {
+    ST_INSTANTIATED = 1 << 0,
+    ST_INIT = 1 << 1,
+    ST_EVENT = 1 << 2,      /* ME event mode */
+    ST_CONT = 1 << 3,       /* ME continuous-time mode */
+    ST_STEP = 1 << 4,       /* CS step mode */
+    ST_TERMINATED = 1 << 5,
+    ST_ERROR = 1 << 6,
+    ST_ANY = 0x7f
+};
+
+typedef struct {
+    const char *name;
+    const char *token;          /* GUID / instantiation token */
+    int np, nx, nu, nw, nz, ndv, ny, nR;
+    int nvars;                  /* np + 2 nx + nu + nw */
+    const double *start;        /* one per variable; NAN where calculated */
+    const double *nominal_x;    /* one per state */
+    const char *const *names;   /* one per variable */
+    const char *const *z_names;
+    const int *settable;        /* one per variable: 1 parameter, 2 state, 3 input, 0 not */
+    const int *x_free; int nfree;
+    const int *param_start; int nparam_start;
+    double tolerance, start_time, stop_time;
+} ModelInfo;
+
+extern const ModelInfo MODEL;
+
+typedef void (*rt_logger)(void *env, int status, const char *category, const char *message);
+
+typedef struct Instance Instance;
+
+Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_env, int logging_on);
+void rt_free(Instance *c);
+int rt_reset(Instance *c);
+void rt_log(Instance *c, int status, const char *category, const char *fmt, ...);
+int rt_allowed(Instance *c, const char *fn, int states);
+void rt_set_state(Instance *c, int state);
+int rt_state(Instance *c);
+void rt_set_logging(Instance *c, int on);
+
+int rt_setup(Instance *c, int tolerance_defined, double tolerance, double start_time,
+             int stop_defined, double stop_time);
+int rt_enter_init(Instance *c);
+int rt_exit_init(Instance *c);
+
+int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value);
+int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value);
+
+/* Model Exchange */
+int rt_set_time(Instance *c, double t);
+int rt_set_states(Instance *c, const double *x, size_t n);
+int rt_get_states(Instance *c, double *x, size_t n);
+int rt_get_derivatives(Instance *c, double *dx, size_t n);
+int rt_get_nominals(Instance *c, double *x, size_t n);
+
+/* Co-Simulation */
+int rt_do_step(Instance *c, double t, double h);
+double rt_time(Instance *c);
+
+/* FMU state: an opaque copy of everything that evolves. */
+void *rt_get_fmu_state(Instance *c);
+int rt_set_fmu_state(Instance *c, const void *s);
+void rt_free_fmu_state(void *s);
+size_t rt_serialized_size(Instance *c);
+int rt_serialize(Instance *c, const void *s, char *bytes, size_t size);
+void *rt_deserialize(Instance *c, const char *bytes, size_t size);
+
+#endif

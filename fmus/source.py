@@ -1,0 +1,109 @@
+"""Read Modelica sources: single files and library folders, into one parsed program.
+
+The front end parses one text at a time and drops ``within`` clauses, so a library laid
+out like the MSL (one class per file, sub-packages as folders with ``package.mo``) is
+re-nested here: each file's class is put inside the class of its folder's ``package.mo``.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+from modelica.ir import nodes as ir
+from modelica.lang import ModelicaSyntaxError, parse
+
+from fmus.errors import ModelError
+
+__all__ = ["Sources", "load"]
+
+
+@dataclass(frozen=True)
+class Sources:
+    """Parsed sources: the program and the text of every file (for locating errors)."""
+
+    program: ir.Program
+    texts: dict[str, str]
+
+    def locate(self, word: str) -> tuple[str, int]:
+        """First ``(file, line)`` whose text contains ``word`` as a whole token."""
+        pattern = re.compile(rf"(?<![\w.]){re.escape(word)}(?!\w)")
+        for file, text in self.texts.items():
+            for number, line in enumerate(text.splitlines(), 1):
+                code = line.split("//", 1)[0]
+                if pattern.search(code):
+                    return file, number
+        return next(iter(self.texts), "<no source>"), 0
+
+
+def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ModelError("no such file", str(path)) from None
+    except (UnicodeDecodeError, IsADirectoryError) as exc:
+        raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
+    texts[str(path)] = text
+    try:
+        return parse(text, str(path)).classes
+    except ModelicaSyntaxError as exc:
+        raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
+
+
+def _order(folder: Path) -> list[str]:
+    order = folder / "package.order"
+    return order.read_text().split() if order.exists() else []
+
+
+def _load_package(folder: Path, texts: dict[str, str]) -> ir.Class:
+    """The package in ``folder``, with every file and sub-folder nested inside it."""
+    head = folder / "package.mo"
+    classes = _parse_file(head, texts)
+    if len(classes) != 1 or classes[0].name != folder.name:
+        raise ModelError(f"package.mo must define exactly the package {folder.name!r}", str(head), 1)
+    package = classes[0]
+    children: dict[str, ir.Class] = {}
+    for entry in sorted(folder.iterdir()):
+        if entry.is_dir() and (entry / "package.mo").exists():
+            child = _load_package(entry, texts)
+        elif entry.suffix == ".mo" and entry.name != "package.mo":
+            found = _parse_file(entry, texts)
+            if len(found) != 1 or found[0].name != entry.stem:
+                raise ModelError(f"file must define exactly one class named {entry.stem!r}", str(entry), 1)
+            child = found[0]
+        else:
+            continue
+        children[child.name] = child
+    rank = {name: i for i, name in enumerate(_order(folder))}
+    nested = sorted(children.values(), key=lambda c: (rank.get(c.name, len(rank)), c.name))
+    return replace(package, classes=package.classes + tuple(nested))
+
+
+def load(paths: list[str | Path]) -> Sources:
+    """Parse ``.mo`` files and library folders into one program.
+
+    Parameters
+    ----------
+    paths : list of str or Path
+        Each a ``.mo`` file, or a folder holding ``package.mo`` (a library laid out like
+        the Modelica Standard Library).
+
+    Raises
+    ------
+    ModelError
+        A missing path or a syntax error, with ``file:line``.
+    """
+    texts: dict[str, str] = {}
+    classes: list[ir.Class] = []
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            if not (path / "package.mo").exists():
+                raise ModelError("folder has no package.mo (not a Modelica library)", str(path))
+            classes.append(_load_package(path, texts))
+        elif path.exists():
+            classes.extend(_parse_file(path, texts))
+        else:
+            raise ModelError("no such file or library folder", str(path))
+    return Sources(ir.Program(tuple(classes)), texts)

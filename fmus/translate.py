@@ -1,0 +1,401 @@
+"""Causalized system → CasADi functions and the FMU's variable table.
+
+The FMU keeps every value in one array ``v`` made of five segments, in this order, and a
+variable's value reference is its index in ``v``:
+
+=====  =====================================================================
+``p``  parameters (independent, then computed from others) and constants
+``x``  continuous states
+``dx`` their derivatives, ``der(x)``
+``u``  inputs
+``w``  everything else a user may plot: outputs, locals, aliases
+=====  =====================================================================
+
+The CasADi functions, all with inputs ``(t, x, u, p, z)`` where ``z`` are the unknowns of
+the nonlinear algebraic loops (solved by Newton in the C runtime):
+
+* ``resid  → (r, dr/dz)``: loop residuals and their Jacobian;
+* ``eval   → (dx, w, dv)``: derivatives, every other variable, and the derivatives of
+  non-state variables that the flat equations differentiate (for the self-check);
+* ``init   → (R, dR/dy)``: initial equations plus loop residuals, Jacobian over
+  ``y = (free states, z)``;
+* ``bind(p) → p`` computes dependent parameters; ``start(p) → (x0, z0)`` state starts
+  and loop guesses, from parameters.
+
+Linear loops are solved symbolically (exact); nonlinear ones are left to Newton.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+
+import casadi as ca
+from modelica.ir import nodes as ir
+from modelica.ir.flat import FlatVariable
+from modelica.lang import unparse_equation, unparse_expr
+
+from fmus.errors import ModelError
+from fmus.frontend import Frontend
+from fmus.symbolic import UnsupportedExpression, to_sx
+
+__all__ = ["Model", "Variable", "translate"]
+
+_LINEAR_SOLVE_MAX = 8  # larger linear loops go to Newton, which solves them in one step
+
+
+@dataclass
+class Variable:
+    """One FMU variable: ``vr`` is its index in the value array."""
+
+    name: str
+    vr: int
+    segment: str
+    causality: str
+    variability: str
+    initial: str | None
+    start: float | None
+    unit: str = ""
+    description: str = ""
+    minimum: float | None = None
+    maximum: float | None = None
+    nominal: float | None = None
+    derivative_of: int | None = None
+
+
+@dataclass
+class Model:
+    """What code generation and packaging need."""
+
+    name: str
+    description: str
+    experiment: object
+    variables: list[Variable]
+    sizes: dict[str, int]
+    functions: dict[str, ca.Function]
+    z_names: list[str]
+    x_free: list[int]
+    param_start_states: list[int]
+    check: ca.Function
+    check_labels: list[str] = field(default_factory=list)
+    origin: tuple[str, int] = ("", 0)
+    """Where the model class is declared (file, line), for errors without a better place."""
+
+    def offset(self, segment: str) -> int:
+        order = ["p", "x", "dx", "u", "w"]
+        return sum(self.sizes[s] for s in order[: order.index(segment)])
+
+
+class _Env(Mapping[str, ca.SX]):
+    """Variable name → SX, resolving alias-eliminated names lazily (aliases may chain)."""
+
+    def __init__(self, aliases: Mapping[str, ir.Expr]) -> None:
+        self.values: dict[str, ca.SX] = {}
+        self.aliases = aliases
+        self._resolving: set[str] = set()
+
+    def __getitem__(self, name: str) -> ca.SX:
+        if name in self.values:
+            return self.values[name]
+        if name in self.aliases and name not in self._resolving:
+            self._resolving.add(name)
+            try:
+                self.values[name] = to_sx(self.aliases[name], self)
+            finally:
+                self._resolving.discard(name)
+            return self.values[name]
+        raise KeyError(name)
+
+    def __iter__(self) -> Iterator[str]:
+        return iter({**dict.fromkeys(self.aliases), **self.values})
+
+    def __len__(self) -> int:
+        return len(set(self.values) | set(self.aliases))
+
+
+def _where(fe: Frontend, node: object, word: str) -> tuple[str, int]:
+    span = getattr(node, "span", None)
+    if span is not None:
+        return span.file, span.line
+    return fe.sources.locate(word.split(".")[-1].split("[")[0])
+
+
+def _sx(fe: Frontend, expr: ir.Expr, env: Mapping[str, ca.SX], origin: object, der=None) -> ca.SX:
+    try:
+        return to_sx(expr, env, der)
+    except UnsupportedExpression as exc:
+        file, line = _where(fe, origin, exc.name)
+        raise ModelError(f"{exc} (in {unparse_expr(expr)[:120]})", file, line) from None
+
+
+def _number(fe: Frontend, fn: ca.Function, *args) -> list[float]:
+    return [float(v) for v in ca.DM(fn(*args)).full().ravel()]
+
+
+def _literal(expr: ir.Expr | None) -> float | None:
+    match expr:
+        case ir.RealLiteral(value=v) | ir.IntLiteral(value=v):
+            return float(v)
+        case ir.BoolLiteral(value=v):
+            return 1.0 if v else 0.0
+        case ir.Unary(op="-", operand=ir.RealLiteral(value=v) | ir.IntLiteral(value=v)):
+            return -float(v)
+        case _:
+            return None
+
+
+def _parameters(fe: Frontend, params: list[FlatVariable]) -> tuple[ca.SX, ca.SX, list[bool]]:
+    """Symbols ``p`` and the bound values (dependent parameters as expressions of others)."""
+    p = ca.SX.sym("p", len(params))
+    index = {v.name: i for i, v in enumerate(params)}
+    bound: dict[str, ca.SX] = {}
+    resolving: set[str] = set()
+    independent = [_literal(v.binding) is not None or v.binding is None for v in params]
+
+    class Bound(Mapping[str, ca.SX]):
+        def __getitem__(self, name: str) -> ca.SX:
+            i = index[name]
+            if independent[i]:
+                return p[i]
+            if name not in bound:
+                if name in resolving:
+                    file, line = fe.sources.locate(name.split(".")[-1])
+                    raise ModelError(f"parameter {name!r} is defined in terms of itself", file, line)
+                resolving.add(name)
+                bound[name] = _sx(fe, params[i].binding, self, params[i], None)
+            return bound[name]
+
+        def __iter__(self):
+            return iter(index)
+
+        def __len__(self):
+            return len(index)
+
+    env = Bound()
+    values = ca.vertcat(*[env[v.name] for v in params]) if params else ca.SX(0, 1)
+    return p, values, independent
+
+
+def _float(expr: ir.Expr | None) -> float | None:
+    return _literal(expr)
+
+
+def translate(fe: Frontend) -> Model:
+    """Build the CasADi functions and variable table of a causalized model.
+
+    Raises
+    ------
+    ModelError
+        An expression we cannot translate, an initial system that does not balance,
+        a start value that depends on something other than parameters.
+    """
+    flat, system = fe.flat, fe.system
+    params = [v for v in flat.variables if v.is_constant]
+    states = list(system.states)
+    inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant]
+    if any(v.fixed is False for v in params):
+        v = next(v for v in params if v.fixed is False)
+        file, line = fe.sources.locate(v.name.split(".")[-1])
+        raise ModelError(f"parameter {v.name!r} with fixed=false (computed at initialization) is not supported", file, line)
+
+    t = ca.SX.sym("t")
+    p, p_bound, independent = _parameters(fe, params)
+    x = ca.SX.sym("x", len(states))
+    u = ca.SX.sym("u", len(inputs))
+    env = _Env(system.aliases)
+    env.values["time"] = t
+    env.values.update({v.name: p[i] for i, v in enumerate(params)})
+    env.values.update({s: x[i] for i, s in enumerate(states)})
+    env.values.update({v.name: u[i] for i, v in enumerate(inputs)})
+
+    z_parts, z_names, residuals = [], [], []
+    for block in system.blocks:
+        if block.assignment is not None:
+            env.values[block.unknowns[0]] = _sx(fe, block.assignment, env, block.equations[0])
+            continue
+        zb = ca.SX.sym(f"z{len(z_names)}", len(block.unknowns))
+        saved = dict(env.values)
+        env.values.update({n: zb[i] for i, n in enumerate(block.unknowns)})
+        for name, expr in block.torn:
+            env.values[name] = _sx(fe, expr, env, block.equations[0])
+        r = ca.vertcat(*[_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in block.equations])
+        jac = ca.jacobian(r, zb)
+        if not ca.depends_on(jac, zb) and zb.numel() <= _LINEAR_SOLVE_MAX:
+            solution = ca.solve(jac, -ca.substitute(r, zb, ca.SX.zeros(zb.shape)))
+            env.values = saved
+            env.values.update({n: solution[i] for i, n in enumerate(block.unknowns)})
+            for name, expr in block.torn:
+                env.values[name] = _sx(fe, expr, env, block.equations[0])
+        else:
+            z_parts.append(zb)
+            z_names.extend(block.unknowns)
+            residuals.append(r)
+    z = ca.vertcat(*z_parts) if z_parts else ca.SX(0, 1)
+    r = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
+
+    def value(name: str, origin: object) -> ca.SX:
+        try:
+            return env[name]
+        except KeyError:
+            file, line = _where(fe, origin, name)
+            raise ModelError(f"variable {name!r} is not determined by the causalized model", file, line) from None
+
+    dx = ca.vertcat(*[value(system.derivative[s], None) for s in states]) if states else ca.SX(0, 1)
+    local_vars = [v for v in flat.variables if not v.is_constant and v.causality != "input" and v.name not in set(states)]
+    w = ca.vertcat(*[value(v.name, None) for v in local_vars]) if local_vars else ca.SX(0, 1)
+
+    # der(v) of non-states in the flat equations: from the front end's der_ names, else chain rule.
+    state_index = {s: i for i, s in enumerate(states)}
+    der_names = sorted({n for e in flat.equations for n in _der_targets(e)} - set(states))
+    dv_list = []
+    for name in der_names:
+        try:
+            dv_list.append(env["der_" + name])
+        except KeyError:
+            expr = value(name, None)
+            if ca.depends_on(expr, ca.vertcat(u, z)):
+                file, line = fe.sources.locate(name.split(".")[-1])
+                raise ModelError(f"der({name}) of a variable that depends on inputs or a nonlinear loop cannot be verified", file, line) from None
+            dv_list.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t))
+    dv = ca.vertcat(*dv_list) if dv_list else ca.SX(0, 1)
+
+    # Start values: states and loop guesses, as functions of (bound) parameters.
+    penv = {v.name: p[i] for i, v in enumerate(params)}
+    by_name = {v.name: v for v in flat.variables}
+
+    def start_of(name: str) -> ca.SX:
+        var = by_name.get(name)
+        if var is None or var.start is None:
+            return ca.SX(0.0)
+        try:
+            return to_sx(var.start, penv)
+        except UnsupportedExpression as exc:
+            file, line = fe.sources.locate(name.split(".")[-1])
+            raise ModelError(f"start value of {name!r} must depend on parameters only ({exc})", file, line) from None
+
+    x0 = ca.vertcat(*[start_of(s) for s in states]) if states else ca.SX(0, 1)
+    z0 = ca.vertcat(*[start_of(n) for n in z_names]) if z_names else ca.SX(0, 1)
+    param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
+
+    # Initial equations: Newton over the free states and the loop unknowns.
+    ie = [ _sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
+    x_free = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
+    if len(ie) != len(x_free):
+        eq = system.initial_equations[0]
+        file, line = _where(fe, eq, "initial")
+        free = ", ".join(states[i] for i in x_free) or "none"
+        raise ModelError(f"initial system is unbalanced: {len(ie)} initial equations for {len(x_free)} "
+                         f"free states (states without fixed=true: {free})", file, line)
+    y = ca.vertcat(*[x[i] for i in x_free], z)
+    R = ca.vertcat(*ie, r) if ie else r
+
+    args = [t, x, u, p, z]
+    names = ["t", "x", "u", "p", "z"]
+    functions = {
+        "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
+        "eval": ca.Function("gm_eval", args, [dx, w, dv], names, ["dx", "w", "dv"]),
+        "init": ca.Function("gm_init", args, [R, ca.densify(ca.jacobian(R, y))], names, ["R", "J"]),
+        "bind": ca.Function("gm_bind", [p], [p_bound], ["p"], ["pb"]),
+        "start": ca.Function("gm_start", [p], [x0, z0], ["p"], ["x0", "z0"]),
+    }
+    for fn in functions.values():
+        if fn.has_free():
+            raise ModelError(f"internal: free symbols {fn.get_free()} in {fn.name()}", fe.model)
+
+    # Default numbers: parameter values (bound), starts.
+    p_default = [(_literal(v.binding) if v.binding is not None else (_literal(v.start) or 0.0)) for v in params]
+    p_default = [0.0 if d is None else d for d in p_default]
+    p_default = _number(fe, functions["bind"], p_default)
+    x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
+
+    variables: list[Variable] = []
+
+    def add(var: FlatVariable | None, name: str, segment: str, causality: str, variability: str,
+            initial: str | None, start: float | None, derivative_of: int | None = None) -> None:
+        variables.append(Variable(
+            name=name, vr=len(variables), segment=segment, causality=causality, variability=variability,
+            initial=initial, start=start, unit=var.unit if var else "", description=var.comment if var else "",
+            minimum=_float(var.minimum) if var else None, maximum=_float(var.maximum) if var else None,
+            nominal=_float(var.nominal) if var else None, derivative_of=derivative_of))
+
+    for i, v in enumerate(params):
+        if v.variability == "constant":
+            add(v, v.name, "p", "local", "constant", "exact", p_default[i])
+        elif independent[i]:
+            add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
+        else:
+            add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", None)
+    x_vr0 = len(variables)
+    for i, s in enumerate(states):
+        causality = "output" if by_name[s].causality == "output" else "local"
+        add(by_name[s], s, "x", causality, "continuous", "approx" if i in x_free else "exact", float(x_default[i]))
+    for i, s in enumerate(states):
+        add(None, f"der({s})", "dx", "local", "continuous", "calculated", None, derivative_of=x_vr0 + i)
+        variables[-1].unit = _der_unit(by_name[s].unit)
+    for v in inputs:
+        add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
+    for v in local_vars:
+        add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
+
+    check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names)
+    sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars),
+             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
+    return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
+                 z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]))
+
+
+def _der_unit(unit: str) -> str:
+    return f"{unit}/s" if unit else ""
+
+
+def _der_targets(eq: ir.Equal) -> Iterator[str]:
+    def walk(node: ir.Expr) -> Iterator[str]:
+        match node:
+            case ir.Call(name="der", args=(ir.Ref() as ref,)):
+                yield ref.name
+            case ir.Call(args=args):
+                for a in args:
+                    yield from walk(a)
+            case ir.Binary(lhs=a, rhs=b):
+                yield from walk(a)
+                yield from walk(b)
+            case ir.Unary(operand=a):
+                yield from walk(a)
+            case ir.IfExpr(condition=c, then=a, otherwise=b):
+                yield from walk(c)
+                yield from walk(a)
+                yield from walk(b)
+    yield from walk(eq.lhs)
+    yield from walk(eq.rhs)
+
+
+def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names) -> tuple[ca.Function, list[str]]:
+    """The flat (pre-causalization) equations as a function of *values*.
+
+    Independent of the causalized graph: every flat variable is its own symbol, so the
+    self-check feeds it numbers computed by the generated C code.
+    Returns ``check(t, p, x, dx, u, w, dv) → (lhs, rhs)`` and one label per equation.
+    """
+    t = ca.SX.sym("t")
+    groups = {k: ca.SX.sym(k, n) for k, n in
+              (("p", len(params)), ("x", len(states)), ("dx", len(states)), ("u", len(inputs)),
+               ("w", len(local_vars)), ("dv", len(der_names)))}
+    env: dict[str, ca.SX] = {"time": t}
+    env.update({v.name: groups["p"][i] for i, v in enumerate(params)})
+    env.update({s: groups["x"][i] for i, s in enumerate(states)})
+    env.update({v.name: groups["u"][i] for i, v in enumerate(inputs)})
+    env.update({v.name: groups["w"][i] for i, v in enumerate(local_vars)})
+    ders = {s: groups["dx"][i] for i, s in enumerate(states)}
+    ders.update({n: groups["dv"][i] for i, n in enumerate(der_names)})
+    lhs, rhs, labels = [], [], []
+
+    for eq in fe.flat.equations:
+        lhs.append(_sx(fe, eq.lhs, env, eq, ders.__getitem__))
+        rhs.append(_sx(fe, eq.rhs, env, eq, ders.__getitem__))
+        span = getattr(eq, "span", None)
+        where = f"{span.file}:{span.line}" if span else "(connect)"
+        labels.append(f"{where}: {" ".join(unparse_equation(eq)).strip()}")
+    order = ["p", "x", "dx", "u", "w", "dv"]
+    fn = ca.Function("check", [t] + [groups[k] for k in order], [ca.vertcat(*lhs), ca.vertcat(*rhs)],
+                     ["t"] + order, ["lhs", "rhs"])
+    return fn, labels
