@@ -38,12 +38,23 @@ class PythonBlock:
     direct_feedthrough : bool
         True when this step's outputs depend on this step's inputs (a filter, a PID with a
         proportional term). The master orders such blocks after the slaves that feed them.
+    continuous_outputs : tuple of str
+        Outputs that are samples of a continuous signal. A Model Exchange FMU fed by one
+        interpolates it inside its steps; other outputs are held (a controller's output is
+        a zero-order hold, like a DAC). Default: none.
+
+    Notes
+    -----
+    A block may widen its interface per instance (e.g. a noise source with ``n`` channels)
+    by assigning ``self.outputs`` / ``self.inputs`` in its ``__init__`` after calling
+    ``super().__init__`` and adding the names to ``self.values``.
     """
 
     inputs: ClassVar[dict[str, float]] = {}
     outputs: ClassVar[dict[str, float]] = {}
     parameters: ClassVar[dict[str, Any]] = {}
     direct_feedthrough: ClassVar[bool] = True
+    continuous_outputs: ClassVar[tuple[str, ...]] = ()
 
     def __init__(self, **parameters: Any) -> None:
         unknown = sorted(set(parameters) - set(self.parameters))

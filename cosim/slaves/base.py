@@ -1,0 +1,131 @@
+"""The slave interface: anything with inputs, outputs, ``setup/initialize/do_step``.
+
+After libcosim: the master only talks to slaves through this class, so an FMU, a Python
+block and (later) a serial-attached device are interchangeable in a scenario.
+
+Life cycle, driven by :class:`cosim.execution.Execution`::
+
+    slave = SomeSlave(name, ...)          # cheap: reads the interface, starts nothing
+    slave.variables, slave.feedthrough_inputs()   # used to validate and order
+    slave.setup(start_ns, stop_ns, seed)  # instantiate, apply parameters / start values
+    slave.initialize()                    # leave initialization; outputs valid at start
+    loop: slave.set_reals(h_in, values); slave.do_step(t_ns, dt_ns); slave.get_reals(h_out)
+    slave.terminate()                     # always called, also after an error
+
+The fast path for Real values works on *handles* built once by :meth:`Slave.real_handle`,
+so an FMU can keep its value-reference array and ctypes buffers between calls.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from cosim.variables import Variable
+
+__all__ = ["Slave", "INTERPOLATION_MODES"]
+
+#: How a slave may treat an input inside one of its steps (see :meth:`Slave.set_input_interpolation`).
+INTERPOLATION_MODES = ("hold", "interpolate", "extrapolate")
+
+
+class Slave(ABC):
+    """Base class of co-simulation slaves.
+
+    Parameters
+    ----------
+    name : str
+        Instance name in the scenario; results name variables ``"<name>.<variable>"``.
+    """
+
+    #: True when the slave can integrate inputs that change inside its steps
+    #: (Model Exchange FMUs); the algorithm then tells it how per input.
+    interpolates_inputs: bool = False
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    # --- interface --------------------------------------------------------------------------
+    @property
+    @abstractmethod
+    def variables(self) -> Mapping[str, Variable]:
+        """All variables by name, available before :meth:`setup`."""
+
+    @abstractmethod
+    def feedthrough_inputs(self) -> frozenset[str]:
+        """Inputs on which some output depends within the same step (direct feedthrough)."""
+
+    def default_experiment(self) -> dict[str, float] | None:
+        """Default ``start``, ``stop``, ``step``, ``tolerance`` (s) if the slave has one."""
+        return None
+
+    # --- life cycle -------------------------------------------------------------------------
+    @abstractmethod
+    def setup(self, start_ns: int, stop_ns: int, seed: int) -> None:
+        """Instantiate and apply parameters and start values."""
+
+    @abstractmethod
+    def initialize(self) -> None:
+        """Finish initialization; afterwards outputs hold their values at the start time."""
+
+    @abstractmethod
+    def do_step(self, t_ns: int, dt_ns: int) -> bool:
+        """Advance from ``t_ns`` to ``t_ns + dt_ns``.
+
+        Returns
+        -------
+        bool
+            False when the slave asks the simulation to stop (e.g. FMI ``terminateSimulation``).
+
+        Raises
+        ------
+        cosim.errors.SlaveError
+            When the step fails; the message names the slave and the time.
+        """
+
+    def terminate(self) -> None:
+        """Release resources. Must be safe to call more than once and after a failure."""
+
+    # --- values -----------------------------------------------------------------------------
+    @abstractmethod
+    def get(self, name: str) -> Any:
+        """Value of any variable by name (slow path)."""
+
+    @abstractmethod
+    def set(self, name: str, value: Any) -> None:
+        """Set an input or tunable parameter by name (slow path)."""
+
+    def real_handle(self, names: Sequence[str]) -> Any:
+        """Prepare fast access to the Real variables ``names``; returns an opaque handle."""
+        return tuple(names)
+
+    def get_reals(self, handle: Any) -> Sequence[float]:
+        """Current values for a handle from :meth:`real_handle`.
+
+        The returned sequence may be a buffer that the next call with the same handle
+        overwrites; copy it if it must be kept.
+        """
+        return [float(self.get(n)) for n in handle]
+
+    def set_reals(self, handle: Any, values: Sequence[float]) -> None:
+        """Set the Real inputs of a handle from :meth:`real_handle`."""
+        for n, v in zip(handle, values):
+            self.set(n, v)
+
+    def set_input_interpolation(self, name: str, mode: str) -> None:
+        """Tell the slave how input ``name`` behaves inside a step.
+
+        ``"hold"``: constant at the value set before the step; ``"interpolate"``: the value
+        set before the step belongs to the *end* of the step (linear from the previous one);
+        ``"extrapolate"``: it belongs to the *start* (linear from the two previous ones).
+        Slaves that cannot use it (Co-Simulation FMUs, blocks) hold their inputs.
+        """
+
+    # --- helpers ----------------------------------------------------------------------------
+    def names(self, causality: str) -> list[str]:
+        """Names of the variables with the given causality, in declaration order."""
+        return [n for n, v in self.variables.items() if v.causality == causality]
+
+    def __repr__(self) -> str:
+        return f"<{type(self).__name__} {self.name!r}>"

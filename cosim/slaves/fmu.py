@@ -1,0 +1,330 @@
+"""FMUs as slaves: the part common to Co-Simulation and Model Exchange, FMI 2.0 and 3.0.
+
+Built on fmpy's low-level classes (``FMU2Slave``/``FMU2Model``/``FMU3Slave``/``FMU3Model``).
+The hot path (getting and setting Real values) calls the FMU's C functions directly with
+ctypes arrays prepared once per handle, and checks the status itself; everything else goes
+through fmpy. FMU log messages are routed into :mod:`logging` (logger ``cosim.fmu.<slave>``)
+and the last one is attached to a :class:`~cosim.errors.SlaveError`.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import logging
+import shutil
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from cosim.errors import ScenarioError, SlaveError
+from cosim.slaves.base import Slave
+from cosim.variables import Variable, normalize_type
+
+__all__ = ["FmuSlave", "open_fmu", "read_interface"]
+
+log = logging.getLogger(__name__)
+
+STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+
+
+def read_interface(path: str | Path):
+    """Model description of an FMU (fmpy), with a clear error when it is missing."""
+    from fmpy import read_model_description
+
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"FMU not found: {path}")
+    try:
+        return read_model_description(str(path), validate=False)
+    except Exception as exc:  # fmpy raises plain exceptions for broken archives
+        raise ScenarioError(f"cannot read {path}: {exc}") from exc
+
+
+def _start_value(sv) -> Any:
+    s = sv.start
+    if s is None:
+        return None
+    t = normalize_type(sv.type)
+    try:
+        if t == "Real":
+            return float(s)
+        if t == "Integer":
+            return int(s)
+        if t == "Boolean":
+            return s if isinstance(s, bool) else str(s).lower() in ("true", "1")
+    except (TypeError, ValueError):
+        return s
+    return s
+
+
+class FmuSlave(Slave):
+    """Base of the FMU slaves; use :func:`open_fmu` to create one.
+
+    Parameters
+    ----------
+    name : str
+        Slave name.
+    path : path-like
+        The ``.fmu`` file.
+    start_values : mapping, optional
+        Parameters and start values by variable name, applied before initialization.
+    tolerance : float, optional
+        Relative tolerance passed to the FMU (and used by the Model Exchange solver).
+    debug_logging : bool
+        Ask the FMU for its debug messages.
+    """
+
+    interface = "?"
+
+    def __init__(self, name: str, path: str | Path, *, start_values: Mapping[str, Any] | None = None,
+                 tolerance: float | None = None, debug_logging: bool = False) -> None:
+        super().__init__(name)
+        self.path = Path(path)
+        self.md = read_interface(self.path)
+        self.fmi_version = int(str(self.md.fmiVersion).split(".")[0])
+        if self.fmi_version not in (2, 3):
+            raise ScenarioError(f"{self.path.name}: FMI {self.md.fmiVersion} is not supported (FMI 2.0 and 3.0 are)")
+        self._sv = {sv.name: sv for sv in self.md.modelVariables}
+        self._variables = {
+            sv.name: Variable(
+                sv.name, normalize_type(sv.type), sv.causality or "local", sv.variability or "continuous",
+                _start_value(sv), sv.unit or (sv.declaredType.unit if getattr(sv, "declaredType", None) is not None and getattr(sv.declaredType, "unit", None) else "") or "",
+                sv.description or "")
+            for sv in self.md.modelVariables
+        }
+        self.start_values = dict(start_values or {})
+        self.tolerance = tolerance
+        self.debug_logging = debug_logging
+        self.fmu = None
+        self._unzip: str | None = None
+        self._initialized = False
+        self._last_message = ""
+        self._fmu_log = logging.getLogger(f"cosim.fmu.{name}")
+        self._time = 0.0
+
+    # --- interface --------------------------------------------------------------------------
+    @property
+    def variables(self) -> Mapping[str, Variable]:
+        return self._variables
+
+    def feedthrough_inputs(self) -> frozenset[str]:
+        """Inputs in the ``dependencies`` of some output; an output without a
+        ``dependencies`` attribute depends on every input (FMI semantics)."""
+        inputs = {n for n, v in self._variables.items() if v.causality == "input"}
+        deps: set[str] = set()
+        for u in self.md.outputs:
+            if u.dependencies is None:
+                return frozenset(inputs)
+            deps |= {d.name for d in u.dependencies}
+        return frozenset(deps & inputs)
+
+    def default_experiment(self) -> dict[str, float] | None:
+        de = self.md.defaultExperiment
+        if de is None:
+            return None
+        out = {}
+        for key, attr in (("start", "startTime"), ("stop", "stopTime"), ("step", "stepSize"), ("tolerance", "tolerance")):
+            v = getattr(de, attr, None)
+            if v not in (None, ""):
+                out[key] = float(v)
+        return out or None
+
+    # --- FMU plumbing -----------------------------------------------------------------------
+    def _model_identifier(self, kind: str) -> str:
+        iface = self.md.coSimulation if kind == "cs" else self.md.modelExchange
+        if iface is None:
+            raise ScenarioError(f"{self.path.name} has no {'Co-Simulation' if kind == 'cs' else 'Model Exchange'} interface")
+        return iface.modelIdentifier
+
+    def _log2(self, env, instance_name, status, category, message) -> None:
+        self._record_log(status, category, message)
+
+    def _log3(self, env, status, category, message) -> None:
+        self._record_log(status, category, message)
+
+    def _record_log(self, status: int, category: bytes | None, message: bytes | None) -> None:
+        text = (message or b"").decode("utf-8", "replace")
+        cat = (category or b"").decode("utf-8", "replace")
+        level = logging.DEBUG if status == 0 else logging.WARNING if status == 1 else logging.ERROR
+        self._fmu_log.log(level, "[%s] %s", cat, text)
+        if status >= 1 or not self._last_message:
+            self._last_message = text
+
+    def _extract(self) -> str:
+        from fmpy import extract
+
+        self._unzip = tempfile.mkdtemp(prefix=f"cosim_{self.name}_")
+        extract(str(self.path), unzipdir=self._unzip)
+        return self._unzip
+
+    def _instantiate(self, cls, kind: str) -> None:
+        """Create and instantiate the fmpy object; set up fast function pointers."""
+        unzip = self._extract()
+        guid = self.md.guid
+        self.fmu = cls(guid=guid, unzipDirectory=unzip, modelIdentifier=self._model_identifier(kind), instanceName=self.name)
+        try:
+            if self.fmi_version == 2:
+                from fmpy import calloc, free
+                from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+
+                cb = fmi2CallbackFunctions()
+                cb.logger = fmi2CallbackLoggerTYPE(self._log2)
+                cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+                cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+                try:
+                    from fmpy.logging import addLoggerProxy
+
+                    addLoggerProxy(ctypes.byref(cb))
+                except Exception as exc:  # without the proxy, messages keep their printf placeholders
+                    log.debug("no fmpy logger proxy: %s", exc)
+                self._callbacks = cb
+                self.fmu.instantiate(callbacks=cb, loggingOn=self.debug_logging)
+            else:
+                self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3)
+        except Exception as exc:
+            raise self._error(f"instantiation failed: {exc}", "instantiate") from exc
+        self._c = self.fmu.component
+        dll = self.fmu.dll
+        if self.fmi_version == 2:
+            self._get_real, self._set_real = dll.fmi2GetReal, dll.fmi2SetReal
+        else:
+            self._get_real, self._set_real = dll.fmi3GetFloat64, dll.fmi3SetFloat64
+
+    def _error(self, message: str, function: str | None = None, status: int | None = None) -> SlaveError:
+        return SlaveError(self.name, message, time=self._time, fmu_message=self._last_message or None,
+                          function=function, status=status)
+
+    def _call(self, function: str, *args) -> Any:
+        """Call an fmpy method, converting its exceptions to SlaveError."""
+        try:
+            return getattr(self.fmu, function)(*args)
+        except SlaveError:
+            raise
+        except Exception as exc:  # fmpy raises FMICallException or plain Exception
+            status = getattr(exc, "status", None)
+            raise self._error(f"{function} failed: {exc}", function, status) from exc
+
+    def _apply_start_values(self) -> None:
+        for name, value in self.start_values.items():
+            self._set_any(name, value)
+
+    def _set_any(self, name: str, value: Any) -> None:
+        sv = self._sv.get(name)
+        if sv is None:
+            raise KeyError(f"{self.path.name} has no variable {name!r}")
+        vr = [sv.valueReference]
+        t = sv.type
+        if self.fmi_version == 2:
+            fn = {"Real": "setReal", "Integer": "setInteger", "Enumeration": "setInteger", "Boolean": "setBoolean", "String": "setString"}[t]
+        else:
+            fn = {"Float64": "setFloat64", "Float32": "setFloat32", "Int32": "setInt32", "Int64": "setInt64", "Int8": "setInt8",
+                  "Int16": "setInt16", "UInt8": "setUInt8", "UInt16": "setUInt16", "UInt32": "setUInt32", "UInt64": "setUInt64",
+                  "Enumeration": "setInt64", "Boolean": "setBoolean", "String": "setString"}[t]
+        conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+        try:
+            v = conv[normalize_type(t)](value)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{name} is {normalize_type(t)}; cannot set it to {value!r}") from exc
+        self._call(fn, vr, [v])
+
+    # --- values -----------------------------------------------------------------------------
+    def get(self, name: str) -> Any:
+        sv = self._sv.get(name)
+        if sv is None:
+            raise KeyError(f"{self.path.name} has no variable {name!r}")
+        t = sv.type
+        if self.fmi_version == 2:
+            fn = {"Real": "getReal", "Integer": "getInteger", "Enumeration": "getInteger", "Boolean": "getBoolean", "String": "getString"}[t]
+        else:
+            fn = {"Float64": "getFloat64", "Float32": "getFloat32", "Int32": "getInt32", "Int64": "getInt64", "Int8": "getInt8",
+                  "Int16": "getInt16", "UInt8": "getUInt8", "UInt16": "getUInt16", "UInt32": "getUInt32", "UInt64": "getUInt64",
+                  "Enumeration": "getInt64", "Boolean": "getBoolean", "String": "getString"}[t]
+        v = self._call(fn, [sv.valueReference])[0]
+        return v.decode() if isinstance(v, bytes) else v
+
+    def set(self, name: str, value: Any) -> None:
+        self._set_any(name, value)
+
+    def real_handle(self, names: Sequence[str]) -> Any:
+        srcs = [self._sv[n] for n in names]
+        if any(sv.type not in ("Real", "Float64") for sv in srcs):
+            return ("slow", tuple(names))
+        n = len(srcs)
+        vr = (ctypes.c_uint * n)(*[sv.valueReference for sv in srcs])
+        buf = (ctypes.c_double * n)()
+        return (vr, buf, n)
+
+    def get_reals(self, handle: Any) -> Sequence[float]:
+        vr, buf, n = handle
+        if vr == "slow":
+            return [float(self.get(x)) for x in buf]
+        if self.fmi_version == 2:
+            status = self._get_real(self._c, vr, n, buf)
+        else:
+            status = self._get_real(self._c, vr, n, buf, n)
+        if status > 1:
+            raise self._error(f"fmi{self.fmi_version}Get{'Real' if self.fmi_version == 2 else 'Float64'} returned {STATUS[status]}", "getReal", status)
+        return buf
+
+    def set_reals(self, handle: Any, values: Sequence[float]) -> None:
+        vr, buf, n = handle
+        if vr == "slow":
+            for x, v in zip(buf, values):
+                self.set(x, v)
+            return
+        buf[:] = values
+        if self.fmi_version == 2:
+            status = self._set_real(self._c, vr, n, buf)
+        else:
+            status = self._set_real(self._c, vr, n, buf, n)
+        if status > 1:
+            raise self._error(f"fmi{self.fmi_version}Set{'Real' if self.fmi_version == 2 else 'Float64'} returned {STATUS[status]}", "setReal", status)
+
+    # --- life cycle -------------------------------------------------------------------------
+    def terminate(self) -> None:
+        fmu, self.fmu = self.fmu, None
+        if fmu is not None:
+            try:
+                if self._initialized:
+                    fmu.terminate()
+            except Exception as exc:  # an FMU already in error state may refuse to terminate
+                log.debug("%s: terminate: %s", self.name, exc)
+            try:
+                fmu.freeInstance()
+            except Exception as exc:
+                log.debug("%s: freeInstance: %s", self.name, exc)
+        if self._unzip:
+            shutil.rmtree(self._unzip, ignore_errors=True)
+            self._unzip = None
+        self._initialized = False
+
+
+def open_fmu(name: str, path: str | Path, interface: str | None = None, **kwargs: Any) -> FmuSlave:
+    """Create the slave for an FMU.
+
+    Parameters
+    ----------
+    name : str
+        Slave name.
+    path : path-like
+        The ``.fmu`` file.
+    interface : {"cs", "me", None}
+        Co-Simulation or Model Exchange; None prefers Co-Simulation.
+    **kwargs
+        Passed to :class:`~cosim.slaves.fmu_cs.CoSimulationSlave` or
+        :class:`~cosim.slaves.fmu_me.ModelExchangeSlave`.
+    """
+    from cosim.slaves.fmu_cs import CoSimulationSlave
+    from cosim.slaves.fmu_me import ModelExchangeSlave
+
+    md = read_interface(path)
+    if interface is None:
+        interface = "cs" if md.coSimulation is not None else "me"
+    interface = interface.lower()
+    if interface in ("cs", "cosimulation", "co-simulation"):
+        return CoSimulationSlave(name, path, **{k: v for k, v in kwargs.items() if k != "solver"})
+    if interface in ("me", "modelexchange", "model-exchange"):
+        return ModelExchangeSlave(name, path, **kwargs)
+    raise ScenarioError(f"interface must be 'cs' or 'me', got {interface!r}")

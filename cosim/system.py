@@ -1,0 +1,159 @@
+"""A validated system: slaves, connections, rates and the Gauss–Seidel order.
+
+Every check a caller's mistake can fail happens here, before any slave is instantiated:
+unknown slaves or variables (with the nearest valid names), causality and type mismatches,
+two connections into one input, rates that are not multiples of the communication step,
+algebraic loops.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+from cosim.connections import Connection, split_ref
+from cosim.errors import ScenarioError
+from cosim.ordering import gauss_seidel_order
+from cosim.slaves.base import Slave
+from cosim.timebase import format_seconds
+from cosim.variables import Variable
+
+__all__ = ["System", "suggest"]
+
+
+def suggest(name: str, candidates: Sequence[str], n: int = 3) -> str:
+    """``"; did you mean 'a', 'b'?"`` for the nearest candidates (difflib), or ``""``."""
+    close = difflib.get_close_matches(name, list(candidates), n=n, cutoff=0.5)
+    if not close:
+        # also try matching the last path component (phi vs inertia.phi)
+        tail = name.rsplit(".", 1)[-1]
+        close = [c for c in candidates if c.rsplit(".", 1)[-1] == tail][:n]
+    return f"; did you mean {', '.join(repr(c) for c in close)}?" if close else ""
+
+
+@dataclass
+class System:
+    """Slaves connected into one system.
+
+    Parameters
+    ----------
+    slaves : sequence of Slave
+        In declaration order (used to break ties in the ordering).
+    connections : sequence of Connection
+    step_ns : int
+        Communication (base) step in nanoseconds.
+    slave_steps_ns : mapping of str to int, optional
+        Step of a slave; must be a whole multiple of ``step_ns`` (default: ``step_ns``).
+    feedthrough : mapping of str to bool, optional
+        Override a slave's direct feedthrough (False: no input feeds an output within a step).
+    where : mapping of str to str, optional
+        Location of each slave's declaration, for errors (``"file.toml:7"``).
+    """
+
+    slaves: Sequence[Slave]
+    connections: Sequence[Connection]
+    step_ns: int
+    slave_steps_ns: Mapping[str, int] = field(default_factory=dict)
+    feedthrough: Mapping[str, bool | None] = field(default_factory=dict)
+    where: Mapping[str, str] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        self.by_name: dict[str, Slave] = {}
+        for s in self.slaves:
+            if s.name in self.by_name:
+                raise ScenarioError(f"two slaves are named {s.name!r}", self.where.get(s.name))
+            if "." in s.name or not s.name:
+                raise ScenarioError(f"slave name {s.name!r} must be non-empty and contain no '.'", self.where.get(s.name))
+            self.by_name[s.name] = s
+        if self.step_ns <= 0:
+            raise ScenarioError(f"the communication step must be positive, got {format_seconds(self.step_ns)}")
+        self.multiples = self._check_rates()
+        self._check_connections()
+        self.order = self._order()
+        self.position = {n: i for i, n in enumerate(self.order)}
+
+    # --- checks -----------------------------------------------------------------------------
+    def _check_rates(self) -> dict[str, int]:
+        multiples = {}
+        for s in self.slaves:
+            step = self.slave_steps_ns.get(s.name, self.step_ns)
+            if step <= 0 or step % self.step_ns:
+                raise ScenarioError(
+                    f"step {format_seconds(step)} of slave {s.name!r} is not a whole multiple of the "
+                    f"communication step {format_seconds(self.step_ns)}; use a multiple such as "
+                    f"{format_seconds(max(1, round(step / self.step_ns)) * self.step_ns)}",
+                    self.where.get(s.name),
+                )
+            multiples[s.name] = step // self.step_ns
+        return multiples
+
+    def variable(self, ref: str, where: str | None = None, causality: str | None = None) -> tuple[Slave, Variable]:
+        """Resolve ``"slave.var"``, raising :class:`ScenarioError` with suggestions."""
+        sname, vname = split_ref(ref, where)
+        slave = self.by_name.get(sname)
+        if slave is None:
+            raise ScenarioError(f"unknown slave {sname!r} in {ref!r}{suggest(sname, list(self.by_name))}", where)
+        var = slave.variables.get(vname)
+        if var is None:
+            pool = [n for n, v in slave.variables.items() if causality is None or v.causality == causality] or list(slave.variables)
+            what = f"{causality} " if causality else ""
+            raise ScenarioError(f"slave {sname!r} has no {what}variable {vname!r}{suggest(vname, pool)}", where)
+        return slave, var
+
+    def _check_connections(self) -> None:
+        seen: dict[str, Connection] = {}
+        for c in self.connections:
+            src_slave, src = self.variable(c.source, c.where, "output")
+            dst_slave, dst = self.variable(c.target, c.where, "input")
+            if src.causality != "output":
+                outs = src_slave.names("output")
+                raise ScenarioError(
+                    f"causality mismatch: {c.source!r} is {src.causality!r}, a connection must start at an output"
+                    f"{suggest(src.name, outs)}", c.where)
+            if dst.causality != "input":
+                ins = dst_slave.names("input")
+                raise ScenarioError(
+                    f"causality mismatch: {c.target!r} is {dst.causality!r}, a connection must end at an input"
+                    f"{suggest(dst.name, ins)}", c.where)
+            if src.type != dst.type:
+                raise ScenarioError(f"type mismatch: {c.source!r} is {src.type}, {c.target!r} is {dst.type}", c.where)
+            if (c.gain != 1.0 or c.offset != 0.0) and src.type != "Real":
+                raise ScenarioError(f"gain/offset need Real variables; {c.source!r} is {src.type}", c.where)
+            if c.interpolation not in (None, "linear", "hold"):
+                raise ScenarioError(f"interpolation must be 'linear' or 'hold', got {c.interpolation!r}", c.where)
+            if c.target in seen:
+                first = seen[c.target]
+                at = f" (first at {first.where})" if first.where else ""
+                raise ScenarioError(f"input {c.target!r} is connected twice: from {first.source!r}{at} and from {c.source!r}", c.where)
+            seen[c.target] = c
+        self.driven = seen
+
+    def feedthrough_inputs(self, slave: Slave) -> frozenset[str]:
+        """Direct-feedthrough inputs of a slave after the scenario's override."""
+        override = self.feedthrough.get(slave.name)
+        if override is None:
+            return slave.feedthrough_inputs()
+        return frozenset(slave.names("input")) if override else frozenset()
+
+    def _order(self) -> list[str]:
+        hard, soft = [], []
+        for c in self.connections:
+            a, b = c.source_slave, c.target_slave
+            if c.target_variable in self.feedthrough_inputs(self.by_name[b]):
+                label = f"{c.source} -> {c.target}" + (f" ({c.where})" if c.where else "")
+                hard.append((a, b, label))
+            else:
+                soft.append((a, b))
+        return gauss_seidel_order([s.name for s in self.slaves], hard, soft)
+
+    def interpolation_mode(self, c: Connection) -> str:
+        """``hold``, ``interpolate`` or ``extrapolate`` for the input of connection ``c``."""
+        src_slave, src = self.variable(c.source)
+        mode = c.interpolation or ("linear" if src.type == "Real" and src.variability == "continuous" else "hold")
+        if mode == "hold":
+            return "hold"
+        a, b = c.source_slave, c.target_slave
+        if self.position[a] < self.position[b] and self.multiples[a] == self.multiples[b]:
+            return "interpolate"
+        return "extrapolate"
