@@ -1,0 +1,195 @@
+"""The compiler refuses what it cannot translate, checks itself, and fails cleanly."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from fmpy.validation import validate_fmu
+
+from fmus import ModelError, SelfCheckError, build
+from tests.fmus.drive import Driven, simulate_me
+
+MODELS = Path(__file__).parent / "models"
+LOOPS = MODELS / "Loops.mo"
+ROOT = Path(__file__).parents[2]
+
+ALL = ["PitchTest.Axis", "Loops.Gear", "Loops.LinearLoop", "Loops.NonlinearLoop", "Loops.NoRoot",
+       "Loops.Arrays", "Loops.SignTrap", "Loops.InitSteady"]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("model", ALL)
+def test_fmpy_validation_is_clean(fmu, model, fmi):
+    assert validate_fmu(str(fmu(model, fmi))) == []
+
+
+def _line_of(path: Path, text: str) -> int:
+    return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if text in line)
+
+
+def test_sign_trap_gives_the_right_derivatives(fmu):
+    """With v of either sign the friction is +c or -c, not the constant the front end folds to."""
+    d = Driven(fmu("Loops.SignTrap", 2), "me")
+    import ctypes
+    for x, v in [(0.3, 0.7), (0.3, -0.7), (-0.2, 1e-3), (-0.2, -1e-3)]:
+        d.fmu.setContinuousStates((ctypes.c_double * 2)(x, v), 2)
+        f_if, f_sign, dv = d.get(["f_if", "f_sign", "der(v)"])
+        c = 0.5 * np.sign(v)
+        assert (f_if, f_sign) == (c, c)
+        assert dv == pytest.approx(-4 * x - c, rel=1e-15)
+    d.free()
+
+
+def test_sign_trap_trajectory_before_the_first_stop(fmu):
+    from scipy.integrate import solve_ivp
+    t_eval = np.linspace(0, 0.7, 15)  # v < 0 throughout: analytic check of the branch taken
+    t, y = simulate_me(fmu("Loops.SignTrap", 2), 0.7, ["x"], t_eval=t_eval)
+    sol = solve_ivp(lambda t, s: [s[1], -4 * s[0] - 0.5 * np.sign(s[1]) if s[1] != 0 else -4 * s[0] + 0.5],
+                    (0, 0.7), [1.0, 0.0], rtol=1e-12, atol=1e-14, t_eval=t_eval)
+    assert np.max(np.abs(y[:, 0] - sol.y[0])) < 1e-6
+
+
+def test_self_check_refuses_the_front_ends_folded_discontinuity(tmp_path):
+    """Without our guard the front end folds sign(v) to sign(0): the self-check must catch it."""
+    with pytest.raises(SelfCheckError) as info:
+        build([LOOPS], "Loops.SignTrap", tmp_path, guard=False)
+    err = info.value
+    assert err.file == str(LOOPS)
+    assert err.line in (_line_of(LOOPS, "f_if = if v > 0"), _line_of(LOOPS, "f_sign = c*sign(v)"))
+    assert "self-check failed" in str(err)
+    assert not list(tmp_path.glob("*.fmu"))
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_non_converging_loop_returns_an_error_status(fmu, fmi):
+    from fmpy.fmi1 import FMICallException
+    d = Driven(fmu("Loops.NoRoot", fmi), "cs", tolerance=1e-8)
+    with pytest.raises(FMICallException) as info:
+        for k in range(300):
+            d.fmu.doStep(k * 0.01, 0.01)
+    assert info.value.status == 3  # fmi2Error / fmi3Error, never OK with garbage
+    assert 1.9 <= k * 0.01 <= 2.0  # x = 3 - t reaches 1 (no real root below) at t = 2
+
+
+def test_non_converging_loop_logs_the_reason(fmu, capfd):
+    from fmpy import simulate_fmu
+    with pytest.raises(Exception):
+        simulate_fmu(str(fmu("Loops.NoRoot", 2)), fmi_type="CoSimulation", stop_time=3, output_interval=0.01,
+                     debug_logging=True, logger=None)
+    out = capfd.readouterr()
+    assert "did not converge" in out.out + out.err
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "fmus", *args], capture_output=True, text=True, cwd=ROOT)
+
+
+@pytest.mark.parametrize(("source", "model", "expect"), [
+    ("Bouncing", "Loops.Bouncing", "'when' clauses"),
+    ("Pendulum", "Loops.Pendulum", "dynamic state selection"),
+    ("Unbalanced", "Loops.Unbalanced", "unbalanced"),
+    ("UnknownClass", "Loops.UnknownClass", "NoSuchClass"),
+])
+def test_refusals_name_file_and_line(tmp_path, source, model, expect):
+    done = run_cli("build", str(LOOPS), "--model", model, "--out", str(tmp_path))
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    file, line, message = lines[0].split(":", 2)
+    assert file == str(LOOPS) and expect in message
+    text = LOOPS.read_text().splitlines()[int(line) - 1]
+    assert source in text or "when" in text or "NoSuchClass" in text
+    assert not list(tmp_path.iterdir())
+
+
+def test_syntax_error_gives_file_line_and_no_fmu(tmp_path):
+    bad = tmp_path / "Bad.mo"
+    bad.write_text("model Bad\n  Real x(start=1)\nequation\n  der(x) = -x;\nend Bad;\n")
+    out = tmp_path / "out"
+    done = run_cli("build", str(bad), "--model", "Bad", "--out", str(out))
+    assert done.returncode == 2
+    assert done.stderr.startswith(f"{bad}:3: syntax error")
+    assert len(done.stderr.strip().splitlines()) == 1
+    assert not out.exists() or not list(out.iterdir())
+
+
+def test_missing_file_and_unknown_model(tmp_path):
+    done = run_cli("build", str(tmp_path / "Nope.mo"), "--model", "Nope", "--out", str(tmp_path))
+    assert done.returncode == 2 and done.stderr.strip() == f"{tmp_path / 'Nope.mo'}: no such file or library folder"
+    done = run_cli("build", str(LOOPS), "--model", "Loops.Missing", "--out", str(tmp_path))
+    assert done.returncode == 2 and "no class named 'Loops.Missing'" in done.stderr
+    assert not list(tmp_path.glob("*.fmu"))
+
+
+def test_failed_rebuild_keeps_no_partial_fmu(tmp_path):
+    good = tmp_path / "M.mo"
+    good.write_text("model M\n  Real x(start=1, fixed=true);\nequation\n  der(x) = -x;\nend M;\n")
+    target = build([good], "M", tmp_path)
+    before = target.read_bytes()
+    good.write_text("model M\n  Real x(start=1, fixed=true);\n  Real y;\nequation\n  der(x) = -x;\nend M;\n")
+    with pytest.raises(ModelError):
+        build([good], "M", tmp_path)
+    assert target.read_bytes() == before
+    assert [p.name for p in tmp_path.iterdir() if p.suffix != ".mo"] == ["M.fmu"]
+
+
+def test_check_reports_structure():
+    done = run_cli("check", str(LOOPS), "--model", "Loops.NonlinearLoop")
+    assert done.returncode == 0, done.stderr
+    assert "1 states" in done.stdout and "nonlinear algebraic loop" in done.stdout
+    done = run_cli("check", str(LOOPS), "--model", "Loops.LinearLoop")
+    assert "linear algebraic loop (2)" in done.stdout
+
+
+def test_model_description_carries_units_descriptions_limits_and_experiment(fmu):
+    from fmpy import read_model_description
+    md = read_model_description(str(fmu("PitchTest.Axis", 2)))
+    var = {v.name: v for v in md.modelVariables}
+    assert var["frame.J"].unit == "kg.m2" and var["frame.J"].description == "Inertia about the pitch axis"
+    assert var["frame.J"].min == "0" or float(var["frame.J"].min) == 0.0
+    assert var["motor.i"].unit == "A" and var["motor.tau"].causality == "local"
+    assert var["der(frame.phi)"].derivative is var["frame.phi"]
+    assert float(md.defaultExperiment.stopTime) == 2.0 and float(md.defaultExperiment.tolerance) == 1e-8
+    assert md.modelExchange is not None and md.coSimulation is not None
+    for name in ["frame.tau_f", "frame.tau_g", "motor.w", "acc.w", "source.p.v", "f", "angle"]:
+        assert name in var  # locals and aliases are readable
+
+
+def test_locals_and_aliases_read_their_values(fmu):
+    d = Driven(fmu("PitchTest.Axis", 2), "cs", tolerance=1e-10)
+    d.set("V", 5.0)
+    for k in range(100):
+        d.fmu.doStep(k * 1e-3, 1e-3)
+    i, tau, w_motor, w_frame, tf, f_phi, angle = d.get(
+        ["motor.i", "motor.tau", "motor.w", "frame.w", "frame.tau_f", "frame.flange.phi", "angle"])
+    assert tau == pytest.approx(1.2 * i, rel=1e-14) and i != 0
+    assert w_motor == w_frame != 0
+    assert tf == pytest.approx(0.05 * w_frame + 0.3 * np.tanh(w_frame / 0.01), rel=1e-12)
+    assert f_phi == angle
+    d.free()
+
+
+def test_fmu_state_rollback(fmu):
+    d = Driven(fmu("PitchTest.Axis", 2), "cs", tolerance=1e-10)
+    d.set("V", 2.0)
+    d.fmu.doStep(0.0, 0.01)
+    saved = d.fmu.getFMUstate()
+    d.fmu.doStep(0.01, 0.01)
+    first = d.get(["angle", "motor.i"])
+    d.fmu.setFMUstate(saved)
+    d.fmu.doStep(0.01, 0.01)
+    assert np.array_equal(d.get(["angle", "motor.i"]), first)
+    d.fmu.freeFMUstate(saved)
+    d.free()
+
+
+def test_illegal_call_sequence_is_an_error_not_a_crash(fmu):
+    from fmpy.fmi1 import FMICallException
+    d = Driven(fmu("PitchTest.Axis", 2), "cs")
+    with pytest.raises(FMICallException):
+        d.set("frame.J", 2.0)  # a fixed parameter after initialization
+    d.free()
