@@ -134,7 +134,7 @@ class InnovationRatioNoise(SageHusaNoise):
     Tracking and Navigation*, Wiley, §5.4.
     """
 
-    def __init__(self, r0: float, b: float = 0.97, r_min: float | None = None, *, b_min: float = 0.5,
+    def __init__(self, r0: float, b: float = 0.97, r_min: float | None = None, *, b_min: float = 0.7,
                  threshold: float = 2.0, smoothing: float = 0.1) -> None:
         super().__init__(r0, b, r_min)
         self.b_nominal = self.b
@@ -218,7 +218,7 @@ class AdaptiveKalmanFilter(SageHusaFilter):
     name = "adaptive"
 
     def __init__(self, A, C, Q, R, x0=None, P0=None, *, offset: float = 0.0, b: float = 0.97,
-                 r_min: float | None = None, b_min: float = 0.5, threshold: float = 2.0,
+                 r_min: float | None = None, b_min: float = 0.7, threshold: float = 2.0,
                  smoothing: float = 0.1) -> None:
         self._ratio_options = {"b_min": b_min, "threshold": threshold, "smoothing": smoothing}
         super().__init__(A, C, Q, R, x0, P0, offset=offset, b=b, r_min=r_min)
