@@ -1,0 +1,3 @@
+within StabilizedPlatform;
+package Components "Mechanical and electrical parts: torque motor, transmission, friction, gimbal frames"
+end Components;

@@ -1,0 +1,5 @@
+within StabilizedPlatform.Interfaces;
+connector Flange_b "Rotational flange (open): angle and cut torque"
+  Real phi(unit="rad") "Angle of the flange";
+  flow Real tau(unit="N.m") "Cut torque in the flange (positive into the component)";
+end Flange_b;

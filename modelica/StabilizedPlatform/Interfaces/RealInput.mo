@@ -1,0 +1,2 @@
+within StabilizedPlatform.Interfaces;
+connector RealInput = input Real "Real signal input connector";

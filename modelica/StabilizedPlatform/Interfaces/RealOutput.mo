@@ -1,0 +1,2 @@
+within StabilizedPlatform.Interfaces;
+connector RealOutput = output Real "Real signal output connector";

@@ -1,0 +1,3 @@
+within StabilizedPlatform;
+package Interfaces "Connectors and partial base models"
+end Interfaces;
