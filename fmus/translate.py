@@ -277,15 +277,18 @@ def translate(fe: Frontend) -> Model:
     z0 = ca.vertcat(*[start_of(n) for n in z_names]) if z_names else ca.SX(0, 1)
     param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
 
-    # Initial equations: Newton over the free states and the loop unknowns.
-    ie = [ _sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
-    x_free = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
-    if len(ie) != len(x_free):
+    # Initial equations: Newton over the states they determine, matched structurally among
+    # the states without fixed=true; the other states keep their start values (as Modelica
+    # tools do when initial conditions are under-specified).
+    ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
+    candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
+    x_free = _match_initial(ie, x, candidates)
+    if len(x_free) != len(ie):
         eq = system.initial_equations[0]
         file, line = _where(fe, eq, "initial")
-        free = ", ".join(states[i] for i in x_free) or "none"
-        raise ModelError(f"initial system is unbalanced: {len(ie)} initial equations for {len(x_free)} "
-                         f"free states (states without fixed=true: {free})", file, line)
+        free = ", ".join(states[i] for i in candidates) or "none"
+        raise ModelError(f"initial system is over-determined: {len(ie)} initial equations can determine only "
+                         f"{len(x_free)} of the states without fixed=true ({free})", file, line)
     y = ca.vertcat(*[x[i] for i in x_free], z)
     R = ca.vertcat(*ie, r) if ie else r
 
@@ -342,6 +345,25 @@ def translate(fe: Frontend) -> Model:
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]))
+
+
+def _match_initial(equations: list[ca.SX], x: ca.SX, candidates: list[int]) -> list[int]:
+    """States solved by the initial equations: a maximum bipartite matching on dependency."""
+    depends = [[i for i in candidates if ca.depends_on(eq, x[i])] for eq in equations]
+    owner: dict[int, int] = {}
+
+    def augment(k: int, seen: set[int]) -> bool:
+        for i in depends[k]:
+            if i not in seen:
+                seen.add(i)
+                if i not in owner or augment(owner[i], seen):
+                    owner[i] = k
+                    return True
+        return False
+
+    for k in range(len(equations)):
+        augment(k, set())
+    return sorted(owner)
 
 
 def _der_unit(unit: str) -> str:
