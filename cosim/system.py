@@ -11,6 +11,7 @@ from __future__ import annotations
 import difflib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 from cosim.connections import Connection, split_ref
 from cosim.errors import ScenarioError
@@ -45,8 +46,10 @@ class System:
         Communication (base) step in nanoseconds.
     slave_steps_ns : mapping of str to int, optional
         Step of a slave; must be a whole multiple of ``step_ns`` (default: ``step_ns``).
-    feedthrough : mapping of str to bool, optional
-        Override a slave's direct feedthrough (False: no input feeds an output within a step).
+    feedthrough : mapping of str to bool or list of str, optional
+        Override a slave's direct feedthrough: False (no input feeds an output within a step),
+        True (all do) or the list of inputs that do. Needed for FMUs whose model description
+        gives no output ``dependencies`` (FMI then means: every output depends on every input).
     where : mapping of str to str, optional
         Location of each slave's declaration, for errors (``"file.toml:7"``).
     """
@@ -55,7 +58,7 @@ class System:
     connections: Sequence[Connection]
     step_ns: int
     slave_steps_ns: Mapping[str, int] = field(default_factory=dict)
-    feedthrough: Mapping[str, bool | None] = field(default_factory=dict)
+    feedthrough: Mapping[str, Any] = field(default_factory=dict)
     where: Mapping[str, str] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -134,6 +137,12 @@ class System:
         override = self.feedthrough.get(slave.name)
         if override is None:
             return slave.feedthrough_inputs()
+        if isinstance(override, (list, tuple, set, frozenset)):
+            bad = [n for n in override if n not in slave.names("input")]
+            if bad:
+                raise ScenarioError(f"direct_feedthrough of {slave.name!r} lists {bad[0]!r}, which is not an input"
+                                    f"{suggest(bad[0], slave.names('input'))}", self.where.get(slave.name))
+            return frozenset(override)
         return frozenset(slave.names("input")) if override else frozenset()
 
     def _order(self) -> list[str]:

@@ -1,0 +1,277 @@
+"""Scenario files (TOML): which slaves, how they connect, parameters, times, events, outputs.
+
+See ``docs/cosim.md`` for the format. :func:`load_scenario` parses and checks the file's
+shape (unknown keys are errors with suggestions); :func:`build` turns a :class:`Scenario`
+into a validated :class:`~cosim.system.System` and the arguments of an
+:class:`~cosim.execution.Execution`, reporting every mistake with ``file:line``.
+"""
+
+from __future__ import annotations
+
+import logging
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from cosim.connections import Connection, split_ref
+from cosim.errors import ScenarioError
+from cosim.manipulators import Event
+from cosim.slaves.base import Slave
+from cosim.sourcemap import SourceMap
+from cosim.system import System, suggest
+from cosim.timebase import to_ns
+
+__all__ = ["Scenario", "SlaveSpec", "load_scenario", "build"]
+
+log = logging.getLogger(__name__)
+
+_TOP = {"title", "description", "seed", "experiment", "slaves", "connections", "events", "outputs"}
+_EXPERIMENT = {"start_time", "stop_time", "step_size", "output_interval", "real_time"}
+_SLAVE = {"fmu", "block", "interface", "parameters", "step_size", "step_multiple", "direct_feedthrough", "solver",
+          "tolerance", "debug_logging"}
+_CONNECTION = {"from", "to", "gain", "offset", "interpolation"}
+_EVENT = {"time", "variable", "value"}
+_OUTPUTS = {"variables", "plot", "interval"}
+
+
+@dataclass
+class SlaveSpec:
+    """One ``[slaves.<name>]`` table."""
+
+    name: str
+    fmu: Path | None = None
+    block: str | None = None
+    instance: Slave | None = None
+    interface: str | None = None
+    parameters: dict[str, Any] = field(default_factory=dict)
+    step_size: float | None = None
+    step_multiple: int | None = None
+    direct_feedthrough: bool | None = None
+    solver: dict[str, Any] = field(default_factory=dict)
+    tolerance: float | None = None
+    debug_logging: bool = False
+
+
+@dataclass
+class Scenario:
+    """A parsed scenario. Build one with :func:`load_scenario` or :meth:`from_dict`."""
+
+    slaves: dict[str, SlaveSpec]
+    connections: list[Connection] = field(default_factory=list)
+    events: list[Event] = field(default_factory=list)
+    start_time: float | None = None
+    stop_time: float | None = None
+    step_size: float | None = None
+    output_interval: float | None = None
+    real_time: bool | float = False
+    outputs: list[str] | None = None
+    plot: list[str] | None = None
+    seed: int = 0
+    title: str = ""
+    path: Path | None = None
+    source: SourceMap | None = None
+
+    def where(self, *path: Any, value: Any = None) -> str | None:
+        """``file:line`` of a key path, or None for scenarios built in Python."""
+        return self.source.where(path, value) if self.source else None
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, base_dir: str | Path = ".", path: Path | None = None,
+                  source: SourceMap | None = None) -> "Scenario":
+        """Scenario from a dict with the TOML layout.
+
+        In Python a slave table may hold ``instance = <Slave>`` instead of ``fmu``/``block``.
+        """
+        base = Path(base_dir)
+        w = (lambda *p, value=None: source.where(p, value)) if source else (lambda *p, value=None: None)
+        _keys(data, _TOP, "the scenario", w())
+        exp = data.get("experiment", {})
+        _keys(exp, _EXPERIMENT, "[experiment]", w("experiment"))
+        slaves: dict[str, SlaveSpec] = {}
+        raw_slaves = data.get("slaves", {})
+        if not raw_slaves:
+            raise ScenarioError("the scenario has no [slaves.<name>] table", w())
+        for name, t in raw_slaves.items():
+            where = w("slaves", name)
+            if not isinstance(t, Mapping):
+                raise ScenarioError(f"slaves.{name} must be a table", where)
+            _keys(t, _SLAVE | {"instance"}, f"[slaves.{name}]", where)
+            kinds = [k for k in ("fmu", "block", "instance") if k in t]
+            if len(kinds) != 1:
+                raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"' or 'block = \"package.module.Class\"'", where)
+            fmu = t.get("fmu")
+            slaves[name] = SlaveSpec(
+                name, fmu=(base / fmu) if fmu else None, block=t.get("block"), instance=t.get("instance"),
+                interface=t.get("interface"), parameters=dict(t.get("parameters", {})), step_size=t.get("step_size"),
+                step_multiple=t.get("step_multiple"), direct_feedthrough=t.get("direct_feedthrough"),
+                solver=dict(t.get("solver", {})), tolerance=t.get("tolerance"), debug_logging=bool(t.get("debug_logging", False)))
+        conns = []
+        for i, c in enumerate(data.get("connections", [])):
+            where = w("connections", i, "from", value=c.get("from"))
+            _keys(c, _CONNECTION, "[[connections]]", where)
+            for key in ("from", "to"):
+                if key not in c:
+                    raise ScenarioError(f"connection needs '{key} = \"slave.variable\"'", where)
+            conns.append(Connection(c["from"], c["to"], float(c.get("gain", 1.0)), float(c.get("offset", 0.0)),
+                                    c.get("interpolation"), where))
+        events = []
+        for i, e in enumerate(data.get("events", [])):
+            where = w("events", i, "variable", value=e.get("variable"))
+            _keys(e, _EVENT, "[[events]]", where)
+            if not {"time", "variable", "value"} <= set(e):
+                raise ScenarioError("an event needs time, variable and value", where)
+            events.append(Event(_ns(e["time"], "event time", where), e["variable"], e["value"], where))
+        out = data.get("outputs", {})
+        _keys(out, _OUTPUTS, "[outputs]", w("outputs"))
+        return cls(
+            slaves=slaves, connections=conns, events=events,
+            start_time=exp.get("start_time"), stop_time=exp.get("stop_time"), step_size=exp.get("step_size"),
+            output_interval=exp.get("output_interval", out.get("interval")), real_time=exp.get("real_time", False),
+            outputs=out.get("variables"), plot=out.get("plot"), seed=int(data.get("seed", 0)),
+            title=data.get("title", path.stem if path else ""), path=path, source=source)
+
+
+def _keys(table: Mapping[str, Any], allowed: set[str], what: str, where: str | None) -> None:
+    for k in table:
+        if k not in allowed:
+            raise ScenarioError(f"unknown key {k!r} in {what}{suggest(k, sorted(allowed))}", where)
+
+
+def _ns(value: Any, what: str, where: str | None) -> int:
+    try:
+        return to_ns(value, what)
+    except (TypeError, ValueError) as exc:
+        raise ScenarioError(str(exc), where) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Read a TOML scenario; relative FMU paths are relative to the file."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"scenario file not found: {path}")
+    text = path.read_text()
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(f"invalid TOML: {exc}", str(path)) from exc
+    return Scenario.from_dict(data, base_dir=path.parent, path=path, source=SourceMap(text, str(path)))
+
+
+def _missing_fmu(spec: SlaveSpec, where: str | None) -> ScenarioError:
+    p = spec.fmu
+    hint = (f"build it with `.venv/bin/python -m fmus build MODEL.mo --model {p.stem} --out {p.parent}`"
+            f" (or `from fmus import build; build([...], '{p.stem}', '{p.parent}')`)")
+    if "fmus/build" in p.as_posix() or p.parent.name == "build":
+        hint = f"run `make fmus` (it builds the models listed in fmus/exports.toml into fmus/build), or {hint}"
+    return ScenarioError(f"FMU of slave {spec.name!r} not found: {p}; {hint}", where)
+
+
+def _make_slave(spec: SlaveSpec, scenario: Scenario) -> Slave:
+    from cosim.slaves.python_block import BlockSlave
+
+    where = scenario.where("slaves", spec.name)
+    if spec.instance is not None:
+        if not isinstance(spec.instance, Slave):
+            raise ScenarioError(f"slaves.{spec.name}.instance must be a cosim Slave", where)
+        spec.instance.name = spec.name
+        return spec.instance
+    if spec.block is not None:
+        from cosim.slaves.python_block import load_block_class
+
+        try:
+            cls = load_block_class(spec.block)
+        except ScenarioError as exc:
+            raise ScenarioError(exc.reason, scenario.where("slaves", spec.name, "block", value=spec.block)) from None
+        ctor = {k: v for k, v in spec.parameters.items() if k in cls.parameters}
+        for k in spec.parameters:
+            if k not in cls.parameters and k not in cls.inputs:
+                raise ScenarioError(f"block {spec.block} has no parameter or input {k!r}"
+                                    f"{suggest(k, [*cls.parameters, *cls.inputs])}",
+                                    scenario.where("slaves", spec.name, "parameters", k))
+        slave = BlockSlave(spec.name, cls, ctor)
+        for k, v in spec.parameters.items():
+            if k in cls.inputs and k not in cls.parameters:
+                slave.block.set(k, v)
+        return slave
+    from cosim.slaves.fmu import open_fmu
+
+    if not spec.fmu.is_file():
+        raise _missing_fmu(spec, scenario.where("slaves", spec.name, "fmu", value=None))
+    if spec.interface not in (None, "cs", "me"):
+        raise ScenarioError(f"interface must be 'cs' or 'me', got {spec.interface!r}", scenario.where("slaves", spec.name, "interface"))
+    try:
+        slave = open_fmu(spec.name, spec.fmu, spec.interface, tolerance=spec.tolerance, debug_logging=spec.debug_logging,
+                         **({"solver": spec.solver} if spec.solver else {}))
+    except ScenarioError as exc:
+        raise ScenarioError(exc.reason, where) from None
+    for k, v in spec.parameters.items():
+        var = slave.variables.get(k)
+        pw = scenario.where("slaves", spec.name, "parameters", k)
+        if var is None:
+            settable = [n for n, x in slave.variables.items() if x.is_parameter or x.causality == "input" or x.start is not None]
+            raise ScenarioError(f"{spec.fmu.name} has no variable {k!r}{suggest(k, settable)}", pw)
+        if var.causality in ("output", "independent") or (var.start is None and not var.is_parameter and var.causality != "input"):
+            raise ScenarioError(f"{k!r} of {spec.fmu.name} is {var.causality} without a start value; it cannot be set", pw)
+        if var.variability == "constant":
+            raise ScenarioError(f"{k!r} of {spec.fmu.name} is a constant", pw)
+    slave.start_values = dict(spec.parameters)
+    return slave
+
+
+def apply_overrides(scenario: Scenario, values: Mapping[str, Any]) -> None:
+    """Merge ``{"slave.var": value}`` (``--set``, ``start_values``) into slave parameters."""
+    for ref, v in values.items():
+        sname, var = split_ref(ref)
+        if sname not in scenario.slaves:
+            raise ScenarioError(f"--set {ref}: unknown slave {sname!r}{suggest(sname, list(scenario.slaves))}")
+        scenario.slaves[sname].parameters[var] = v
+
+
+def build(scenario: Scenario, *, stop_time: float | None = None, step_size: float | None = None,
+          start_time: float | None = None) -> tuple[System, dict[str, Any]]:
+    """Create the slaves and validate the system.
+
+    Returns
+    -------
+    system : System
+    settings : dict
+        ``start_ns``, ``stop_ns``, ``output_interval_ns`` and the other
+        :class:`~cosim.execution.Execution` keyword arguments taken from the scenario.
+    """
+    slaves = [_make_slave(spec, scenario) for spec in scenario.slaves.values()]
+    de = next((d for d in (s.default_experiment() for s in slaves) if d), {}) or {}
+    start = start_time if start_time is not None else scenario.start_time if scenario.start_time is not None else de.get("start", 0.0)
+    stop = stop_time if stop_time is not None else scenario.stop_time if scenario.stop_time is not None else de.get("stop")
+    step = step_size if step_size is not None else scenario.step_size if scenario.step_size is not None else de.get("step")
+    if stop is None:
+        raise ScenarioError("no stop time: set [experiment] stop_time (no FMU has a default experiment)", scenario.where("experiment"))
+    if step is None:
+        raise ScenarioError("no communication step: set [experiment] step_size", scenario.where("experiment"))
+    step_ns = _ns(step, "step_size", scenario.where("experiment", "step_size"))
+    slave_steps = {}
+    for spec in scenario.slaves.values():
+        if spec.step_size is not None and spec.step_multiple is not None:
+            raise ScenarioError(f"slave {spec.name!r}: give step_size or step_multiple, not both", scenario.where("slaves", spec.name))
+        if spec.step_size is not None:
+            slave_steps[spec.name] = _ns(spec.step_size, f"step_size of {spec.name}", scenario.where("slaves", spec.name, "step_size"))
+        elif spec.step_multiple is not None:
+            if not isinstance(spec.step_multiple, int) or spec.step_multiple < 1:
+                raise ScenarioError(f"step_multiple must be a positive integer, got {spec.step_multiple!r}",
+                                    scenario.where("slaves", spec.name, "step_multiple"))
+            slave_steps[spec.name] = spec.step_multiple * step_ns
+    feed = {n: s.direct_feedthrough for n, s in scenario.slaves.items() if s.direct_feedthrough is not None}
+    where = {n: scenario.where("slaves", n) for n in scenario.slaves}
+    where = {k: v for k, v in where.items() if v}
+    system = System(slaves, scenario.connections, step_ns, slave_steps, feed, where)
+    interval = scenario.output_interval
+    settings = dict(
+        start_ns=_ns(start, "start_time", scenario.where("experiment", "start_time")),
+        stop_ns=_ns(stop, "stop_time", scenario.where("experiment", "stop_time")),
+        output_interval_ns=_ns(interval, "output_interval", scenario.where("experiment", "output_interval")) if interval else None,
+        outputs=scenario.outputs, events=scenario.events, seed=scenario.seed, real_time=scenario.real_time,
+        outputs_where=scenario.where("outputs"),
+        info={"title": scenario.title, "scenario": str(scenario.path) if scenario.path else None},
+    )
+    return system, settings
