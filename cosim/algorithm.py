@@ -102,11 +102,20 @@ class FixedStepAlgorithm:
                 self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
 
     def transfer_all(self) -> None:
-        """Set every connected input from the published outputs, in order (at start)."""
-        for e in self.entries:
-            self._transfer(e)
-            if e.out_handle is not None:
-                self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
+        """Make inputs and outputs consistent at the start time.
+
+        Gauss–Seidel sweeps (set inputs, re-read outputs) in order, repeated until the
+        published values stop changing (at most one sweep per slave, which suffices for a
+        system without algebraic loops).
+        """
+        for _ in range(max(1, len(self.entries))):
+            before = [None if b is None else list(b) for b in self.buffers]
+            for e in self.entries:
+                self._transfer(e)
+                if e.out_handle is not None:
+                    self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
+            if self.buffers == before:
+                break
 
     def _transfer(self, e: _Entry) -> None:
         if e.plan:

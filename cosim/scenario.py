@@ -86,9 +86,9 @@ class Scenario:
         """
         base = Path(base_dir)
         w = (lambda *p, value=None: source.where(p, value)) if source else (lambda *p, value=None: None)
-        _keys(data, _TOP, "the scenario", w())
+        _keys(data, _TOP, "the scenario", lambda k: w(k))
         exp = data.get("experiment", {})
-        _keys(exp, _EXPERIMENT, "[experiment]", w("experiment"))
+        _keys(exp, _EXPERIMENT, "[experiment]", lambda k: w("experiment", k))
         slaves: dict[str, SlaveSpec] = {}
         raw_slaves = data.get("slaves", {})
         if not raw_slaves:
@@ -97,7 +97,7 @@ class Scenario:
             where = w("slaves", name)
             if not isinstance(t, Mapping):
                 raise ScenarioError(f"slaves.{name} must be a table", where)
-            _keys(t, _SLAVE | {"instance"}, f"[slaves.{name}]", where)
+            _keys(t, _SLAVE | {"instance"}, f"[slaves.{name}]", lambda k, name=name: w("slaves", name, k))
             kinds = [k for k in ("fmu", "block", "instance") if k in t]
             if len(kinds) != 1:
                 raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"' or 'block = \"package.module.Class\"'", where)
@@ -124,7 +124,7 @@ class Scenario:
                 raise ScenarioError("an event needs time, variable and value", where)
             events.append(Event(_ns(e["time"], "event time", where), e["variable"], e["value"], where))
         out = data.get("outputs", {})
-        _keys(out, _OUTPUTS, "[outputs]", w("outputs"))
+        _keys(out, _OUTPUTS, "[outputs]", lambda k: w("outputs", k))
         return cls(
             slaves=slaves, connections=conns, events=events,
             start_time=exp.get("start_time"), stop_time=exp.get("stop_time"), step_size=exp.get("step_size"),
@@ -133,10 +133,12 @@ class Scenario:
             title=data.get("title", path.stem if path else ""), path=path, source=source)
 
 
-def _keys(table: Mapping[str, Any], allowed: set[str], what: str, where: str | None) -> None:
+def _keys(table: Mapping[str, Any], allowed: set[str], what: str, where: Any) -> None:
+    """Reject unknown keys; ``where(key)`` (or a fixed string) locates the offending line."""
     for k in table:
         if k not in allowed:
-            raise ScenarioError(f"unknown key {k!r} in {what}{suggest(k, sorted(allowed))}", where)
+            loc = where(k) if callable(where) else where
+            raise ScenarioError(f"unknown key {k!r} in {what}{suggest(k, sorted(allowed))}", loc)
 
 
 def _ns(value: Any, what: str, where: str | None) -> int:
@@ -261,6 +263,11 @@ def build(scenario: Scenario, *, stop_time: float | None = None, step_size: floa
                 raise ScenarioError(f"step_multiple must be a positive integer, got {spec.step_multiple!r}",
                                     scenario.where("slaves", spec.name, "step_multiple"))
             slave_steps[spec.name] = spec.step_multiple * step_ns
+        if spec.name in slave_steps and slave_steps[spec.name] % step_ns:
+            raise ScenarioError(
+                f"step {spec.step_size} s of slave {spec.name!r} is not a whole multiple of the communication step "
+                f"{step_ns / 1e9:.9g} s (set [experiment] step_size to a divisor, or use step_multiple)",
+                scenario.where("slaves", spec.name, "step_size"))
     feed = {n: s.direct_feedthrough for n, s in scenario.slaves.items() if s.direct_feedthrough is not None}
     where = {n: scenario.where("slaves", n) for n in scenario.slaves}
     where = {k: v for k, v in where.items() if v}
