@@ -48,18 +48,24 @@ class WhiteNoise(PythonBlock):
         self.values = dict(self.outputs)
         self._names = names
 
+    _BATCH = 1024  # samples drawn per channel at once (the stream depends only on the seed)
+
     def initialize(self, t0: float) -> None:
         self._rng = np.random.Generator(np.random.PCG64(self.p["seed"]))
+        self._batch: list[list[float]] = []
         self._draw(None)
 
     def _draw(self, dt: float | None) -> None:
         p = self.p
         sigma = p["sigma"]
         if p["psd"] is not None and dt:
-            sigma = float(np.sqrt(p["psd"] / dt))
-        x = p["mean"] + sigma * self._rng.standard_normal(len(self._names))
-        for n, v in zip(self._names, x.tolist()):
-            self.values[n] = v
+            sigma = (p["psd"] / dt) ** 0.5
+        if not self._batch:
+            self._batch = self._rng.standard_normal((self._BATCH, len(self._names))).tolist()[::-1]
+        z = self._batch.pop()
+        mean, values = p["mean"], self.values
+        for n, v in zip(self._names, z):
+            values[n] = mean + sigma * v
 
     def step(self, t: float, dt: float) -> None:
         self._draw(dt)
