@@ -60,7 +60,10 @@ class ScheduledEvents:
                 raise ScenarioError(f"event sets {ev.variable!r}, which is {var.causality!r}; only inputs and tunable "
                                     "parameters can be set", ev.where)
             _check_value(ev, var.type)
-            if not start_ns <= ev.time_ns <= stop_ns:
+            if ev.time_ns > stop_ns:  # e.g. a shortened run (--stop-time): not an error
+                log.info("event %s = %r at %s is after the stop time; ignored", ev.variable, ev.value, format_seconds(ev.time_ns))
+                continue
+            if not start_ns <= ev.time_ns:
                 raise ScenarioError(f"event time {format_seconds(ev.time_ns)} is outside the run "
                                     f"[{format_seconds(start_ns)}, {format_seconds(stop_ns)}]", ev.where)
             if (ev.time_ns - start_ns) % h:
