@@ -37,9 +37,9 @@ model ThreeAxisPlatform "Three-gimbal platform (roll outer, pitch middle, azimut
   Real nn_b[3](each unit="1") "North direction in base axes";
   Real dn_a[3](each unit="1") "Down direction in azimuth-frame axes";
   Real nn_a[3](each unit="1") "North direction in azimuth-frame axes";
-  Components.GimbalLink rollGimbal(e1=1, e2=0, e3=0, Jxx=1.2, Jyy=1.5, Jzz=2.0, m=15, rz=0.005, gamma0=roll0) "Outer gimbal (roll), axis = base x";
-  Components.GimbalLink pitchGimbal(e1=0, e2=1, e3=0, Jxx=0.8, Jyy=0.6, Jzz=1.0, m=12, rz=0.001, gamma0=pitch0) "Middle gimbal (pitch), axis = roll-frame y";
-  Components.GimbalLink azimuthGimbal(e1=0, e2=0, e3=1, Jxx=1.6, Jyy=1.6, Jzz=1.2, m=45, rz=0.002, gamma0=azimuth0) "Inner gimbal (azimuth) with camera, axis = pitch-frame z";
+  Components.RollGimbal rollGimbal(Jxx=1.2, Jyy=1.5, Jzz=2.0, m=15, rz=0.005, gamma0=roll0) "Outer gimbal (roll), axis = base x";
+  Components.PitchGimbal pitchGimbal(Jxx=0.8, Jyy=0.6, Jzz=1.0, m=12, rz=0.001, gamma0=pitch0) "Middle gimbal (pitch), axis = roll-frame y";
+  Components.AzimuthGimbal azimuthGimbal(Jxx=1.6, Jyy=1.6, Jzz=1.2, m=45, rz=0.002, gamma0=azimuth0) "Inner gimbal (azimuth) with camera, axis = pitch-frame z";
   Sources.SignalVoltage ampRoll "Roll motor drive";
   Sources.SignalVoltage ampPitch "Pitch motor drive";
   Sources.SignalVoltage ampAzimuth "Azimuth motor drive";
@@ -80,10 +80,13 @@ equation
   rollGimbal.f_p[1] = ax_b - g*dn_b[1];
   rollGimbal.f_p[2] = ay_b - g*dn_b[2];
   rollGimbal.f_p[3] = az_b - g*dn_b[3];
+  for i in 1:6 loop
+    azimuthGimbal.Ia_c[i] = 0;
+  end for;
   for i in 1:3 loop
     rollGimbal.dn_p[i] = dn_b[i];
     rollGimbal.nn_p[i] = nn_b[i];
-    azimuthGimbal.M_c[i] = 0;
+    azimuthGimbal.pa_c[i] = 0;
     dn_a[i] = azimuthGimbal.dn[i];
     nn_a[i] = azimuthGimbal.nn[i];
   end for;
@@ -92,13 +95,15 @@ equation
   connect(pitchGimbal.f_p, rollGimbal.f);
   connect(pitchGimbal.dn_p, rollGimbal.dn);
   connect(pitchGimbal.nn_p, rollGimbal.nn);
-  connect(rollGimbal.M_c, pitchGimbal.M_p);
+  connect(rollGimbal.Ia_c, pitchGimbal.Ia_p);
+  connect(rollGimbal.pa_c, pitchGimbal.pa_p);
   connect(azimuthGimbal.w_p, pitchGimbal.w);
   connect(azimuthGimbal.dw_p, pitchGimbal.dw);
   connect(azimuthGimbal.f_p, pitchGimbal.f);
   connect(azimuthGimbal.dn_p, pitchGimbal.dn);
   connect(azimuthGimbal.nn_p, pitchGimbal.nn);
-  connect(pitchGimbal.M_c, azimuthGimbal.M_p);
+  connect(pitchGimbal.Ia_c, azimuthGimbal.Ia_p);
+  connect(pitchGimbal.pa_c, azimuthGimbal.pa_p);
   // drives: amplifier -> motor -> gimbal flange, bearing friction across each axis
   connect(ampRoll.v_in, u_roll);
   connect(ampPitch.v_in, u_pitch);
