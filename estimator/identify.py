@@ -105,10 +105,12 @@ class ArimaModel:
 
     @classmethod
     def from_dict(cls, data: dict) -> ArimaModel:
-        try:
-            return cls(**{**data, "order": _check_order(data["order"])})
-        except (KeyError, TypeError) as exc:
-            raise ModelError(f"not an ARIMA model description: {exc}") from None
+        """Read :meth:`to_dict` output (or ``identify --json``; other keys are ignored)."""
+        known = {k: v for k, v in data.items() if k in cls.__dataclass_fields__}
+        missing = sorted({"order", "ar", "ma", "sigma2"} - set(known))
+        if missing:
+            raise ModelError(f"not an ARIMA model description: missing {', '.join(missing)}")
+        return cls(**{**known, "order": _check_order(known["order"])})
 
 
 def fit_arima(y, order, *, measurement_error: bool = False, rate: float | None = None) -> ArimaModel:
