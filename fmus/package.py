@@ -17,7 +17,10 @@ __all__ = ["RUNTIME", "compile_library", "platform_folder", "write_fmu"]
 
 RUNTIME = Path(__file__).parent / "runtime"
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
-_CFLAGS = ["-shared", "-fPIC", "-O2", "-std=gnu99", "-Wall", "-Wno-unused-variable", "-Wno-unused-function"]
+# Hidden visibility + -Bsymbolic: only the FMI functions are exported, so several of our FMUs
+# loaded in one process never bind to each other's MODEL table or CasADi functions.
+_CFLAGS = ["-shared", "-fPIC", "-O2", "-std=gnu99", "-fvisibility=hidden", "-Wl,-Bsymbolic",
+           "-Wall", "-Wno-unused-variable", "-Wno-unused-function"]
 
 
 def platform_folder(fmi_version: int) -> str:

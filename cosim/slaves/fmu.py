@@ -10,7 +10,9 @@ and the last one is attached to a :class:`~cosim.errors.SlaveError`.
 from __future__ import annotations
 
 import ctypes
+import itertools
 import logging
+import weakref
 import shutil
 import tempfile
 from collections.abc import Mapping, Sequence
@@ -26,6 +28,52 @@ __all__ = ["FmuSlave", "open_fmu", "read_interface"]
 log = logging.getLogger(__name__)
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+
+# fmpy's FMI 2 logger proxy (it formats the printf arguments in C) keeps ONE process-wide
+# pointer to the Python logger last registered. A per-slave Python callback would dangle
+# once its slave is gone and crash the next FMU that logs, so every slave registers this
+# one router, which never dies, and finds its slave through componentEnvironment.
+_ROUTES: dict[int, weakref.ref] = {}
+_next_route = itertools.count(1)
+
+
+def _route2(env, instance_name, status, category, message) -> None:
+    target = _ROUTES.get(env or 0)
+    slave = target() if target else None
+    if slave is not None:
+        slave._record_log(status, category, message)
+    else:
+        text = (message or b"").decode("utf-8", "replace")
+        log.log(logging.WARNING if status else logging.DEBUG, "FMU %s: %s",
+                (instance_name or b"").decode("utf-8", "replace"), text)
+
+
+_ROUTER2 = None
+
+
+def _fmi2_callbacks(slave: FmuSlave):
+    """Callbacks for one FMI 2 instance, logging through the process-wide router."""
+    global _ROUTER2
+    from fmpy import calloc, free
+    from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions,
+                           fmi2CallbackLoggerTYPE)
+
+    if _ROUTER2 is None:
+        _ROUTER2 = fmi2CallbackLoggerTYPE(_route2)
+    key = next(_next_route)
+    _ROUTES[key] = weakref.ref(slave)
+    cb = fmi2CallbackFunctions()
+    cb.logger = _ROUTER2
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+    cb.componentEnvironment = key
+    try:
+        from fmpy.logging import addLoggerProxy
+
+        addLoggerProxy(ctypes.byref(cb))
+    except Exception as exc:  # without the proxy, messages keep their printf placeholders
+        log.debug("no fmpy logger proxy: %s", exc)
+    return cb
 
 
 def read_interface(path: str | Path):
@@ -137,9 +185,6 @@ class FmuSlave(Slave):
             raise ScenarioError(f"{self.path.name} has no {'Co-Simulation' if kind == 'cs' else 'Model Exchange'} interface")
         return iface.modelIdentifier
 
-    def _log2(self, env, instance_name, status, category, message) -> None:
-        self._record_log(status, category, message)
-
     def _log3(self, env, status, category, message) -> None:
         self._record_log(status, category, message)
 
@@ -165,21 +210,7 @@ class FmuSlave(Slave):
         self.fmu = cls(guid=guid, unzipDirectory=unzip, modelIdentifier=self._model_identifier(kind), instanceName=self.name)
         try:
             if self.fmi_version == 2:
-                from fmpy import calloc, free
-                from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                                       fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-
-                cb = fmi2CallbackFunctions()
-                cb.logger = fmi2CallbackLoggerTYPE(self._log2)
-                cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-                cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-                try:
-                    from fmpy.logging import addLoggerProxy
-
-                    addLoggerProxy(ctypes.byref(cb))
-                except Exception as exc:  # without the proxy, messages keep their printf placeholders
-                    log.debug("no fmpy logger proxy: %s", exc)
-                self._callbacks = cb
+                cb = self._callbacks = _fmi2_callbacks(self)
                 self.fmu.instantiate(callbacks=cb, loggingOn=self.debug_logging)
             else:
                 self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3)

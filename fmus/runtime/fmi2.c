@@ -13,9 +13,18 @@ typedef struct {
     char name[256];
 } Fmi2;
 
+/* The message goes as the format string itself, with '%' doubled, so importers that do not
+ * expand printf arguments (ctypes callbacks without a C proxy) still read the full text. */
 static void log2(void *env, int status, const char *category, const char *message) {
     Fmi2 *f = env;
-    if (f->cb.logger) f->cb.logger(f->cb.componentEnvironment, f->name, (fmi2Status)status, category, "%s", message);
+    char escaped[4096];
+    size_t i = 0;
+    for (; *message && i + 2 < sizeof escaped; message++) {
+        if (*message == '%') escaped[i++] = '%';
+        escaped[i++] = *message;
+    }
+    escaped[i] = 0;
+    if (f->cb.logger) f->cb.logger(f->cb.componentEnvironment, f->name, (fmi2Status)status, category, escaped);
 }
 
 #define C2(c) ((Fmi2 *)(c))

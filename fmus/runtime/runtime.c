@@ -528,7 +528,7 @@ static void check_logger(void *env, int status, const char *category, const char
 
 /* Evaluate the model at one point exactly as the FMU does: p (in: independent values,
  * out: bound), x, u, t in; dx, w, dv out. Returns an RT_ status; message() says why. */
-int fmus_evaluate(double t, double *p, const double *x, const double *u, double *dx, double *w, double *dv) {
+__attribute__((visibility("default"))) int fmus_evaluate(double t, double *p, const double *x, const double *u, double *dx, double *w, double *dv) {
     Instance *c = rt_instantiate("selfcheck", 0, check_logger, NULL, 0);
     int status, i;
     if (!c) return RT_FATAL;
@@ -555,4 +555,4 @@ int fmus_evaluate(double t, double *p, const double *x, const double *u, double 
     return status;
 }
 
-const char *fmus_message(void) { return check_message; }
+__attribute__((visibility("default"))) const char *fmus_message(void) { return check_message; }
