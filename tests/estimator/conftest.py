@@ -6,10 +6,7 @@ import numpy as np
 import pytest
 from statsmodels.tsa.arima_process import arma_generate_sample
 
-#: The ARMA(3,1) used throughout: roots of 1 - 0.6L + 0.4L^2 - 0.3L^3 have modulus ~1.5 (stationary),
-#: theta = 0.5 (invertible). statsmodels' sign convention.
-AR = (0.6, -0.4, 0.3)
-MA = (0.5,)
+from estimator_testdata import AR, MA
 
 
 def _arma_sample(n: int, seed: int, *, ar=AR, ma=MA, scale: float = 1.0) -> np.ndarray:

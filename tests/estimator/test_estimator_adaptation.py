@@ -14,7 +14,7 @@ from estimator.adaptive import AdaptiveKalmanFilter, SageHusaFilter
 from estimator.kalman import KalmanFilter
 from estimator.statespace import arima_state_space
 
-from conftest import AR, MA
+from estimator_testdata import AR, MA
 
 S2, R1, R2 = 1e-4, 1e-2, 1e-1
 N, STEP, SEEDS = 6000, 3000, range(30)

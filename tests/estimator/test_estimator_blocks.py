@@ -9,7 +9,7 @@ from estimator.blocks import AdaptiveKalmanBlock, KalmanFilterBlock, SageHusaBlo
 from estimator.errors import ModelError
 from estimator.statespace import arima_state_space
 
-from conftest import AR, MA
+from estimator_testdata import AR, MA
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ from estimator.errors import DataError, ModelError
 from estimator.kalman import KalmanFilter
 from estimator.statespace import arima_state_space
 
-from conftest import AR, MA
+from estimator_testdata import AR, MA
 
 FILTERS = [KalmanFilter, SageHusaFilter, AdaptiveKalmanFilter]
 

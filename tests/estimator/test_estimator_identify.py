@@ -15,7 +15,7 @@ from estimator.errors import DataError, ModelError
 from estimator.identify import fit_arima, identify, min_samples
 from estimator.series import Series
 
-from conftest import AR, MA
+from estimator_testdata import AR, MA
 
 SEEDS = range(4)
 N = 1500

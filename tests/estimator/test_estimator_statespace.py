@@ -6,7 +6,7 @@ from estimator.errors import ModelError
 from estimator.kalman import KalmanFilter
 from estimator.statespace import StateSpace, arima_state_space, observer_form
 
-from conftest import AR, MA
+from estimator_testdata import AR, MA
 
 
 def test_stationary_arma_matrices_equal_statsmodels():
