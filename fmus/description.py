@@ -102,7 +102,10 @@ def _fmi2(model: Model, token: str) -> str:
     for tag, group in (("Outputs", outputs), ("Derivatives", derivs), ("InitialUnknowns", _initial_unknowns(model))):
         if group:
             lines.append(f"    <{tag}>")
-            lines += [f'      <Unknown index="{v.vr + 1}"/>' for v in group]
+            for v in group:
+                deps = model.dependencies.get(v.vr) if tag != "InitialUnknowns" else None
+                extra = "" if deps is None else f' dependencies="{" ".join(str(d + 1) for d in deps)}"'
+                lines.append(f'      <Unknown index="{v.vr + 1}"{extra}/>')
             lines.append(f"    </{tag}>")
     lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)
@@ -130,8 +133,12 @@ def _fmi3(model: Model, token: str) -> str:
         lines.append(f"    <Float64 {attrs} {real}/>" if real else f"    <Float64 {attrs}/>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
-    lines += [f'    <Output valueReference="{v.vr}"/>' for v in model.variables if v.causality == "output"]
-    lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"/>' for v in model.variables if v.segment == "dx"]
+    def deps(v: Variable) -> str:
+        return f' dependencies="{" ".join(map(str, model.dependencies[v.vr]))}"' if v.vr in model.dependencies else ""
+
+    lines += [f'    <Output valueReference="{v.vr}"{deps(v)}/>' for v in model.variables if v.causality == "output"]
+    lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"{deps(v)}/>'
+              for v in model.variables if v.segment == "dx"]
     lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in _initial_unknowns(model)]
     lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)

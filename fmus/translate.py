@@ -80,6 +80,8 @@ class Model:
     check_labels: list[str] = field(default_factory=list)
     origin: tuple[str, int] = ("", 0)
     """Where the model class is declared (file, line), for errors without a better place."""
+    dependencies: dict[int, list[int]] = field(default_factory=dict)
+    """vr of each output and derivative → vrs of the states and inputs it reads."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w"]
@@ -341,10 +343,44 @@ def translate(fe: Frontend) -> Model:
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names)
+    dependencies = _dependencies(variables, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars),
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
-                 z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]))
+                 z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
+                 dependencies)
+
+
+def _dependencies(variables: list[Variable], dx: ca.SX, w: ca.SX, x: ca.SX, u: ca.SX, z: ca.SX,
+                  r: ca.SX) -> dict[int, list[int]]:
+    """Structural dependencies of outputs and derivatives on states and inputs (by vr).
+
+    A variable that reads a nonlinear-loop unknown depends on everything the loop reads.
+    """
+    known = ca.vertcat(x, u)
+    known_vr = [v.vr for v in variables if v.segment in ("x", "u")]
+    loop = set(ca.jacobian(r, known).sparsity().get_col()) if z.numel() else set()
+
+    def reads(expr: ca.SX) -> set[int]:
+        direct = set(ca.jacobian(expr, known).sparsity().get_col())
+        if z.numel() and ca.depends_on(expr, z):
+            direct |= loop
+        return direct
+
+    out: dict[int, list[int]] = {}
+    index = {seg: [v for v in variables if v.segment == seg] for seg in ("x", "dx", "w")}
+    for v in variables:
+        if v.segment == "dx":
+            expr = dx[index["dx"].index(v)]
+        elif v.segment == "w" and v.causality == "output":
+            expr = w[index["w"].index(v)]
+        elif v.segment == "x" and v.causality == "output":
+            out[v.vr] = [v.vr]
+            continue
+        else:
+            continue
+        out[v.vr] = sorted(known_vr[k] for k in reads(expr))
+    return out
 
 
 def _match_initial(equations: list[ca.SX], x: ca.SX, candidates: list[int]) -> list[int]:

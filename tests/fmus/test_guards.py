@@ -177,6 +177,10 @@ def test_model_description_carries_units_descriptions_limits_and_experiment(fmu)
     assert md.modelExchange is not None and md.coSimulation is not None
     for name in ["frame.tau_f", "frame.tau_g", "motor.w", "acc.w", "source.p.v", "f", "angle"]:
         assert name in var  # locals and aliases are readable
+    deps = {u.variable.name: {d.name for d in u.dependencies} for u in md.outputs}
+    # r*der(w) feeds the disturbance torque straight through; the voltage acts via the current
+    assert deps["f"] == {"motor.i", "frame.phi", "frame.w", "tau_d"}
+    assert deps["angle"] == {"frame.phi"}
 
 
 def test_locals_and_aliases_read_their_values(fmu):
