@@ -123,31 +123,31 @@ def _experiment(cls: ir.Class) -> Experiment:
     )
 
 
-def _located(sources: Sources, message: str, fallback: str) -> ModelError:
+def _located(sources: Sources, message: str, fallback: str, scope: str) -> ModelError:
     """A front-end message turned into ``file:line: message``, locating a quoted name in it."""
     match = re.search(r"(\S+\.mo):(\d+)", message)
     if match:
         return ModelError(message, match.group(1), int(match.group(2)))
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
-    file, line = sources.locate(quoted[0].split(".")[-1].split("[")[0])
+    file, line = sources.locate(quoted[0], scope)
     return ModelError(message, file, line)
 
 
 def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
     if flat.whens:
-        file, line = sources.locate("when")
+        file, line = sources.locate("when", model)
         raise ModelError("'when' clauses (events, reinit) are not supported yet", file, line)
     if flat.asserts:
         span = getattr(flat.asserts[0], "span", None)
-        file, line = (span.file, span.line) if span else sources.locate("assert")
+        file, line = (span.file, span.line) if span else sources.locate("assert", model)
         raise ModelError("'assert' is not supported yet", file, line)
     for var in flat.variables:
         if var.variability == "discrete" or (var.base_type != "Real" and not var.is_constant):
-            file, line = sources.locate(var.name.split(".")[-1].split("[")[0])
+            file, line = sources.locate(var.name, model)
             kind = "discrete" if var.variability == "discrete" else f"{var.base_type} (non-parameter)"
             raise ModelError(f"{kind} variable {var.name!r} is not supported yet (no events)", file, line)
         if var.base_type == "String":
-            file, line = sources.locate(var.name.split(".")[-1])
+            file, line = sources.locate(var.name, model)
             raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
 
 
@@ -190,7 +190,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     try:
         flat = flatten(sources.program, model)
     except FlattenError as exc:
-        raise _located(sources, str(exc), model) from None
+        raise _located(sources, str(exc), model, model) from None
     _refuse_unsupported(flat, sources, model)
     if guard:
         equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
@@ -204,6 +204,6 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     try:
         system = causalize(flat)
     except CausalizationError as exc:
-        raise _located(sources, str(exc), model) from None
+        raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources)

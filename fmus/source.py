@@ -26,15 +26,38 @@ class Sources:
     program: ir.Program
     texts: dict[str, str]
 
-    def locate(self, word: str) -> tuple[str, int]:
-        """First ``(file, line)`` whose text contains ``word`` as a whole token."""
+    def locate(self, word: str, scope: str | None = None) -> tuple[str, int]:
+        """``(file, line)`` of ``word`` as a whole token in code (not in strings or comments).
+
+        ``word`` may be a flat variable name (``frame.tau[2]``): its last part is searched.
+
+        With ``scope`` (a qualified class name) the class's own lines are searched first, so
+        a name common in a library is found where the model at hand uses it.
+        """
+        word = word.split(".")[-1].split("[")[0]  # a flat variable name: its own last part
         pattern = re.compile(rf"(?<![\w.]){re.escape(word)}(?!\w)")
+        if scope:
+            short = scope.split(".")[-1]
+            start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record)\s+{re.escape(short)}\b")
+            end = re.compile(rf"^\s*end\s+{re.escape(short)}\s*;")
+            for file, text in self.texts.items():
+                inside = False
+                for number, line in enumerate(text.splitlines(), 1):
+                    inside = inside or bool(start.search(line))
+                    if inside and pattern.search(_code(line)):
+                        return file, number
+                    if inside and end.search(line):
+                        break
         for file, text in self.texts.items():
             for number, line in enumerate(text.splitlines(), 1):
-                code = line.split("//", 1)[0]
-                if pattern.search(code):
+                if pattern.search(_code(line)):
                     return file, number
         return next(iter(self.texts), "<no source>"), 0
+
+
+def _code(line: str) -> str:
+    """The line without comments and string literals."""
+    return re.sub(r'"(?:[^"\\]|\\.)*"', '""', line.split("//", 1)[0])
 
 
 def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:

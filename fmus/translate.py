@@ -119,7 +119,7 @@ def _where(fe: Frontend, node: object, word: str) -> tuple[str, int]:
     span = getattr(node, "span", None)
     if span is not None:
         return span.file, span.line
-    return fe.sources.locate(word.split(".")[-1].split("[")[0])
+    return fe.sources.locate(word, fe.model)
 
 
 def _sx(fe: Frontend, expr: ir.Expr, env: Mapping[str, ca.SX], origin: object, der=None) -> ca.SX:
@@ -152,6 +152,11 @@ def _parameters(fe: Frontend, params: list[FlatVariable]) -> tuple[ca.SX, ca.SX,
     index = {v.name: i for i, v in enumerate(params)}
     bound: dict[str, ca.SX] = {}
     resolving: set[str] = set()
+    for v in params:
+        if isinstance(v.binding, ir.Array):  # the modifier sits on the component's declaration
+            file, line = fe.sources.locate(v.name.split(".")[0], fe.model)
+            raise ModelError(f"array modifier on {v.name!r}: the front end binds the whole array to each "
+                             f"element; give the elements one by one or set the default in the class", file, line)
     independent = [_literal(v.binding) is not None or v.binding is None for v in params]
 
     class Bound(Mapping[str, ca.SX]):
@@ -161,7 +166,7 @@ def _parameters(fe: Frontend, params: list[FlatVariable]) -> tuple[ca.SX, ca.SX,
                 return p[i]
             if name not in bound:
                 if name in resolving:
-                    file, line = fe.sources.locate(name.split(".")[-1])
+                    file, line = fe.sources.locate(name, fe.model)
                     raise ModelError(f"parameter {name!r} is defined in terms of itself", file, line)
                 resolving.add(name)
                 bound[name] = _sx(fe, params[i].binding, self, params[i], None)
@@ -197,7 +202,7 @@ def translate(fe: Frontend) -> Model:
     inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant]
     if any(v.fixed is False for v in params):
         v = next(v for v in params if v.fixed is False)
-        file, line = fe.sources.locate(v.name.split(".")[-1])
+        file, line = fe.sources.locate(v.name, fe.model)
         raise ModelError(f"parameter {v.name!r} with fixed=false (computed at initialization) is not supported", file, line)
 
     t = ca.SX.sym("t")
@@ -246,19 +251,22 @@ def translate(fe: Frontend) -> Model:
     local_vars = [v for v in flat.variables if not v.is_constant and v.causality != "input" and v.name not in set(states)]
     w = ca.vertcat(*[value(v.name, None) for v in local_vars]) if local_vars else ca.SX(0, 1)
 
-    # der(v) of non-states in the flat equations: from the front end's der_ names, else chain rule.
-    state_index = {s: i for i, s in enumerate(states)}
+    # der(v) of non-states in the flat equations, by the chain rule on the generated graph and
+    # never from the front end's own der_ aliases (it silently drops der(input) terms there).
+    # Loop unknowns move with the states implicitly: dz/dt = -(dr/dz)^-1 (dr/dx dx/dt + dr/dt).
     der_names = sorted({n for e in flat.equations for n in _der_targets(e)} - set(states))
+    dz = ca.solve(ca.jacobian(r, z), -(ca.mtimes(ca.jacobian(r, x), dx) + ca.jacobian(r, t))) if z.numel() else z
     dv_list = []
     for name in der_names:
-        try:
-            dv_list.append(env["der_" + name])
-        except KeyError:
-            expr = value(name, None)
-            if ca.depends_on(expr, ca.vertcat(u, z)):
-                file, line = fe.sources.locate(name.split(".")[-1])
-                raise ModelError(f"der({name}) of a variable that depends on inputs or a nonlinear loop cannot be verified", file, line) from None
-            dv_list.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t))
+        expr = value(name, None)
+        if u.numel() and ca.depends_on(expr, u):
+            used = [v.name for i, v in enumerate(inputs) if ca.depends_on(expr, u[i])]
+            file, line = fe.sources.locate(name, fe.model)
+            raise ModelError(f"der({name}) needs the time derivative of input(s) {', '.join(used)}, which an FMU "
+                             f"does not receive: make that derivative an input too, or restate the equations",
+                             file, line)
+        dv_list.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t)
+                       + (ca.mtimes(ca.jacobian(expr, z), dz) if z.numel() else 0))
     dv = ca.vertcat(*dv_list) if dv_list else ca.SX(0, 1)
 
     # Start values: states and loop guesses, as functions of (bound) parameters.
@@ -272,7 +280,7 @@ def translate(fe: Frontend) -> Model:
         try:
             return to_sx(var.start, penv)
         except UnsupportedExpression as exc:
-            file, line = fe.sources.locate(name.split(".")[-1])
+            file, line = fe.sources.locate(name, fe.model)
             raise ModelError(f"start value of {name!r} must depend on parameters only ({exc})", file, line) from None
 
     x0 = ca.vertcat(*[start_of(s) for s in states]) if states else ca.SX(0, 1)
@@ -318,7 +326,7 @@ def translate(fe: Frontend) -> Model:
     def add(var: FlatVariable | None, name: str, segment: str, causality: str, variability: str,
             initial: str | None, start: float | None, derivative_of: int | None = None) -> None:
         variables.append(Variable(
-            name=name, vr=len(variables), segment=segment, causality=causality, variability=variability,
+            name=name.replace(", ", ","), vr=len(variables), segment=segment, causality=causality, variability=variability,
             initial=initial, start=start, unit=var.unit if var else "", description=var.comment if var else "",
             minimum=_float(var.minimum) if var else None, maximum=_float(var.maximum) if var else None,
             nominal=_float(var.nominal) if var else None, derivative_of=derivative_of))

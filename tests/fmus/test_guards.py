@@ -18,7 +18,7 @@ LOOPS = MODELS / "Loops.mo"
 ROOT = Path(__file__).parents[2]
 
 ALL = ["PitchTest.Axis", "Loops.Gear", "Loops.LinearLoop", "Loops.NonlinearLoop", "Loops.NoRoot",
-       "Loops.Arrays", "Loops.SignTrap", "Loops.InitSteady"]
+       "Loops.Arrays", "Loops.SignTrap", "Loops.InitSteady", "Loops.Matrix2D"]
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -109,10 +109,12 @@ def run_cli(*args):
 
 
 @pytest.mark.parametrize(("source", "model", "expect"), [
-    ("Bouncing", "Loops.Bouncing", "'when' clauses"),
-    ("Pendulum", "Loops.Pendulum", "dynamic state selection"),
-    ("Unbalanced", "Loops.Unbalanced", "unbalanced"),
-    ("UnknownClass", "Loops.UnknownClass", "NoSuchClass"),
+    ("when h < 0", "Loops.Bouncing", "'when' clauses"),
+    ("model Pendulum", "Loops.Pendulum", "dynamic state selection"),
+    ("model Unbalanced", "Loops.Unbalanced", "unbalanced"),
+    ("NoSuchClass thing;", "Loops.UnknownClass", "NoSuchClass"),
+    ("Real w(start=0);", "Loops.InputDerivative", "needs the time derivative of input(s) wb"),
+    ("Link b(e={1, 0, 0});", "Loops.ArrayModifier", "array modifier on 'b.e[1]'"),
 ])
 def test_refusals_name_file_and_line(tmp_path, source, model, expect):
     done = run_cli("build", str(LOOPS), "--model", model, "--out", str(tmp_path))
@@ -121,8 +123,7 @@ def test_refusals_name_file_and_line(tmp_path, source, model, expect):
     assert len(lines) == 1, done.stderr
     file, line, message = lines[0].split(":", 2)
     assert file == str(LOOPS) and expect in message
-    text = LOOPS.read_text().splitlines()[int(line) - 1]
-    assert source in text or "when" in text or "NoSuchClass" in text
+    assert source in LOOPS.read_text().splitlines()[int(line) - 1]  # the line the problem is on
     assert not list(tmp_path.iterdir())
 
 

@@ -161,4 +161,28 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
   equation
     der(x) = -x;
   end UnknownClass;
+  model InputDerivative "der(w) with w = der(phi) + wb needs der(wb): refused (the front end drops it)"
+    input Real wb;
+    Real phi(start=0);
+    Real w(start=0);
+  equation
+    der(phi) = w - wb;
+    der(w) = -phi;
+  end InputDerivative;
+  model ArrayModifier "A whole-array modifier on a component"
+    model Link
+      parameter Real e[3] = {0, 0, 1};
+      Real x(start=1, fixed=true);
+    equation
+      der(x) = -(e[1] + e[2] + e[3])*x;
+    end Link;
+    Link b(e={1, 0, 0});
+  end ArrayModifier;
+  model Matrix2D "Flat names of 2-D arrays"
+    parameter Real C[2, 2] = {{1, 0}, {0, 2}};
+    Real x[2](each start=1, each fixed=true);
+  equation
+    der(x[1]) = -C[1, 1]*x[1] - C[1, 2]*x[2];
+    der(x[2]) = -C[2, 1]*x[1] - C[2, 2]*x[2];
+  end Matrix2D;
 end Loops;
