@@ -123,12 +123,11 @@ class Progress:
 
             self._bar = tqdm(total=round(n_steps * self._step_s, 9), unit="s", unit_scale=False, desc="cosim",
                              bar_format="{l_bar}{bar}| {n:.3f}/{total:.3f} s [{elapsed}<{remaining}]")
-        self._done = 0
 
     def update(self, steps_done: int) -> None:
-        if self._bar is not None:
-            self._bar.update((steps_done - self._done) * self._step_s)
-            self._done = steps_done
+        if self._bar is not None:  # from the step count, so float increments never overshoot
+            target = min(round(steps_done * self._step_s, 9), self._bar.total)
+            self._bar.update(target - self._bar.n)
 
     def close(self) -> None:
         if self._bar is not None:

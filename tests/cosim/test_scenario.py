@@ -132,8 +132,14 @@ def test_step_not_dividing_a_rate(tmp_path, fmu_dir):
         cosim.prepare(p)
 
 
-def test_algebraic_loop_without_the_feedthrough_override(tmp_path, fmu_dir):
+def test_feedthrough_comes_from_the_fmus_dependencies(tmp_path, fmu_dir):
+    # a.x1 is a state: the FMU declares it independent of a.F, so the pair orders without a loop
     p = split_toml(tmp_path, fmu_dir, **{"direct_feedthrough = false": ""})
+    assert cosim.prepare(p) is not None
+
+
+def test_algebraic_loop_is_reported_naming_its_connections(tmp_path, fmu_dir):
+    p = split_toml(tmp_path, fmu_dir, **{"direct_feedthrough = false": "direct_feedthrough = true"})
     with pytest.raises(ScenarioError, match=r"algebraic loop.*a.x1 -> b.x1.*b.F -> a.F"):
         cosim.prepare(p)
 
