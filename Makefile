@@ -32,7 +32,7 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 demo: fmus
 	$(PY) -m experiments.demo --out experiments/out/demo
 
-test: $(STAMP)
+test: fmus
 	$(PY) -m pytest -q
 
 bench: fmus

@@ -1,4 +1,4 @@
-"""Smoke test of the example scenario (needs `make fmus`)."""
+"""Smoke test of the example scenario on the platform FMUs that `make fmus` builds (`make test` does)."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
 
 
-@pytest.mark.skipif(not (ROOT / "fmus/build/PitchAxis.fmu").is_file() or not (ROOT / "fmus/build/AircraftDisturbance.fmu").is_file(),
-                    reason="platform FMUs not built (make fmus)")
 def test_pitch_levelling_levels_the_frame_from_5_degrees():
+    for name in ("PitchAxis", "AircraftDisturbance"):
+        assert (ROOT / f"fmus/build/{name}.fmu").is_file(), "platform FMUs not built: run `make fmus`"
     r = cosim.simulate(SCENARIO, stop_time=2.0, progress=False)
     theta = r["platform.theta"]
     assert theta[0] == pytest.approx(np.deg2rad(5.0), abs=1e-3)  # base starts level, gimbal at 5 deg
