@@ -29,6 +29,10 @@ log = logging.getLogger(__name__)
 
 STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 
+# Variable type → suffix of fmpy's get/set methods (enumerations travel as integers).
+_FMI2_ACCESS = {"Enumeration": "Integer"}
+_FMI3_ACCESS = {"Enumeration": "Int64"}
+
 # fmpy's FMI 2 logger proxy (it formats the printf arguments in C) keeps ONE process-wide
 # pointer to the Python logger last registered. A per-slave Python callback would dangle
 # once its slave is gone and crash the next FMU that logs, so every slave registers this
@@ -237,6 +241,10 @@ class FmuSlave(Slave):
             status = getattr(exc, "status", None)
             raise self._error(f"{function} failed: {exc}", function, status) from exc
 
+    def _accessor(self, verb: str, type_name: str) -> str:
+        """fmpy method for ``verb`` ("get"/"set") of a variable type, e.g. ``setReal``, ``getInt64``."""
+        return verb + (_FMI2_ACCESS if self.fmi_version == 2 else _FMI3_ACCESS).get(type_name, type_name)
+
     def _apply_start_values(self) -> None:
         for name, value in self.start_values.items():
             self._set_any(name, value)
@@ -247,12 +255,7 @@ class FmuSlave(Slave):
             raise KeyError(f"{self.path.name} has no variable {name!r}")
         vr = [sv.valueReference]
         t = sv.type
-        if self.fmi_version == 2:
-            fn = {"Real": "setReal", "Integer": "setInteger", "Enumeration": "setInteger", "Boolean": "setBoolean", "String": "setString"}[t]
-        else:
-            fn = {"Float64": "setFloat64", "Float32": "setFloat32", "Int32": "setInt32", "Int64": "setInt64", "Int8": "setInt8",
-                  "Int16": "setInt16", "UInt8": "setUInt8", "UInt16": "setUInt16", "UInt32": "setUInt32", "UInt64": "setUInt64",
-                  "Enumeration": "setInt64", "Boolean": "setBoolean", "String": "setString"}[t]
+        fn = self._accessor("set", t)
         conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
         try:
             v = conv[normalize_type(t)](value)
@@ -265,14 +268,7 @@ class FmuSlave(Slave):
         sv = self._sv.get(name)
         if sv is None:
             raise KeyError(f"{self.path.name} has no variable {name!r}")
-        t = sv.type
-        if self.fmi_version == 2:
-            fn = {"Real": "getReal", "Integer": "getInteger", "Enumeration": "getInteger", "Boolean": "getBoolean", "String": "getString"}[t]
-        else:
-            fn = {"Float64": "getFloat64", "Float32": "getFloat32", "Int32": "getInt32", "Int64": "getInt64", "Int8": "getInt8",
-                  "Int16": "getInt16", "UInt8": "getUInt8", "UInt16": "getUInt16", "UInt32": "getUInt32", "UInt64": "getUInt64",
-                  "Enumeration": "getInt64", "Boolean": "getBoolean", "String": "getString"}[t]
-        v = self._call(fn, [sv.valueReference])[0]
+        v = self._call(self._accessor("get", sv.type), [sv.valueReference])[0]
         return v.decode() if isinstance(v, bytes) else v
 
     def set(self, name: str, value: Any) -> None:
