@@ -11,10 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from fmus.codegen import write_sources
-from fmus.description import model_description
+from fmus.description import build_description, model_description
 
 from fmus.frontend import analyse
-from fmus.package import compile_library, write_fmu
+from fmus.package import compile_library, shipped_sources, write_fmu
 from fmus.selfcheck import self_check
 from fmus.source import load
 from fmus.translate import translate
@@ -75,7 +75,12 @@ def build(paths: list[str | Path] | str | Path, model: str, out_dir: str | Path 
         c_files = write_sources(translated, token, folder)
         library = compile_library(c_files, fmi_version, folder / f"{translated.name}.so")
         points = self_check(translated, library)
-        write_fmu(target, translated.name, model_description(translated, token, fmi_version), library, fmi_version)
+        sources = shipped_sources(c_files, fmi_version)
+        extra = {f"sources/{name}": text for name, text in sources.items()}
+        if fmi_version == 3:
+            extra["sources/buildDescription.xml"] = build_description(translated, list(sources))
+        description = model_description(translated, token, fmi_version, list(sources))
+        write_fmu(target, translated.name, description, library, fmi_version, extra)
     log.info("built %s (FMI %d, %d variables, self-check %d points) in %.2f s", target, fmi_version,
              len(translated.variables), points, time.perf_counter() - started)
     return target

@@ -79,6 +79,13 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     for key in ("resid", "eval", "init", "bind", "start"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
+    # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,
+    # so libm's functions keep their default visibility.
+    source = folder / "model_gen.c"
+    lines = source.read_text().splitlines(keepends=True)
+    last_include = max(i for i, line in enumerate(lines) if line.startswith("#include"))
+    lines.insert(last_include + 1, "#if defined(__GNUC__) && !defined(_WIN32)\n#pragma GCC visibility push(hidden)\n#endif\n")
+    source.write_text("".join(lines))
     data = folder / "model_data.c"
     data.write_text(_data_c(model, token))
     return [folder / "model_gen.c", data]

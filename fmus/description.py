@@ -57,7 +57,7 @@ def _initial_unknowns(model: Model) -> list[Variable]:
     return out
 
 
-def _header(model: Model, version: str) -> list[str]:
+def _header(model: Model) -> list[str]:
     exp = model.experiment
     stamp = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ")
     units = sorted({v.unit for v in model.variables if v.unit})
@@ -75,17 +75,24 @@ def _header(model: Model, version: str) -> list[str]:
     return [line for line in lines if line]
 
 
-def _fmi2(model: Model, token: str) -> str:
+def _fmi2(model: Model, token: str, sources: list[str]) -> str:
     mid = model.name
     caps = 'canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"'
+    files = [f for f in sources if f.endswith(".c")]
+
+    def interface(tag: str, attrs: str) -> str:
+        if not files:
+            return f"  <{tag} {attrs}/>"
+        listed = "".join(f"<File name={quoteattr(f)}/>" for f in files)
+        return f"  <{tag} {attrs}>\n    <SourceFiles>{listed}</SourceFiles>\n  </{tag}>"
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<fmiModelDescription fmiVersion="2.0" {_attrs([("modelName", model.name), ("guid", token), ("description", model.description)])}'
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
         ' variableNamingConvention="structured" numberOfEventIndicators="0">',
-        f'  <ModelExchange modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded="true" {caps}/>',
-        f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
-        *_header(model, "2.0"),
+        interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded="true" {caps}'),
+        interface("CoSimulation", f'modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}'),
+        *_header(model),
         "  <ModelVariables>",
     ]
     for v in model.variables:
@@ -122,7 +129,7 @@ def _fmi3(model: Model, token: str) -> str:
         ' variableNamingConvention="structured">',
         f'  <ModelExchange modelIdentifier={quoteattr(mid)} {caps}/>',
         f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
-        *_header(model, "3.0"),
+        *_header(model),
         "  <ModelVariables>",
         f'    <Float64 name="time" valueReference="{time_vr}" causality="independent" variability="continuous" description="Simulation time"/>',
     ]
@@ -144,6 +151,18 @@ def _fmi3(model: Model, token: str) -> str:
     return "\n".join(lines)
 
 
-def model_description(model: Model, token: str, fmi_version: int) -> str:
-    """The ``modelDescription.xml`` text for FMI ``fmi_version`` (2 or 3)."""
-    return _fmi2(model, token) if fmi_version == 2 else _fmi3(model, token)
+def build_description(model: Model, sources: list[str]) -> str:
+    """FMI 3 ``sources/buildDescription.xml``: how an importer compiles the shipped sources."""
+    files = "\n".join(f"      <SourceFile name={quoteattr(f)}/>" for f in sources if f.endswith(".c"))
+    return (f'<?xml version="1.0" encoding="UTF-8"?>\n<fmiBuildDescription fmiVersion="3.0">\n'
+            f'  <BuildConfiguration modelIdentifier={quoteattr(model.name)}>\n    <SourceFileSet language="C99">\n'
+            f"{files}\n    </SourceFileSet>\n  </BuildConfiguration>\n</fmiBuildDescription>\n")
+
+
+def model_description(model: Model, token: str, fmi_version: int, sources: list[str] = ()) -> str:
+    """The ``modelDescription.xml`` text for FMI ``fmi_version`` (2 or 3).
+
+    ``sources`` are the C files shipped under ``sources/`` (FMI 2 lists them here; FMI 3 in
+    :func:`build_description`).
+    """
+    return _fmi2(model, token, list(sources)) if fmi_version == 2 else _fmi3(model, token)

@@ -47,6 +47,18 @@ def compile_library(sources: list[Path], fmi_version: int, out: Path) -> Path:
     return out
 
 
+def shipped_sources(generated: list[Path], fmi_version: int) -> dict[str, str]:
+    """Name → text of the C sources an importer needs to rebuild the FMU for its platform.
+
+    The shared runtime, the FMI layer of this version, the generated files and the FMI
+    headers (so ``sources/`` compiles on its own); ``.c`` files first, as they are listed.
+    """
+    headers = [RUNTIME / "runtime.h", *sorted(FMI_HEADERS.glob(f"fmi{fmi_version}*.h"))]
+    files = [RUNTIME / "runtime.c", RUNTIME / f"fmi{fmi_version}.c", *generated,
+             *(p.with_suffix(".h") for p in generated if p.with_suffix(".h").exists()), *headers]
+    return {p.name: p.read_text() for p in files}
+
+
 def write_fmu(target: Path, model_identifier: str, description: str, library: Path, fmi_version: int,
               extra: dict[str, str] | None = None) -> Path:
     """Zip ``modelDescription.xml``, the binary and extra text files into ``target``.

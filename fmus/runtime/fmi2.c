@@ -15,7 +15,7 @@ typedef struct {
 
 /* The message goes as the format string itself, with '%' doubled, so importers that do not
  * expand printf arguments (ctypes callbacks without a C proxy) still read the full text. */
-static void log2(void *env, int status, const char *category, const char *message) {
+static void log_fmi2(void *env, int status, const char *category, const char *message) {
     Fmi2 *f = env;
     char escaped[4096];
     size_t i = 0;
@@ -57,7 +57,7 @@ fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2String guid, f
     if (!f) return NULL;
     f->cb = *cb;
     snprintf(f->name, sizeof f->name, "%s", name ? name : "");
-    f->rt = rt_instantiate(name, type == fmi2CoSimulation, log2, f, logging);
+    f->rt = rt_instantiate(name, type == fmi2CoSimulation, log_fmi2, f, logging);
     if (!f->rt) { free(f); return NULL; }
     return f;
 }
@@ -148,12 +148,12 @@ fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate state, size_
 
 fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate state, fmi2Byte bytes[], size_t size) {
     if (!c) return fmi2Error;
-    return (fmi2Status)rt_serialize(RT(c), state, bytes, size);
+    return (fmi2Status)rt_serialize(RT(c), state, (char *)bytes, size);
 }
 
 fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size_t size, fmi2FMUstate *state) {
     if (!c) return fmi2Error;
-    *state = rt_deserialize(RT(c), bytes, size);
+    *state = rt_deserialize(RT(c), (const char *)bytes, size);
     return *state ? fmi2OK : fmi2Error;
 }
 

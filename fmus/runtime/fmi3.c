@@ -207,12 +207,12 @@ fmi3Status fmi3SerializedFMUStateSize(fmi3Instance c, fmi3FMUState state, size_t
 
 fmi3Status fmi3SerializeFMUState(fmi3Instance c, fmi3FMUState state, fmi3Byte bytes[], size_t size) {
     if (!c) return fmi3Error;
-    return (fmi3Status)rt_serialize(RT(c), state, bytes, size);
+    return (fmi3Status)rt_serialize(RT(c), state, (char *)bytes, size);
 }
 
 fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_t size, fmi3FMUState *state) {
     if (!c) return fmi3Error;
-    *state = rt_deserialize(RT(c), bytes, size);
+    *state = rt_deserialize(RT(c), (const char *)bytes, size);
     return *state ? fmi3OK : fmi3Error;
 }
 

@@ -11,6 +11,12 @@
 
 #include <stddef.h>
 
+/* Everything but the FMI functions stays inside the shared library, also when an importer
+ * builds the FMU from its sources/, so several FMUs in one process never share symbols. */
+#if defined(__GNUC__) && !defined(_WIN32)
+#pragma GCC visibility push(hidden)
+#endif
+
 enum { RT_OK = 0, RT_WARNING = 1, RT_DISCARD = 2, RT_ERROR = 3, RT_FATAL = 4 };
 
 /* Call-sequence states (a bit each, so a function lists the states it is allowed in). */
@@ -81,5 +87,9 @@ void rt_free_fmu_state(void *s);
 size_t rt_serialized_size(Instance *c);
 int rt_serialize(Instance *c, const void *s, char *bytes, size_t size);
 void *rt_deserialize(Instance *c, const char *bytes, size_t size);
+
+#if defined(__GNUC__) && !defined(_WIN32)
+#pragma GCC visibility pop
+#endif
 
 #endif
