@@ -58,11 +58,13 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("SETTABLE", settable),
         _int_array("X_FREE", model.x_free),
         _int_array("PARAM_START", model.param_start_states),
+        _int_array("JAC_ROWS", model.jac_rows),
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
         f"    {len(model.variables)}, START, NOMINAL_X, NAMES, Z_NAMES, SETTABLE,",
         f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
+        f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]
@@ -76,7 +78,7 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     """
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
-    for key in ("resid", "eval", "init", "bind", "start"):
+    for key in ("resid", "eval", "init", "bind", "start", "jac"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

@@ -77,7 +77,8 @@ def _header(model: Model) -> list[str]:
 
 def _fmi2(model: Model, token: str, sources: list[str]) -> str:
     mid = model.name
-    caps = 'canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true"'
+    caps = ('canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" '
+            'providesDirectionalDerivative="true"')
     files = [f for f in sources if f.endswith(".c")]
 
     def interface(tag: str, attrs: str) -> str:
@@ -120,7 +121,7 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
 
 def _fmi3(model: Model, token: str) -> str:
     mid = model.name
-    caps = 'canGetAndSetFMUState="true" canSerializeFMUState="true"'
+    caps = 'canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true"'
     time_vr = len(model.variables)
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',

@@ -82,6 +82,8 @@ class Model:
     """Where the model class is declared (file, line), for errors without a better place."""
     dependencies: dict[int, list[int]] = field(default_factory=dict)
     """vr of each output and derivative → vrs of the states and inputs it reads."""
+    jac_rows: list[int] = field(default_factory=list)
+    """vrs of the rows of ``gm_jac`` (derivatives, then outputs)."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w"]
@@ -352,11 +354,33 @@ def translate(fe: Frontend) -> Model:
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names)
     dependencies = _dependencies(variables, dx, w, x, u, z, r)
+    jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
+    functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars),
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
-                 dependencies)
+                 dependencies, jac_rows)
+
+
+def _jacobian(variables: list[Variable], rows: list[int], args, names, dx, w, x, u, z, r) -> ca.Function:
+    """``gm_jac → d(rows)/d(x, u)``, dense, for directional derivatives.
+
+    Rows are the derivatives and outputs (``rows`` gives their vrs); the loop unknowns are
+    differentiated implicitly, dz/dk = -(dr/dz)^-1 dr/dk.
+    """
+    segment = {seg: [v.vr for v in variables if v.segment == seg] for seg in ("x", "dx", "w")}
+    exprs = []
+    for vr in rows:
+        for seg, vector in (("dx", dx), ("w", w), ("x", x)):
+            if vr in segment[seg]:
+                exprs.append(vector[segment[seg].index(vr)])
+    f = ca.vertcat(*exprs) if exprs else ca.SX(0, 1)
+    known = ca.vertcat(x, u)
+    total = ca.jacobian(f, known)
+    if z.numel():
+        total = total - ca.mtimes(ca.jacobian(f, z), ca.solve(ca.jacobian(r, z), ca.jacobian(r, known)))
+    return ca.Function("gm_jac", args, [ca.densify(total)], names, ["J"])
 
 
 def _dependencies(variables: list[Variable], dx: ca.SX, w: ca.SX, x: ca.SX, u: ca.SX, z: ca.SX,

@@ -157,12 +157,12 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte bytes[], size
     return *state ? fmi2OK : fmi2Error;
 }
 
-fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference u[], size_t nu,
-                                        const fmi2ValueReference z[], size_t nz, const fmi2Real du[], fmi2Real dz[]) {
-    (void)u; (void)nu; (void)z; (void)nz; (void)du; (void)dz;
-    if (!c) return fmi2Error;
-    rt_log(RT(c), RT_ERROR, "logStatusError", "fmi2GetDirectionalDerivative is not provided");
-    return fmi2Error;
+/* FMI 2 names the unknowns vUnknown_ref (here u) and the knowns vKnown_ref (here z). */
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nUnknown,
+                                        const fmi2ValueReference known[], size_t nKnown, const fmi2Real dvKnown[],
+                                        fmi2Real dvUnknown[]) {
+    GUARD("fmi2GetDirectionalDerivative", ST_INIT | ST_EVENT | ST_CONT | ST_STEP | ST_TERMINATED)
+    return (fmi2Status)rt_directional(RT(c), unknown, nUnknown, known, nKnown, dvKnown, dvUnknown);
 }
 
 /* ---- Model Exchange ---- */

@@ -218,8 +218,9 @@ fmi3Status fmi3DeserializeFMUState(fmi3Instance c, const fmi3Byte bytes[], size_
 
 fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference u[], size_t nu, const fmi3ValueReference k[],
                                         size_t nk, const fmi3Float64 seed[], size_t ns, fmi3Float64 sens[], size_t nsens) {
-    (void)u; (void)nu; (void)k; (void)nk; (void)seed; (void)ns; (void)sens; (void)nsens;
-    REFUSE("fmi3GetDirectionalDerivative", "not provided")
+    GUARD("fmi3GetDirectionalDerivative", ST_INIT | ST_EVENT | ST_CONT | ST_STEP | ST_TERMINATED)
+    if (ns != nk || nsens != nu) { REFUSE("fmi3GetDirectionalDerivative", "scalar variables only: nSeed = nKnowns, nSensitivity = nUnknowns") }
+    return (fmi3Status)rt_directional(RT(c), u, nu, k, nk, seed, sens);
 }
 
 fmi3Status fmi3GetAdjointDerivative(fmi3Instance c, const fmi3ValueReference u[], size_t nu, const fmi3ValueReference k[],

@@ -105,6 +105,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     max_work(gm_init_work, &sa, &sr, &si, &sw);
     max_work(gm_bind_work, &sa, &sr, &si, &sw);
     max_work(gm_start_work, &sa, &sr, &si, &sw);
+    max_work(gm_jac_work, &sa, &sr, &si, &sw);
     c->arg = zalloc(sa, sizeof *c->arg);
     c->res = zalloc(sr, sizeof *c->res);
     c->iw = zalloc(si, sizeof *c->iw);
@@ -399,6 +400,41 @@ int rt_get_derivatives(Instance *c, double *dx, size_t n) {
 int rt_get_nominals(Instance *c, double *x, size_t n) {
     (void)c;
     memcpy(x, MODEL.nominal_x, sizeof(double) * n);
+    return RT_OK;
+}
+
+int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const unsigned int *knowns, size_t nk,
+                   const double *seed, double *sensitivity) {
+    const int ncol = MODEL.nx + MODEL.nu;
+    double *J;
+    int *col, status = update(c);
+    size_t i, j;
+    if (status != RT_OK) return status;
+    J = malloc(sizeof(double) * (MODEL.njac * ncol ? MODEL.njac * ncol : 1));
+    col = malloc(sizeof(int) * (nk ? nk : 1));
+    if (!J || !col) { free(J); free(col); return fail(c, RT_FATAL, "out of memory"); }
+    for (j = 0; j < nk; j++) {
+        unsigned int k = knowns[j];
+        if (k >= (unsigned)OFF_X && k < (unsigned)OFF_DX) col[j] = k - OFF_X;
+        else if (k >= (unsigned)OFF_U && k < (unsigned)OFF_W) col[j] = MODEL.nx + k - OFF_U;
+        else { free(J); free(col); return fail(c, RT_ERROR, "directional derivative: %s is not a state or input", k < (unsigned)MODEL.nvars ? MODEL.names[k] : "?"); }
+    }
+    c->arg[0] = &c->time;
+    c->arg[1] = c->v + OFF_X;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->res[0] = J;
+    if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) { free(J); free(col); return fail(c, RT_ERROR, "Jacobian evaluation failed"); }
+    for (i = 0; i < nu; i++) {
+        int row = -1, r;
+        for (r = 0; r < MODEL.njac; r++) if ((unsigned)MODEL.jac_rows[r] == unknowns[i]) { row = r; break; }
+        if (row < 0) { free(J); free(col); return fail(c, RT_ERROR, "directional derivative: %s is not a derivative or output", unknowns[i] < (unsigned)MODEL.nvars ? MODEL.names[unknowns[i]] : "?"); }
+        sensitivity[i] = 0;
+        for (j = 0; j < nk; j++) sensitivity[i] += J[row + (size_t)col[j] * MODEL.njac] * seed[j];
+    }
+    free(J);
+    free(col);
     return RT_OK;
 }
 

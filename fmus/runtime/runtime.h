@@ -43,6 +43,7 @@ typedef struct {
     const int *settable;        /* one per variable: 1 parameter, 2 state, 3 input, 0 not */
     const int *x_free; int nfree;
     const int *param_start; int nparam_start;
+    const int *jac_rows; int njac;   /* vrs of gm_jac's rows: derivatives, outputs */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 
@@ -75,6 +76,10 @@ int rt_set_states(Instance *c, const double *x, size_t n);
 int rt_get_states(Instance *c, double *x, size_t n);
 int rt_get_derivatives(Instance *c, double *dx, size_t n);
 int rt_get_nominals(Instance *c, double *x, size_t n);
+
+/* d unknowns / d knowns along seed (unknowns: derivatives, outputs; knowns: states, inputs) */
+int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const unsigned int *knowns, size_t nk,
+                   const double *seed, double *sensitivity);
 
 /* Co-Simulation */
 int rt_do_step(Instance *c, double t, double h);
