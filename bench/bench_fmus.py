@@ -28,11 +28,14 @@ STEP = 1e-3
 STEPS = 5000
 
 
-def _cs_loop(path: Path, n: int, h: float) -> float:
+def _cs_loop(path: Path, n: int, h: float, start: dict[str, float] | None = None) -> float:
     """Seconds per doStep + get of one output, through fmpy's low-level wrapper."""
     md = read_model_description(str(path))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier)
     fmu.instantiate()
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    for name, value in (start or {}).items():
+        fmu.setReal([refs[name]], [value])
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
@@ -87,4 +90,10 @@ def run() -> dict:
                 f"{model}: CS step {ours_raw * 1e6:.1f} µs (raw loop), {ours_fmpy * 1e6:.1f} µs (simulate_fmu); "
                 f"fmpy ME+CVode {cvode * 1e6:.1f} µs per {STEP * 1e3:g} ms step; ratio raw/CVode = {ours_raw / cvode:.2f}, "
                 f"simulate_fmu CS/ME = {ours_fmpy / cvode:.2f}")
+        # A stiff variant: 1 µH armature inductance (current 1e5 times faster than the frame);
+        # the runtime detects it and switches from Dormand-Prince to the Rosenbrock method.
+        stiff = _cs_loop(built["PitchTest.Axis"], 200, STEP, {"motor.L": 1e-6, "V": 2.0})
+        results["stiff_cs_step_us"] = stiff * 1e6
+        results["summary"].append(f"PitchTest.Axis with motor.L = 1 µH (stiff): CS step {stiff * 1e6:.1f} µs "
+                                  f"({stiff / results['PitchTest.Axis']['cs_step_raw_loop_us'] * 1e6:.1f}× the non-stiff step)")
     return results

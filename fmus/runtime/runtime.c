@@ -33,6 +33,8 @@ struct Instance {
     double *y, *R, *J, *dy, *ytry;
     int *piv;
     double *k[7], *xs, *xe, *x0;
+    double *jac, *W;      /* Rosenbrock: full Jacobian of gm_jac, iteration matrix */
+    int *pivx, stiff;     /* stiff: Co-Simulation switched to the Rosenbrock method */
 };
 
 /* Segment offsets in v. */
@@ -124,6 +126,9 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->xs = zalloc(MODEL.nx, sizeof(double));
     c->xe = zalloc(MODEL.nx, sizeof(double));
     c->x0 = zalloc(MODEL.nx, sizeof(double));
+    c->jac = zalloc((size_t)MODEL.njac * (MODEL.nx + MODEL.nu), sizeof(double));
+    c->W = zalloc((size_t)MODEL.nx * MODEL.nx, sizeof(double));
+    c->pivx = zalloc(MODEL.nx, sizeof(int));
     rt_reset(c);
     return c;
 }
@@ -135,7 +140,7 @@ void rt_free(Instance *c) {
     free(c->z); free(c->dv); free(c->y); free(c->ytry); free(c->dy); free(c->R); free(c->J);
     free(c->piv);
     for (i = 0; i < 7; i++) free(c->k[i]);
-    free(c->xs); free(c->xe); free(c->x0);
+    free(c->xs); free(c->xe); free(c->x0); free(c->jac); free(c->W); free(c->pivx);
     free(c);
 }
 
@@ -147,6 +152,7 @@ int rt_reset(Instance *c) {
     c->time = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
     c->h_next = 0.0;
+    c->stiff = 0;
     c->dirty = 1;
     c->initialized = 0;
     c->state = ST_INSTANTIATED;
@@ -451,25 +457,31 @@ static const double DP_A[7][6] = {
     {35.0 / 384, 0, 500.0 / 1113, 125.0 / 192, -2187.0 / 6784, 11.0 / 84}};
 static const double DP_E[7] = {71.0 / 57600, 0, -71.0 / 16695, 71.0 / 1920, -17253.0 / 339200, 22.0 / 525, -1.0 / 40};
 
-int rt_do_step(Instance *c, double t, double H) {
+#define STIFF_STEPS 500  /* internal steps in one doStep that make us call the problem stiff */
+#define NOT_DONE 100      /* dopri() gave up early: continue with the Rosenbrock method */
+
+/* Error norm of an embedded estimate e (already scaled by h) between x_old and x_new. */
+static double error_norm(Instance *c, const double *e, const double *x_old, const double *x_new) {
+    double err = 0;
+    int i;
+    for (i = 0; i < MODEL.nx; i++) {
+        double sc = 1e-3 * c->tolerance * MODEL.nominal_x[i] + c->tolerance * fmax(fabs(x_old[i]), fabs(x_new[i]));
+        err += (e[i] / sc) * (e[i] / sc);
+    }
+    err = sqrt(err / MODEL.nx);
+    return isfinite(err) ? err : 1e10;
+}
+
+/* Dormand-Prince 5(4) with a PI controller, from *t to t_end on c->xs (k[0] = f at start). */
+static int dopri(Instance *c, double *t_io, double t_end) {
     const int n = MODEL.nx;
-    const double rtol = c->tolerance, t_end = t + H;
-    double h, err_prev = 1e-4;
+    double t = *t_io, h = c->h_next > 0 ? c->h_next : t_end - t, err_prev = 1e-4;
     long steps = 0;
     int i, j, s, status;
-    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(t)))
-        rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
-    c->time = t;
-    if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
-    if (n == 0 || H == 0) { c->time = t_end; c->dirty = 1; return update(c); }
-    memcpy(c->xs, c->v + OFF_X, sizeof(double) * n);
-    status = evaluate(c, t, c->xs, c->k[0], 0);
-    if (status != RT_OK) return status;
-    h = c->h_next > 0 ? c->h_next : H;
     while (t < t_end) {
-        double err = 0, factor;
+        double err, factor;
         int last = 0;
-        if (++steps > MAX_SUBSTEPS) return fail(c, RT_ERROR, "doStep: more than %ld internal steps at t=%g", MAX_SUBSTEPS, t);
+        if (++steps > STIFF_STEPS) { *t_io = t; return NOT_DONE; }
         if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
         for (s = 1; s < 7; s++) {
             for (i = 0; i < n; i++) {
@@ -481,30 +493,122 @@ int rt_do_step(Instance *c, double t, double H) {
             if (status != RT_OK) return status;
         }
         for (i = 0; i < n; i++) {  /* xe holds the 5th-order solution (FSAL stage 7) */
-            double e = 0, sc;
+            double e = 0;
             for (s = 0; s < 7; s++) e += DP_E[s] * c->k[s][i];
-            sc = 1e-3 * rtol * MODEL.nominal_x[i] + rtol * fmax(fabs(c->xs[i]), fabs(c->xe[i]));
-            e = h * e / sc;
-            err += e * e;
+            c->x0[i] = h * e;
         }
-        err = sqrt(err / n);
-        if (!isfinite(err)) err = 1e10;
+        err = error_norm(c, c->x0, c->xs, c->xe);
         if (err <= 1.0) {
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(c->k[0], c->k[6], sizeof(double) * n);
-            factor = 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5);
-            factor = fmin(5.0, fmax(0.2, factor));
+            factor = fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5)));
             err_prev = fmax(err, 1e-4);
-            if (!last) c->h_next = h * factor;
-            else if (h * factor > c->h_next) c->h_next = h * factor;
-            h = h * factor;
+            if (!last || h * factor > c->h_next) c->h_next = h * factor;
+            h *= factor;
         } else {
             h *= fmax(0.1, 0.9 * pow(err, -0.2));
             if (h < 1e-14 * (1.0 + fabs(t))) return fail(c, RT_ERROR, "doStep: step size underflow at t=%g", t);
         }
     }
-    memcpy(c->v + OFF_X, c->xs, sizeof(double) * n);
+    *t_io = t;
+    return RT_OK;
+}
+
+/* df/dx at (t, x) into the n-by-n column-major W (the loops are already solved there). */
+static int state_jacobian(Instance *c, double t, const double *x) {
+    const int n = MODEL.nx;
+    int i, j;
+    c->arg[0] = &t;
+    c->arg[1] = x;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->res[0] = c->jac;
+    if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "Jacobian evaluation failed");
+    for (j = 0; j < n; j++)      /* rows 0..n-1 of gm_jac are the derivatives, in state order */
+        for (i = 0; i < n; i++) c->W[i + j * n] = c->jac[i + (size_t)j * MODEL.njac];
+    return RT_OK;
+}
+
+/* Rosenbrock 2(3) of Shampine & Reichelt (MATLAB ode23s): L-stable, for stiff models.
+ * k[0] = f at the start; scratch k[1] F1, k[2] F2, k[3..5] stages, k[6] df/dt. */
+static int rosenbrock(Instance *c, double *t_io, double t_end) {
+    const int n = MODEL.nx;
+    const double d = 1.0 / (2.0 + sqrt(2.0)), e32 = 6.0 + sqrt(2.0);
+    double t = *t_io, h = c->h_next > 0 ? c->h_next : t_end - t;
+    double *F0 = c->k[0], *F1 = c->k[1], *F2 = c->k[2], *k1 = c->k[3], *k2 = c->k[4], *k3 = c->k[5], *T = c->k[6];
+    long steps = 0;
+    int i, j, status;
+    while (t < t_end) {
+        double err, dt = 1e-7 * (1.0 + fabs(t));
+        int last = 0;
+        if (++steps > MAX_SUBSTEPS) return fail(c, RT_ERROR, "doStep: more than %ld internal steps at t=%g", MAX_SUBSTEPS, t);
+        if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
+        status = evaluate(c, t + dt, c->xs, T, 0);             /* df/dt by a forward difference */
+        if (status != RT_OK) return status;
+        for (i = 0; i < n; i++) T[i] = (T[i] - F0[i]) / dt;
+        status = evaluate(c, t, c->xs, F1, 0);                 /* loops solved at (t, xs) for the Jacobian */
+        if (status == RT_OK) status = state_jacobian(c, t, c->xs);
+        if (status != RT_OK) return status;
+        for (j = 0; j < n; j++)
+            for (i = 0; i < n; i++) c->W[i + j * n] = (i == j) - h * d * c->W[i + j * n];
+        if (lu_factor(c->W, n, c->pivx)) return fail(c, RT_ERROR, "Rosenbrock: singular iteration matrix at t=%g", t);
+        for (i = 0; i < n; i++) k1[i] = F0[i] + h * d * T[i];
+        lu_solve(c->W, n, c->pivx, k1);
+        for (i = 0; i < n; i++) c->xe[i] = c->xs[i] + 0.5 * h * k1[i];
+        status = evaluate(c, t + 0.5 * h, c->xe, F1, 0);
+        if (status != RT_OK) return status;
+        for (i = 0; i < n; i++) k2[i] = F1[i] - k1[i];
+        lu_solve(c->W, n, c->pivx, k2);
+        for (i = 0; i < n; i++) { k2[i] += k1[i]; c->xe[i] = c->xs[i] + h * k2[i]; }
+        status = evaluate(c, t + h, c->xe, F2, 0);
+        if (status != RT_OK) return status;
+        for (i = 0; i < n; i++) k3[i] = F2[i] - e32 * (k2[i] - F1[i]) - 2.0 * (k1[i] - F0[i]) + h * d * T[i];
+        lu_solve(c->W, n, c->pivx, k3);
+        for (i = 0; i < n; i++) k3[i] = h / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i]);
+        err = error_norm(c, k3, c->xs, c->xe);
+        if (err <= 1.0) {
+            double factor = fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-10), -1.0 / 3)));
+            t = last ? t_end : t + h;
+            memcpy(c->xs, c->xe, sizeof(double) * n);
+            memcpy(F0, F2, sizeof(double) * n);
+            if (!last || h * factor > c->h_next) c->h_next = h * factor;
+            h *= factor;
+        } else {
+            h *= fmax(0.1, 0.9 * pow(err, -1.0 / 3));
+            if (h < 1e-14 * (1.0 + fabs(t))) return fail(c, RT_ERROR, "doStep: step size underflow at t=%g", t);
+        }
+    }
+    *t_io = t;
+    return RT_OK;
+}
+
+/* Co-Simulation step: inputs held over [t, t + H]; Dormand-Prince 5(4), switching for good to
+ * the Rosenbrock method when one communication step takes more than STIFF_STEPS steps. */
+int rt_do_step(Instance *c, double t, double H) {
+    const double t_end = t + H;
+    int status;
+    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(t)))
+        rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
+    if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
+    c->time = t;
+    if (MODEL.nx == 0 || H == 0) { c->time = t_end; c->dirty = 1; return update(c); }
+    memcpy(c->xs, c->v + OFF_X, sizeof(double) * MODEL.nx);
+    status = evaluate(c, t, c->xs, c->k[0], 0);
+    if (status != RT_OK) return status;
+    if (!c->stiff) {
+        status = dopri(c, &t, t_end);
+        if (status == NOT_DONE) {
+            c->stiff = 1;
+            rt_log(c, RT_OK, "logAll", "t=%g: more than %d Dormand-Prince steps in one doStep, the model is stiff: "
+                   "switching to the Rosenbrock method", t, STIFF_STEPS);
+            status = evaluate(c, t, c->xs, c->k[0], 0);
+        }
+    }
+    if (status == RT_OK && c->stiff) status = rosenbrock(c, &t, t_end);
+    if (status != RT_OK) return status;
+    memcpy(c->v + OFF_X, c->xs, sizeof(double) * MODEL.nx);
     c->time = t_end;
     c->dirty = 1;
     return update(c);

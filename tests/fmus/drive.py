@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import numpy as np
 from fmpy import extract, read_model_description
-from fmpy.fmi2 import FMU2Model, FMU2Slave
+from fmpy.fmi2 import FMU2Model, FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from scipy.integrate import solve_ivp
 
@@ -17,6 +17,7 @@ class Driven:
 
     def __init__(self, path, kind: str, start_values: dict[str, float] | None = None, tolerance: float | None = None,
                  log: list | None = None):
+        """Instantiate and initialize; with ``log`` a list, FMU messages are appended as (status, text)."""
         self.md = read_model_description(str(path))
         self.fmi3 = self.md.fmiVersion.startswith("3")
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
@@ -26,7 +27,14 @@ class Driven:
         self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzipdir, modelIdentifier=ident, instanceName="t")
         self.kind = kind
         t0 = float(self.md.defaultExperiment.startTime or 0.0)
-        self.fmu.instantiate(loggingOn=True)
+        if log is None:
+            self.fmu.instantiate(loggingOn=True)
+        elif self.fmi3:
+            self.fmu.instantiate(loggingOn=True, logMessage=lambda env, status, cat, msg: log.append((status, msg.decode())))
+        else:  # our own callbacks, without fmpy's printf proxy: the message must arrive whole
+            self._callbacks = fmi2CallbackFunctions()
+            self._callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, cat, msg: log.append((status, msg.decode())))
+            self.fmu.instantiate(callbacks=self._callbacks, loggingOn=True)
         for name, value in (start_values or {}).items():
             self.set(name, value)
         if self.fmi3:

@@ -77,30 +77,13 @@ def test_non_converging_loop_returns_an_error_status(fmu, fmi):
 
 @pytest.mark.parametrize("fmi", [2, 3])
 def test_non_converging_loop_logs_the_reason(fmu, fmi):
-    from fmpy import extract, read_model_description
     from fmpy.fmi1 import FMICallException
-    from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-    from fmpy.fmi3 import FMU3Slave
 
-    path = fmu("Loops.NoRoot", fmi)
-    md = read_model_description(str(path))
     messages = []
-    record = lambda *args: messages.append((args[-2], args[-1].decode()))  # noqa: E731 (status, message)
-    cls = FMU2Slave if fmi == 2 else FMU3Slave
-    slave = cls(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier="NoRoot")
-    if fmi == 2:
-        callbacks = fmi2CallbackFunctions()
-        callbacks.logger = fmi2CallbackLoggerTYPE(lambda env, name, status, cat, msg: record(status, msg))
-        slave.instantiate(callbacks=callbacks)  # no printf proxy: the text must arrive whole
-        slave.setupExperiment(startTime=0)
-        slave.enterInitializationMode()
-    else:
-        slave.instantiate(logMessage=lambda env, status, cat, msg: record(status, msg))
-        slave.enterInitializationMode(startTime=0)
-    slave.exitInitializationMode()
+    d = Driven(fmu("Loops.NoRoot", fmi), "cs", log=messages)
     with pytest.raises(FMICallException):
         for k in range(300):
-            slave.doStep(k * 0.01, 0.01)
+            d.fmu.doStep(k * 0.01, 0.01)
     assert any(status == 3 and "did not converge" in text and "t=" in text for status, text in messages), messages
 
 

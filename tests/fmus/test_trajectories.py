@@ -171,3 +171,24 @@ def test_initial_equations_are_honoured(fmu):
     assert (x, v) == (pytest.approx(1.7, abs=1e-10), pytest.approx(0.0, abs=1e-12))
     assert dv == pytest.approx(0.0, abs=1e-9)
     d.free()
+
+
+def test_stiff_motor_switches_to_rosenbrock_and_stays_accurate(fmu):
+    """L = 1 µH makes the current 1e5 times faster than the frame: explicit steps would crawl."""
+    from tests.fmus.drive import Driven
+
+    stiff = {**PITCH, "L": 1e-6}
+    messages = []
+    d = Driven(fmu("PitchTest.Axis", 2), "cs", {"motor.L": 1e-6}, tolerance=1e-6, log=messages)
+    h, n = 0.01, 50
+    rows = []
+    for k in range(n):
+        d.set("V", V(k * h))
+        d.set("tau_d", TAU(k * h))
+        d.fmu.doStep(k * h, h)
+        rows.append(d.get(OUT))
+    d.free()
+    ref = reference_zoh(stiff, h, n, [0.0, PITCH["phi0"], 0.0])[1:]
+    err = relerr(np.array(rows), ref)
+    assert np.all(err < 1e-3), err  # rtol 1e-6 per step, a 2nd-order method: loose but meaningful
+    assert any("switching to the Rosenbrock method" in text for _, text in messages), messages
