@@ -78,7 +78,7 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     """
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
-    for key in ("resid", "eval", "init", "bind", "start", "jac"):
+    for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

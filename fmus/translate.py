@@ -17,6 +17,7 @@ the nonlinear algebraic loops (solved by Newton in the C runtime):
 * ``resid  → (r, dr/dz)``: loop residuals and their Jacobian;
 * ``eval   → (dx, w, dv)``: derivatives, every other variable, and the derivatives of
   non-state variables that the flat equations differentiate (for the self-check);
+  ``deriv → dx`` the derivatives alone (integrator stages);
 * ``init   → (R, dR/dy)``: initial equations plus loop residuals, Jacobian over
   ``y = (free states, z)``;
 * ``bind(p) → p`` computes dependent parameters; ``start(p) → (x0, z0)`` state starts
@@ -309,6 +310,8 @@ def translate(fe: Frontend) -> Model:
     functions = {
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
         "eval": ca.Function("gm_eval", args, [dx, w, dv], names, ["dx", "w", "dv"]),
+        # derivatives alone: what the integrator's stages need, without the readable locals
+        "deriv": ca.Function("gm_deriv", args, [dx], names, ["dx"]),
         "init": ca.Function("gm_init", args, [R, ca.densify(ca.jacobian(R, y))], names, ["R", "J"]),
         "bind": ca.Function("gm_bind", [p], [p_bound], ["p"], ["pb"]),
         "start": ca.Function("gm_start", [p], [x0, z0], ["p"], ["x0", "z0"]),

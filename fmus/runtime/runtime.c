@@ -104,6 +104,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->logging_on = logging_on;
     max_work(gm_resid_work, &sa, &sr, &si, &sw);
     max_work(gm_eval_work, &sa, &sr, &si, &sw);
+    max_work(gm_deriv_work, &sa, &sr, &si, &sw);
     max_work(gm_init_work, &sa, &sr, &si, &sw);
     max_work(gm_bind_work, &sa, &sr, &si, &sw);
     max_work(gm_start_work, &sa, &sr, &si, &sw);
@@ -276,9 +277,9 @@ static int evaluate(Instance *c, double t, const double *x, double *dx, int all)
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
     c->res[0] = dx;
-    c->res[1] = all ? c->v + OFF_W : NULL;
-    c->res[2] = all ? c->dv : NULL;
-    if (gm_eval(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "model evaluation failed");
+    c->res[1] = c->v + OFF_W;
+    c->res[2] = c->dv;
+    if ((all ? gm_eval : gm_deriv)(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "model evaluation failed");
     return RT_OK;
 }
 
