@@ -1,0 +1,436 @@
+"""The levelling study: the paper's four experiments on the simulated pitch axis, raw vs SH-AKF vs our AKF.
+
+Run as ``python -m experiments.levelling --out DIR [--quick] [--seed N]``, or call :func:`run`.
+Nothing runs at import. The scenario is ``experiments/scenarios/levelling.toml`` (PitchAxis +
+AircraftDisturbance FMUs at 1 kHz, a PID position loop, seeded noise); each case edits a copy:
+
+1. **Static** (accelerometer model validation). The frame is held level by a stiff PID on the
+   *true* attitude (a fixture: with the motor off the frame follows the aircraft's pitch through
+   bearing friction and back EMF, and a loop on the encoder locks it to the aircraft, so neither
+   keeps it level in flight). The accelerometer angle is recorded at 50 Hz, averaged per
+   ``average`` seconds, tested (runs test, ADF, KPSS) and identified (ARIMA by BIC); the filter
+   model, ARIMA(3,1,1) plus white measurement noise (the paper's model), is fitted on the 50 Hz
+   record, and the 50 Hz record is filtered by Sage–Husa and by our adaptive filter.
+2. / 3. **Dynamic levelling** from -5° and +5° (gimbal angle ``phi0``, POS absent): the
+   accelerometer angle, sampled and held at 50 Hz (raw) or filtered at 50 Hz, closes the loop.
+4. **Steady precision**: the same loop started level; the frame error over a steady window.
+
+All definitions of the reported numbers are in :data:`DEFINITIONS` (also written to the report).
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import logging
+import math
+import sys
+import time
+import tomllib
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+import cosim
+from estimator import AdaptiveKalmanFilter, KalmanFilter, SageHusaFilter, Series, block_average, fit_arima, identify
+from estimator.identify import ArimaModel, min_samples
+
+__all__ = ["Config", "FULL", "QUICK", "VARIANTS", "PAPER", "DEFINITIONS", "run", "main",
+           "load_base_scenario", "configure", "static_experiment", "levelling_case", "steady_case"]
+
+log = logging.getLogger(__name__)
+
+SCENARIO = Path(__file__).resolve().parent / "scenarios" / "levelling.toml"
+
+#: Sample rate of the accelerometer record and of the filters, Hz (the paper's).
+SAMPLE_RATE = 50.0
+#: The filter model's order: ARIMA(3,1,1) of the raw series = the paper's "ARIMA(3,0,1)" of its difference.
+FILTER_ORDER = (3, 1, 1)
+#: Initial gimbal angles of the dynamic levelling runs, degrees.
+LEVEL_FROM = (-5.0, 5.0)
+#: Fixture of the static experiment: a stiff PID on the true attitude (about 17 rad/s, damping 0.7
+#: with J = 2 kg m2 and k_t/R = 0.3 N m/V), standing in for the paper's mechanically fixed frame.
+FIXTURE_GAINS = {"kp": 2000.0, "ki": 1000.0, "kd": 160.0}
+#: Factor on the identified innovation variance of the second closed-loop set: with the static
+#: model's sigma2 the filters' level cannot move at the levelling rate, their R-hat absorbs the motion
+#: and the loop runs away (see the report); x300 (level step sigma about 1.1 deg per 20 ms) keeps it closed.
+Q_SCALE = 300.0
+#: A levelling run whose final |theta| exceeds this is reported as diverged, degrees.
+DIVERGED = 5.0
+#: Width of the centred moving average that separates the frame's vibration from its levelling trend, s.
+TREND_WINDOW = 1.0
+
+VARIANTS = ("raw", "sage-husa", "adaptive")
+_FILTER_BLOCK = {"sage-husa": "estimator.blocks.SageHusaBlock", "adaptive": "estimator.blocks.AdaptiveKalmanBlock"}
+_OFFLINE_FILTER = {"sage-husa": SageHusaFilter, "adaptive": AdaptiveKalmanFilter}
+
+#: The paper's figures (Li et al., Trans. Inst. Meas. Control, doi:10.1177/0142331212457976), degrees.
+PAPER = {
+    "static": {"raw": 0.0195, "sage-husa": 0.0057, "adaptive": 0.0052},
+    "level_from_-5": {"raw": 0.4697, "sage-husa": 0.1792, "adaptive": 0.1647},
+    "level_from_+5": {"raw": 0.5511, "sage-husa": 0.2846, "adaptive": 0.2733},
+    "steady": {"raw": 0.1297, "sage-husa": 0.0852, "adaptive": 0.0669},
+    "runs_test_u": -13.3149,
+}
+
+DEFINITIONS = {
+    "static_sigma": "1σ (standard deviation about the mean) of the 50 Hz accelerometer levelling angle "
+                    "theta_acc, and of each filter's output over the same samples, after a burn-in of "
+                    "`burn_in` seconds (the filters start from a diffuse prior).",
+    "static_error": "standard deviation of (signal − true frame attitude theta) over the same samples.",
+    "average_sigma": "1σ of the `average`-second block means of the raw record (the series the paper plots).",
+    "transient_mse": "'MSE of vibration' of the paper, taken as an RMS in degrees: sqrt(mean over the "
+                     "50 Hz record at 0 < t ≤ `transient_window` of (controller.measurement − theta)²), "
+                     "i.e. the error of the signal that closes the position loop against the true attitude.",
+    "transient_vibration": "RMS over the same window of theta minus its centred `TREND_WINDOW`-s moving "
+                           "average: how much the frame itself shakes about its levelling trajectory.",
+    "steady_encoder": "encoder-measured frame error phi_enc + theta_b (the gimbal angle from the encoder "
+                      "plus the aircraft's pitch, i.e. the frame's attitude as the encoder sees it; the "
+                      "paper's bench had a fixed base, theta_b = 0): 1σ and RMS about 0 over "
+                      "`steady_start` ≤ t ≤ end.",
+    "steady_true": "the same statistics of the true frame attitude theta.",
+}
+
+
+@dataclass(frozen=True)
+class Config:
+    """Durations and sizes of one study configuration.
+
+    Attributes
+    ----------
+    static_duration : float
+        Length of the static record, s (the paper: 3600).
+    average : float
+        Block-averaging window of the identification, s (the paper: 10).
+    fit_samples : int
+        50 Hz samples the filter model is fitted on (the start of the static record).
+    burn_in : float
+        Filter start-up excluded from the static statistics, s.
+    levelling_duration : float
+        Length of each dynamic levelling run, s.
+    transient_window : float
+        Window of the transient MSE from t = 0, s (the paper: 10).
+    steady_duration, steady_start : float
+        Length of each steady-precision run and start of its statistics window, s.
+    """
+
+    static_duration: float = 3600.0
+    average: float = 10.0
+    fit_samples: int = 30000
+    burn_in: float = 10.0
+    levelling_duration: float = 30.0
+    transient_window: float = 10.0
+    steady_duration: float = 120.0
+    steady_start: float = 20.0
+
+
+FULL = Config()
+QUICK = Config(static_duration=600.0, fit_samples=15000, levelling_duration=20.0, steady_duration=60.0)
+
+
+# --------------------------------------------------------------------------------------------- scenario
+
+def load_base_scenario(path: Path = SCENARIO) -> dict:
+    """The study's scenario as a dict, with FMU paths made absolute (so copies can be edited freely)."""
+    path = Path(path)
+    with path.open("rb") as f:
+        data = tomllib.load(f)
+    for slave in data["slaves"].values():
+        if "fmu" in slave:
+            slave["fmu"] = str((path.parent / slave["fmu"]).resolve())
+    return data
+
+
+def configure(base: dict, *, phi0_deg: float, source: str = "theta_acc", variant: str = "raw",
+              model=None, gains: dict | None = None, adc: bool = True) -> dict:
+    """A copy of ``base`` for one case.
+
+    Parameters
+    ----------
+    base : dict
+        From :func:`load_base_scenario`.
+    phi0_deg : float
+        Initial gimbal angle, degrees.
+    source : str
+        Platform output that closes the position loop (``theta_acc``, or ``theta`` for the fixture).
+    variant : {"raw", "sage-husa", "adaptive"}
+        What closes the loop: the 50 Hz converter ``adc`` (:class:`~experiments.blocks.AveragingADC`
+        on ``platform.<source>``, in degrees, the filter model's unit) directly, or a filter block
+        ``sensor`` behind it. The connections convert rad ↔ deg.
+    adc : bool
+        False: ``platform.<source>`` feeds the controller directly at 1 kHz (the fixture).
+    model : StateSpace, optional
+        The filter model (filter variants).
+    gains : dict, optional
+        Controller parameters to override.
+    """
+    sc = copy.deepcopy({k: v for k, v in base.items() if k != "slaves"})
+    sc["slaves"] = {name: copy.deepcopy(s) for name, s in base["slaves"].items()}
+    sc["slaves"]["platform"].setdefault("parameters", {})["phi0"] = math.radians(phi0_deg)
+    if gains:
+        sc["slaves"]["controller"]["parameters"].update(gains)
+    sc["connections"] = [c for c in sc["connections"] if c["to"] != "controller.measurement"]
+    if adc is False:
+        sc["connections"].append({"from": f"platform.{source}", "to": "controller.measurement"})
+        return sc
+    _add_adc(sc, source)
+    if variant == "raw":
+        sc["connections"].append({"from": "adc.y", "to": "controller.measurement", "gain": math.radians(1.0)})
+        return sc
+    sc["slaves"]["sensor"] = {"block": _FILTER_BLOCK[variant], "parameters": {"model": model}}
+    sc["connections"] += [
+        {"from": "adc.y", "to": "sensor.z"},
+        {"from": "sensor.estimate", "to": "controller.measurement", "gain": math.radians(1.0)},
+    ]
+    # "sensor.b" by name: the glob skips it, the block's output b shares its name with the parameter b
+    sc["outputs"]["variables"] += ["sensor.*", "sensor.b"]
+    return sc
+
+
+def _add_adc(sc: dict, source: str) -> None:
+    """Add the 50 Hz converter ``adc`` on ``platform.<source>`` (output in degrees) and record it."""
+    sc["slaves"]["adc"] = {"block": "experiments.blocks.AveragingADC", "parameters": {"period": 1.0 / SAMPLE_RATE}}
+    sc["connections"].append({"from": f"platform.{source}", "to": "adc.u", "gain": math.degrees(1.0)})
+    sc["outputs"] = {**sc.get("outputs", {}), "variables": [*sc["outputs"]["variables"], "adc.y"]}
+
+
+def simulate(scenario: dict, *, stop_time: float, seed: int, label: str) -> pd.DataFrame:
+    """Run one case; the record at 50 Hz with the initial sample dropped, angles in degrees."""
+    t0 = time.perf_counter()
+    result = cosim.simulate(scenario, stop_time=stop_time, seed=seed, output_interval=1.0 / SAMPLE_RATE)
+    df = result.to_pandas().iloc[1:]
+    for name in ("platform.theta", "platform.theta_acc", "platform.phi_enc", "controller.measurement",
+                 "aircraft.theta_b"):
+        df[name] = np.degrees(df[name])
+    log.info("%s: %.0f s simulated in %.1f s", label, stop_time, time.perf_counter() - t0)
+    return df
+
+
+# --------------------------------------------------------------------------------------------- metrics
+
+def rms(x) -> float:
+    """Root mean square of ``x``."""
+    x = np.asarray(x, dtype=float)
+    return float(np.sqrt(np.mean(x * x)))
+
+
+def moving_average(x, window: int) -> np.ndarray:
+    """Centred moving average over ``window`` samples (shorter at the ends)."""
+    x = np.asarray(x, dtype=float)
+    kernel = np.ones(window)
+    return np.convolve(x, kernel, "same") / np.convolve(np.ones_like(x), kernel, "same")
+
+
+def ratio(value: float, raw: float) -> float:
+    """``value`` as a percentage of ``raw``."""
+    return 100.0 * value / raw
+
+
+# --------------------------------------------------------------------------------------------- experiments
+
+def _identification_summary(ident, paper_fit: ArimaModel | None) -> dict:
+    d = ident.to_dict()
+    keep = ("order", "ar", "ma", "sigma2", "mean", "bic", "aic", "ljung_box", "runs_test_u", "runs_test_pvalue",
+            "adf_pvalue", "kpss_pvalue", "samples", "selection")
+    summary = {k: d[k] for k in keep}
+    summary["difference"] = {"runs_test_u": d["stationarity"][1]["runs"]["u"] if len(d["stationarity"]) > 1
+                             else None}
+    if paper_fit is not None:
+        summary["paper_order_fit"] = {"order": list(paper_fit.order), "ar": paper_fit.ar, "ma": paper_fit.ma,
+                                      "bic": paper_fit.bic, "ljung_box": paper_fit.ljung_box}
+    return summary
+
+
+def _fit_paper_order(y: np.ndarray, rate: float) -> ArimaModel | None:
+    if y.size < min_samples(FILTER_ORDER):
+        log.info("%d averaged samples: too few to fit ARIMA%s", y.size, FILTER_ORDER)
+        return None
+    return fit_arima(y, FILTER_ORDER, rate=rate)
+
+
+def static_experiment(base: dict, config: Config, seed: int) -> tuple[dict, dict]:
+    """Experiment 1: record, identify, fit the 50 Hz filter model, filter offline.
+
+    Returns
+    -------
+    summary : dict
+        Numbers for the report (JSON-serializable), including ``model`` (the 50 Hz filter model).
+    traces : dict
+        Arrays for the plots: ``time``, ``raw``, ``truth``, ``average`` (Series), per-filter results,
+        the model's standardised innovations.
+    """
+    sc = configure(base, phi0_deg=0.0, source="theta", gains=FIXTURE_GAINS, adc=False)
+    _add_adc(sc, "theta_acc")
+    df = simulate(sc, stop_time=config.static_duration, seed=seed, label="static record")
+    t = df.index.to_numpy()
+    raw, truth = df["adc.y"].to_numpy(), df["platform.theta"].to_numpy()
+    series = Series(raw, SAMPLE_RATE, "theta_acc [deg]", "static record")
+    averaged = block_average(series, config.average)
+    ident = identify(averaged)
+    log.info("averaged series: runs test U = %.3f, identified ARIMA%s", ident.to_dict()["runs_test_u"],
+             ident.model.order)
+    model = fit_arima(raw[: config.fit_samples], FILTER_ORDER, measurement_error=True, rate=SAMPLE_RATE)
+    log.info("50 Hz filter model ARIMA%s: ar %s ma %s sigma2 %.3g r %.3g", model.order,
+             np.round(model.ar, 4).tolist(), np.round(model.ma, 4).tolist(), model.sigma2, model.r)
+    ss = model.state_space()
+    keep = t > config.burn_in
+    summary = {
+        "duration": config.static_duration,
+        "identification": _identification_summary(ident, _fit_paper_order(averaged.values, averaged.rate)),
+        "model": model.to_dict(),
+        "average_sigma": float(np.std(averaged.values)),
+        "truth_sigma": float(np.std(truth[keep])),
+        "sigma": {"raw": float(np.std(raw[keep]))},
+        "error_sigma": {"raw": float(np.std(raw[keep] - truth[keep]))},
+    }
+    traces = {"time": t, "raw": raw, "truth": truth, "average": averaged, "filters": {}}
+    for name, cls in _OFFLINE_FILTER.items():
+        res = cls.from_model(ss).filter(raw)
+        summary["sigma"][name] = float(np.std(res.estimate[keep]))
+        summary["error_sigma"][name] = float(np.std(res.estimate[keep] - truth[keep]))
+        summary.setdefault("b_lowered_share", {})[name] = float(np.mean(res.b[keep] < res.b[keep].max()))
+        traces["filters"][name] = res
+    # one-step prediction errors of the fixed-R filter: white if the model describes the record
+    traces["innovations"] = KalmanFilter.from_model(ss).filter(raw).innovation[keep]
+    return summary, traces
+
+
+def _case_label(variant: str, phi0: float) -> str:
+    return f"{variant}, from {phi0:+g}°"
+
+
+def levelling_case(base: dict, model, variant: str, phi0_deg: float, duration: float, seed: int) -> pd.DataFrame:
+    """One closed-loop run with the accelerometer (through ``variant``) closing the position loop."""
+    sc = configure(base, phi0_deg=phi0_deg, variant=variant, model=model)
+    return simulate(sc, stop_time=duration, seed=seed, label=_case_label(variant, phi0_deg))
+
+
+def transient_metrics(df: pd.DataFrame, window: float) -> dict:
+    """Transient numbers of a levelling run (see :data:`DEFINITIONS`)."""
+    t = df.index.to_numpy()
+    theta = df["platform.theta"].to_numpy()
+    first = t <= window + 1e-9
+    trend = moving_average(theta, round(TREND_WINDOW * SAMPLE_RATE))
+    last = t >= t[-1] - 5.0
+    return {
+        "mse": rms(df["controller.measurement"].to_numpy()[first] - theta[first]),
+        "vibration": rms((theta - trend)[first]),
+        "final_mean": float(np.mean(theta[last])),
+        "final_max_abs": float(np.max(np.abs(theta[last]))),
+        "diverged": bool(np.max(np.abs(theta[last])) > DIVERGED),
+    }
+
+
+def steady_case(base: dict, model, variant: str, duration: float, seed: int) -> pd.DataFrame:
+    """Experiment 4: the loop on the accelerometer started level."""
+    return levelling_case(base, model, variant, 0.0, duration, seed)
+
+
+def steady_metrics(df: pd.DataFrame, start: float) -> dict:
+    """Steady-precision numbers of a run (see :data:`DEFINITIONS`)."""
+    window = df.index.to_numpy() >= start
+    enc = (df["platform.phi_enc"] + df["aircraft.theta_b"]).to_numpy()[window]
+    theta = df["platform.theta"].to_numpy()[window]
+    return {"encoder_sigma": float(np.std(enc)), "encoder_rms": rms(enc),
+            "true_sigma": float(np.std(theta)), "true_rms": rms(theta),
+            "diverged": bool(np.max(np.abs(theta)) > DIVERGED)}
+
+
+def closed_loop_experiments(base: dict, ss, config: Config, seed: int, *, variants=VARIANTS) -> tuple[dict, dict]:
+    """Experiments 2–4 for each of ``variants``; returns the numbers and the recorded runs."""
+    numbers, runs = {}, {}
+    for phi0 in LEVEL_FROM:
+        key = f"level_from_{phi0:+g}"
+        numbers[key], runs[key] = {}, {}
+        for variant in variants:
+            df = levelling_case(base, ss, variant, phi0, config.levelling_duration, seed)
+            numbers[key][variant] = transient_metrics(df, config.transient_window)
+            runs[key][variant] = df
+    numbers["steady"], runs["steady"] = {}, {}
+    for variant in variants:
+        df = steady_case(base, ss, variant, config.steady_duration, seed)
+        numbers["steady"][variant] = steady_metrics(df, config.steady_start)
+        runs["steady"][variant] = df
+    return numbers, runs
+
+
+# --------------------------------------------------------------------------------------------- entry points
+
+def run(out: Path, *, quick: bool = False, seed: int = 2024, show_plot: bool = False,
+        config: Config | None = None) -> dict:
+    """Run the study and write ``report.md``, ``results.json`` and the plots to ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output folder (created).
+    quick : bool
+        Use :data:`QUICK` (a 10-minute static record, shorter runs) instead of :data:`FULL`.
+    seed : int
+        Scenario seed: the same seed gives the same numbers; every case of one study shares it,
+        so the variants see the same turbulence, vibration and sensor noise.
+    show_plot : bool
+        Also show the figures.
+    config : Config, optional
+        Overrides ``quick`` (tests use a very short one).
+
+    Returns
+    -------
+    dict
+        The contents of ``results.json``.
+    """
+    from experiments import report
+
+    config = config or (QUICK if quick else FULL)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    base = load_base_scenario()
+    static, static_traces = static_experiment(base, config, seed)
+    ss = ArimaModel.from_dict(static["model"]).state_space()
+    closed, runs = closed_loop_experiments(base, ss, config, seed)
+    inflated = replace(ArimaModel.from_dict(static["model"]), sigma2=static["model"]["sigma2"] * Q_SCALE)
+    closed_q, runs_q = closed_loop_experiments(base, inflated.state_space(), config, seed,
+                                               variants=tuple(_FILTER_BLOCK))
+    results = {"seed": seed, "quick": quick, "config": asdict(config), "paper": PAPER,
+               "definitions": DEFINITIONS, "static": static, **closed, "q_scale": Q_SCALE,
+               "inflated_q": {k: {**closed[k], **v} for k, v in closed_q.items()},
+               "fixture_gains": FIXTURE_GAINS, "wall_time": time.perf_counter() - started}
+    runs["inflated_q"] = {k: {**runs[k], **v} for k, v in runs_q.items()}
+    figures = report.plot_all(out, static_traces, runs, config, show=show_plot)
+    results["figures"] = [p.name for p in figures]
+    results["wall_time"] = time.perf_counter() - started
+    (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default))
+    report.write_markdown(out / "report.md", results)
+    log.info("study done in %.1f s: %s", results["wall_time"], out / "report.md")
+    return results
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, tuple):
+        return list(obj)
+    raise TypeError(f"not JSON-serializable: {type(obj).__name__}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line: ``python -m experiments.levelling --out DIR [--quick] [--seed N]``."""
+    parser = argparse.ArgumentParser(prog="python -m experiments.levelling", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("experiments/out/levelling"))
+    parser.add_argument("--quick", action="store_true", help="10-minute static record, shorter runs")
+    parser.add_argument("--seed", type=int, default=2024)
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+    results = run(args.out, quick=args.quick, seed=args.seed)
+    print(f"wrote {args.out / 'report.md'} ({results['wall_time']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
