@@ -151,7 +151,10 @@ def fit_arima(y, order, *, measurement_error: bool = False, rate: float | None =
                         f"({SAMPLES_PER_PARAMETER} per parameter after differencing)")
     check_values(difference(y, d), name=f"series differenced {d} time(s)", min_samples=2)
     mean = float(np.mean(y)) if d == 0 else 0.0
-    model = SARIMAX(y - mean, order=(p, d, q), trend="n", measurement_error=measurement_error)
+    # Fit in units of the (differenced) series' spread: angles in rad are ~1e-4 and the
+    # optimizer then stalls. AR/MA are scale-free; variances and the likelihood are mapped back.
+    scale = float(np.std(difference(y, d))) or 1.0
+    model = SARIMAX((y - mean) / scale, order=(p, d, q), trend="n", measurement_error=measurement_error)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ConvergenceWarning)
         try:
@@ -160,8 +163,10 @@ def fit_arima(y, order, *, measurement_error: bool = False, rate: float | None =
             raise FitError(f"ARIMA({p},{d},{q}) fit failed: {exc}") from exc
     if any(issubclass(w.category, ConvergenceWarning) for w in caught):
         log.warning("ARIMA(%d,%d,%d): maximum likelihood did not fully converge", p, d, q)
-    params = dict(zip(res.param_names, np.asarray(res.params, dtype=float)))
-    bse = dict(zip(res.param_names, np.asarray(res.bse, dtype=float)))
+    variance = {"sigma2", "var.measurement_error"}
+    params = {n: v * scale**2 if n in variance else v for n, v in zip(res.param_names, np.asarray(res.params, float))}
+    bse = {n: v * scale**2 if n in variance else v for n, v in zip(res.param_names, np.asarray(res.bse, float))}
+    jacobian = 2.0 * res.nobs_effective * np.log(scale)  # -2 ln L of y = that of y/scale + this
     ar_names = [f"ar.L{i}" for i in range(1, p + 1)]
     ma_names = [f"ma.L{i}" for i in range(1, q + 1)]
     lags = max(1, min(10, (y.size - d) // 5))
@@ -177,9 +182,9 @@ def fit_arima(y, order, *, measurement_error: bool = False, rate: float | None =
         r=params.get("var.measurement_error", 0.0),
         bse={"ar": [bse[n] for n in ar_names], "ma": [bse[n] for n in ma_names], "sigma2": bse["sigma2"],
              "r": bse.get("var.measurement_error", 0.0)},
-        aic=float(res.aic),
-        bic=float(res.bic),
-        llf=float(res.llf),
+        aic=float(res.aic + jacobian),
+        bic=float(res.bic + jacobian),
+        llf=float(res.llf - jacobian / 2),
         nobs=int(res.nobs),
         ljung_box={"lags": lags, "statistic": float(lb[0, -1]), "pvalue": float(lb[1, -1])},
         rate=rate,
