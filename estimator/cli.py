@@ -99,7 +99,7 @@ def _identify(args) -> int:
     if args.average:
         series = block_average(series, args.average)
     ident = identify(series, order=args.order, criterion=args.criterion, max_p=args.max_p, max_q=args.max_q,
-                     measurement_error=args.measurement_noise)
+                     measurement_error=args.measurement_noise, progress=sys.stderr.isatty())
     print(json.dumps(ident.to_dict()) if args.json else _report(ident))
     return 0
 

@@ -7,6 +7,7 @@ import warnings
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from tqdm import tqdm
 from statsmodels.tools.sm_exceptions import ConvergenceWarning
 from statsmodels.tsa.statespace.sarimax import SARIMAX
 
@@ -192,12 +193,13 @@ def fit_arima(y, order, *, measurement_error: bool = False, rate: float | None =
 
 
 def select_order(y, d: int, *, max_p: int = 4, max_q: int = 2, criterion: str = "bic",
-                 rate: float | None = None) -> tuple[ArimaModel, list[dict]]:
+                 rate: float | None = None, progress: bool = False) -> tuple[ArimaModel, list[dict]]:
     r"""Fit ARIMA(p, d, q) for all :math:`p \le` ``max_p``, :math:`q \le` ``max_q``; keep the best.
 
     .. math:: \mathrm{AIC} = -2\ln L + 2k, \qquad \mathrm{BIC} = -2\ln L + k\ln N
 
-    Orders the series is too short for (:func:`min_samples`) are skipped.
+    Orders the series is too short for (:func:`min_samples`) are skipped. ``progress`` shows
+    a progress bar of the fits on stderr (long series take minutes).
 
     Returns
     -------
@@ -215,15 +217,15 @@ def select_order(y, d: int, *, max_p: int = 4, max_q: int = 2, criterion: str = 
         raise ModelError(f"criterion must be 'aic' or 'bic', got {criterion!r}")
     y = check_values(y, name="series", min_samples=2)
     best, table = None, []
-    for p in range(max_p + 1):
-        for q in range(max_q + 1):
-            if y.size < min_samples((p, d, q)):
-                log.info("skipping ARIMA(%d,%d,%d): %d samples are too few", p, d, q, y.size)
-                continue
-            fit = fit_arima(y, (p, d, q), rate=rate)
-            table.append({"p": p, "q": q, "aic": fit.aic, "bic": fit.bic})
-            if best is None or getattr(fit, criterion) < getattr(best, criterion):
-                best = fit
+    orders = [(p, q) for p in range(max_p + 1) for q in range(max_q + 1)]
+    for p, q in tqdm(orders, desc="ARIMA fits", unit="fit", disable=not progress, leave=False):
+        if y.size < min_samples((p, d, q)):
+            log.info("skipping ARIMA(%d,%d,%d): %d samples are too few", p, d, q, y.size)
+            continue
+        fit = fit_arima(y, (p, d, q), rate=rate)
+        table.append({"p": p, "q": q, "aic": fit.aic, "bic": fit.bic})
+        if best is None or getattr(fit, criterion) < getattr(best, criterion):
+            best = fit
     if best is None:
         raise DataError(f"series has {y.size} samples, too few for any ARIMA(p,{d},q); "
                         f"ARIMA(0,{d},0) needs {min_samples((0, d, 0))}")
@@ -274,7 +276,7 @@ class Identification:
 
 
 def identify(series: Series, *, order=None, criterion: str = "bic", max_p: int = 4, max_q: int = 2,
-             max_d: int = 2, measurement_error: bool = False) -> Identification:
+             max_d: int = 2, measurement_error: bool = False, progress: bool = False) -> Identification:
     """Test stationarity, choose ``d``, select (p, q) by ``criterion`` and fit: the whole identification.
 
     Parameters
@@ -289,6 +291,8 @@ def identify(series: Series, *, order=None, criterion: str = "bic", max_p: int =
         Search limits.
     measurement_error : bool
         Refit the chosen order with a white measurement noise variance (needed to filter).
+    progress : bool
+        Progress bar of the order search on stderr.
     """
     y = series.values
     if order is not None:
@@ -301,7 +305,8 @@ def identify(series: Series, *, order=None, criterion: str = "bic", max_p: int =
         model = fit_arima(y, order, measurement_error=measurement_error, rate=series.rate)
         return Identification(series, reports, model, criterion)
     d, reports = choose_d(y, max_d=max_d)
-    model, table = select_order(y, d, max_p=max_p, max_q=max_q, criterion=criterion, rate=series.rate)
+    model, table = select_order(y, d, max_p=max_p, max_q=max_q, criterion=criterion, rate=series.rate,
+                                progress=progress)
     if measurement_error:
         model = fit_arima(y, model.order, measurement_error=True, rate=series.rate)
     log.info("identified ARIMA%s by %s", model.order, criterion.upper())
