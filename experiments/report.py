@@ -297,7 +297,7 @@ h_noise = 1 ms; wall time {results['wall_time']:.0f} s. All numbers below are co
 
 {table(results)}
 
-## Further numbers
+## Further numbers (filters with the inflated Q)
 
 {_secondary(results)}
 
