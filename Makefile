@@ -29,8 +29,9 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 	$(PY) -m fmus build-all --config fmus/exports.toml --out fmus/build
 	touch $@
 
+# The main study: the paper's levelling experiments on the simulated platform (about 5 min).
 demo: fmus
-	$(PY) -m experiments.demo --out experiments/out/demo
+	$(PY) -m experiments.levelling --out experiments/out/levelling
 
 test: fmus
 	$(PY) -m pytest -q
