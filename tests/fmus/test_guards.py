@@ -201,3 +201,22 @@ def test_illegal_call_sequence_is_an_error_not_a_crash(fmu):
     with pytest.raises(FMICallException):
         d.set("frame.J", 2.0)  # a fixed parameter after initialization
     d.free()
+
+
+def test_build_all_is_incremental(tmp_path):
+    config = tmp_path / "exports.toml"
+    config.write_text(f'[[fmu]]\npath = "{LOOPS}"\nmodel = "Loops.Arrays"\n\n'
+                      f'[[fmu]]\npath = "{MODELS / "PitchTest.mo"}"\nmodel = "PitchTest.Axis"\n')
+    out = tmp_path / "build"
+    first = run_cli("build-all", "--config", str(config), "--out", str(out))
+    assert first.returncode == 0, first.stderr
+    assert first.stdout.count("built:") == 2
+    stamps = {p.name: p.stat().st_mtime_ns for p in out.glob("*.fmu")}
+    second = run_cli("build-all", "--config", str(config), "--out", str(out))
+    assert second.stdout.count("up to date:") == 2 and "built:" not in second.stdout
+    assert {p.name: p.stat().st_mtime_ns for p in out.glob("*.fmu")} == stamps  # nothing rewritten
+    changed = tmp_path / "Loops.mo"
+    changed.write_text(LOOPS.read_text().replace('{1, 2, 3} "Decay rates"', '{1, 2, 4} "Decay rates"'))
+    config.write_text(config.read_text().replace(str(LOOPS), str(changed)))
+    third = run_cli("build-all", "--config", str(config), "--out", str(out))
+    assert third.stdout.count("built:") == 1 and third.stdout.count("up to date:") == 1  # only the changed model
