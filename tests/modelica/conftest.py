@@ -26,3 +26,12 @@ def fmus(tmp_path_factory, library_path):
 
     out = tmp_path_factory.mktemp("sp_fmus")
     return {name: build([library_path], f"StabilizedPlatform.Systems.{name}", out) for name in SYSTEMS}
+
+
+@pytest.fixture(scope="session")
+def fmus3(tmp_path_factory, library_path):
+    """The same systems as FMI 3.0 FMUs."""
+    from fmus import build
+
+    out = tmp_path_factory.mktemp("sp_fmus3")
+    return {name: build([library_path], f"StabilizedPlatform.Systems.{name}", out, fmi_version=3) for name in SYSTEMS}

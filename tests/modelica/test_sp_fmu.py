@@ -22,6 +22,18 @@ def test_fmu_validates(fmus, name):
     assert validate_fmu(str(fmus[name])) == []
 
 
+@pytest.mark.parametrize("name", ["PitchAxis", "ThreeAxisPlatform", "AircraftDisturbance"])
+def test_fmi3_fmu_validates_and_reproduces_fmi2(fmus, fmus3, name):
+    assert validate_fmu(str(fmus3[name])) == []
+    opt = _opt(name)
+    starts = {k: float(v) for k, v in opt.items() if k in ("phi0", "roll0", "pitch0", "azimuth0")}
+    inputs = read_csv(str(REF / f"{name}_in.csv")) if (REF / f"{name}_in.csv").exists() else None
+    _, res2 = _run(fmus, name, starts, inputs)
+    _, res3 = _run(fmus3, name, starts, inputs)
+    for n in res2.dtype.names:  # one runtime, one generated model: the versions differ only in API
+        np.testing.assert_array_equal(res3[n], res2[n])
+
+
 def _opt(name):
     return dict(line.split(",") for line in (REF / f"{name}_ref.opt").read_text().split())
 
