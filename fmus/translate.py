@@ -133,7 +133,7 @@ def _sx(fe: Frontend, expr: ir.Expr, env: Mapping[str, ca.SX], origin: object, d
         raise ModelError(f"{exc} (in {unparse_expr(expr)[:120]})", file, line) from None
 
 
-def _number(fe: Frontend, fn: ca.Function, *args) -> list[float]:
+def _number(fn: ca.Function, *args) -> list[float]:
     return [float(v) for v in ca.DM(fn(*args)).full().ravel()]
 
 
@@ -184,10 +184,6 @@ def _parameters(fe: Frontend, params: list[FlatVariable]) -> tuple[ca.SX, ca.SX,
     env = Bound()
     values = ca.vertcat(*[env[v.name] for v in params]) if params else ca.SX(0, 1)
     return p, values, independent
-
-
-def _float(expr: ir.Expr | None) -> float | None:
-    return _literal(expr)
 
 
 def translate(fe: Frontend) -> Model:
@@ -323,7 +319,7 @@ def translate(fe: Frontend) -> Model:
     # Default numbers: parameter values (bound), starts.
     p_default = [(_literal(v.binding) if v.binding is not None else (_literal(v.start) or 0.0)) for v in params]
     p_default = [0.0 if d is None else d for d in p_default]
-    p_default = _number(fe, functions["bind"], p_default)
+    p_default = _number(functions["bind"], p_default)
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
 
     variables: list[Variable] = []
@@ -333,8 +329,8 @@ def translate(fe: Frontend) -> Model:
         variables.append(Variable(
             name=name.replace(", ", ","), vr=len(variables), segment=segment, causality=causality, variability=variability,
             initial=initial, start=start, unit=var.unit if var else "", description=var.comment if var else "",
-            minimum=_float(var.minimum) if var else None, maximum=_float(var.maximum) if var else None,
-            nominal=_float(var.nominal) if var else None, derivative_of=derivative_of))
+            minimum=_literal(var.minimum) if var else None, maximum=_literal(var.maximum) if var else None,
+            nominal=_literal(var.nominal) if var else None, derivative_of=derivative_of))
 
     for i, v in enumerate(params):
         if v.variability == "constant":
