@@ -1,8 +1,11 @@
-"""The filters as co-simulation blocks (:class:`cosim.block.PythonBlock`).
+r"""The filters as co-simulation blocks (:class:`cosim.block.PythonBlock`).
 
 Each block has one input, the measurement ``z``, and outputs the filtered measurement, its
 variance, the innovation, the measurement noise variance in use ``r_hat`` and the forgetting
-factor ``b`` (NaN for the standard filter), so studies can plot the adaptation. Its parameters
+factor ``b_k`` (NaN for the standard filter), so studies can plot the adaptation; the adaptive
+block also outputs the fading factor ``lambda`` (:math:`\lambda_k \ge 1`). The output is
+``b_k``, not ``b``, because ``b`` is the parameter (the nominal forgetting factor), and a
+block's variable names must be unique for recording by pattern (``"sensor.*"``). Its parameters
 are ``model`` (a :class:`~estimator.statespace.StateSpace`, e.g. ``ArimaModel.state_space()``)
 and the keyword options of the filter class.
 
@@ -42,7 +45,7 @@ class _FilterBlock(PythonBlock):
     filter_class: ClassVar[type[KalmanFilter]] = KalmanFilter
     inputs: ClassVar[dict[str, float]] = {"z": 0.0}
     outputs: ClassVar[dict[str, float]] = {"estimate": 0.0, "variance": 0.0, "innovation": 0.0,
-                                           "r_hat": 0.0, "b": math.nan}
+                                           "r_hat": 0.0, "b_k": math.nan}
     direct_feedthrough: ClassVar[bool] = True
 
     def initialize(self, t0: float) -> None:
@@ -59,7 +62,9 @@ class _FilterBlock(PythonBlock):
     def _publish(self) -> None:
         f = self.filter
         self.values.update(estimate=f.estimate, variance=f.variance, innovation=f.innovation,
-                           r_hat=f.R, b=f.b)
+                           r_hat=f.R, b_k=f.b)
+        if "lambda" in self.outputs:
+            self.values["lambda"] = f.fading
 
     def step(self, t: float, dt: float) -> None:
         if not hasattr(self, "filter"):
@@ -86,17 +91,19 @@ class KalmanFilterBlock(_FilterBlock):
 
 
 class SageHusaBlock(_FilterBlock):
-    """:class:`~estimator.adaptive.SageHusaFilter` as a block; parameters ``model, b, r_min``."""
+    """:class:`~estimator.adaptive.SageHusaFilter` as a block; parameters ``model, b, r_min, r_max``."""
 
     filter_class = SageHusaFilter
     parameters: ClassVar[dict[str, Any]] = {"model": None, **_options(SageHusaFilter)}
 
 
 class AdaptiveKalmanBlock(_FilterBlock):
-    """:class:`~estimator.adaptive.AdaptiveKalmanFilter` as a block.
+    r""":class:`~estimator.adaptive.AdaptiveKalmanFilter` as a block.
 
-    Parameters ``model, b, r_min, b_min, threshold, smoothing``.
+    Parameters ``model, b, r_min, r_max, b_min, threshold, smoothing, rho, beta, gate``; outputs
+    those of the other blocks and ``lambda``, the fading factor :math:`\lambda_k`.
     """
 
     filter_class = AdaptiveKalmanFilter
+    outputs: ClassVar[dict[str, float]] = {**_FilterBlock.outputs, "lambda": 1.0}
     parameters: ClassVar[dict[str, Any]] = {"model": None, **_options(AdaptiveKalmanFilter)}

@@ -14,7 +14,11 @@ variable and works in observer form (:func:`estimator.statespace.observer_form`)
 (terms with an index :math:`\geq n` vanish) and :math:`C = e_1`, so :math:`CP^-C^\top = P^-_{00}`,
 :math:`K = P^-_{:,0}/S` and :math:`P = P^- - K P^-_{0,:}`: :math:`O(n^2)` float operations per
 sample instead of :math:`O(n^3)`. The measurement-noise update is the same Python callable the
-step-by-step filter uses, so the adaptive logic exists once.
+step-by-step filter uses, so the adaptive logic exists once. It receives
+:math:`CAPA^\top C^\top = (APA^\top)_{00}` and :math:`CQC^\top = Q_{00}` separately and returns,
+with :math:`\hat R_k` and :math:`b_k`, a fading factor :math:`\lambda_k \ge 1` (1 for the
+standard and Sage–Husa filters), and the loop forms :math:`P_k^- = \lambda_k APA^\top + Q`
+(the strong-tracking prediction, :mod:`estimator.adaptive`).
 
 The generated source is kept on the function as ``__source__`` for inspection; tests check it
 against the numpy ``predict``/``update`` path to rounding error.
@@ -36,7 +40,7 @@ def _source(n: int) -> str:
     xs = ", ".join(f"x{i}" for i in range(n)) + ","
     ps = ", ".join(_p(i, j) for i, j in upper) + ","
     lines = [
-        "def kernel(zs, a, q, x, P, adapt, est, var, innov, rhat, bk, states):",
+        "def kernel(zs, a, q, x, P, adapt, est, var, innov, rhat, bk, lam, states):",
         "    " + ", ".join(f"a{i}" for i in range(n)) + ", = a",
         "    " + ", ".join(f"q{i}_{j}" for i, j in upper) + ", = q",
         f"    {xs} = x",
@@ -53,15 +57,16 @@ def _source(n: int) -> str:
             terms.append(f"a{i} * {_p(0, j + 1)}")
             if i + 1 < n:
                 terms.append(_p(i + 1, j + 1))
-        terms.append(f"q{i}_{j}")
-        body.append(f"m{i}_{j} = " + " + ".join(terms))
+        body.append(f"t{i}_{j} = " + " + ".join(terms))
     for i in range(n):
         body.append(f"y{i} = a{i} * x0" + (f" + x{i + 1}" if i + 1 < n else ""))
-    body += ["e = z - y0", "r, b = adapt(e, m0_0)", "g = 1.0 / (m0_0 + r)"]
+    body += ["e = z - y0", "r, b, f = adapt(e, t0_0, q0_0)"]
+    body += [f"m{i}_{j} = f * t{i}_{j} + q{i}_{j}" for i, j in upper]
+    body += ["g = 1.0 / (m0_0 + r)"]
     body += [f"k{i} = m0_{i} * g" for i in range(n)]
     body += [f"x{i} = y{i} + k{i} * e" for i in range(n)]
     body += [f"{_p(i, j)} = m{i}_{j} - k{i} * m0_{j}" for i, j in upper]
-    body += ["est[k] = x0", "var[k] = p0_0", "innov[k] = e", "rhat[k] = r", "bk[k] = b"]
+    body += ["est[k] = x0", "var[k] = p0_0", "innov[k] = e", "rhat[k] = r", "bk[k] = b", "lam[k] = f"]
     body += [f"s{i}[k] = x{i}" for i in range(n)]
     lines += ["        " + line for line in body]
     lines.append(f"    return ({xs}), ({ps})")
@@ -70,14 +75,15 @@ def _source(n: int) -> str:
 
 @cache
 def kernel(n: int):
-    """The loop for state dimension ``n``.
+    r"""The loop for state dimension ``n``.
 
-    ``kernel(n)(zs, a, q, x, P, adapt, est, var, innov, rhat, bk, states)`` runs
+    ``kernel(n)(zs, a, q, x, P, adapt, est, var, innov, rhat, bk, lam, states)`` runs
     predict/update over the floats ``zs`` in observer form with first column ``a``, process noise
     upper triangle ``q`` (row-major), initial state ``x`` and covariance upper triangle ``P``;
-    ``adapt(innovation, CP⁻Cᵀ) -> (R, b)`` gives the measurement noise variance to use. It fills
+    ``adapt(innovation, CAPAᵀCᵀ, CQCᵀ) -> (R, b, λ)`` gives the measurement noise variance, the
+    forgetting factor and the fading factor to use, :math:`P^- = \lambda APA^\top + Q`. It fills
     the preallocated lists ``est`` (:math:`x_0`), ``var`` (:math:`P_{00}`), ``innov``, ``rhat``,
-    ``bk`` and the ``n`` lists in ``states``, and returns the final state and upper triangle.
+    ``bk``, ``lam`` and the ``n`` lists in ``states``, and returns the final state and upper triangle.
     """
     src = _source(n)
     namespace: dict = {}

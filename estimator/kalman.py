@@ -24,13 +24,25 @@ class FixedNoise:
 
     #: A fixed R has no forgetting factor; reported as NaN.
     b = math.nan
+    #: No fading of the predicted covariance.
+    fading = 1.0
 
     def __init__(self, r: float) -> None:
         self.r = float(r)
 
-    def update(self, innovation: float, hph: float) -> tuple[float, float]:
-        """Return ``(R, b)`` to use for this sample; here always ``(r, nan)``."""
-        return self.r, self.b
+    def update(self, innovation: float, apa: float, q: float = 0.0) -> tuple[float, float, float]:
+        """Return ``(R, b, λ)`` for this sample; here always ``(r, nan, 1)``.
+
+        Parameters
+        ----------
+        innovation : float
+            :math:`\\varepsilon_k`.
+        apa : float
+            :math:`CAP_{k-1}A^\\top C^\\top`, the propagated part of :math:`CP_k^-C^\\top`.
+        q : float
+            :math:`CQC^\\top`; :math:`CP_k^-C^\\top = \\lambda_k\\,` ``apa`` + ``q``.
+        """
+        return self.r, self.b, self.fading
 
 
 @dataclass
@@ -49,6 +61,8 @@ class FilterResult:
         Measurement noise variance used at each sample.
     b : ndarray
         Forgetting factor :math:`b_k` (NaN for the standard filter).
+    fading : ndarray
+        Fading factor :math:`\\lambda_k \\ge 1` of the predicted covariance (1 unless strong tracking acts).
     state : ndarray, shape (N, n)
         Filtered state :math:`\\hat x_k`.
     filter : str
@@ -64,6 +78,7 @@ class FilterResult:
     innovation: np.ndarray
     r_hat: np.ndarray
     b: np.ndarray
+    fading: np.ndarray
     state: np.ndarray
     filter: str
     parameters: dict = field(default_factory=dict)
@@ -80,9 +95,10 @@ class FilterResult:
         return float(np.mean((self.estimate - truth) ** 2))
 
     def to_pandas(self) -> pd.DataFrame:
-        """Columns ``estimate, variance, innovation, r_hat, b``; index time in s when the rate is known."""
+        """Columns ``estimate, variance, innovation, r_hat, b_k, lambda``; index time in s when the rate is known."""
         frame = pd.DataFrame({"estimate": self.estimate, "variance": self.variance,
-                              "innovation": self.innovation, "r_hat": self.r_hat, "b": self.b})
+                              "innovation": self.innovation, "r_hat": self.r_hat, "b_k": self.b,
+                              "lambda": self.fading})
         if self.rate:
             frame.index = pd.Index(np.arange(len(self)) / self.rate, name="time")
         return frame
@@ -136,6 +152,7 @@ class KalmanFilter:
         self.samples = 0
         self.noise = self._make_noise(self.model.R)
         self._observer = None
+        self._apa = None
 
     @classmethod
     def from_model(cls, model: StateSpace, **options) -> KalmanFilter:
@@ -161,6 +178,11 @@ class KalmanFilter:
         return self.noise.b
 
     @property
+    def fading(self) -> float:
+        """Fading factor :math:`\\lambda_k` used at the last update (1 unless strong tracking acted)."""
+        return self.noise.fading
+
+    @property
     def estimate(self) -> float:
         """Current filtered measurement :math:`C\\hat x + c`."""
         return float(self.model.C @ self.x) + self.model.offset
@@ -172,10 +194,15 @@ class KalmanFilter:
         return float(C @ self.P @ C)
 
     def predict(self) -> np.ndarray:
-        """Time update: :math:`\\hat x^- = A\\hat x`, :math:`P^- = APA^\\top + Q`. Returns :math:`\\hat x^-`."""
+        """Time update: :math:`\\hat x^- = A\\hat x`, :math:`P^- = APA^\\top + Q`. Returns :math:`\\hat x^-`.
+
+        A filter with strong tracking may replace :math:`P^-` by :math:`\\lambda_k APA^\\top + Q`
+        in :meth:`update`, once the innovation is known.
+        """
         A = self.model.A
         self.x = A @ self.x
-        self.P = A @ self.P @ A.T + self.model.Q
+        self._apa = A @ self.P @ A.T
+        self.P = self._apa + self.model.Q
         return self.x
 
     def update(self, z: float) -> np.ndarray:
@@ -185,9 +212,16 @@ class KalmanFilter:
             raise DataError(f"{self.name}: measurement {z} at sample {self.samples} is not finite")
         C = self.model.C
         e = z - self.model.offset - float(C @ self.x)
+        if self._apa is None:  # update without predict: all of P counts as propagated
+            apa, Q = self.P, np.zeros_like(self.P)
+        else:
+            apa, Q = self._apa, self.model.Q
+        self._apa = None
+        r, _, lam = self.noise.update(e, float(C @ apa @ C), float(C @ Q @ C))
+        if lam != 1.0:
+            self.P = lam * apa + Q
         PCt = self.P @ C
         hph = float(C @ PCt)
-        r, _ = self.noise.update(e, hph)
         s = hph + r
         if not s > 0:
             raise DivergenceError(f"{self.name}: innovation variance {s} <= 0 at sample {self.samples}")
@@ -239,21 +273,22 @@ class KalmanFilter:
             raise DivergenceError(f"{self.name}: estimate stopped being finite at sample {bad[0] if bad.size else len(zs)}")
         return result
 
-    def _result(self, est, var, innov, rhat, bk, state) -> FilterResult:
+    def _result(self, est, var, innov, rhat, bk, lam, state) -> FilterResult:
         return FilterResult(np.asarray(est, dtype=float) + self.model.offset, np.asarray(var, dtype=float),
                             np.asarray(innov, dtype=float), np.asarray(rhat, dtype=float),
-                            np.asarray(bk, dtype=float), state, self.name, self.parameters)
+                            np.asarray(bk, dtype=float), np.asarray(lam, dtype=float), state, self.name,
+                            self.parameters)
 
     def _filter_steps(self, zs: np.ndarray) -> FilterResult:
         N, n = zs.size, self.model.n
-        est, var, innov, rhat, bk = (np.empty(N) for _ in range(5))
+        est, var, innov, rhat, bk, lam = (np.empty(N) for _ in range(6))
         state = np.empty((N, n))
         for k, z in enumerate(zs):
             self.predict()
             self.update(z)
             est[k], var[k], innov[k] = self.estimate - self.model.offset, self.variance, self.innovation
-            rhat[k], bk[k], state[k] = self.R, self.b, self.x
-        return self._result(est, var, innov, rhat, bk, state)
+            rhat[k], bk[k], lam[k], state[k] = self.R, self.b, self.fading, self.x
+        return self._result(est, var, innov, rhat, bk, lam, state)
 
     def _filter_fast(self, zs, a, M, M_inv) -> FilterResult:
         N, n = zs.size, self.model.n
@@ -261,12 +296,12 @@ class KalmanFilter:
         x = (M @ self.x).tolist()
         P = (M @ self.P @ M.T)[iu].tolist()
         q = (M @ self.model.Q @ M.T)[iu].tolist()
-        est, var, innov, rhat, bk = ([0.0] * N for _ in range(5))
+        est, var, innov, rhat, bk, lam = ([0.0] * N for _ in range(6))
         states = [[0.0] * N for _ in range(n)]
         z_centred = (zs - self.model.offset).tolist()
         try:
             x, P = kernel(n)(z_centred, a.tolist(), q, x, P, self.noise.update,
-                             est, var, innov, rhat, bk, states)
+                             est, var, innov, rhat, bk, lam, states)
         except (ZeroDivisionError, OverflowError) as exc:
             raise DivergenceError(f"{self.name}: {exc} in the filter loop") from None
         P_full = np.zeros((n, n))
@@ -277,4 +312,4 @@ class KalmanFilter:
         self.innovation = innov[-1] if N else self.innovation
         self.samples += N
         state = np.asarray(states).T @ M_inv.T if N else np.empty((0, n))
-        return self._result(est, var, innov, rhat, bk, state)
+        return self._result(est, var, innov, rhat, bk, lam, state)

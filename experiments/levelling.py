@@ -185,8 +185,7 @@ def configure(base: dict, *, phi0_deg: float, source: str = "theta_acc", variant
         {"from": "adc.y", "to": "sensor.z"},
         {"from": "sensor.estimate", "to": "controller.measurement", "gain": math.radians(1.0)},
     ]
-    # "sensor.b" by name: the glob skips it, the block's output b shares its name with the parameter b
-    sc["outputs"]["variables"] += ["sensor.*", "sensor.b"]
+    sc["outputs"]["variables"] += ["sensor.*"]  # estimate, variance, innovation, r_hat, b_k (, lambda)
     return sc
 
 

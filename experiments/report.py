@@ -103,7 +103,7 @@ def plot_adaptation(out: Path, traces: dict, runs: dict, show: bool = False) -> 
         if "sensor.r_hat" in df:
             ti = df.index.to_numpy()
             axes[0, 1].semilogy(ti, df["sensor.r_hat"], color=COLORS[name], lw=0.8, label=LABELS[name])
-            axes[1, 1].plot(ti, df["sensor.b"], color=COLORS[name], lw=0.8, label=LABELS[name])
+            axes[1, 1].plot(ti, df["sensor.b_k"], color=COLORS[name], lw=0.8, label=LABELS[name])
     axes[0, 0].set_title("static record (offline)")
     axes[0, 1].set_title(f"in the loop, levelling {next(k for k in runs if k.startswith('level_from'))[11:]}°")
     axes[0, 0].set_ylabel("R̂_k [deg²]")

@@ -105,6 +105,13 @@ def test_no_divergence_on_a_million_samples_with_outliers():
             # the adaptive filters still halve the raw error; the fixed-R filter follows the spikes
             assert mse < 0.5 * raw_mse, (cls.name, mse, raw_mse)
         mses[cls.name] = mse
-    # measured: raw 0.0549, kf 0.0960, sage-husa 0.0084, adaptive 0.0055 -- re-adapting after each
-    # noise switch and each spike sooner is what the online b_k buys
+    # With the default ceiling R_max = 100 R0 both filters' R-hat hits R_max at every spike (~1000
+    # times), which lets part of each spike through: measured sage-husa 0.0070, adaptive 0.0061.
+    assert mses["adaptive"] < mses["sage-husa"]
+    # Without the ceiling (as before it existed) the pinned behaviour is unchanged: measured raw 0.0549,
+    # kf 0.0960, sage-husa 0.0084, adaptive 0.0055 -- re-adapting after each noise switch and each
+    # spike sooner is what the online b_k buys
+    for cls in (SageHusaFilter, AdaptiveKalmanFilter):
+        res = cls.from_model(model, r_max=np.inf).filter(z)
+        mses[cls.name] = np.mean(((res.estimate - y)[clean]) ** 2)
     assert mses["adaptive"] < 0.8 * mses["sage-husa"]

@@ -29,13 +29,17 @@ def _run(block, zs, dt, t0=0.0):
 
 @pytest.mark.parametrize("cls", [KalmanFilterBlock, SageHusaBlock, AdaptiveKalmanBlock])
 def test_block_equals_the_filter(cls, model):
-    assert issubclass(cls, PythonBlock) and set(cls.outputs) == {"estimate", "variance", "innovation", "r_hat", "b"}
+    extra = {"lambda"} if cls is AdaptiveKalmanBlock else set()
+    assert issubclass(cls, PythonBlock)
+    assert set(cls.outputs) == {"estimate", "variance", "innovation", "r_hat", "b_k"} | extra
     zs = np.cumsum(np.random.default_rng(0).normal(scale=0.05, size=400))
     out = _run(cls(model=model), zs, 0.02)
     ref = cls.filter_class.from_model(model).filter(zs)
     np.testing.assert_allclose([o["estimate"] for o in out], ref.estimate, rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose([o["r_hat"] for o in out], ref.r_hat, rtol=1e-9)
-    np.testing.assert_allclose([o["b"] for o in out], ref.b, rtol=1e-12)
+    np.testing.assert_allclose([o["b_k"] for o in out], ref.b, rtol=1e-12)
+    if extra:
+        np.testing.assert_allclose([o["lambda"] for o in out], ref.fading, rtol=1e-12)
 
 
 def test_parameters_reach_the_filter(model):
@@ -43,7 +47,9 @@ def test_parameters_reach_the_filter(model):
     block.initialize(0.0)
     assert isinstance(block.filter, AdaptiveKalmanFilter)
     assert block.filter.noise.b_nominal == 0.95 and block.filter.noise.b_min == 0.6
-    assert math.isnan(KalmanFilterBlock(model=model).get("b"))
+    assert math.isnan(KalmanFilterBlock(model=model).get("b_k"))
+    # the output b_k does not shadow the parameter b (a glob "sensor.*" records every output)
+    assert not set(AdaptiveKalmanBlock.outputs) & set(AdaptiveKalmanBlock.parameters)
     with pytest.raises(ValueError, match="unknown parameter"):
         KalmanFilterBlock(model=model, b=0.9)
 

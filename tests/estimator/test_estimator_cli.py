@@ -41,7 +41,7 @@ def test_filter_writes_output_and_mse(data, tmp_path, capsys, name):
     filtered, raw = (float(v) for v in line.split("filtered ")[1].split(", raw "))
     assert filtered < 0.5 * raw  # raw MSE is 0.0025, the model's noise
     frame = pd.read_csv(out_file)
-    assert list(frame.columns) == ["time", "z", "truth", "estimate", "variance", "innovation", "r_hat", "b"]
+    assert list(frame.columns) == ["time", "z", "truth", "estimate", "variance", "innovation", "r_hat", "b_k", "lambda"]
     assert len(frame) == 3000 and frame["time"].iloc[1] == pytest.approx(0.02)
 
 

@@ -57,6 +57,33 @@ def test_fast_filter_equals_predict_update(cls, n):
     np.testing.assert_allclose(fast.filter(more).estimate, [slow.step(z) for z in more], rtol=1e-9, atol=1e-10)
 
 
+@pytest.mark.parametrize("n", [1, 3, 4])
+def test_fast_filter_equals_predict_update_while_fading_acts(n):
+    # a drift the model does not have: the strong-tracking factor acts, both paths must agree
+    A, C, Q, R, x0, P0 = _random_system(n, 30 + n)
+    rng = np.random.default_rng(n)
+    zs = np.r_[np.zeros(200), np.linspace(0.0, 40.0, 150), np.full(150, 40.0)] + rng.normal(size=500)
+    fast, slow = (AdaptiveKalmanFilter(A, C, Q, R, x0, P0, offset=0.3) for _ in range(2))
+    res = fast.filter(zs)
+    steps = [(slow.step(z), slow.fading, slow.R, slow.b) for z in zs]
+    assert np.sum(res.fading > 1.0) > 10 and fast.faded == slow.faded
+    np.testing.assert_allclose(res.estimate, [s[0] for s in steps], rtol=1e-9, atol=1e-10)
+    np.testing.assert_allclose(res.fading, [s[1] for s in steps], rtol=1e-9)
+    np.testing.assert_allclose(res.r_hat, [s[2] for s in steps], rtol=1e-9)
+    np.testing.assert_allclose(res.b, [s[3] for s in steps], rtol=1e-12)
+    np.testing.assert_allclose(fast.P, slow.P, rtol=1e-8, atol=1e-10)
+
+
+def test_r_hat_is_clamped_to_r_max():
+    noise = SageHusaNoise(1.0, b=0.9)
+    assert noise.r_max == pytest.approx(100.0)  # R_MAX_RELATIVE * R0
+    for _ in range(50):
+        r, _, lam = noise.update(1e3, 0.0)
+    assert r == noise.r_max and noise.capped > 0 and lam == 1.0
+    with pytest.raises(ModelError, match="must exceed r_min"):
+        SageHusaNoise(1.0, r_min=1.0, r_max=0.5)
+
+
 def test_unobservable_model_falls_back_to_predict_update():
     A, C = np.diag([0.9, 0.5]), np.array([1.0, 0.0])  # second state invisible
     kf = KalmanFilter(A, C, np.eye(2) * 0.1, 1.0)
@@ -70,7 +97,7 @@ def test_sage_husa_weights_are_the_textbook_ones():
     b, es = 0.9, np.random.default_rng(1).normal(size=30)
     noise = SageHusaNoise(1.0, b=b)
     for e in es:
-        r, _ = noise.update(e, 0.0)
+        r, _, _ = noise.update(e, 0.0)
     w = b ** np.arange(es.size)[::-1]
     assert r == pytest.approx(np.sum(w * es**2) / np.sum(w), rel=1e-12)
     # d_k = (1 - b) / (1 - b^(k+1))
@@ -106,6 +133,9 @@ def test_innovation_ratio_lowers_b_only_on_mismatch():
     ({"threshold": 1.0}, "threshold must be > 1"),
     ({"smoothing": 0.0}, "smoothing must be in"),
     ({"r_min": 0.0}, "r_min must be positive"),
+    ({"rho": 0.0}, "rho must be in"),
+    ({"beta": 0.5}, "beta must be >= 1"),
+    ({"gate": 1.0}, "gate must be in"),
 ])
 def test_adaptive_parameters_are_checked(kwargs, message):
     model = arima_state_space(AR, MA, 1.0, r=1.0)
