@@ -4,13 +4,16 @@ Run as ``python -m experiments.levelling --out DIR [--quick] [--seed N]``, or ca
 Nothing runs at import. The scenario is ``experiments/scenarios/levelling.toml`` (PitchAxis +
 AircraftDisturbance FMUs at 1 kHz, a PID position loop, seeded noise); each case edits a copy:
 
-1. **Static** (accelerometer model validation). The frame is held level by a stiff PID on the
-   *true* attitude (a fixture: with the motor off the frame follows the aircraft's pitch through
-   bearing friction and back EMF, and a loop on the encoder locks it to the aircraft, so neither
-   keeps it level in flight). The accelerometer angle is recorded at 50 Hz, averaged per
+1. **Static** (accelerometer model validation), twice: **in flight** (Dryden turbulence and
+   propeller vibration) and **on the ground** (:data:`GROUND`: no turbulence, engine running, so
+   vibration only — the closest we get to the paper's bench). The frame is held level by a stiff
+   PID on the *true* attitude (a fixture: with the motor off the frame follows the aircraft's pitch
+   through bearing friction and back EMF, and a loop on the encoder locks it to the aircraft, so
+   neither keeps it level in flight). The accelerometer angle is recorded at 50 Hz, averaged per
    ``average`` seconds, tested (runs test, ADF, KPSS) and identified (ARIMA by BIC); the filter
    model, ARIMA(3,1,1) plus white measurement noise (the paper's model), is fitted on the 50 Hz
-   record, and the 50 Hz record is filtered by Sage–Husa and by our adaptive filter.
+   record, and the 50 Hz record is filtered by Sage–Husa and by our adaptive filter. The in-flight
+   model is the one the closed-loop experiments use.
 2. / 3. **Dynamic levelling** from -5° and +5° (gimbal angle ``phi0``, POS absent): the
    accelerometer angle, sampled and held at 50 Hz (raw) or filtered at 50 Hz, closes the loop.
 4. **Steady precision**: the same loop started level; the frame error over a steady window.
@@ -28,7 +31,7 @@ import math
 import sys
 import time
 import tomllib
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -38,8 +41,9 @@ import cosim
 from estimator import AdaptiveKalmanFilter, KalmanFilter, SageHusaFilter, Series, block_average, fit_arima, identify
 from estimator.identify import ArimaModel, min_samples
 
-__all__ = ["Config", "FULL", "QUICK", "VARIANTS", "PAPER", "DEFINITIONS", "run", "main",
-           "load_base_scenario", "configure", "static_experiment", "levelling_case", "steady_case"]
+__all__ = ["Config", "FULL", "QUICK", "VARIANTS", "PAPER", "DEFINITIONS", "GROUND", "run", "main",
+           "load_base_scenario", "configure", "static_experiment", "levelling_case", "steady_case", "filter_model",
+           "filter_start_r"]
 
 log = logging.getLogger(__name__)
 
@@ -54,10 +58,11 @@ LEVEL_FROM = (-5.0, 5.0)
 #: Fixture of the static experiment: a stiff PID on the true attitude (about 17 rad/s, damping 0.7
 #: with J = 2 kg m2 and k_t/R = 0.3 N m/V), standing in for the paper's mechanically fixed frame.
 FIXTURE_GAINS = {"kp": 2000.0, "ki": 1000.0, "kd": 160.0}
-#: Factor on the identified innovation variance of the second closed-loop set: with the static
-#: model's sigma2 the filters' level cannot move at the levelling rate, their R-hat absorbs the motion
-#: and the loop runs away (see the report); x300 (level step sigma about 1.1 deg per 20 ms) keeps it closed.
-Q_SCALE = 300.0
+#: Aircraft parameters of the on-ground static record: wind at 20 ft zero, so every Dryden gust
+#: intensity (sigma_w = 0.1 W20, sigma_u,v from sigma_w) is zero; the propeller vibration stays on.
+GROUND = {"W20": 0.0}
+#: The two static records: in flight (the scenario as it is) and on the ground (:data:`GROUND`).
+STATIC_CASES = {"static": {}, "static_ground": GROUND}
 #: A levelling run whose final |theta| exceeds this is reported as diverged, degrees.
 DIVERGED = 5.0
 #: Width of the centred moving average that separates the frame's vibration from its levelling trend, s.
@@ -79,7 +84,8 @@ PAPER = {
 DEFINITIONS = {
     "static_sigma": "1σ (standard deviation about the mean) of the 50 Hz accelerometer levelling angle "
                     "theta_acc, and of each filter's output over the same samples, after a burn-in of "
-                    "`burn_in` seconds (the filters start from a diffuse prior).",
+                    "`burn_in` seconds (the filters start from a diffuse prior). 'In flight': the scenario's "
+                    "turbulence and vibration; 'on the ground': W20 = 0 (no turbulence), engine vibration on.",
     "static_error": "standard deviation of (signal − true frame attitude theta) over the same samples.",
     "average_sigma": "1σ of the `average`-second block means of the raw record (the series the paper plots).",
     "transient_mse": "'MSE of vibration' of the paper, taken as an RMS in degrees: sqrt(mean over the "
@@ -92,6 +98,8 @@ DEFINITIONS = {
                       "paper's bench had a fixed base, theta_b = 0): 1σ and RMS about 0 over "
                       "`steady_start` ≤ t ≤ end.",
     "steady_true": "the same statistics of the true frame attitude theta.",
+    "filter_activity": "r_hat_max: largest R̂_k of the filter block in the window; b_lowered_share: share of "
+                       "samples with b_k < b; faded_share: share with λ_k > 1 (strong tracking acting).",
 }
 
 
@@ -250,8 +258,15 @@ def _fit_paper_order(y: np.ndarray, rate: float) -> ArimaModel | None:
     return fit_arima(y, FILTER_ORDER, rate=rate)
 
 
-def static_experiment(base: dict, config: Config, seed: int) -> tuple[dict, dict]:
+def static_experiment(base: dict, config: Config, seed: int, aircraft: dict | None = None) -> tuple[dict, dict]:
     """Experiment 1: record, identify, fit the 50 Hz filter model, filter offline.
+
+    Parameters
+    ----------
+    base, config, seed
+        Scenario, durations, seed.
+    aircraft : dict, optional
+        AircraftDisturbance parameters to override (:data:`GROUND` for the on-ground record).
 
     Returns
     -------
@@ -263,23 +278,30 @@ def static_experiment(base: dict, config: Config, seed: int) -> tuple[dict, dict
     """
     sc = configure(base, phi0_deg=0.0, source="theta", gains=FIXTURE_GAINS, adc=False)
     _add_adc(sc, "theta_acc")
-    df = simulate(sc, stop_time=config.static_duration, seed=seed, label="static record")
+    if aircraft:
+        sc["slaves"]["aircraft"].setdefault("parameters", {}).update(aircraft)
+    label = "static record" + (f" {aircraft}" if aircraft else "")
+    df = simulate(sc, stop_time=config.static_duration, seed=seed, label=label)
     t = df.index.to_numpy()
     raw, truth = df["adc.y"].to_numpy(), df["platform.theta"].to_numpy()
     series = Series(raw, SAMPLE_RATE, "theta_acc [deg]", "static record")
     averaged = block_average(series, config.average)
     ident = identify(averaged)
-    log.info("averaged series: runs test U = %.3f, identified ARIMA%s", ident.to_dict()["runs_test_u"],
+    log.info("%s, averaged: runs test U = %.3f, identified ARIMA%s", label, ident.to_dict()["runs_test_u"],
              ident.model.order)
     model = fit_arima(raw[: config.fit_samples], FILTER_ORDER, measurement_error=True, rate=SAMPLE_RATE)
     log.info("50 Hz filter model ARIMA%s: ar %s ma %s sigma2 %.3g r %.3g", model.order,
              np.round(model.ar, 4).tolist(), np.round(model.ma, 4).tolist(), model.sigma2, model.r)
-    ss = model.state_space()
+    r0 = filter_start_r(model)
+    ss = model.state_space(r=r0)
     keep = t > config.burn_in
     summary = {
         "duration": config.static_duration,
+        "aircraft": dict(aircraft or {}),
         "identification": _identification_summary(ident, _fit_paper_order(averaged.values, averaged.rate)),
         "model": model.to_dict(),
+        "filter_r": r0,
+        "r_identified": bool(r0 == model.r),
         "average_sigma": float(np.std(averaged.values)),
         "truth_sigma": float(np.std(truth[keep])),
         "sigma": {"raw": float(np.std(raw[keep]))},
@@ -291,10 +313,29 @@ def static_experiment(base: dict, config: Config, seed: int) -> tuple[dict, dict
         summary["sigma"][name] = float(np.std(res.estimate[keep]))
         summary["error_sigma"][name] = float(np.std(res.estimate[keep] - truth[keep]))
         summary.setdefault("b_lowered_share", {})[name] = float(np.mean(res.b[keep] < res.b[keep].max()))
+        summary.setdefault("faded_share", {})[name] = float(np.mean(res.fading[keep] > 1.0))
         traces["filters"][name] = res
     # one-step prediction errors of the fixed-R filter: white if the model describes the record
     traces["innovations"] = KalmanFilter.from_model(ss).filter(raw).innovation[keep]
     return summary, traces
+
+
+def filter_start_r(model: ArimaModel) -> float:
+    """The filters' initial R̂ (and the reference of their bounds R_min, R_max): the fitted
+    measurement noise variance if it is significant (more than twice its standard error), else
+    the innovation variance sigma2, as the estimator's command line does when R is not identified
+    (ARMA plus white noise is an ARMA with a constrained MA; the split is often not identified)."""
+    se = model.bse.get("r", math.nan) if model.bse else math.nan
+    if model.r > 0 and not model.r <= 2.0 * se:
+        return float(model.r)
+    log.warning("measurement noise variance not identified (r = %.3g, standard error %.3g); filters start "
+                "from R = sigma2 = %.3g", model.r, se, model.sigma2)
+    return float(model.sigma2)
+
+
+def filter_model(static: dict):
+    """The filter model of a static summary: its ARIMA state space with R = ``filter_r``."""
+    return ArimaModel.from_dict(static["model"]).state_space(r=static["filter_r"])
 
 
 def _case_label(variant: str, phi0: float) -> str:
@@ -307,6 +348,18 @@ def levelling_case(base: dict, model, variant: str, phi0_deg: float, duration: f
     return simulate(sc, stop_time=duration, seed=seed, label=_case_label(variant, phi0_deg))
 
 
+def _filter_metrics(df: pd.DataFrame, window) -> dict:
+    """R̂ peak, and the shares of samples with b_k < b and with λ_k > 1, of a run's filter block."""
+    if "sensor.r_hat" not in df:
+        return {}
+    out = {"r_hat_max": float(df["sensor.r_hat"].to_numpy()[window].max())}
+    b = df["sensor.b_k"].to_numpy()[window]
+    out["b_lowered_share"] = float(np.mean(b < np.nanmax(b)))
+    if "sensor.lambda" in df:
+        out["faded_share"] = float(np.mean(df["sensor.lambda"].to_numpy()[window] > 1.0))
+    return out
+
+
 def transient_metrics(df: pd.DataFrame, window: float) -> dict:
     """Transient numbers of a levelling run (see :data:`DEFINITIONS`)."""
     t = df.index.to_numpy()
@@ -315,6 +368,7 @@ def transient_metrics(df: pd.DataFrame, window: float) -> dict:
     trend = moving_average(theta, round(TREND_WINDOW * SAMPLE_RATE))
     last = t >= t[-1] - 5.0
     return {
+        **_filter_metrics(df, first),
         "mse": rms(df["controller.measurement"].to_numpy()[first] - theta[first]),
         "vibration": rms((theta - trend)[first]),
         "final_mean": float(np.mean(theta[last])),
@@ -333,7 +387,7 @@ def steady_metrics(df: pd.DataFrame, start: float) -> dict:
     window = df.index.to_numpy() >= start
     enc = (df["platform.phi_enc"] + df["aircraft.theta_b"]).to_numpy()[window]
     theta = df["platform.theta"].to_numpy()[window]
-    return {"encoder_sigma": float(np.std(enc)), "encoder_rms": rms(enc),
+    return {**_filter_metrics(df, window), "encoder_sigma": float(np.std(enc)), "encoder_rms": rms(enc),
             "true_sigma": float(np.std(theta)), "true_rms": rms(theta),
             "diverged": bool(np.max(np.abs(theta)) > DIVERGED)}
 
@@ -388,17 +442,14 @@ def run(out: Path, *, quick: bool = False, seed: int = 2024, show_plot: bool = F
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     base = load_base_scenario()
-    static, static_traces = static_experiment(base, config, seed)
-    ss = ArimaModel.from_dict(static["model"]).state_space()
+    statics, static_traces = {}, {}
+    for key, aircraft in STATIC_CASES.items():
+        statics[key], static_traces[key] = static_experiment(base, config, seed, aircraft)
+    ss = filter_model(statics["static"])
     closed, runs = closed_loop_experiments(base, ss, config, seed)
-    inflated = replace(ArimaModel.from_dict(static["model"]), sigma2=static["model"]["sigma2"] * Q_SCALE)
-    closed_q, runs_q = closed_loop_experiments(base, inflated.state_space(), config, seed,
-                                               variants=tuple(_FILTER_BLOCK))
     results = {"seed": seed, "quick": quick, "config": asdict(config), "paper": PAPER,
-               "definitions": DEFINITIONS, "static": static, **closed, "q_scale": Q_SCALE,
-               "inflated_q": {k: {**closed[k], **v} for k, v in closed_q.items()},
+               "definitions": DEFINITIONS, **statics, **closed,
                "fixture_gains": FIXTURE_GAINS, "wall_time": time.perf_counter() - started}
-    runs["inflated_q"] = {k: {**runs[k], **v} for k, v in runs_q.items()}
     figures = report.plot_all(out, static_traces, runs, config, show=show_plot)
     results["figures"] = [p.name for p in figures]
     results["wall_time"] = time.perf_counter() - started
@@ -409,7 +460,7 @@ def run(out: Path, *, quick: bool = False, seed: int = 2024, show_plot: bool = F
 
 
 def _json_default(obj):
-    if isinstance(obj, (np.floating, np.integer)):
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
         return obj.item()
     if isinstance(obj, np.ndarray):
         return obj.tolist()

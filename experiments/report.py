@@ -12,6 +12,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from statsmodels.tsa.stattools import acf  # noqa: E402
 
+from estimator.adaptive import R_MAX_RELATIVE  # noqa: E402
+
 __all__ = ["plot_all", "write_markdown", "commentary", "table"]
 
 log = logging.getLogger(__name__)
@@ -29,8 +31,11 @@ def _save(fig, path: Path, show: bool) -> Path:
     return path
 
 
-def plot_static(out: Path, traces: dict, show: bool = False) -> Path:
-    """The static record, its block means and both filters' outputs; a 20 s zoom below."""
+STATIC_TITLES = {"static": "in flight", "static_ground": "on the ground (no turbulence, engine vibration)"}
+
+
+def plot_static(out: Path, traces: dict, show: bool = False, key: str = "static") -> Path:
+    """The static record ``key``, its block means and both filters' outputs; a 20 s zoom below."""
     t, raw = traces["time"], traces["raw"]
     fig, (ax, zoom) = plt.subplots(2, 1, figsize=(10, 6.5))
     for a in (ax, zoom):
@@ -43,12 +48,12 @@ def plot_static(out: Path, traces: dict, show: bool = False) -> Path:
     avg = traces["average"]
     ax.step(avg.time + 1.0 / avg.rate, avg.values, where="pre", color="tab:green", lw=1.2,
             label=f"raw, mean per {1.0 / avg.rate:g} s")
-    ax.set_title("Static: frame held level in flight, accelerometer levelling angle")
+    ax.set_title(f"Static: frame held level {STATIC_TITLES[key]}, accelerometer levelling angle")
     ax.legend(loc="upper right", fontsize=8, ncol=3)
     zoom.set_xlim(t[0] + 30.0, t[0] + 50.0)
     zoom.set_xlabel("time [s]")
     zoom.set_title("zoom, 20 s")
-    return _save(fig, out / "static_record.png", show)
+    return _save(fig, out / f"{key}_record.png", show)
 
 
 def plot_identification(out: Path, traces: dict, show: bool = False) -> Path:
@@ -92,26 +97,30 @@ def plot_transients(out: Path, runs: dict, show: bool = False, title: str = "ide
 
 
 def plot_adaptation(out: Path, traces: dict, runs: dict, show: bool = False) -> Path:
-    """R̂_k and b_k of both adaptive filters: offline on the static record and in the −5° levelling loop."""
-    fig, axes = plt.subplots(2, 2, figsize=(12, 6), sharex="col")
+    """R̂_k, b_k and λ_k of both adaptive filters: offline on the in-flight static record and in the −5° loop."""
+    fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex="col")
     t = traces["time"]
     for name, res in traces["filters"].items():
         axes[0, 0].semilogy(t, res.r_hat, color=COLORS[name], lw=0.6, label=LABELS[name])
         axes[1, 0].plot(t, res.b, color=COLORS[name], lw=0.6, label=LABELS[name])
-    level = runs[next(k for k in runs if k.startswith("level_from"))]
-    for name, df in level.items():
+        axes[2, 0].semilogy(t, res.fading, color=COLORS[name], lw=0.6, label=LABELS[name])
+    first = next(k for k in runs if k.startswith("level_from"))
+    for name, df in runs[first].items():
         if "sensor.r_hat" in df:
             ti = df.index.to_numpy()
             axes[0, 1].semilogy(ti, df["sensor.r_hat"], color=COLORS[name], lw=0.8, label=LABELS[name])
             axes[1, 1].plot(ti, df["sensor.b_k"], color=COLORS[name], lw=0.8, label=LABELS[name])
-    axes[0, 0].set_title("static record (offline)")
-    axes[0, 1].set_title(f"in the loop, levelling {next(k for k in runs if k.startswith('level_from'))[11:]}°")
+            lam = df["sensor.lambda"] if "sensor.lambda" in df else np.ones(len(df))
+            axes[2, 1].semilogy(ti, lam, color=COLORS[name], lw=0.8, label=LABELS[name])
+    axes[0, 0].set_title("static record in flight (offline)")
+    axes[0, 1].set_title(f"in the loop, levelling {first[11:]}°")
     axes[0, 0].set_ylabel("R̂_k [deg²]")
     axes[1, 0].set_ylabel("forgetting factor b_k")
+    axes[2, 0].set_ylabel("fading factor λ_k")
     for ax in axes.flat:
         ax.grid(True)
         ax.legend(fontsize=8)
-    for ax in axes[1]:
+    for ax in axes[2]:
         ax.set_xlabel("time [s]")
     return _save(fig, out / "adaptation.png", show)
 
@@ -133,11 +142,10 @@ def plot_steady(out: Path, runs: dict, start: float, show: bool = False) -> Path
 
 def plot_all(out: Path, static_traces: dict, runs: dict, config, *, show: bool = False) -> list[Path]:
     """Every figure of the study; returns their paths."""
-    paths = [plot_static(out, static_traces, show), plot_identification(out, static_traces, show),
-             plot_transients(out, runs, show),
-             plot_transients(out, runs["inflated_q"], show, "filters with inflated Q", "levelling_transients_q.png"),
-             plot_adaptation(out, static_traces, runs, show),
-             plot_steady(out, runs["inflated_q"], config.steady_start, show)]
+    paths = [plot_static(out, static_traces[key], show, key) for key in static_traces]
+    paths += [plot_identification(out, static_traces["static"], show), plot_transients(out, runs, show),
+              plot_adaptation(out, static_traces["static"], runs, show),
+              plot_steady(out, runs, config.steady_start, show)]
     log.info("wrote %d figures to %s", len(paths), out)
     return paths
 
@@ -161,34 +169,42 @@ def _row(label: str, ours: dict, paper: dict, key: str | None = None) -> str:
 
 
 def table(results: dict) -> str:
-    """The paper's table, ours and the paper's side by side."""
+    """The paper's table, ours and the paper's side by side (closed loop with the identified model)."""
     paper = results["paper"]
-    s = results["static"]
     lines = ["| experiment | raw | Sage–Husa AKF | our AKF | paper raw | paper SH-AKF | paper AKF |",
              "|---|---|---|---|---|---|---|",
-             _row("1 static, 1σ of the 50 Hz angle", s["sigma"], paper["static"])]
-    sets = (("identified model", results), (f"Q ×{results['q_scale']:g}", results["inflated_q"]))
-    for label, res in sets:
-        for key in ("level_from_-5", "level_from_+5"):
-            lines.append(_row(f"{2 if '-' in key else 3} levelling {key[11:]}° → 0°, RMS of (measurement − θ), "
-                              f"first {results['config']['transient_window']:g} s; {label}", res[key], paper[key],
-                              "mse"))
-        lines.append(_row(f"4 steady, encoder frame error 1σ; {label}", res["steady"], paper["steady"],
-                          "encoder_sigma"))
+             _row("1 static on the ground (bench-like), 1σ of the 50 Hz angle", results["static_ground"]["sigma"],
+                  paper["static"]),
+             _row("1 static in flight, 1σ of the 50 Hz angle", results["static"]["sigma"], paper["static"])]
+    for key in ("level_from_-5", "level_from_+5"):
+        lines.append(_row(f"{2 if '-' in key else 3} levelling {key[11:]}° → 0°, RMS of (measurement − θ), "
+                          f"first {results['config']['transient_window']:g} s", results[key], paper[key], "mse"))
+    lines.append(_row("4 steady, encoder frame error 1σ", results["steady"], paper["steady"], "encoder_sigma"))
     return "\n".join(lines)
 
 
+def _fmt(value, fmt: str) -> str:
+    return "—" if value is None else format(value, fmt)
+
+
 def _secondary(results: dict) -> str:
-    s = results["static"]
-    results = results["inflated_q"]
-    lines = ["| quantity | raw | Sage–Husa AKF | our AKF |", "|---|---|---|---|",
-             "| static: σ of (signal − θ) | " + " | ".join(f"{s['error_sigma'][v]:.4f}°" for v in _V) + " |"]
+    lines = ["| quantity | raw | Sage–Husa AKF | our AKF |", "|---|---|---|---|"]
+    for key, label in (("static_ground", "on the ground"), ("static", "in flight")):
+        s = results[key]
+        lines.append(f"| static {label}: σ of (signal − θ) | "
+                     + " | ".join(f"{s['error_sigma'][v]:.4f}°" for v in _V) + " |")
+        lines.append(f"| static {label}: share of samples with b_k < b / λ_k > 1 (ours) | — | — | "
+                     f"{100 * s['b_lowered_share']['adaptive']:.1f} % / {100 * s['faded_share']['adaptive']:.2f} % |")
     for key in ("level_from_-5", "level_from_+5"):
         r = results[key]
         lines.append(f"| levelling {key[11:]}°: frame vibration RMS (θ − 1 s trend) | "
                      + " | ".join(f"{r[v]['vibration']:.4f}°" for v in _V) + " |")
         lines.append(f"| levelling {key[11:]}°: mean θ over the last 5 s | "
                      + " | ".join(f"{r[v]['final_mean']:+.4f}°" for v in _V) + " |")
+        lines.append(f"| levelling {key[11:]}°: largest R̂_k in the first 10 s [deg²] | — | "
+                     + " | ".join(_fmt(r[v].get("r_hat_max"), ".3g") for v in _V[1:]) + " |")
+        lines.append(f"| levelling {key[11:]}°: share of λ_k > 1 in the first 10 s | — | — | "
+                     f"{100 * r['adaptive'].get('faded_share', 0.0):.1f} % |")
     st = results["steady"]
     for key, label in (("encoder_rms", "steady: encoder frame error RMS"), ("true_sigma", "steady: true θ 1σ"),
                        ("true_rms", "steady: true θ RMS")):
@@ -199,9 +215,9 @@ def _secondary(results: dict) -> str:
 _V = ("raw", "sage-husa", "adaptive")
 
 
-def _identification(results: dict) -> str:
-    idn = results["static"]["identification"]
-    model = results["static"]["model"]
+def _identification(results: dict, key: str = "static") -> str:
+    idn = results[key]["identification"]
+    model = results[key]["model"]
     p, d, q = idn["order"]
     lines = [
         f"- Block means: {idn['samples']} samples of {results['config']['average']:g} s. Runs test on them: "
@@ -222,7 +238,10 @@ def _identification(results: dict) -> str:
                  f"with white measurement noise): ARIMA{tuple(model['order'])}, ar "
                  f"{np.round(model['ar'], 4).tolist()}, ma {np.round(model['ma'], 4).tolist()}, "
                  f"σ² = {model['sigma2']:.3g} deg², R = {model['r']:.3g} deg², Ljung–Box p = "
-                 f"{model['ljung_box']['pvalue']:.3g}.")
+                 f"{model['ljung_box']['pvalue']:.3g}."
+                 + ("" if results[key]["r_identified"] else
+                    f" R is not significant (standard error {model['bse']['r']:.3g}): the filters start from "
+                    f"R = σ² = {results[key]['filter_r']:.3g} deg², and R_max is relative to that."))
     return "\n".join(lines)
 
 
@@ -230,51 +249,78 @@ def _compare(a: float, b: float) -> str:
     return "lower than" if a < b else ("equal to" if a == b else "higher than")
 
 
+def _pct(value: float, raw: float) -> str:
+    return f"{100.0 * value / raw:.1f} %"
+
+
 def commentary(results: dict) -> str:
     """Commentary whose every number and comparison is computed from ``results``."""
-    st = results["static"]
-    r_sh, r_ak = (100 * st["sigma"][v] / st["sigma"]["raw"] for v in ("sage-husa", "adaptive"))
+    fl, gr = results["static"], results["static_ground"]
     p = results["paper"]["static"]
     lines = ["## Commentary", "",
-             f"- **Static.** Raw 1σ {st['sigma']['raw']:.4f}° against the paper's {p['raw']}°: our record is taken "
-             f"in flight (Dryden turbulence, propeller vibration), the paper's on a bench. The filters bring the "
-             f"1σ to {r_sh:.1f} % (SH) and {r_ak:.1f} % (ours) of raw, against the paper's 29.2 % and 26.7 %. The "
-             f"error of the raw angle against the true attitude has σ {st['error_sigma']['raw']:.4f}° while the "
-             f"frame itself moves by only σ {st['truth_sigma']:.4f}°; the block means (σ "
-             f"{st['average_sigma']:.4f}°) show that much of that error is slow: horizontal accelerations of the "
-             f"aircraft in turbulence, which an accelerometer cannot tell from tilt and which no model of its "
-             f"output alone can filter away. What the filters remove is the fast part (sensor noise, the residue "
-             f"of vibration after the 50 Hz averaging converter).",
-             f"- **Ours vs Sage–Husa, static.** Our 1σ is {_compare(st['sigma']['adaptive'], st['sigma']['sage-husa'])} "
-             f"SH's ({st['sigma']['adaptive']:.5f}° vs {st['sigma']['sage-husa']:.5f}°): in a stationary record the "
-             f"online correction rarely acts (b_k < b on {100 * st['b_lowered_share']['adaptive']:.1f} % of samples), "
-             f"so the two filters nearly coincide, as designed."]
-    diverged = [f"{k} {v}" for k in ("level_from_-5", "level_from_+5", "steady") for v in ("sage-husa", "adaptive")
-                if results[k][v].get("diverged")]
-    if diverged:
-        lines.append(f"- **Closed loop with the identified model: {len(diverged)} of 6 runs diverged** "
-                     f"({', '.join(diverged)}). The static model's innovation variance "
-                     f"(σ² = {st['model']['sigma2']:.3g} deg² per 20 ms) lets the filtered level move far slower "
-                     f"than the frame moves while levelling; the innovations grow, Sage–Husa reads them as "
-                     f"measurement noise, R̂ grows, the gain falls, the estimate freezes and the loop opens — the "
-                     f"known weakness of adapting R alone when the signal, not the noise, changed (our b_k "
-                     f"correction makes R̂ follow faster, which here does not help). An upper bound on R̂ (PSINS "
-                     f"clamps to [R_min, R_max]) or adapting Q would be the fix; the estimator has only R_min.")
-    q = results["inflated_q"]
-    rows = []
-    for k in ("level_from_-5", "level_from_+5"):
-        rows.append(f"{k[11:]}°: raw {q[k]['raw']['mse']:.4f}°, SH {q[k]['sage-husa']['mse']:.4f}°, "
-                    f"ours {q[k]['adaptive']['mse']:.4f}°")
-    s4 = q["steady"]
-    lines.append(f"- **Closed loop with Q ×{results['q_scale']:g}** (the loop stays closed): transient RMS of the "
-                 f"feedback error {'; '.join(rows)}; steady encoder 1σ raw {s4['raw']['encoder_sigma']:.4f}°, SH "
-                 f"{s4['sage-husa']['encoder_sigma']:.4f}°, ours {s4['adaptive']['encoder_sigma']:.4f}°. "
-                 f"With this Q the gain is near 1 in steady state (the estimate follows the converter), and during "
-                 f"the transient the filters add lag; the paper's 35–66 % reductions are not reproduced on our "
-                 f"platform, whose feedback error is dominated by slow base acceleration rather than by "
-                 f"accelerometer noise. Ours is {_compare(q['level_from_-5']['adaptive']['mse'], q['level_from_-5']['sage-husa']['mse'])} "
-                 f"SH in the −5° run and {_compare(q['level_from_+5']['adaptive']['mse'], q['level_from_+5']['sage-husa']['mse'])} "
-                 f"SH in the +5° run (same seed, same disturbances).")
+             f"- **Static, on the ground vs in flight.** Raw 1σ {gr['sigma']['raw']:.4f}° on the ground (no "
+             f"turbulence, engine vibration on) and {fl['sigma']['raw']:.4f}° in flight, against the paper's "
+             f"bench {p['raw']}°. The filters bring it to {_pct(gr['sigma']['sage-husa'], gr['sigma']['raw'])} (SH) "
+             f"and {_pct(gr['sigma']['adaptive'], gr['sigma']['raw'])} (ours) of raw on the ground, "
+             f"{_pct(fl['sigma']['sage-husa'], fl['sigma']['raw'])} and {_pct(fl['sigma']['adaptive'], fl['sigma']['raw'])} "
+             f"in flight, against the paper's 29.2 % and 26.7 %. In flight the error of the raw angle against the "
+             f"true attitude has σ {fl['error_sigma']['raw']:.4f}° while the frame itself moves by σ "
+             f"{fl['truth_sigma']:.4f}°; its block means (σ {fl['average_sigma']:.4f}°, on the ground "
+             f"{gr['average_sigma']:.4f}°) show that much of it is slow: horizontal accelerations of the aircraft "
+             f"in turbulence, which an accelerometer cannot tell from tilt and which no model of its output alone "
+             f"can filter away. On the ground that part is absent, but what remains is fast and *coloured*, not white: "
+             f"the residue of the propeller vibration after the 50 Hz averaging converter (aliased lines) plus "
+             f"sensor noise. The ARIMA(3,1,1) fitted to the ground record has ar "
+             f"{np.round(gr['model']['ar'], 3).tolist()}, ma {np.round(gr['model']['ma'], 3).tolist()}: it describes "
+             f"that coloured residue as signal (an MA root near −1 undoes the difference), leaving "
+             f"R = {gr['model']['r']:.3g} deg² as white noise, so a filter built on it has little to remove "
+             f"(σ of the filtered angle {_pct(gr['sigma']['adaptive'], gr['sigma']['raw'])} of raw). The paper's "
+             f"bench error was evidently closer to white noise on a slow drift; ours is not, which is why its "
+             f"29 % is not reached here."]
+    for key, label in (("static_ground", "on the ground"), ("static", "in flight")):
+        st = results[key]
+        lines.append(f"- **Ours vs Sage–Husa, static {label}.** Our 1σ is "
+                     f"{_compare(st['sigma']['adaptive'], st['sigma']['sage-husa'])} SH's "
+                     f"({st['sigma']['adaptive']:.5f}° vs {st['sigma']['sage-husa']:.5f}°): in a stationary record "
+                     f"the b_k correction acts on {100 * st['b_lowered_share']['adaptive']:.1f} % of samples and "
+                     f"the fading factor on {100 * st['faded_share']['adaptive']:.2f} %, so the two nearly "
+                     f"coincide, as designed.")
+    r_max = R_MAX_RELATIVE * fl["filter_r"]
+    div = {v: [k for k in ("level_from_-5", "level_from_+5", "steady") if results[k][v].get("diverged")]
+           for v in ("sage-husa", "adaptive")}
+    lv = [results[k] for k in ("level_from_-5", "level_from_+5")]
+    if div["sage-husa"]:
+        lines.append(f"- **Sage–Husa with the identified model fails in the loop**: {len(div['sage-husa'])} of 3 "
+                     f"closed-loop runs diverged ({', '.join(div['sage-husa'])}). While the frame moves, the "
+                     f"innovations grow; SH reads them as measurement noise, R̂ rises to its ceiling R_max = "
+                     f"{R_MAX_RELATIVE:g} R = {r_max:.3g} deg² (largest R̂ in the first 10 s: "
+                     f"{', '.join(f'{r['sage-husa']['r_hat_max']:.3g}' for r in lv)} deg²), the gain falls, the "
+                     f"estimate lags and the loop oscillates with |θ| up to "
+                     f"{max(r['sage-husa']['final_max_abs'] for r in lv):.3g}° in the last 5 s. The ceiling turns "
+                     f"the runaway into a bounded oscillation; it cannot make SH follow the signal.")
+    else:
+        lines.append("- **Sage–Husa with the identified model keeps the loop closed** in all three runs.")
+    ours_ok = not div["adaptive"]
+    transient = "; ".join(f"{k[11:]}°: raw {results[k]['raw']['mse']:.4f}°, ours {results[k]['adaptive']['mse']:.4f}° "
+                          f"({_pct(results[k]['adaptive']['mse'], results[k]['raw']['mse'])})"
+                          for k in ("level_from_-5", "level_from_+5"))
+    lines.append(f"- **Our filter with the identified model {'keeps the loop closed' if ours_ok else 'diverged'}** "
+                 f"{'in all three runs' if ours_ok else '(' + ', '.join(div['adaptive']) + ')'}: the whiteness gate "
+                 f"sees correlated innovations, the fading factor λ_k > 1 (on "
+                 f"{', '.join(f'{100 * r['adaptive']['faded_share']:.1f} %' for r in lv)} of the first 10 s) raises "
+                 f"the gain instead of R̂ (largest R̂ {', '.join(f'{r['adaptive']['r_hat_max']:.3g}' for r in lv)} "
+                 f"deg², initial R {fl['filter_r']:.3g} deg²), and the estimate follows the frame. Transient "
+                 f"RMS of the feedback error: {transient}. No Q inflation is needed (the earlier study multiplied "
+                 f"Q by 300 to keep both filters' loops closed, and was then worse than raw).")
+    s4 = results["steady"]
+    lines.append(f"- **Steady precision**: encoder 1σ raw {s4['raw']['encoder_sigma']:.4f}°, SH "
+                 f"{s4['sage-husa']['encoder_sigma']:.4f}°, ours {s4['adaptive']['encoder_sigma']:.4f}° "
+                 f"({_pct(s4['adaptive']['encoder_sigma'], s4['raw']['encoder_sigma'])} of raw). The feedback error "
+                 f"in flight is dominated by slow base acceleration, which the filter cannot separate from tilt "
+                 f"and passes on; what it can remove (the fast part) the position loop, about 6 rad/s, already "
+                 f"filters; the filter's own phase lag then costs a little. The paper's 35–66 % reductions are not "
+                 f"reproduced in flight; on the paper's bench the error was sensor noise and vibration, which is "
+                 f"the on-ground static case above.")
     lines.append("- Our platform parameters (inertia, friction, motor, sensor noise, turbulence, vibration levels) are "
                  "assumptions (docs/modelica/UsersGuide.md); absolute numbers are not comparable, the ratios are.")
     return "\n".join(lines)
@@ -288,25 +334,27 @@ def write_markdown(path: Path, results: dict) -> Path:
     text = f"""# Levelling study: raw vs Sage–Husa AKF vs our adaptive AKF
 
 Seed {results['seed']}, {'quick' if results['quick'] else 'full'} configuration
-(static record {cfg['static_duration']:g} s at 50 Hz, levelling runs {cfg['levelling_duration']:g} s,
+(static records {cfg['static_duration']:g} s at 50 Hz, levelling runs {cfg['levelling_duration']:g} s,
 steady runs {cfg['steady_duration']:g} s, statistics from {cfg['steady_start']:g} s); co-simulation step 1 ms,
 h_noise = 1 ms; wall time {results['wall_time']:.0f} s. All numbers below are computed by
 `experiments/levelling.py`; the paper's are from its text. Percentages are of the raw value in the same row.
+The closed-loop runs (2–4) use the filter model identified on the in-flight static record, for both filters.
 
 ## The table
 
 {table(results)}
 
-## Further numbers (filters with the inflated Q)
+## Further numbers
 
 {_secondary(results)}
 
-## Identification
+## Identification, in flight (the closed-loop filter model)
 
-{_identification(results)}
+{_identification(results, "static")}
 
-Our adaptive filter lowered b_k below b on {100 * results['static']['b_lowered_share']['adaptive']:.1f} % of the
-static samples.
+## Identification, on the ground
+
+{_identification(results, "static_ground")}
 
 {commentary(results)}
 

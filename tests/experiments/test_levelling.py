@@ -45,11 +45,27 @@ def test_raw_accelerometer_loop_levels_from_both_sides(study):
         assert not results[key]["raw"]["diverged"]
 
 
-def test_filters_with_inflated_q_keep_the_loop_closed(study):
+def test_our_filter_with_the_identified_model_keeps_the_loop_closed(study):
+    # no Q inflation: the fading factor acts in the transient, R-hat stays bounded
     _, results = study
     for key in ("level_from_-5", "level_from_+5"):
-        for variant in ("sage-husa", "adaptive"):
-            assert results["inflated_q"][key][variant]["final_max_abs"] < LEVEL_TOLERANCE
+        ours = results[key]["adaptive"]
+        assert ours["final_max_abs"] < LEVEL_TOLERANCE and not ours["diverged"]
+        assert ours["faded_share"] > 0.0
+    r_max = 100.0 * results["static"]["filter_r"]
+    for key in ("level_from_-5", "level_from_+5", "steady"):
+        assert results[key]["sage-husa"]["r_hat_max"] <= r_max * (1 + 1e-9)  # R_max bounds SH too
+
+
+def test_same_seed_same_numbers(study):
+    # one closed-loop case re-run from scratch gives bit-identical numbers
+    _, results = study
+    model = levelling.filter_model(results["static"])
+    df = levelling.levelling_case(levelling.load_base_scenario(), model, "adaptive", -5.0,
+                                  SHORT.levelling_duration, 7)
+    assert "sensor.b_k" in df and "sensor.lambda" in df
+    again = json.loads(json.dumps(levelling.transient_metrics(df, SHORT.transient_window)))
+    assert again == results["level_from_-5"]["adaptive"]
 
 
 def test_static_filters_reduce_sigma_and_model_is_the_papers_order(study):
@@ -60,3 +76,5 @@ def test_static_filters_reduce_sigma_and_model_is_the_papers_order(study):
     assert static["identification"]["order"][1] in (0, 1)
     for variant in ("sage-husa", "adaptive"):
         assert static["sigma"][variant] < static["sigma"]["raw"]
+    # on the ground (no turbulence) the raw angle is quieter than in flight
+    assert results["static_ground"]["sigma"]["raw"] < static["sigma"]["raw"]
