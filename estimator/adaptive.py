@@ -205,16 +205,17 @@ class StrongTrackingNoise(InnovationRatioNoise):
         c_{1,k} = c_{1,k-1} + \alpha(\varepsilon_k\varepsilon_{k-1} - c_{1,k-1})
 
         V_k = \frac{\rho V_{k-1} + \varepsilon_k^2}{1 + \rho},\ V_0 = \varepsilon_0^2, \qquad
-        N_k = V_k - q - \beta\hat R_{k-1}
+        \tilde N_k = V_k - q - \beta\hat R_{k-1}
 
-        \lambda_k = \begin{cases} \max(1,\ N_k/M_k) & c_{1,k} > \kappa\, c_{0,k} \\
+        \lambda_k = \begin{cases} \max(1,\ \tilde N_k/M_k) & c_{1,k} > \kappa\, c_{0,k} \\
                     1 & \text{otherwise} \end{cases}
 
         P_k^- = \lambda_k A P_{k-1} A^\top + Q
 
     :math:`c_{1}/c_{0}` is the running lag-1 autocorrelation of the innovations, about
     :math:`\mathcal N(0, \alpha/(2-\alpha))` (σ ≈ 0.23 for α = 0.1) when they are white,
-    close to 1 when a drift dominates them; the gate :math:`\kappa` (default 0.6, about 2.6σ)
+    close to 1 when a drift dominates them (:math:`\tilde N_k` is Zhou's :math:`N_k`, renamed to
+    keep :math:`N_k` for the Sage–Husa memory); the gate :math:`\kappa` (default 0.6, about 2.6σ)
     opens the fading factor only for correlated innovations. :math:`\lambda_k` is Zhou's
     suboptimal fading factor for a scalar measurement: it scales the propagated covariance
     so that the predicted innovation variance :math:`\lambda_k M_k + q + \beta\hat R` matches the

@@ -281,7 +281,7 @@ def commentary(results: dict) -> str:
         st = results[key]
         lines.append(f"- **Ours vs Sage–Husa, static {label}.** Our 1σ is "
                      f"{_compare(st['sigma']['adaptive'], st['sigma']['sage-husa'])} SH's "
-                     f"({st['sigma']['adaptive']:.5f}° vs {st['sigma']['sage-husa']:.5f}°): in a stationary record "
+                     f"({st['sigma']['adaptive']:.6f}° vs {st['sigma']['sage-husa']:.6f}°): in a stationary record "
                      f"the b_k correction acts on {100 * st['b_lowered_share']['adaptive']:.1f} % of samples and "
                      f"the fading factor on {100 * st['faded_share']['adaptive']:.2f} %, so the two nearly "
                      f"coincide, as designed.")
@@ -318,7 +318,10 @@ def commentary(results: dict) -> str:
                  f"({_pct(s4['adaptive']['encoder_sigma'], s4['raw']['encoder_sigma'])} of raw). The feedback error "
                  f"in flight is dominated by slow base acceleration, which the filter cannot separate from tilt "
                  f"and passes on; what it can remove (the fast part) the position loop, about 6 rad/s, already "
-                 f"filters; the filter's own phase lag then costs a little. The paper's 35–66 % reductions are not "
+                 f"filters"
+                 + ("; the excess over raw is, we think, the filter's phase lag inside the loop (not isolated here)"
+                    if s4["adaptive"]["encoder_sigma"] > s4["raw"]["encoder_sigma"] else "")
+                 + f". The paper's 35–66 % reductions are not "
                  f"reproduced in flight; on the paper's bench the error was sensor noise and vibration, which is "
                  f"the on-ground static case above.")
     lines.append("- Our platform parameters (inertia, friction, motor, sensor noise, turbulence, vibration levels) are "
