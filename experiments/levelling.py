@@ -65,6 +65,9 @@ GROUND = {"W20": 0.0}
 STATIC_CASES = {"static": {}, "static_ground": GROUND}
 #: A levelling run whose final |theta| exceeds this is reported as diverged, degrees.
 DIVERGED = 5.0
+#: A levelling run has levelled when |theta| stays below this over its last 5 s, degrees (the steady
+#: frame error has sigma about 0.23 deg with raw feedback, so 1 deg is about 4 sigma).
+LEVELLED = 1.0
 #: Width of the centred moving average that separates the frame's vibration from its levelling trend, s.
 TREND_WINDOW = 1.0
 
@@ -98,6 +101,8 @@ DEFINITIONS = {
                       "paper's bench had a fixed base, theta_b = 0): 1σ and RMS about 0 over "
                       "`steady_start` ≤ t ≤ end.",
     "steady_true": "the same statistics of the true frame attitude theta.",
+    "levelled": "a levelling run has levelled when |theta| < `LEVELLED` (1°) over its last 5 s; it has diverged "
+                "when |theta| > `DIVERGED` (5°) there (steady runs: anywhere).",
     "filter_activity": "r_hat_max: largest R̂_k of the filter block in the window; b_lowered_share: share of "
                        "samples with b_k < b; faded_share: share with λ_k > 1 (strong tracking acting).",
 }
@@ -374,6 +379,7 @@ def transient_metrics(df: pd.DataFrame, window: float) -> dict:
         "final_mean": float(np.mean(theta[last])),
         "final_max_abs": float(np.max(np.abs(theta[last]))),
         "diverged": bool(np.max(np.abs(theta[last])) > DIVERGED),
+        "levelled": bool(np.max(np.abs(theta[last])) < LEVELLED),
     }
 
 

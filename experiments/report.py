@@ -152,18 +152,19 @@ def plot_all(out: Path, static_traces: dict, runs: dict, config, *, show: bool =
 
 # --------------------------------------------------------------------------------------------- markdown
 
-def _cell(value: float, raw: float, digits: int = 4, diverged: bool = False) -> str:
+def _cell(value: float, raw: float, digits: int = 4, diverged: bool = False, levelled: bool = True) -> str:
     if diverged:
         return f"diverged ({value:.3g}°)"
-    return f"{value:.{digits}f}° ({100.0 * value / raw:.1f} %)"
+    return f"{value:.{digits}f}° ({100.0 * value / raw:.1f} %)" + ("" if levelled else ", not levelled")
 
 
 def _row(label: str, ours: dict, paper: dict, key: str | None = None) -> str:
     get = (lambda v: ours[v]) if key is None else (lambda v: ours[v][key])
     div = (lambda v: False) if key is None else (lambda v: ours[v].get("diverged", False))
+    lev = (lambda v: True) if key is None else (lambda v: ours[v].get("levelled", True))
     raw, praw = get("raw"), paper["raw"]
-    cells = [f"{raw:.4f}°", _cell(get("sage-husa"), raw, diverged=div("sage-husa")),
-             _cell(get("adaptive"), raw, diverged=div("adaptive"))]
+    cells = [f"{raw:.4f}°" + ("" if lev("raw") else ", not levelled"),
+             *(_cell(get(v), raw, diverged=div(v), levelled=lev(v)) for v in ("sage-husa", "adaptive"))]
     pcells = [f"{praw:.4f}°", _cell(paper["sage-husa"], praw), _cell(paper["adaptive"], praw)]
     return f"| {label} | " + " | ".join(cells) + " | " + " | ".join(pcells) + " |"
 
@@ -286,25 +287,29 @@ def commentary(results: dict) -> str:
                      f"the fading factor on {100 * st['faded_share']['adaptive']:.2f} %, so the two nearly "
                      f"coincide, as designed.")
     r_max = R_MAX_RELATIVE * fl["filter_r"]
-    div = {v: [k for k in ("level_from_-5", "level_from_+5", "steady") if results[k][v].get("diverged")]
+    div = {v: [k for k in ("level_from_-5", "level_from_+5", "steady")
+               if results[k][v].get("diverged") or not results[k][v].get("levelled", True)]
            for v in ("sage-husa", "adaptive")}
     lv = [results[k] for k in ("level_from_-5", "level_from_+5")]
     if div["sage-husa"]:
         lines.append(f"- **Sage–Husa with the identified model fails in the loop**: {len(div['sage-husa'])} of 3 "
-                     f"closed-loop runs diverged ({', '.join(div['sage-husa'])}). While the frame moves, the "
+                     f"closed-loop runs diverged or did not level ({', '.join(div['sage-husa'])}; transient RMS "
+                     f"{', '.join(f'{r['sage-husa']['mse']:.3g}°' for r in lv)}, frame vibration "
+                     f"{', '.join(f'{r['sage-husa']['vibration']:.3g}°' for r in lv)}). While the frame moves, the "
                      f"innovations grow; SH reads them as measurement noise, R̂ rises to its ceiling R_max = "
                      f"{R_MAX_RELATIVE:g} R = {r_max:.3g} deg² (largest R̂ in the first 10 s: "
                      f"{', '.join(f'{r['sage-husa']['r_hat_max']:.3g}' for r in lv)} deg²), the gain falls, the "
                      f"estimate lags and the loop oscillates with |θ| up to "
                      f"{max(r['sage-husa']['final_max_abs'] for r in lv):.3g}° in the last 5 s. The ceiling turns "
-                     f"the runaway into a bounded oscillation; it cannot make SH follow the signal.")
+                     f"the runaway (hundreds of degrees before R_max existed) into a bounded oscillation; it cannot "
+                     f"make SH follow the signal.")
     else:
-        lines.append("- **Sage–Husa with the identified model keeps the loop closed** in all three runs.")
+        lines.append("- **Sage–Husa with the identified model levels** in all three runs.")
     ours_ok = not div["adaptive"]
     transient = "; ".join(f"{k[11:]}°: raw {results[k]['raw']['mse']:.4f}°, ours {results[k]['adaptive']['mse']:.4f}° "
                           f"({_pct(results[k]['adaptive']['mse'], results[k]['raw']['mse'])})"
                           for k in ("level_from_-5", "level_from_+5"))
-    lines.append(f"- **Our filter with the identified model {'keeps the loop closed' if ours_ok else 'diverged'}** "
+    lines.append(f"- **Our filter with the identified model {'levels' if ours_ok else 'fails'}** "
                  f"{'in all three runs' if ours_ok else '(' + ', '.join(div['adaptive']) + ')'}: the whiteness gate "
                  f"sees correlated innovations, the fading factor λ_k > 1 (on "
                  f"{', '.join(f'{100 * r['adaptive']['faded_share']:.1f} %' for r in lv)} of the first 10 s) raises "

@@ -50,7 +50,7 @@ def test_our_filter_with_the_identified_model_keeps_the_loop_closed(study):
     _, results = study
     for key in ("level_from_-5", "level_from_+5"):
         ours = results[key]["adaptive"]
-        assert ours["final_max_abs"] < LEVEL_TOLERANCE and not ours["diverged"]
+        assert ours["final_max_abs"] < LEVEL_TOLERANCE and ours["levelled"] and not ours["diverged"]
         assert ours["faded_share"] > 0.0
     r_max = 100.0 * results["static"]["filter_r"]
     for key in ("level_from_-5", "level_from_+5", "steady"):
