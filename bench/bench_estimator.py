@@ -80,8 +80,9 @@ def run() -> dict:
             block.step(k * dt, dt)
         per_update = 1e6 * (time.perf_counter() - start) / BLOCK_SAMPLES
         results["filters"][block_cls.filter_class.name]["block_per_update_us"] = per_update
-        summary.append(f"{block_cls.__name__}: {per_update:.1f} us per set+step, "
-                       f"{1e6 * base_time / n / per_update:.1f}x faster than one filterpy predict+update")
+        filterpy_us = 1e6 * base_time / n
+        summary.append(f"{block_cls.__name__}: {per_update:.1f} us per set+step vs {filterpy_us:.1f} us for one "
+                       f"filterpy predict+update (ratio ours/filterpy {per_update / filterpy_us:.2f})")
     results["summary"] = summary
     return results
 
