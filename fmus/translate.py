@@ -182,8 +182,139 @@ def _parameters(fe: Frontend, params: list[FlatVariable]) -> tuple[ca.SX, ca.SX,
             return len(index)
 
     env = Bound()
-    values = ca.vertcat(*[env[v.name] for v in params]) if params else ca.SX(0, 1)
+    values = _column([env[v.name] for v in params])
     return p, values, independent
+
+
+def _solve_blocks(fe: Frontend, env: _Env) -> tuple[ca.SX, list[str], ca.SX]:
+    """Walk the sorted blocks, filling ``env``; return the nonlinear unknowns z, their names, residuals r.
+
+    Assignments are substituted; linear loops (up to ``_LINEAR_SOLVE_MAX`` unknowns) are solved
+    symbolically; the rest keep symbols z whose residuals r the runtime drives to zero.
+    """
+    z_parts, z_names, residuals = [], [], []
+    for block in fe.system.blocks:
+        if block.assignment is not None:
+            env.values[block.unknowns[0]] = _sx(fe, block.assignment, env, block.equations[0])
+            continue
+        zb = ca.SX.sym(f"z{len(z_names)}", len(block.unknowns))
+        saved = dict(env.values)
+        env.values.update({n: zb[i] for i, n in enumerate(block.unknowns)})
+        for name, expr in block.torn:
+            env.values[name] = _sx(fe, expr, env, block.equations[0])
+        r = ca.vertcat(*[_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in block.equations])
+        jac = ca.jacobian(r, zb)
+        if not ca.depends_on(jac, zb) and zb.numel() <= _LINEAR_SOLVE_MAX:
+            solution = ca.solve(jac, -ca.substitute(r, zb, ca.SX.zeros(zb.shape)))
+            env.values = saved
+            env.values.update({n: solution[i] for i, n in enumerate(block.unknowns)})
+            for name, expr in block.torn:
+                env.values[name] = _sx(fe, expr, env, block.equations[0])
+        else:
+            z_parts.append(zb)
+            z_names.extend(block.unknowns)
+            residuals.append(r)
+    return _column(z_parts), z_names, _column(residuals)
+
+
+def _column(parts: list[ca.SX]) -> ca.SX:
+    return ca.vertcat(*parts) if parts else ca.SX(0, 1)
+
+
+def _nonstate_derivatives(fe: Frontend, names: list[str], value, inputs: list[FlatVariable],
+                          t: ca.SX, x: ca.SX, u: ca.SX, z: ca.SX, r: ca.SX, dx: ca.SX) -> ca.SX:
+    """der(v) of the non-states the flat equations differentiate, by the chain rule.
+
+    Never from the front end's own der_ aliases: it silently drops der(input) terms there, so a
+    variable that depends on an input is refused. Loop unknowns move with the states
+    implicitly: dz/dt = -(dr/dz)^-1 (dr/dx dx/dt + dr/dt).
+    """
+    dz = ca.solve(ca.jacobian(r, z), -(ca.mtimes(ca.jacobian(r, x), dx) + ca.jacobian(r, t))) if z.numel() else z
+    out = []
+    for name in names:
+        expr = value(name, None)
+        if u.numel() and ca.depends_on(expr, u):
+            used = [v.name for i, v in enumerate(inputs) if ca.depends_on(expr, u[i])]
+            file, line = fe.sources.locate(name, fe.model)
+            raise ModelError(f"der({name}) needs the time derivative of input(s) {', '.join(used)}, which an FMU "
+                             f"does not receive: make that derivative an input too, or restate the equations",
+                             file, line)
+        out.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t)
+                   + (ca.mtimes(ca.jacobian(expr, z), dz) if z.numel() else 0))
+    return _column(out)
+
+
+def _starts(fe: Frontend, params: list[FlatVariable], names: list[str], p: ca.SX) -> ca.SX:
+    """Start values of ``names`` (states, loop unknowns) as expressions of the parameters."""
+    penv = {v.name: p[i] for i, v in enumerate(params)}
+    by_name = {v.name: v for v in fe.flat.variables}
+
+    def start_of(name: str) -> ca.SX:
+        var = by_name.get(name)
+        if var is None or var.start is None:
+            return ca.SX(0.0)
+        try:
+            return to_sx(var.start, penv)
+        except UnsupportedExpression as exc:
+            file, line = fe.sources.locate(name, fe.model)
+            raise ModelError(f"start value of {name!r} must depend on parameters only ({exc})", file, line) from None
+
+    return _column([start_of(n) for n in names])
+
+
+def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX) -> tuple[list[ca.SX], list[int]]:
+    """Initial-equation residuals and the states they determine.
+
+    The states are matched structurally among those without fixed=true; the others keep their
+    start values (as Modelica tools do when initial conditions are under-specified).
+    """
+    system = fe.system
+    by_name = {v.name: v for v in fe.flat.variables}
+    ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
+    candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
+    x_free = _match_initial(ie, x, candidates)
+    if len(x_free) != len(ie):
+        file, line = _where(fe, system.initial_equations[0], "initial")
+        free = ", ".join(states[i] for i in candidates) or "none"
+        raise ModelError(f"initial system is over-determined: {len(ie)} initial equations can determine only "
+                         f"{len(x_free)} of the states without fixed=true ({free})", file, line)
+    return ie, x_free
+
+
+def _variable_table(fe: Frontend, params, independent, states, inputs, local_vars, p_default, x_default,
+                    x_free) -> list[Variable]:
+    """The FMU's variables in value-reference order: p | x | dx | u | w."""
+    by_name = {v.name: v for v in fe.flat.variables}
+    variables: list[Variable] = []
+
+    def add(var: FlatVariable | None, name: str, segment: str, causality: str, variability: str,
+            initial: str | None, start: float | None, derivative_of: int | None = None, unit: str | None = None) -> None:
+        variables.append(Variable(
+            name=name.replace(", ", ","), vr=len(variables), segment=segment, causality=causality,
+            variability=variability, initial=initial, start=start,
+            unit=unit if unit is not None else (var.unit if var else ""), description=var.comment if var else "",
+            minimum=_literal(var.minimum) if var else None, maximum=_literal(var.maximum) if var else None,
+            nominal=_literal(var.nominal) if var else None, derivative_of=derivative_of))
+
+    for i, v in enumerate(params):
+        if v.variability == "constant":
+            add(v, v.name, "p", "local", "constant", "exact", p_default[i])
+        elif independent[i]:
+            add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
+        else:
+            add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", None)
+    x_vr0 = len(variables)
+    for i, s in enumerate(states):
+        causality = "output" if by_name[s].causality == "output" else "local"
+        add(by_name[s], s, "x", causality, "continuous", "approx" if i in x_free else "exact", float(x_default[i]))
+    for i, s in enumerate(states):
+        add(None, f"der({s})", "dx", "local", "continuous", "calculated", None, derivative_of=x_vr0 + i,
+            unit=_der_unit(by_name[s].unit))
+    for v in inputs:
+        add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
+    for v in local_vars:
+        add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
+    return variables
 
 
 def translate(fe: Frontend) -> Model:
@@ -213,31 +344,7 @@ def translate(fe: Frontend) -> Model:
     env.values.update({v.name: p[i] for i, v in enumerate(params)})
     env.values.update({s: x[i] for i, s in enumerate(states)})
     env.values.update({v.name: u[i] for i, v in enumerate(inputs)})
-
-    z_parts, z_names, residuals = [], [], []
-    for block in system.blocks:
-        if block.assignment is not None:
-            env.values[block.unknowns[0]] = _sx(fe, block.assignment, env, block.equations[0])
-            continue
-        zb = ca.SX.sym(f"z{len(z_names)}", len(block.unknowns))
-        saved = dict(env.values)
-        env.values.update({n: zb[i] for i, n in enumerate(block.unknowns)})
-        for name, expr in block.torn:
-            env.values[name] = _sx(fe, expr, env, block.equations[0])
-        r = ca.vertcat(*[_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in block.equations])
-        jac = ca.jacobian(r, zb)
-        if not ca.depends_on(jac, zb) and zb.numel() <= _LINEAR_SOLVE_MAX:
-            solution = ca.solve(jac, -ca.substitute(r, zb, ca.SX.zeros(zb.shape)))
-            env.values = saved
-            env.values.update({n: solution[i] for i, n in enumerate(block.unknowns)})
-            for name, expr in block.torn:
-                env.values[name] = _sx(fe, expr, env, block.equations[0])
-        else:
-            z_parts.append(zb)
-            z_names.extend(block.unknowns)
-            residuals.append(r)
-    z = ca.vertcat(*z_parts) if z_parts else ca.SX(0, 1)
-    r = ca.vertcat(*residuals) if residuals else ca.SX(0, 1)
+    z, z_names, r = _solve_blocks(fe, env)
 
     def value(name: str, origin: object) -> ca.SX:
         try:
@@ -246,58 +353,16 @@ def translate(fe: Frontend) -> Model:
             file, line = _where(fe, origin, name)
             raise ModelError(f"variable {name!r} is not determined by the causalized model", file, line) from None
 
-    dx = ca.vertcat(*[value(system.derivative[s], None) for s in states]) if states else ca.SX(0, 1)
+    dx = _column([value(system.derivative[s], None) for s in states])
     local_vars = [v for v in flat.variables if not v.is_constant and v.causality != "input" and v.name not in set(states)]
-    w = ca.vertcat(*[value(v.name, None) for v in local_vars]) if local_vars else ca.SX(0, 1)
-
-    # der(v) of non-states in the flat equations, by the chain rule on the generated graph and
-    # never from the front end's own der_ aliases (it silently drops der(input) terms there).
-    # Loop unknowns move with the states implicitly: dz/dt = -(dr/dz)^-1 (dr/dx dx/dt + dr/dt).
+    w = _column([value(v.name, None) for v in local_vars])
     der_names = sorted({n for e in flat.equations for n in _der_targets(e)} - set(states))
-    dz = ca.solve(ca.jacobian(r, z), -(ca.mtimes(ca.jacobian(r, x), dx) + ca.jacobian(r, t))) if z.numel() else z
-    dv_list = []
-    for name in der_names:
-        expr = value(name, None)
-        if u.numel() and ca.depends_on(expr, u):
-            used = [v.name for i, v in enumerate(inputs) if ca.depends_on(expr, u[i])]
-            file, line = fe.sources.locate(name, fe.model)
-            raise ModelError(f"der({name}) needs the time derivative of input(s) {', '.join(used)}, which an FMU "
-                             f"does not receive: make that derivative an input too, or restate the equations",
-                             file, line)
-        dv_list.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t)
-                       + (ca.mtimes(ca.jacobian(expr, z), dz) if z.numel() else 0))
-    dv = ca.vertcat(*dv_list) if dv_list else ca.SX(0, 1)
+    dv = _nonstate_derivatives(fe, der_names, value, inputs, t, x, u, z, r, dx)
 
-    # Start values: states and loop guesses, as functions of (bound) parameters.
-    penv = {v.name: p[i] for i, v in enumerate(params)}
+    x0, z0 = _starts(fe, params, states, p), _starts(fe, params, z_names, p)
     by_name = {v.name: v for v in flat.variables}
-
-    def start_of(name: str) -> ca.SX:
-        var = by_name.get(name)
-        if var is None or var.start is None:
-            return ca.SX(0.0)
-        try:
-            return to_sx(var.start, penv)
-        except UnsupportedExpression as exc:
-            file, line = fe.sources.locate(name, fe.model)
-            raise ModelError(f"start value of {name!r} must depend on parameters only ({exc})", file, line) from None
-
-    x0 = ca.vertcat(*[start_of(s) for s in states]) if states else ca.SX(0, 1)
-    z0 = ca.vertcat(*[start_of(n) for n in z_names]) if z_names else ca.SX(0, 1)
     param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
-
-    # Initial equations: Newton over the states they determine, matched structurally among
-    # the states without fixed=true; the other states keep their start values (as Modelica
-    # tools do when initial conditions are under-specified).
-    ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
-    candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
-    x_free = _match_initial(ie, x, candidates)
-    if len(x_free) != len(ie):
-        eq = system.initial_equations[0]
-        file, line = _where(fe, eq, "initial")
-        free = ", ".join(states[i] for i in candidates) or "none"
-        raise ModelError(f"initial system is over-determined: {len(ie)} initial equations can determine only "
-                         f"{len(x_free)} of the states without fixed=true ({free})", file, line)
+    ie, x_free = _initial_system(fe, env, states, x)
     y = ca.vertcat(*[x[i] for i in x_free], z)
     R = ca.vertcat(*ie, r) if ie else r
 
@@ -318,38 +383,9 @@ def translate(fe: Frontend) -> Model:
 
     # Default numbers: parameter values (bound), starts.
     p_default = [(_literal(v.binding) if v.binding is not None else (_literal(v.start) or 0.0)) for v in params]
-    p_default = [0.0 if d is None else d for d in p_default]
-    p_default = _number(functions["bind"], p_default)
+    p_default = _number(functions["bind"], [0.0 if d is None else d for d in p_default])
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
-
-    variables: list[Variable] = []
-
-    def add(var: FlatVariable | None, name: str, segment: str, causality: str, variability: str,
-            initial: str | None, start: float | None, derivative_of: int | None = None) -> None:
-        variables.append(Variable(
-            name=name.replace(", ", ","), vr=len(variables), segment=segment, causality=causality, variability=variability,
-            initial=initial, start=start, unit=var.unit if var else "", description=var.comment if var else "",
-            minimum=_literal(var.minimum) if var else None, maximum=_literal(var.maximum) if var else None,
-            nominal=_literal(var.nominal) if var else None, derivative_of=derivative_of))
-
-    for i, v in enumerate(params):
-        if v.variability == "constant":
-            add(v, v.name, "p", "local", "constant", "exact", p_default[i])
-        elif independent[i]:
-            add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
-        else:
-            add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", None)
-    x_vr0 = len(variables)
-    for i, s in enumerate(states):
-        causality = "output" if by_name[s].causality == "output" else "local"
-        add(by_name[s], s, "x", causality, "continuous", "approx" if i in x_free else "exact", float(x_default[i]))
-    for i, s in enumerate(states):
-        add(None, f"der({s})", "dx", "local", "continuous", "calculated", None, derivative_of=x_vr0 + i)
-        variables[-1].unit = _der_unit(by_name[s].unit)
-    for v in inputs:
-        add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
-    for v in local_vars:
-        add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
+    variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default, x_free)
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names)
     dependencies = _dependencies(variables, dx, w, x, u, z, r)
