@@ -410,7 +410,7 @@ def _jacobian(variables: list[Variable], rows: list[int], args, names, dx, w, x,
         for seg, vector in (("dx", dx), ("w", w), ("x", x)):
             if vr in segment[seg]:
                 exprs.append(vector[segment[seg].index(vr)])
-    f = ca.vertcat(*exprs) if exprs else ca.SX(0, 1)
+    f = _column(exprs)
     known = ca.vertcat(x, u)
     total = ca.jacobian(f, known)
     if z.numel():
