@@ -245,6 +245,15 @@ class FmuSlave(Slave):
         """fmpy method for ``verb`` ("get"/"set") of a variable type, e.g. ``setReal``, ``getInt64``."""
         return verb + (_FMI2_ACCESS if self.fmi_version == 2 else _FMI3_ACCESS).get(type_name, type_name)
 
+    def _enter_and_exit_initialization(self, tolerance: float | None) -> None:
+        """Initialization mode in and out (FMI 3 takes the experiment on entering it)."""
+        if self.fmi_version == 2:
+            self._call("enterInitializationMode")
+        else:
+            self._call("enterInitializationMode", tolerance, self._start, self._stop)
+        self._call("exitInitializationMode")
+        self._initialized = True
+
     def _apply_start_values(self) -> None:
         for name, value in self.start_values.items():
             self._set_any(name, value)

@@ -40,12 +40,7 @@ class CoSimulationSlave(FmuSlave):
             self._flag_refs = [ctypes.byref(f) for f in self._flags]
 
     def initialize(self) -> None:
-        if self.fmi_version == 2:
-            self._call("enterInitializationMode")
-        else:
-            self._call("enterInitializationMode", self.tolerance, self._start, self._stop)
-        self._call("exitInitializationMode")
-        self._initialized = True
+        self._enter_and_exit_initialization(self.tolerance)
 
     def do_step(self, t_ns: int, dt_ns: int) -> bool:
         t = t_ns / 1e9

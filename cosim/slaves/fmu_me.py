@@ -115,12 +115,7 @@ class ModelExchangeSlave(FmuSlave):
         self._next_event: float | None = None
 
     def initialize(self) -> None:
-        if self.fmi_version == 2:
-            self._call("enterInitializationMode")
-        else:
-            self._call("enterInitializationMode", self.rtol, self._start, self._stop)
-        self._call("exitInitializationMode")
-        self._initialized = True
+        self._enter_and_exit_initialization(self.rtol)
         self._event_iteration()
         self._check(self._get_states(self._c, self._x_c, self.nx), "GetContinuousStates")
         self._state = self._x.copy()
