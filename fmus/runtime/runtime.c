@@ -32,7 +32,7 @@ struct Instance {
     casadi_real *w;
     double *y, *R, *J, *dy, *ytry;
     int *piv;
-    double *k[7], *xs, *xe, *x0;
+    double *k[7], *xs, *xe, *x0, *err; /* x0: Newton's state copy; err: embedded error estimate */
     double *jac, *W;      /* Rosenbrock: full Jacobian of gm_jac, iteration matrix */
     int *pivx, stiff;     /* stiff: Co-Simulation switched to the Rosenbrock method */
 };
@@ -127,6 +127,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->xs = zalloc(MODEL.nx, sizeof(double));
     c->xe = zalloc(MODEL.nx, sizeof(double));
     c->x0 = zalloc(MODEL.nx, sizeof(double));
+    c->err = zalloc(MODEL.nx, sizeof(double));
     c->jac = zalloc((size_t)MODEL.njac * (MODEL.nx + MODEL.nu), sizeof(double));
     c->W = zalloc((size_t)MODEL.nx * MODEL.nx, sizeof(double));
     c->pivx = zalloc(MODEL.nx, sizeof(int));
@@ -141,7 +142,7 @@ void rt_free(Instance *c) {
     free(c->z); free(c->dv); free(c->y); free(c->ytry); free(c->dy); free(c->R); free(c->J);
     free(c->piv);
     for (i = 0; i < 7; i++) free(c->k[i]);
-    free(c->xs); free(c->xe); free(c->x0); free(c->jac); free(c->W); free(c->pivx);
+    free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
     free(c);
 }
 
@@ -496,9 +497,9 @@ static int dopri(Instance *c, double *t_io, double t_end) {
         for (i = 0; i < n; i++) {  /* xe holds the 5th-order solution (FSAL stage 7) */
             double e = 0;
             for (s = 0; s < 7; s++) e += DP_E[s] * c->k[s][i];
-            c->x0[i] = h * e;
+            c->err[i] = h * e;
         }
-        err = error_norm(c, c->x0, c->xs, c->xe);
+        err = error_norm(c, c->err, c->xs, c->xe);
         if (err <= 1.0) {
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
