@@ -15,11 +15,12 @@ COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h'
 
 setup: $(STAMP)
 
+# PYTHONWARNINGS=ignore: the build backend's advice about editable installs is noise on a first run.
 $(STAMP): pyproject.toml
 	@test -n "$(PYTHON312)" || { echo "error: python3.12 not found (needed by the modelica front end)"; exit 2; }
 	test -x $(PY) || $(PYTHON312) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[dev,hil]'
+	PYTHONWARNINGS=ignore $(PY) -m pip install --quiet -e '.[dev,hil]'
 	touch $@
 
 # Incremental: fmus/build/.stamp is newer than every source, so a second run does nothing.
