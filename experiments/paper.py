@@ -1,0 +1,187 @@
+"""The paper's four experiments on the paper's bench, raw vs Sage–Husa vs ours, over many seeds.
+
+Run as ``python -m experiments.paper [--quick] [--seeds N] [--workers N] [--config bench|flight] --out DIR``
+or call :func:`run`. Nothing runs at import. Per seed (the arms of a seed share its noise):
+
+1. **Static** (:func:`experiments.cases.static_case`): the frame level and uncontrolled, the 50 Hz
+   accelerometer angle recorded (1 h; quick 10 min), averaged per 10 s, runs test and ARIMA
+   identification; both filters run offline on the record with the ARIMA(3,1,1) + white-noise
+   model fitted to it.
+2. / 3. **Dynamic levelling** from −5° / +5° (:func:`experiments.cases.levelling_case`): the raw
+   or filtered angle closes the position loop; RMS of (feedback − θ) over the first 10 s.
+4. **Steady precision** (:func:`experiments.cases.steady_case`): encoder 1σ of the level loop.
+
+The closed-loop cases use the filter model of the first seed's static record, as the paper
+identified its model once. Writes ``report.md``, ``summary.json``, ``runs_*.csv`` (every run) and
+PNG figures like the paper's Figures 4–8.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from experiments import cases, configs
+from experiments.configs import ARMS, FULL, QUICK, Config
+from experiments.errors import StudyError
+from experiments.montecarlo import interval, paired, run_cases
+
+__all__ = ["PAPER", "EXPERIMENTS", "run", "main", "summarise"]
+
+log = logging.getLogger(__name__)
+
+#: The paper's figures (Li et al., Trans. Inst. Meas. Control, doi:10.1177/0142331212457976), degrees.
+PAPER = {
+    "static": {"raw": 0.0195, "sage_husa": 0.0057, "adaptive": 0.0052},
+    "dynamic_minus5": {"raw": 0.4697, "sage_husa": 0.1792, "adaptive": 0.1647},
+    "dynamic_plus5": {"raw": 0.5511, "sage_husa": 0.2846, "adaptive": 0.2733},
+    "steady": {"raw": 0.1297, "sage_husa": 0.0852, "adaptive": 0.0669},
+    "runs_test_u": -13.3149,
+}
+
+#: Experiment → (study function, fixed parameters, the metric the paper reports).
+EXPERIMENTS = {
+    "dynamic_minus5": ("experiments.cases:levelling_case", {"phi0": -5.0}, "mse"),
+    "dynamic_plus5": ("experiments.cases:levelling_case", {"phi0": 5.0}, "mse"),
+    "steady": ("experiments.cases:steady_case", {}, "encoder_sigma"),
+}
+#: Seeds of the full and quick runs (at least 20 and 5, as the issue asks).
+FULL_SEEDS, QUICK_SEEDS = 20, 5
+#: The paired differences reported: ours − Sage–Husa, ours − raw.
+PAIRS = (("adaptive", "sage_husa"), ("adaptive", "raw"))
+
+
+def static_long(table: pd.DataFrame) -> pd.DataFrame:
+    """The static runs table (one row per seed, ``sigma_<arm>`` columns) in long form (one row per seed × arm)."""
+    rows = [{"seed": r.seed, "arm": arm, "sigma": getattr(r, f"sigma_{arm}"),
+             "error_sigma": getattr(r, f"error_sigma_{arm}")} for r in table.itertuples() for arm in ARMS]
+    return pd.DataFrame(rows)
+
+
+def _experiment_summary(long: pd.DataFrame, metric: str, paper: dict) -> dict:
+    out = {}
+    for arm in ARMS:
+        rows = long[long["arm"] == arm]
+        out[arm] = {**interval(rows[metric]), "paper": paper[arm]}
+        if "diverged" in rows:
+            out[arm]["diverged"] = int(rows["diverged"].sum())
+    out["paired"] = {f"{a}-{b}": paired(long, metric, a, b) for a, b in PAIRS}
+    return out
+
+
+def summarise(static: pd.DataFrame, closed: dict[str, pd.DataFrame], *, config: str, seeds: int) -> dict:
+    """The numbers of ``summary.json`` from the runs tables."""
+    summary = {"config": config, "seeds": seeds, "static": _experiment_summary(static_long(static), "sigma", PAPER["static"])}
+    summary["static"]["runs_test_u"] = {**interval(static["runs_test_u"]), "paper": PAPER["runs_test_u"]}
+    summary["static"]["identified_orders"] = {
+        f"({p},{d},{q})": int(n) for (p, d, q), n in static.groupby(["ident_p", "ident_d", "ident_q"]).size().items()}
+    for name, (_, _, metric) in EXPERIMENTS.items():
+        summary[name] = _experiment_summary(closed[name], metric, PAPER[name])
+    return summary
+
+
+def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str = "bench",
+        durations: Config | None = None, progress: bool = True, show_plot: bool = False) -> dict:
+    """Run the study and write ``report.md``, ``summary.json``, the runs tables and the figures to ``out``.
+
+    Parameters
+    ----------
+    out : Path
+        Output folder (created).
+    quick : bool
+        :data:`~experiments.configs.QUICK` durations and :data:`QUICK_SEEDS` seeds.
+    seeds : int, optional
+        Number of seeds (0, 1, ..., seeds − 1); default 20 (quick 5).
+    config : {"bench", "flight"}
+        The set-up (:mod:`experiments.configs`).
+    durations : Config, optional
+        Overrides ``quick``'s durations (tests use very short ones).
+    progress : bool
+        Progress bars on stderr.
+    show_plot : bool
+        Also show the figures.
+
+    Returns
+    -------
+    dict
+        The contents of ``summary.json``.
+    """
+    from experiments import paper_report
+
+    if config not in configs.CONFIGS:
+        raise StudyError(f"unknown configuration {config!r}; valid: {', '.join(configs.CONFIGS)}")
+    if config != "bench":
+        raise StudyError("the paper's static record is defined on the bench only; the in-flight study is "
+                         "`python -m experiments.levelling`")
+    cfg = durations or (QUICK if quick else FULL)
+    n = seeds or (QUICK_SEEDS if quick else FULL_SEEDS)
+    if n < 2:
+        raise StudyError(f"--seeds must be at least 2 for an interval, got {n}")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    base = {"config": config, **asdict(cfg)}
+    seed_list = list(range(n))
+    static = run_cases("experiments.cases:static_case", [{}], seed_list, constants=base, label="1 static",
+                       progress=progress)
+    static.to_csv(out / "runs_static.csv", index=False)
+    static_metrics, static_traces = cases.static_record(base, seed_list[0])
+    model = static_traces["model"].to_dict()
+    closed = {}
+    for name, (fn, fixed, _) in EXPERIMENTS.items():
+        closed[name] = run_cases(fn, [{**fixed, "arm": arm} for arm in ARMS], seed_list,
+                                 constants={**base, "model": model}, label=name, progress=progress)
+        closed[name].to_csv(out / f"runs_{name}.csv", index=False)
+    summary = summarise(static, closed, config=config, seeds=n)
+    summary["durations"] = asdict(cfg)
+    summary["model"] = model
+    summary["bench_accelerometer"] = configs.BENCH_ACCELEROMETER
+    summary["noise_profile"] = {"levels": list(configs.NOISE_PROFILE), "segment_s": configs.NOISE_SEGMENT}
+    figures = paper_report.figures(out, base, model, static_traces, seed_list[0], show=show_plot)
+    summary["figures"] = [p.name for p in figures]
+    summary["wall_time"] = time.perf_counter() - started
+    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    paper_report.write_markdown(out / "report.md", summary, static, closed)
+    log.info("study done in %.1f s: %s", summary["wall_time"], out / "report.md")
+    return summary
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, tuple):
+        return list(obj)
+    raise TypeError(f"not JSON-serializable: {type(obj).__name__}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line (see the module docstring)."""
+    parser = argparse.ArgumentParser(prog="python -m experiments.paper", description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, required=True, help="output folder")
+    parser.add_argument("--quick", action="store_true", help="10-minute static record, shorter runs, 5 seeds")
+    parser.add_argument("--seeds", type=int, default=None, help=f"number of seeds (default {FULL_SEEDS}, quick {QUICK_SEEDS})")
+    parser.add_argument("--workers", type=int, default=None, help="parallel workers (sweep engine)")
+    parser.add_argument("--config", default="bench", help="bench (the paper's set-up)")
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+    try:
+        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config)
+    except StudyError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"report: {args.out / 'report.md'} ({summary['wall_time']:.0f} s)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,284 @@
+"""Figures (like the paper's Figures 4–8) and the Markdown report of :mod:`experiments.paper`."""
+
+from __future__ import annotations
+
+import logging
+import math
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import pandas as pd  # noqa: E402
+
+from experiments import cases, run_metrics  # noqa: E402
+from experiments.configs import ARMS, NOISE_PROFILE, NOISE_SEGMENT  # noqa: E402
+from experiments.run_metrics import encoder_attitude  # noqa: E402
+
+__all__ = ["figures", "write_markdown", "LABELS", "COLORS"]
+
+log = logging.getLogger(__name__)
+
+LABELS = {"raw": "raw (50 Hz ADC)", "sage_husa": "Sage–Husa AKF", "adaptive": "our AKF"}
+COLORS = {"raw": "tab:gray", "sage_husa": "tab:blue", "adaptive": "tab:red", "truth": "k"}
+TITLES = {"static": "1 static, 1σ of the 50 Hz angle", "dynamic_minus5": "2 levelling −5° → 0°, RMS (feedback − θ), first 10 s",
+          "dynamic_plus5": "3 levelling +5° → 0°, RMS (feedback − θ), first 10 s",
+          "steady": "4 steady precision, encoder 1σ"}
+#: A closed-loop plot is clipped to this range, degrees (a diverged run leaves it).
+_YLIM = 8.0
+
+
+def _save(fig, path: Path, show: bool) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    if show:
+        plt.show()
+    plt.close(fig)
+    return path
+
+
+def _fig_static(out: Path, tr: dict, show: bool) -> list[Path]:
+    avg = tr["average"]
+    t_avg = avg.time + 1.0 / avg.rate
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(t_avg, avg.values, ".-", color="tab:green", lw=0.8, ms=3)
+    ax.set(title=f"Figure 4: static accelerometer angle, mean per {1.0 / avg.rate:g} s", xlabel="time [s]",
+           ylabel="angle [deg]")
+    ax.grid(True)
+    paths = [_save(fig, out / "fig4_static_record.png", show)]
+    fig, ax = plt.subplots(figsize=(9, 3.5))
+    ax.plot(t_avg[1:], np.diff(avg.values), ".-", color="tab:purple", lw=0.8, ms=3)
+    ax.set(title="Figure 5: the block means after first-order difference", xlabel="time [s]", ylabel="Δ angle [deg]")
+    ax.grid(True)
+    paths.append(_save(fig, out / "fig5_static_difference.png", show))
+    t, raw = tr["time"], tr["raw"]
+    fig, (ax, zoom) = plt.subplots(2, 1, figsize=(10, 6.5))
+    for a in (ax, zoom):
+        a.plot(t, raw, color=COLORS["raw"], lw=0.4, label=LABELS["raw"])
+        for arm, res in tr["filters"].items():
+            a.plot(t, res.estimate, color=COLORS[arm], lw=0.8, label=LABELS[arm])
+        a.set_ylabel("angle [deg]")
+        a.grid(True)
+    ax.set_title("Figure 6: static accelerometer angle, raw and filtered (noise level steps every "
+                 f"{NOISE_SEGMENT:g} s)")
+    ax.legend(loc="upper right", fontsize=8, ncol=3)
+    zoom.set_xlim(t[0] + 50.0, t[0] + 70.0)
+    zoom.set(xlabel="time [s]", title="zoom, 20 s across a noise-level change at 60 s")
+    paths.append(_save(fig, out / "fig6_static_filters.png", show))
+    return paths
+
+
+def _fig_closed(out: Path, runs: dict, steady: dict, start: float, show: bool) -> list[Path]:
+    fig, axes = plt.subplots(2, 1, figsize=(10, 7.5))
+    for ax, (phi0, by_arm) in zip(axes, runs.items()):
+        for arm, df in by_arm.items():
+            ax.plot(df.index, df["controller.measurement"], color=COLORS[arm], lw=0.5, alpha=0.6,
+                    label=f"{LABELS[arm]}: feedback")
+            ax.plot(df.index, df["platform.theta"], color=COLORS[arm], lw=1.4, label=f"{LABELS[arm]}: true θ")
+        ax.set(title=f"Figure 7({'a' if phi0 < 0 else 'b'}): levelling from {phi0:+g}° to 0°", ylabel="angle [deg]",
+               ylim=(-_YLIM, _YLIM))
+        ax.grid(True)
+        ax.legend(fontsize=7, ncol=3)
+    axes[-1].set_xlabel("time [s]")
+    paths = [_save(fig, out / "fig7_levelling.png", show)]
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for arm, df in steady.items():
+        ax.plot(df.index, encoder_attitude(df), color=COLORS[arm], lw=0.7, label=LABELS[arm])
+    ax.axvline(start, color="k", ls=":", lw=0.8, label="statistics from here")
+    ax.set(title="Figure 8: steady precision, encoder-measured frame error", xlabel="time [s]", ylabel="angle [deg]")
+    lim = max(float(np.nanmax(np.abs(encoder_attitude(df)[df.index >= start]))) for df in steady.values())
+    ax.set_ylim(-min(1.2 * lim, _YLIM), min(1.2 * lim, _YLIM))
+    ax.grid(True)
+    ax.legend(fontsize=8)
+    paths.append(_save(fig, out / "fig8_steady.png", show))
+    return paths
+
+
+def _fig_adaptation(out: Path, tr: dict, runs: dict, show: bool) -> Path:
+    fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex="col")
+    t = tr["time"]
+    for arm, res in tr["filters"].items():
+        axes[0, 0].semilogy(t, res.r_hat, color=COLORS[arm], lw=0.6, label=LABELS[arm])
+        axes[1, 0].plot(t, res.b, color=COLORS[arm], lw=0.6, label=LABELS[arm])
+        axes[2, 0].semilogy(t, res.fading, color=COLORS[arm], lw=0.6, label=LABELS[arm])
+    profile = [NOISE_PROFILE[int(x // NOISE_SEGMENT) % len(NOISE_PROFILE)] ** 2 for x in t]
+    axes[0, 0].semilogy(t, np.asarray(profile) * np.median(tr["filters"]["sage_husa"].r_hat), "k:", lw=0.8,
+                        label="noise-level profile (scaled)")
+    phi0, by_arm = next(iter(runs.items()))
+    for arm, df in by_arm.items():
+        if "sensor.r_hat" in df:
+            axes[0, 1].semilogy(df.index, df["sensor.r_hat"], color=COLORS[arm], lw=0.8, label=LABELS[arm])
+            axes[1, 1].plot(df.index, df["sensor.b_k"], color=COLORS[arm], lw=0.8, label=LABELS[arm])
+            lam = df["sensor.lambda"] if "sensor.lambda" in df else np.ones(len(df))
+            axes[2, 1].semilogy(df.index, lam, color=COLORS[arm], lw=0.8, label=LABELS[arm])
+    axes[0, 0].set_title("static record (offline)")
+    axes[0, 1].set_title(f"in the loop, levelling from {phi0:+g}°")
+    for row, label in enumerate(("R̂_k [deg²]", "forgetting factor b_k", "fading factor λ_k")):
+        axes[row, 0].set_ylabel(label)
+    for ax in axes.flat:
+        ax.grid(True)
+        ax.legend(fontsize=7)
+    for ax in axes[2]:
+        ax.set_xlabel("time [s]")
+    return _save(fig, out / "adaptation.png", show)
+
+
+def figures(out: Path, base: dict, model: dict, static_traces: dict, seed: int, *, show: bool = False) -> list[Path]:
+    """Every figure of the study for ``seed`` (its static traces given, its closed-loop runs re-run)."""
+    cfg = cases.durations(base)
+    runs = {phi0: {arm: cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=phi0,
+                                               duration=cfg.levelling_duration) for arm in ARMS}
+            for phi0 in (-5.0, 5.0)}
+    steady = {arm: cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=0.0,
+                                          duration=cfg.steady_duration) for arm in ARMS}
+    paths = _fig_static(out, static_traces, show) + _fig_closed(out, runs, steady, cfg.steady_start, show)
+    paths.append(_fig_adaptation(out, static_traces, runs, show))
+    log.info("wrote %d figures to %s", len(paths), out)
+    return paths
+
+
+# --------------------------------------------------------------------------------------------- markdown
+
+def _ci(s: dict, digits: int = 4) -> str:
+    lo, hi = s["ci95"]
+    if not math.isfinite(lo):
+        return f"{s['mean']:.{digits}g}°"
+    return f"{s['mean']:.{digits}f}° [{lo:.{digits}f}, {hi:.{digits}f}]"
+
+
+def _table(summary: dict) -> str:
+    lines = ["| experiment | raw | Sage–Husa AKF | our AKF | paper raw | paper SH | paper ours |", "|---|---|---|---|---|---|---|"]
+    for key, title in TITLES.items():
+        s = summary[key]
+        cells = []
+        for arm in ARMS:
+            cell = _ci(s[arm])
+            if s[arm].get("diverged"):
+                cell += f", **{s[arm]['diverged']} of {s[arm]['n']} diverged**"
+            cells.append(cell)
+        paper = [f"{s[arm]['paper']:.4f}°" for arm in ARMS]
+        lines.append(f"| {title} | " + " | ".join(cells) + " | " + " | ".join(paper) + " |")
+    return "\n".join(lines)
+
+
+def _pairs(summary: dict) -> str:
+    lines = ["| experiment | ours − Sage–Husa | real? | ours − raw | real? |", "|---|---|---|---|---|"]
+    for key, title in TITLES.items():
+        p = summary[key]["paired"]
+        cells = []
+        for name in ("adaptive-sage_husa", "adaptive-raw"):
+            d = p[name]
+            lo, hi = d["ci95"]
+            cells += [f"{d['mean']:+.5f}° [{lo:+.5f}, {hi:+.5f}]",
+                      ("yes, ours lower" if d["mean"] < 0 else "yes, ours higher") if d["real"] else "no (interval holds 0)"]
+        lines.append(f"| {title} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _pct(a: float, b: float) -> str:
+    return f"{100.0 * a / b:.1f} %"
+
+
+def _mean(runs: pd.DataFrame, arm: str, metric: str) -> float:
+    return float(runs.loc[runs["arm"] == arm, metric].mean())
+
+
+def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> str:
+    """Where and why the numbers differ from the paper's; every number is computed from the runs."""
+    st = summary["static"]
+    lines = [
+        f"- **Static.** The bench is calibrated to the paper's raw 0.0195°: over {summary['seeds']} seeds the raw 1σ is "
+        f"{_ci(st['raw'])}. Sage–Husa brings it to {_pct(st['sage_husa']['mean'], st['raw']['mean'])} of raw and "
+        f"ours to {_pct(st['adaptive']['mean'], st['raw']['mean'])} (paper: 29.2 % and 26.7 %). What remains after "
+        f"either filter is the bias drift, which the ARIMA model describes as signal (block means σ "
+        f"{static['average_sigma'].mean():.4f}° on average); how much drift a record holds varies from seed to seed, "
+        f"hence the width of the filtered intervals. Runs test on the block means: U = {st['runs_test_u']['mean']:.1f} "
+        f"on average (paper {st['runs_test_u']['paper']}); orders identified by BIC: "
+        + ", ".join(f"ARIMA{k} × {v}" for k, v in st["identified_orders"].items()) + ".",
+    ]
+    d = st["paired"]["adaptive-sage_husa"]
+    lines.append(f"- **Ours vs Sage–Husa, static.** Paired difference {d['mean']:+.5f}° "
+                 f"[{d['ci95'][0]:+.5f}, {d['ci95'][1]:+.5f}]: "
+                 + ("ours is lower, and not by chance." if d["real"] and d["mean"] < 0 else
+                    "ours is higher, and not by chance." if d["real"] else "no difference beyond chance.")
+                 + f" Our filter lowers b_k on {100 * static['b_lowered_share'].mean():.1f} % of the samples (at each "
+                 f"noise-level step the normalised innovations leave their band) and fades on "
+                 f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
+                 "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
+    for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
+        s, runs = summary[key], closed[key]
+        metric = "mse" if key != "steady" else "encoder_sigma"
+        for arm in ("sage_husa", "adaptive"):
+            if s[arm].get("diverged"):
+                rows = runs[runs["arm"] == arm]
+                lines.append(
+                    f"- **{LABELS[arm]} loses the loop in {TITLES[key][2:]}** ({s[arm]['diverged']} of {s[arm]['n']} "
+                    f"runs): its largest R̂ in the window is {rows['r_hat_max'].median():.3g} deg² (median), "
+                    f"{'at' if np.isclose(rows['r_hat_max'].median(), 100 * summary['model_r'], rtol=1e-6) else 'below'} "
+                    f"the ceiling R_max = 100 R = {100 * summary['model_r']:.3g} deg². With the identified model the "
+                    f"steady Kalman gain is small (the model says the signal is a slow drift under white noise), so "
+                    f"the estimate lags the frame by seconds; inside a position loop of about 1 Hz that lag is a "
+                    f"phase loss the loop cannot take, and the innovations it causes raise R̂, which lowers the gain "
+                    f"further (adaptation.png, right).")
+        raw, ours = _mean(runs, "raw", metric), _mean(runs, "adaptive", metric)
+        lines.append(f"- **{TITLES[key][2:].capitalize()}**: raw {raw:.4f}°, ours {ours:.4f}° ({_pct(ours, raw)} of raw; "
+                     f"paper {_pct(s['adaptive']['paper'], s['raw']['paper'])})."
+                     + (f" Our filter fades (λ_k > 1) on {100 * runs.loc[runs['arm'] == 'adaptive', 'faded_share'].mean():.1f} % "
+                        "of the samples: in a manoeuvre the strong-tracking factor raises the gain, so the estimate "
+                        "follows the frame and the feedback is close to raw." if "faded_share" in runs else ""))
+    lines.append("- **Why the bench numbers are not the paper's.** Our platform's parameters (inertia, friction, motor, "
+                 "lever arm) are assumptions (docs/modelica/UsersGuide.md). On our bench the frame sticks in its "
+                 "bearing friction once level, so the steady encoder error is near the encoder's resolution, far below "
+                 "the paper's 0.13°; the levelling error against θ comes mostly from the accelerometer's lever arm "
+                 "(it reads the frame's angular acceleration) and from the 50 Hz conversion lag, not from its noise.")
+    return "\n".join(lines)
+
+
+def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> Path:
+    """Write ``report.md``: the table with intervals beside the paper's, paired differences, the why, the figures."""
+    cfg = summary["durations"]
+    acc = summary["bench_accelerometer"]
+    levels = ", ".join(f"{v:.2f}" for v in summary["noise_profile"]["levels"])
+    defs = "\n".join(f"- **{k}**: {v}" for k, v in run_metrics.DEFINITIONS.items())
+    figs = "\n".join(f"![{p}]({p})" for p in summary["figures"])
+    summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
+    text = f"""# The paper's experiments on the paper's bench: raw vs Sage–Husa vs ours
+
+Configuration `{summary['config']}`, {summary['seeds']} seeds (0…{summary['seeds'] - 1}); static records
+{cfg['static_duration']:g} s at 50 Hz (block means per {cfg['average']:g} s), levelling runs
+{cfg['levelling_duration']:g} s, steady runs {cfg['steady_duration']:g} s (statistics from {cfg['steady_start']:g} s);
+wall time {summary['wall_time']:.0f} s. Every number is computed by `experiments/paper.py` from the runs
+tables `runs_*.csv` next to this file; the paper's are from its text. Cells: mean over the seeds and the
+95 % Student-t interval of the mean.
+
+**The bench.** No aircraft (base fixed), PitchAxis FMU at 1 kHz, the accelerometer set with FMU
+parameters to `acc.N` = {acc['acc.N']:.3g} m/s²/√Hz and `acc.K_b` = {acc['acc.K_b']:.3g} m/s²/√s (raw static
+1σ 0.0195° of which 0.0050° drift; the Model 4001A data sheet was not available), its white noise
+multiplied in turn by {levels} (each for {summary['noise_profile']['segment_s']:g} s, mean square 1) by
+scheduled events on the master's noise block. The closed-loop runs use the filter model of seed 0's
+static record for both filters.
+
+## The table
+
+{_table(summary)}
+
+## Paired differences (the arms of a seed share its noise)
+
+{_pairs(summary)}
+
+## Where and why
+
+{_why(summary, static, closed)}
+
+## Definitions
+
+{defs}
+
+## Figures
+
+{figs}
+"""
+    path.write_text(text)
+    return path
