@@ -172,6 +172,22 @@ def _add_adc(sc: dict, source: str = "theta_acc") -> None:
     sc["outputs"]["variables"] = [*sc["outputs"]["variables"], "adc.y"]
 
 
+def _nested_controller(sc: dict) -> None:
+    """Replace the PID by the nested-loop controller with the designed gains (:mod:`experiments.design`).
+
+    POS attitude, accelerometer attitude (connected by :func:`scenario`) and gyro go in, the motor
+    voltage comes out; the mode starts as ``levelling`` (a scenario event may switch it).
+    """
+    from experiments.design import controller_gains
+
+    sc["slaves"]["controller"] = {"block": "cosim.blocks.nested.NestedLoopController", "step_size": 0.001,
+                                  "parameters": {**controller_gains(), "mode": "levelling"}}
+    sc["connections"] = [c for c in sc["connections"] if not c["to"].startswith("controller.")]
+    sc["connections"] += [{"from": "platform.theta_pos", "to": "controller.pos"},
+                          {"from": "platform.w_gyro", "to": "controller.rate"}]
+    sc["outputs"]["variables"] = [*sc["outputs"]["variables"], "platform.theta_pos", "controller.rate_command"]
+
+
 def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = "raw", model=None,
              filter_options: dict | None = None, controller: dict | None = None, base: dict | None = None) -> dict:
     """One closed-loop case: the accelerometer, raw or filtered, closes the position loop.
@@ -210,17 +226,21 @@ def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = 
     if config == "bench":
         _to_bench(sc, duration)
     sc["slaves"]["platform"].setdefault("parameters", {})["phi0"] = math.radians(phi0_deg)
+    feedback = "controller.measurement"
+    if config == "bench":
+        _nested_controller(sc)
+        feedback = "controller.levelling"
     if controller:
         sc["slaves"]["controller"]["parameters"].update(controller)
-    sc["connections"] = [c for c in sc["connections"] if c["to"] != "controller.measurement"]
+    sc["connections"] = [c for c in sc["connections"] if c["to"] != feedback]
     _add_adc(sc)
     if arm == "raw":
-        sc["connections"].append({"from": "adc.y", "to": "controller.measurement", "gain": math.radians(1.0)})
+        sc["connections"].append({"from": "adc.y", "to": feedback, "gain": math.radians(1.0)})
         return sc
     sc["slaves"]["sensor"] = {"block": _FILTER_BLOCK[arm], "parameters": {"model": model, **(filter_options or {})}}
     sc["connections"] += [
         {"from": "adc.y", "to": "sensor.z"},
-        {"from": "sensor.estimate", "to": "controller.measurement", "gain": math.radians(1.0)},
+        {"from": "sensor.estimate", "to": feedback, "gain": math.radians(1.0)},
     ]
     sc["outputs"]["variables"] = [*sc["outputs"]["variables"], "sensor.*"]
     return sc
