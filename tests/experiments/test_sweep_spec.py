@@ -1,0 +1,100 @@
+"""Sweep files: bad ones refused with file:line and the nearest valid name; designs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from experiments.sweep import SweepError, load_sweep
+
+ROOT = Path(__file__).resolve().parents[2]
+SCENARIO = (ROOT / "experiments" / "scenarios" / "pitch_levelling.toml").as_posix()
+
+GOOD = f'''scenario = "{SCENARIO}"
+stop_time = 2.0
+seeds = 3
+
+[parameters]
+"controller.kp" = [120.0, 240.0]
+"platform.frame.J" = {{ low = 1.5, high = 2.5, num = 5 }}
+
+[metrics]
+rms_theta = {{ function = "rms", variable = "platform.theta", after = 1.0 }}
+settle = {{ function = "experiments.metrics:settling_time", variable = "platform.theta", band = 0.0175 }}
+'''
+
+
+def _write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    return path
+
+
+def _refused(tmp_path: Path, old: str, new: str) -> SweepError:
+    assert old in GOOD
+    with pytest.raises(SweepError) as info:
+        load_sweep(_write(tmp_path, GOOD.replace(old, new)))
+    return info.value
+
+
+def _line(text: str, needle: str) -> int:
+    return next(i + 1 for i, line in enumerate(text.splitlines()) if needle in line)
+
+
+def test_good_sweep_lists_grid_times_seeds(tmp_path):
+    sw = load_sweep(_write(tmp_path, GOOD))
+    runs = sw.runs()
+    assert len(runs) == 2 * 5 * 3
+    assert sorted({p["platform.frame.J"] for p, _ in runs}) == pytest.approx([1.5, 1.75, 2.0, 2.25, 2.5])
+    assert sorted({s for _, s in runs}) == [1, 2, 3]
+
+
+@pytest.mark.parametrize("old, new, needle, message", [
+    ('"platform.frame.J"', '"platform.J"', "platform.J", "did you mean 'frame.J'"),
+    ('"controller.kp"', '"controler.kp"', "controler.kp", "did you mean 'controller'"),
+    ('function = "rms"', 'function = "rmss"', "rmss", "did you mean 'rms'"),
+    ('variable = "platform.theta", after', 'variable = "platform.thetta", after', "thetta", "did you mean 'theta'"),
+    ("band = 0.0175", "bandd = 0.0175", "bandd", "did you mean 'band'"),
+    ("num = 5", "num = 0", "num = 0", "num"),
+    ("low = 1.5, high = 2.5", "low = 2.5, high = 1.5", "low = 2.5", "empty"),
+    ('"controller.kp" = [120.0, 240.0]', '"controller.kp" = []', '"controller.kp"', "empty list"),
+    ("seeds = 3", "sedes = 3", "sedes", "did you mean 'seeds'"),
+    ("after = 1.0", "after = 5.0", "rms_theta", "outside the run"),
+    ("{ low = 1.5, high = 2.5, num = 5 }", '["heavy"]', "heavy", "Real"),
+    ("seeds = 3", "seeds = 3\nseeds = 4", "seeds = 4", "invalid TOML"),
+    ("experiments.metrics:settling_time", "experiments.metrics:setling_time", "setling", "did you mean 'settling_time'"),
+])
+def test_bad_sweep_names_line_and_nearest_name(tmp_path, old, new, needle, message):
+    err = _refused(tmp_path, old, new)
+    text = GOOD.replace(old, new)
+    assert err.where == f"{tmp_path / 'bad.toml'}:{_line(text, needle)}", str(err)
+    assert message in str(err)
+
+
+def test_study_function_errors(tmp_path):
+    with pytest.raises(SweepError, match="did you mean 'quadratic'"):
+        load_sweep({"run": "tests.experiments.sweep_studies:quadratc", "parameters": {"x": [1]}})
+    with pytest.raises(SweepError, match="cannot import module 'tests.experiments.nope'"):
+        load_sweep({"run": "tests.experiments.nope:f"})
+    with pytest.raises(SweepError, match="both swept and a constant"):
+        load_sweep({"run": "tests.experiments.sweep_studies:quadratic", "parameters": {"c": [1]}, "constants": {"c": 2}})
+
+
+def test_random_and_latin_hypercube_designs():
+    base = {"run": "tests.experiments.sweep_studies:quadratic", "samples": 40, "sample_seed": 3,
+            "parameters": {"x": {"low": -1.0, "high": 3.0}, "arm": ["raw", "sage_husa", "adaptive", "x4"]}}
+    lhs = load_sweep({**base, "method": "lhs"}).points()
+    x = np.array([p["x"] for p in lhs])
+    assert len(lhs) == 40 and x.min() >= -1.0 and x.max() <= 3.0
+    # Latin hypercube: exactly one sample in each of the 40 equal strata of the range
+    assert sorted(np.floor((x + 1.0) / 4.0 * 40).astype(int)) == list(range(40))
+    arms = [p["arm"] for p in lhs]
+    assert all(arms.count(a) == 10 for a in base["parameters"]["arm"])
+    rnd = load_sweep({**base, "method": "random"}).points()
+    assert rnd == load_sweep({**base, "method": "random"}).points()  # sample_seed fixes the draw
+    with pytest.raises(SweepError, match="needs 'samples"):
+        load_sweep({**base, "method": "lhs", "samples": 0})
+    with pytest.raises(SweepError, match="applies to method"):
+        load_sweep({**base, "method": "grid"})
