@@ -15,7 +15,7 @@ durations
     The fields of :class:`experiments.configs.Config` (missing ones take :data:`~experiments.configs.FULL`'s).
 ``model``
     The filter model (:meth:`ArimaModel.to_dict`) of the closed-loop cases: identified once on a
-    reference static record (:func:`reference_model`), as the paper identified its model once.
+    reference static record (``static_record(params, seed)[1]["model"]``), as the paper did.
 ``b``, ``r_max_relative``
     Forgetting factor and R̂ ceiling (relative to the model's R) of both filters; defaults 0.97 and 100.
 ``controller``
@@ -42,7 +42,7 @@ from experiments.errors import StudyError
 from experiments.runner import simulate
 
 __all__ = ["FILTER_ORDER", "OFFLINE_FILTERS", "static_case", "static_record", "levelling_case", "steady_case",
-           "levelling_record", "reference_model", "filter_model", "filter_start_r", "durations"]
+           "levelling_record", "closed_loop_case", "CLOSED_LOOP", "filter_model", "filter_start_r", "durations"]
 
 log = logging.getLogger(__name__)
 
@@ -139,11 +139,6 @@ def static_case(params: dict, seed: int) -> dict[str, float]:
     return static_record(params, seed)[0]
 
 
-def reference_model(params: dict, seed: int) -> dict:
-    """The filter model of the closed-loop cases: ARIMA(3,1,1) + white noise fitted to the static record of ``seed``."""
-    return static_record(params, seed)[1]["model"].to_dict()
-
-
 # ------------------------------------------------------------------------------------- 2-4 closed loop
 
 def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: float):
@@ -152,7 +147,7 @@ def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: floa
     model = options = None
     if arm != "raw":
         if "model" not in params:
-            raise StudyError(f"arm {arm!r} needs params['model'] (experiments.cases.reference_model)")
+            raise StudyError(f"arm {arm!r} needs params['model'] (the ARIMA model of a static record, experiments.cases.static_record)")
         m = ArimaModel.from_dict(params["model"])
         model, options = filter_model(m), _filter_options(params, m)
     sc = configs.scenario(config, duration=duration, phi0_deg=phi0_deg, arm=arm, model=model,
@@ -178,3 +173,17 @@ def steady_case(params: dict, seed: int) -> dict[str, float]:
     cfg = durations(params)
     df = levelling_record(params, seed, phi0_deg=0.0, duration=cfg.steady_duration)
     return _floats(run_metrics.steady_metrics(df, cfg.steady_start))
+
+
+#: The closed-loop experiments by name: (study function, fixed parameters).
+CLOSED_LOOP = {"dynamic_minus5": (levelling_case, {"phi0": -5.0}), "dynamic_plus5": (levelling_case, {"phi0": 5.0}),
+               "steady": (steady_case, {})}
+
+
+def closed_loop_case(params: dict, seed: int) -> dict[str, float]:
+    """The closed-loop experiment ``params["experiment"]`` (a key of :data:`CLOSED_LOOP`), so one sweep runs them all."""
+    name = params.get("experiment")
+    if name not in CLOSED_LOOP:
+        raise StudyError(f"unknown experiment {name!r}; valid: {', '.join(CLOSED_LOOP)}")
+    fn, fixed = CLOSED_LOOP[name]
+    return fn({**params, **fixed}, seed)

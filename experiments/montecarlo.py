@@ -1,72 +1,70 @@
 """Monte Carlo over seeds: run study functions, then means, 95 % intervals and paired differences.
 
-:func:`run_cases` runs ``fn(params, seed)`` for every point of a grid and every seed and returns
-the runs table (one row per run: the parameters, ``seed``, the metrics). :func:`interval` and
+:func:`run_cases` runs ``fn(params, seed)`` for every point of a grid and every seed on the
+sweep engine (:mod:`experiments.sweep`, a dask LocalCluster by default) and returns the runs table (one row per run: the parameters, ``seed``, the metrics). :func:`interval` and
 :func:`paired` summarise it: the arms of one seed share the noise, so the difference of two arms
 is taken per seed and its interval is the paired one, much narrower than the two arms' own.
 """
 
 from __future__ import annotations
 
-import importlib
 import logging
 import math
-from collections.abc import Callable, Iterable
+from collections.abc import Iterable
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 from scipy import stats
-from tqdm import tqdm
 
 from experiments.errors import StudyError
 
-__all__ = ["run_cases", "interval", "paired", "resolve"]
+__all__ = ["run_cases", "interval", "paired"]
 
 log = logging.getLogger(__name__)
 
 
-def resolve(fn: str | Callable) -> Callable:
-    """A study function from ``"module:function"`` (or the function itself)."""
-    if callable(fn):
-        return fn
-    module, _, name = str(fn).partition(":")
-    try:
-        return getattr(importlib.import_module(module), name)
-    except (ImportError, AttributeError) as exc:
-        raise StudyError(f"study function {fn!r} not found: {exc}") from None
-
-
-def run_cases(fn: str | Callable, grid: Iterable[dict], seeds: Iterable[int], *, constants: dict | None = None,
-              label: str = "runs", progress: bool = True) -> pd.DataFrame:
-    """Run ``fn(params, seed)`` for each point of ``grid`` and each seed, in a plain loop.
+def run_cases(fn: str, parameters: dict[str, list], seeds: Iterable[int], *, constants: dict | None = None,
+              name: str = "runs", out: Path, workers: int | None = None, progress: bool = True) -> pd.DataFrame:
+    """Run the study function ``fn`` on every point of the ``parameters`` grid and every seed, through the sweep engine.
 
     Parameters
     ----------
-    fn : str or callable
-        ``"module:function"`` returning ``dict[str, float]``.
-    grid : iterable of dict
-        The varied parameters of each point.
+    fn : str
+        ``"module:function"``, called as ``fn(params, seed) -> dict[str, float]`` on the workers.
+    parameters : dict of str to list
+        The varied parameters (their grid is the product of the lists).
     seeds : iterable of int
     constants : dict, optional
-        Passed inside ``params`` unchanged (not recorded in the table).
-    label : str
-        Progress-bar label.
+        Reach the function inside ``params`` unchanged.
+    name : str
+        The sweep's name (progress bar, folder ``out/name``).
+    out : Path
+        Parent folder of the sweep's own (``runs.parquet`` and the journal).
+    workers : int, optional
+        Worker processes of the dask LocalCluster (default: one per CPU).
 
     Returns
     -------
     DataFrame
-        One row per run: the grid's parameters, ``seed``, the metrics.
+        One row per run: the parameters, ``seed``, the metrics, and the engine's ``status``, ``error``,
+        ``wall_s``, ``worker``.
+
+    Raises
+    ------
+    StudyError
+        When a run failed (its error is in the message): a study with missing runs has no interval.
     """
-    fn = resolve(fn)
-    points, seeds = list(grid), list(seeds)
-    rows = []
-    with tqdm(total=len(points) * len(seeds), desc=label, unit="run", disable=not progress) as bar:
-        for point in points:
-            for seed in seeds:
-                metrics = fn({**(constants or {}), **point}, seed)
-                rows.append({**point, "seed": seed, **metrics})
-                bar.update()
-    return pd.DataFrame(rows)
+    from experiments.sweep import run_sweep
+
+    sweep = {"name": name, "run": fn, "parameters": parameters, "seeds": list(seeds), "constants": constants or {}}
+    table = run_sweep(sweep, workers=workers, out=Path(out) / name, progress=progress)
+    failed = table[table["status"] != "ok"]
+    if len(failed):
+        first = failed.iloc[0]
+        raise StudyError(f"{len(failed)} of {len(table)} runs of {name} failed; first (seed {first['seed']}): "
+                         f"{first['error']}; the runs table is {Path(out) / name / 'runs.parquet'}")
+    return table
 
 
 def interval(values, level: float = 0.95) -> dict:

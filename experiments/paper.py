@@ -47,12 +47,8 @@ PAPER = {
     "runs_test_u": -13.3149,
 }
 
-#: Experiment → (study function, fixed parameters, the metric the paper reports).
-EXPERIMENTS = {
-    "dynamic_minus5": ("experiments.cases:levelling_case", {"phi0": -5.0}, "mse"),
-    "dynamic_plus5": ("experiments.cases:levelling_case", {"phi0": 5.0}, "mse"),
-    "steady": ("experiments.cases:steady_case", {}, "encoder_sigma"),
-}
+#: Closed-loop experiment → the metric the paper reports (:data:`experiments.cases.CLOSED_LOOP` runs them).
+EXPERIMENTS = {"dynamic_minus5": "mse", "dynamic_plus5": "mse", "steady": "encoder_sigma"}
 #: Seeds of the full and quick runs (at least 20 and 5, as the issue asks).
 FULL_SEEDS, QUICK_SEEDS = 20, 5
 #: The paired differences reported: ours − Sage–Husa, ours − raw.
@@ -82,14 +78,16 @@ def summarise(static: pd.DataFrame, closed: dict[str, pd.DataFrame], *, config: 
     summary = {"config": config, "seeds": seeds, "static": _experiment_summary(static_long(static), "sigma", PAPER["static"])}
     summary["static"]["runs_test_u"] = {**interval(static["runs_test_u"]), "paper": PAPER["runs_test_u"]}
     summary["static"]["identified_orders"] = {
-        f"({p},{d},{q})": int(n) for (p, d, q), n in static.groupby(["ident_p", "ident_d", "ident_q"]).size().items()}
-    for name, (_, _, metric) in EXPERIMENTS.items():
+        f"({p:.0f},{d:.0f},{q:.0f})": int(n)
+        for (p, d, q), n in static.groupby(["ident_p", "ident_d", "ident_q"]).size().items()}
+    for name, metric in EXPERIMENTS.items():
         summary[name] = _experiment_summary(closed[name], metric, PAPER[name])
     return summary
 
 
 def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str = "bench",
-        durations: Config | None = None, progress: bool = True, show_plot: bool = False) -> dict:
+        durations: Config | None = None, workers: int | None = None, progress: bool = True,
+        show_plot: bool = False) -> dict:
     """Run the study and write ``report.md``, ``summary.json``, the runs tables and the figures to ``out``.
 
     Parameters
@@ -104,6 +102,8 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
         The set-up (:mod:`experiments.configs`).
     durations : Config, optional
         Overrides ``quick``'s durations (tests use very short ones).
+    workers : int, optional
+        Worker processes of the sweep engine's dask LocalCluster (default: one per CPU).
     progress : bool
         Progress bars on stderr.
     show_plot : bool
@@ -130,15 +130,19 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     started = time.perf_counter()
     base = {"config": config, **asdict(cfg)}
     seed_list = list(range(n))
-    static = run_cases("experiments.cases:static_case", [{}], seed_list, constants=base, label="1 static",
-                       progress=progress)
-    static.to_csv(out / "runs_static.csv", index=False)
-    static_metrics, static_traces = cases.static_record(base, seed_list[0])
+    sweeps = out / "sweeps"
+    # seed 0's record here (its traces make the figures, its model is the closed-loop filter model)
+    _, static_traces = cases.static_record(base, seed_list[0])
     model = static_traces["model"].to_dict()
+    static = run_cases("experiments.cases:static_case", {}, seed_list, constants=base, name="static",
+                       out=sweeps, workers=workers, progress=progress)
+    static.to_csv(out / "runs_static.csv", index=False)
+    runs = run_cases("experiments.cases:closed_loop_case", {"experiment": list(EXPERIMENTS), "arm": list(ARMS)},
+                     seed_list, constants={**base, "model": model}, name="closed_loop", out=sweeps,
+                     workers=workers, progress=progress)
     closed = {}
-    for name, (fn, fixed, _) in EXPERIMENTS.items():
-        closed[name] = run_cases(fn, [{**fixed, "arm": arm} for arm in ARMS], seed_list,
-                                 constants={**base, "model": model}, label=name, progress=progress)
+    for name in EXPERIMENTS:
+        closed[name] = runs[runs["experiment"] == name].reset_index(drop=True)
         closed[name].to_csv(out / f"runs_{name}.csv", index=False)
     summary = summarise(static, closed, config=config, seeds=n)
     summary["durations"] = asdict(cfg)
@@ -175,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
     try:
-        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config)
+        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers)
     except StudyError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
