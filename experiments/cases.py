@@ -42,7 +42,7 @@ from experiments.errors import StudyError
 from experiments.runner import simulate
 
 __all__ = ["FILTER_ORDER", "OFFLINE_FILTERS", "static_case", "static_record", "levelling_case", "steady_case",
-           "levelling_record", "closed_loop_case", "CLOSED_LOOP", "filter_model", "filter_start_r", "durations"]
+           "levelling_record", "closed_loop_case", "pos_failure_case", "CLOSED_LOOP", "filter_model", "filter_start_r", "durations"]
 
 log = logging.getLogger(__name__)
 
@@ -141,8 +141,12 @@ def static_case(params: dict, seed: int) -> dict[str, float]:
 
 # ------------------------------------------------------------------------------------- 2-4 closed loop
 
-def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: float):
-    """One closed-loop run of ``params["arm"]`` from ``phi0_deg``; the 50 Hz record (degrees)."""
+def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: float,
+                     pos_failure_at: float | None = None):
+    """One closed-loop run of ``params["arm"]`` from ``phi0_deg``; the 50 Hz record (degrees).
+
+    With ``pos_failure_at`` the run starts in POS mode and switches to levelling then.
+    """
     config, arm = params.get("config", "bench"), params.get("arm", "raw")
     model = options = None
     if arm != "raw":
@@ -151,7 +155,7 @@ def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: floa
         m = ArimaModel.from_dict(params["model"])
         model, options = filter_model(m), _filter_options(params, m)
     sc = configs.scenario(config, duration=duration, phi0_deg=phi0_deg, arm=arm, model=model,
-                          filter_options=options, controller=params.get("controller"))
+                          filter_options=options, controller=params.get("controller"), pos_failure_at=pos_failure_at)
     return simulate(sc, stop_time=duration, seed=seed, label=f"{config} {arm} from {phi0_deg:+g}°, seed {seed}")
 
 
@@ -175,9 +179,30 @@ def steady_case(params: dict, seed: int) -> dict[str, float]:
     return _floats(run_metrics.steady_metrics(df, cfg.steady_start))
 
 
+def pos_failure_case(params: dict, seed: int) -> dict[str, float]:
+    """POS mode, the POS fails at ``params["pos_failure_at"]`` s, levelling through ``params["arm"]`` takes over.
+
+    Metrics (degrees, rad/s): ``error_before`` and ``error_after`` (RMS of θ over the 5 s before the
+    switch and the ``transient_window`` after it), ``max_after`` (largest |θ| after it),
+    ``bump`` (|change of the rate command| over the 20 ms sample across the switch) and ``step_change``
+    (the largest such change over the 5 s before, for scale).
+    """
+    cfg = durations(params)
+    t_fail = float(params.get("pos_failure_at", 10.0))
+    df = levelling_record(params, seed, phi0_deg=0.0, duration=t_fail + cfg.transient_window, pos_failure_at=t_fail)
+    t, theta = df.index.to_numpy(), df["platform.theta"].to_numpy()
+    cmd = df["controller.rate_command"].to_numpy()
+    before, after = (t > t_fail - 5.0) & (t <= t_fail), t > t_fail
+    k = int(np.searchsorted(t, t_fail, side="right"))
+    dcmd = np.abs(np.diff(cmd))
+    return _floats({"error_before": run_metrics.rms(theta[before]), "error_after": run_metrics.rms(theta[after]),
+                    "max_after": float(np.max(np.abs(theta[after]))), "bump": float(dcmd[k - 1]),
+                    "step_change": float(np.max(dcmd[np.flatnonzero(before[1:])]))})
+
+
 #: The closed-loop experiments by name: (study function, fixed parameters).
 CLOSED_LOOP = {"dynamic_minus5": (levelling_case, {"phi0": -5.0}), "dynamic_plus5": (levelling_case, {"phi0": 5.0}),
-               "steady": (steady_case, {})}
+               "steady": (steady_case, {}), "pos_failure": (pos_failure_case, {})}
 
 
 def closed_loop_case(params: dict, seed: int) -> dict[str, float]:

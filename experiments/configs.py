@@ -1,7 +1,8 @@
 """Study configurations: the paper's lab bench and the simulated aircraft, as scenario dicts.
 
 Both start from ``experiments/scenarios/levelling.toml`` (PitchAxis + AircraftDisturbance FMUs at
-1 kHz, a position controller, seeded noise). :func:`scenario` turns it into one case:
+1 kHz, seeded noise). :func:`scenario` turns it into one case, with the nested-loop controller
+(:class:`cosim.blocks.nested.NestedLoopController`) and the gains of :mod:`experiments.design`:
 
 - ``"flight"``: the scenario as it is (Dryden turbulence, propeller vibration, the library's
   accelerometer), the set-up of :mod:`experiments.levelling`.
@@ -189,8 +190,10 @@ def _nested_controller(sc: dict) -> None:
 
 
 def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = "raw", model=None,
-             filter_options: dict | None = None, controller: dict | None = None, base: dict | None = None) -> dict:
-    """One closed-loop case: the accelerometer, raw or filtered, closes the position loop.
+             filter_options: dict | None = None, controller: dict | None = None, pos_failure_at: float | None = None,
+             base: dict | None = None) -> dict:
+    """One closed-loop case: the nested-loop controller with the designed gains, the accelerometer
+    (raw or filtered) closing its position loop.
 
     Parameters
     ----------
@@ -201,14 +204,16 @@ def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = 
     phi0_deg : float
         Initial gimbal angle, degrees.
     arm : {"raw", "sage_husa", "adaptive"}
-        What closes the loop: the converter ``adc`` directly, or a filter block ``sensor`` behind it
-        (its outputs ``sensor.*`` are recorded). The connections convert degrees to radians.
+        What closes the levelling loop: the converter ``adc`` directly, or a filter block ``sensor``
+        behind it (its outputs ``sensor.*`` are recorded). The connections convert degrees to radians.
     model : StateSpace, optional
         The filter model (filter arms).
     filter_options : dict, optional
         Keyword options of the filter block (``b``, ``r_max``, ...).
     controller : dict, optional
         Controller parameters to override.
+    pos_failure_at : float, optional
+        Start in POS mode and switch to levelling at this time, s (a scenario event: the POS fails).
     base : dict, optional
         From :func:`load_base_scenario` (loaded when not given).
 
@@ -226,14 +231,15 @@ def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = 
     if config == "bench":
         _to_bench(sc, duration)
     sc["slaves"]["platform"].setdefault("parameters", {})["phi0"] = math.radians(phi0_deg)
-    feedback = "controller.measurement"
-    if config == "bench":
-        _nested_controller(sc)
-        feedback = "controller.levelling"
+    _nested_controller(sc)
     if controller:
         sc["slaves"]["controller"]["parameters"].update(controller)
-    sc["connections"] = [c for c in sc["connections"] if c["to"] != feedback]
+    if pos_failure_at is not None:
+        sc["slaves"]["controller"]["parameters"]["mode"] = "pos"
+        sc["events"] = [*sc.get("events", []), {"time": pos_failure_at, "variable": "controller.mode",
+                                                "value": "levelling"}]
     _add_adc(sc)
+    feedback = "controller.levelling"
     if arm == "raw":
         sc["connections"].append({"from": "adc.y", "to": feedback, "gain": math.radians(1.0)})
         return sc

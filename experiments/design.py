@@ -173,7 +173,7 @@ def filter_response(model, w: np.ndarray) -> np.ndarray:
 
     A, C, Q, R = model.A, model.C.reshape(1, -1), model.Q, float(model.R)
     P = scipy.linalg.solve_discrete_are(A.T, C.T, Q, np.array([[R]]))
-    K = P @ C.T / float(C @ P @ C.T + R)
+    K = P @ C.T / (C @ P @ C.T + R).item()
     F = (np.eye(A.shape[0]) - K @ C) @ A  # x_k = F x_{k-1} + K z_k, estimate C x_k
     z = np.exp(1j * w * model.dt)
     n = A.shape[0]

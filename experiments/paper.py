@@ -53,6 +53,9 @@ EXPERIMENTS = {"dynamic_minus5": "mse", "dynamic_plus5": "mse", "steady": "encod
 FULL_SEEDS, QUICK_SEEDS = 20, 5
 #: The paired differences reported: ours − Sage–Husa, ours − raw.
 PAIRS = (("adaptive", "sage_husa"), ("adaptive", "raw"))
+#: Forgetting factors of the sensitivity study (the usual range 0.95–0.99), both filters, and its seeds.
+SENSITIVITY_B = (0.95, 0.97, 0.99)
+SENSITIVITY_SEEDS = 5
 
 
 def static_long(table: pd.DataFrame) -> pd.DataFrame:
@@ -83,6 +86,44 @@ def summarise(static: pd.DataFrame, closed: dict[str, pd.DataFrame], *, config: 
     for name, metric in EXPERIMENTS.items():
         summary[name] = _experiment_summary(closed[name], metric, PAPER[name])
     return summary
+
+
+def _sensitivity(base: dict, model: dict, seeds: list[int], sweeps: Path, workers, progress) -> pd.DataFrame:
+    """Both filters over :data:`SENSITIVITY_B`: static 1σ and levelling from −5° (one sweep each)."""
+    static = run_cases("experiments.cases:static_case", {"b": list(SENSITIVITY_B)}, seeds, constants=base,
+                       name="sensitivity_static", out=sweeps, workers=workers, progress=progress)
+    rows = [{"experiment": "static", "arm": arm, "b": r.b, "seed": r.seed, "value": getattr(r, f"sigma_{arm}"),
+             "diverged": 0.0} for r in static.itertuples() for arm in ("sage_husa", "adaptive")]
+    closed = run_cases("experiments.cases:closed_loop_case",
+                       {"experiment": ["dynamic_minus5"], "arm": ["sage_husa", "adaptive"], "b": list(SENSITIVITY_B)},
+                       seeds, constants={**base, "model": model}, name="sensitivity_closed", out=sweeps,
+                       workers=workers, progress=progress)
+    rows += [{"experiment": "dynamic_minus5", "arm": r.arm, "b": r.b, "seed": r.seed, "value": r.mse,
+              "diverged": r.diverged} for r in closed.itertuples()]
+    return pd.DataFrame(rows)
+
+
+def summarise_sensitivity(table: pd.DataFrame) -> dict:
+    """``{experiment: {arm: {b: interval + diverged count}}}`` of the sensitivity runs."""
+    out: dict = {}
+    for (experiment, arm, b), rows in table.groupby(["experiment", "arm", "b"]):
+        out.setdefault(experiment, {}).setdefault(arm, {})[f"{b:g}"] = {**interval(rows["value"]),
+                                                                         "diverged": int(rows["diverged"].sum())}
+    return out
+
+
+def design_summary(model: dict) -> dict:
+    """The loop design's numbers, and the position loop's margins with the filter model's steady-state lag."""
+    from experiments import design
+
+    d, systems = design.design()
+    lag = design.filter_margins(d, systems, {"kalman": cases.filter_model(model)})["kalman"]
+    return {"phase_margin_deg": d.phase_margin_deg, "gain_margin_db": d.gain_margin_db,
+            "crossover_hz": d.crossover_hz, "settling_time_s": d.settling_time_s,
+            "rate_loop": {"phase_margin_deg": d.rate_phase_margin_deg, "gain_margin_db": d.rate_gain_margin_db,
+                          "crossover_hz": d.rate_crossover_hz},
+            "gains": {k: float(v) for k, v in d.gains().items()}, "targets": d.targets,
+            "with_filter_lag": lag}
 
 
 def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str = "bench",
@@ -144,7 +185,11 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     for name in EXPERIMENTS:
         closed[name] = runs[runs["experiment"] == name].reset_index(drop=True)
         closed[name].to_csv(out / f"runs_{name}.csv", index=False)
+    sensitivity = _sensitivity(base, model, seed_list[:SENSITIVITY_SEEDS], sweeps, workers, progress)
+    sensitivity.to_csv(out / "runs_sensitivity_b.csv", index=False)
     summary = summarise(static, closed, config=config, seeds=n)
+    summary["sensitivity_b"] = summarise_sensitivity(sensitivity)
+    summary["design"] = design_summary(model)
     summary["durations"] = asdict(cfg)
     summary["model"] = model
     summary["bench_accelerometer"] = configs.BENCH_ACCELEROMETER
