@@ -18,6 +18,8 @@ durations
     reference static record (``static_record(params, seed)[1]["model"]``), as the paper did.
 ``b``, ``r_max_relative``
     Forgetting factor and R̂ ceiling (relative to the model's R) of both filters; defaults 0.97 and 100.
+``sensitivity_b``
+    Static experiment: forgetting factors to filter the same record with as well (``sigma_<arm>_b<b>``).
 ``controller``
     Controller parameters to override (a dict).
 
@@ -97,7 +99,8 @@ def static_record(params: dict, seed: int) -> tuple[dict, dict]:
     metrics : dict
         ``sigma_<arm>``, ``error_sigma_<arm>`` (arm = raw, sage_husa, adaptive), ``average_sigma``,
         ``truth_sigma``, ``runs_test_u`` (of the block means), ``ident_p/d/q`` (order by BIC),
-        ``filter_r``, ``ar1..3``, ``ma1``, ``b_lowered_share``, ``faded_share`` (ours).
+        ``filter_r``, ``ar1..3``, ``ma1``, ``b_lowered_share``, ``faded_share`` (ours), and
+        ``sigma_<arm>_b<b>`` for each of ``params["sensitivity_b"]``.
     traces : dict
         ``time``, ``raw``, ``truth``, ``average`` (Series), ``filters`` (FilterResult per arm),
         ``innovations`` (fixed-R filter, for the whiteness plot), ``model`` (ArimaModel).
@@ -126,6 +129,10 @@ def static_record(params: dict, seed: int) -> tuple[dict, dict]:
         metrics[f"sigma_{arm}"] = float(np.std(res.estimate[keep]))
         metrics[f"error_sigma_{arm}"] = float(np.std(res.estimate[keep] - truth[keep]))
         traces["filters"][arm] = res
+    for b in params.get("sensitivity_b", ()):  # the same record filtered with other forgetting factors
+        for arm, cls in OFFLINE_FILTERS.items():
+            res = cls.from_model(ss, **{**options, "b": float(b)}).filter(raw)
+            metrics[f"sigma_{arm}_b{float(b):g}"] = float(np.std(res.estimate[keep]))
     ours = traces["filters"]["adaptive"]
     metrics["b_lowered_share"] = float(np.mean(ours.b[keep] < options["b"]))
     metrics["faded_share"] = float(np.mean(ours.fading[keep] > 1.0))

@@ -8,7 +8,9 @@ is taken per seed and its interval is the paired one, much narrower than the two
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import os
 import math
 from collections.abc import Iterable
 from pathlib import Path
@@ -19,13 +21,14 @@ from scipy import stats
 
 from experiments.errors import StudyError
 
-__all__ = ["run_cases", "interval", "paired"]
+__all__ = ["run_cases", "cluster", "interval", "paired"]
 
 log = logging.getLogger(__name__)
 
 
 def run_cases(fn: str, parameters: dict[str, list], seeds: Iterable[int], *, constants: dict | None = None,
-              name: str = "runs", out: Path, workers: int | None = None, progress: bool = True) -> pd.DataFrame:
+              name: str = "runs", out: Path, workers: int | None = None, scheduler: str | None = None,
+              progress: bool = True) -> pd.DataFrame:
     """Run the study function ``fn`` on every point of the ``parameters`` grid and every seed, through the sweep engine.
 
     Parameters
@@ -43,6 +46,8 @@ def run_cases(fn: str, parameters: dict[str, list], seeds: Iterable[int], *, con
         Parent folder of the sweep's own (``runs.parquet`` and the journal).
     workers : int, optional
         Worker processes of the dask LocalCluster (default: one per CPU).
+    scheduler : str, optional
+        Address of a running dask cluster (:func:`cluster`) to use instead of starting one.
 
     Returns
     -------
@@ -58,13 +63,27 @@ def run_cases(fn: str, parameters: dict[str, list], seeds: Iterable[int], *, con
     from experiments.sweep import run_sweep
 
     sweep = {"name": name, "run": fn, "parameters": parameters, "seeds": list(seeds), "constants": constants or {}}
-    table = run_sweep(sweep, workers=workers, out=Path(out) / name, progress=progress)
+    table = run_sweep(sweep, workers=workers, scheduler=scheduler, out=Path(out) / name, progress=progress)
     failed = table[table["status"] != "ok"]
     if len(failed):
         first = failed.iloc[0]
         raise StudyError(f"{len(failed)} of {len(table)} runs of {name} failed; first (seed {first['seed']}): "
                          f"{first['error']}; the runs table is {Path(out) / name / 'runs.parquet'}")
     return table
+
+
+@contextlib.contextmanager
+def cluster(workers: int | None = None):
+    """A dask LocalCluster for several sweeps in a row; yields its scheduler address.
+
+    Each sweep started without one starts its own cluster, and its workers' child interpreters
+    import the toolchain again; a study of several sweeps pays that once this way.
+    """
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                      dashboard_address=None, silence_logs=logging.ERROR) as lc:
+        yield lc.scheduler_address
 
 
 def interval(values, level: float = 0.95) -> dict:

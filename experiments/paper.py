@@ -32,7 +32,7 @@ import pandas as pd
 from experiments import cases, configs
 from experiments.configs import ARMS, FULL, QUICK, Config
 from experiments.errors import StudyError
-from experiments.montecarlo import interval, paired, run_cases
+from experiments.montecarlo import cluster, interval, paired, run_cases
 
 __all__ = ["PAPER", "EXPERIMENTS", "run", "main", "summarise"]
 
@@ -88,16 +88,14 @@ def summarise(static: pd.DataFrame, closed: dict[str, pd.DataFrame], *, config: 
     return summary
 
 
-def _sensitivity(base: dict, model: dict, seeds: list[int], sweeps: Path, workers, progress) -> pd.DataFrame:
-    """Both filters over :data:`SENSITIVITY_B`: static 1σ and levelling from −5° (one sweep each)."""
-    static = run_cases("experiments.cases:static_case", {"b": list(SENSITIVITY_B)}, seeds, constants=base,
-                       name="sensitivity_static", out=sweeps, workers=workers, progress=progress)
-    rows = [{"experiment": "static", "arm": arm, "b": r.b, "seed": r.seed, "value": getattr(r, f"sigma_{arm}"),
-             "diverged": 0.0} for r in static.itertuples() for arm in ("sage_husa", "adaptive")]
-    closed = run_cases("experiments.cases:closed_loop_case",
-                       {"experiment": ["dynamic_minus5"], "arm": ["sage_husa", "adaptive"], "b": list(SENSITIVITY_B)},
-                       seeds, constants={**base, "model": model}, name="sensitivity_closed", out=sweeps,
-                       workers=workers, progress=progress)
+def _sensitivity(sweep, static: pd.DataFrame, closed_base: dict, seeds: list[int]) -> pd.DataFrame:
+    """Both filters over :data:`SENSITIVITY_B`: static 1σ (every seed's record, filtered again) and levelling
+    from −5° (one sweep over ``seeds``)."""
+    rows = [{"experiment": "static", "arm": arm, "b": b, "seed": r["seed"], "value": r[f"sigma_{arm}_b{b:g}"],
+             "diverged": 0.0} for _, r in static.iterrows() for arm in ("sage_husa", "adaptive") for b in SENSITIVITY_B]
+    closed = sweep("experiments.cases:closed_loop_case",
+                   {"experiment": ["dynamic_minus5"], "arm": ["sage_husa", "adaptive"], "b": list(SENSITIVITY_B)},
+                   seeds, closed_base, "sensitivity_closed")
     rows += [{"experiment": "dynamic_minus5", "arm": r.arm, "b": r.b, "seed": r.seed, "value": r.mse,
               "diverged": r.diverged} for r in closed.itertuples()]
     return pd.DataFrame(rows)
@@ -169,23 +167,27 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    base = {"config": config, **asdict(cfg)}
+    base = {"config": config, **asdict(cfg), "sensitivity_b": list(SENSITIVITY_B)}
     seed_list = list(range(n))
     sweeps = out / "sweeps"
     # seed 0's record here (its traces make the figures, its model is the closed-loop filter model)
     _, static_traces = cases.static_record(base, seed_list[0])
     model = static_traces["model"].to_dict()
-    static = run_cases("experiments.cases:static_case", {}, seed_list, constants=base, name="static",
-                       out=sweeps, workers=workers, progress=progress)
+    closed_base = {**base, "model": model}
+    with cluster(workers) as address:
+        def sweep(fn, parameters, seeds, constants, name):
+            return run_cases(fn, parameters, seeds, constants=constants, name=name, out=sweeps, scheduler=address,
+                             progress=progress)
+
+        static = sweep("experiments.cases:static_case", {}, seed_list, base, "static")
+        runs = sweep("experiments.cases:closed_loop_case", {"experiment": list(EXPERIMENTS), "arm": list(ARMS)},
+                     seed_list, closed_base, "closed_loop")
+        sensitivity = _sensitivity(sweep, static, closed_base, seed_list[:SENSITIVITY_SEEDS])
     static.to_csv(out / "runs_static.csv", index=False)
-    runs = run_cases("experiments.cases:closed_loop_case", {"experiment": list(EXPERIMENTS), "arm": list(ARMS)},
-                     seed_list, constants={**base, "model": model}, name="closed_loop", out=sweeps,
-                     workers=workers, progress=progress)
     closed = {}
     for name in EXPERIMENTS:
         closed[name] = runs[runs["experiment"] == name].reset_index(drop=True)
         closed[name].to_csv(out / f"runs_{name}.csv", index=False)
-    sensitivity = _sensitivity(base, model, seed_list[:SENSITIVITY_SEEDS], sweeps, workers, progress)
     sensitivity.to_csv(out / "runs_sensitivity_b.csv", index=False)
     summary = summarise(static, closed, config=config, seeds=n)
     summary["sensitivity_b"] = summarise_sensitivity(sensitivity)

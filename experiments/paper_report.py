@@ -177,6 +177,40 @@ def _pairs(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def _design(d: dict) -> str:
+    r, f, g = d["rate_loop"], d["with_filter_lag"], d["gains"]
+    t = d["targets"]
+    return "\n".join([
+        "| loop | asked | crossover | phase margin | gain margin |", "|---|---|---|---|---|",
+        f"| rate (gyro → voltage, 1 kHz) | {t['rate_crossover_hz']:g} Hz | {r['crossover_hz']:.3g} Hz | "
+        f"{r['phase_margin_deg']:.1f}° | {r['gain_margin_db']:.1f} dB |",
+        f"| position (accelerometer via the 50 Hz converter) | {t['crossover_hz']:g} Hz, PM {t['phase_margin_deg']:g}° | "
+        f"{d['crossover_hz']:.3g} Hz | {d['phase_margin_deg']:.1f}° | {d['gain_margin_db']:.1f} dB |",
+        f"| position, with the identified model's steady Kalman lag | — | {f['crossover_hz']:.3g} Hz | "
+        f"{f['phase_margin_deg']:.1f}° | {f['gain_margin_db']:.1f} dB |",
+        "",
+        f"Gains (the scenario's): kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
+        f"{g['kp_rate']:.4g} V/(rad/s), ki_rate {g['ki_rate']:.4g} V/rad, rate limit {g['rate_limit']:g} rad/s; "
+        f"linear 2 % settling time {d['settling_time_s']:.2f} s. From `python -m experiments.design` (linearized "
+        "PitchAxis FMU, Coulomb friction off in the design model). The crossover is low because the accelerometer "
+        "sits 0.1 m above the axis and reads the frame's angular acceleration: θ_acc ≈ θ − 0.0102 s² θ, whose "
+        "gain rises above 1.6 Hz and would give a faster loop a second crossover below the converter's Nyquist "
+        "frequency (design_bode.png)."])
+
+
+def _sensitivity(sens: dict) -> str:
+    bs = sorted({b for arms in sens.values() for by_b in arms.values() for b in by_b}, key=float)
+    lines = ["| experiment | filter | " + " | ".join(f"b = {b}" for b in bs) + " |", "|---|---|" + "---|" * len(bs)]
+    for key, arms in sens.items():
+        for arm, by_b in arms.items():
+            cells = []
+            for b in bs:
+                s = by_b[b]
+                cells.append(_ci(s) + (f", {s['diverged']} of {s['n']} diverged" if s["diverged"] else ""))
+            lines.append(f"| {TITLES[key]} | {LABELS[arm]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
 def _pct(a: float, b: float) -> str:
     return f"{100.0 * a / b:.1f} %"
 
@@ -207,27 +241,37 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                  f"noise-level step the normalised innovations leave their band) and fades on "
                  f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
                  "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
+    lag = summary["design"]["with_filter_lag"]
     for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
         s, runs = summary[key], closed[key]
         metric = "mse" if key != "steady" else "encoder_sigma"
+        what = TITLES[key][2:]
         for arm in ("sage_husa", "adaptive"):
             if s[arm].get("diverged"):
                 rows = runs[runs["arm"] == arm]
+                at_cap = np.isclose(rows["r_hat_max"].median(), 100 * summary["model_r"], rtol=1e-6)
                 lines.append(
-                    f"- **{LABELS[arm]} loses the loop in {TITLES[key][2:]}** ({s[arm]['diverged']} of {s[arm]['n']} "
-                    f"runs): its largest R̂ in the window is {rows['r_hat_max'].median():.3g} deg² (median), "
-                    f"{'at' if np.isclose(rows['r_hat_max'].median(), 100 * summary['model_r'], rtol=1e-6) else 'below'} "
-                    f"the ceiling R_max = 100 R = {100 * summary['model_r']:.3g} deg². With the identified model the "
-                    f"steady Kalman gain is small (the model says the signal is a slow drift under white noise), so "
-                    f"the estimate lags the frame by seconds; inside a position loop of about 1 Hz that lag is a "
-                    f"phase loss the loop cannot take, and the innovations it causes raise R̂, which lowers the gain "
-                    f"further (adaptation.png, right).")
-        raw, ours = _mean(runs, "raw", metric), _mean(runs, "adaptive", metric)
-        lines.append(f"- **{TITLES[key][2:].capitalize()}**: raw {raw:.4f}°, ours {ours:.4f}° ({_pct(ours, raw)} of raw; "
-                     f"paper {_pct(s['adaptive']['paper'], s['raw']['paper'])})."
-                     + (f" Our filter fades (λ_k > 1) on {100 * runs.loc[runs['arm'] == 'adaptive', 'faded_share'].mean():.1f} % "
-                        "of the samples: in a manoeuvre the strong-tracking factor raises the gain, so the estimate "
-                        "follows the frame and the feedback is close to raw." if "faded_share" in runs else ""))
+                    f"- **{LABELS[arm]} loses the loop in {what}** ({s[arm]['diverged']} of {s[arm]['n']} runs). "
+                    f"The identified model says the signal is a slow drift under white noise, so its steady Kalman "
+                    f"gain is small and the estimate lags: the designed position loop with that lag added has a phase "
+                    f"margin of {lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above), "
+                    f"i.e. it is unstable. The innovations of the lagging estimate then raise R̂ "
+                    f"(median of the largest R̂: {rows['r_hat_max'].median():.3g} deg², "
+                    f"{'at' if at_cap else 'below'} the ceiling R_max = 100 R = {100 * summary['model_r']:.3g} deg²), "
+                    f"which lowers the gain further (adaptation.png, right column).")
+        raw, ours, sh = (_mean(runs, a, metric) for a in ("raw", "adaptive", "sage_husa"))
+        text = (f"- **{what.capitalize()}**: raw {raw:.4f}°, Sage–Husa {sh:.4g}°, ours {ours:.4f}° "
+                f"({_pct(ours, raw)} of raw; paper {_pct(s['adaptive']['paper'], s['raw']['paper'])}).")
+        if "faded_share" in runs and not s["adaptive"].get("diverged"):
+            faded = 100 * runs.loc[runs["arm"] == "adaptive", "faded_share"].mean()
+            text += (f" Ours keeps the loop because its fading factor acts (λ_k > 1 on {faded:.1f} % of the samples "
+                     "here): the correlated innovations of the lag raise the gain instead of R̂.")
+            if ours > raw:
+                text += (" It stays above raw: between the fading episodes the gain falls back to the model's small "
+                         "steady value, and the lag it adds costs more than the white noise it removes (the raw "
+                         "feedback error here is the lever arm and the converter's lag, which no filter of the "
+                         "accelerometer alone removes).")
+        lines.append(text)
     lines.append("- **Why the bench numbers are not the paper's.** Our platform's parameters (inertia, friction, motor, "
                  "lever arm) are assumptions (docs/modelica/UsersGuide.md). On our bench the frame sticks in its "
                  "bearing friction once level, so the steady encoder error is near the encoder's resolution, far below "
@@ -267,6 +311,14 @@ static record for both filters.
 ## Paired differences (the arms of a seed share its noise)
 
 {_pairs(summary)}
+
+## Loop design
+
+{_design(summary['design'])}
+
+## Sensitivity to the forgetting factor b (both filters, same model and R̂ bounds)
+
+{_sensitivity(summary['sensitivity_b'])}
 
 ## Where and why
 
