@@ -11,7 +11,7 @@ STAMP := $(VENV)/.installed
 MODELICA_SOURCES := $(shell find modelica -name '*.mo' -o -name 'package.order' 2>/dev/null)
 COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null | grep -v '/build/')
 
-.PHONY: setup fmus demo test bench clean
+.PHONY: setup fmus demo paper design test bench clean
 
 setup: $(STAMP)
 
@@ -30,9 +30,17 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 	$(PY) -m fmus build-all --config fmus/exports.toml --out fmus/build
 	touch $@
 
-# The main study: the paper's levelling experiments on the simulated platform (about 5 min).
+# The main study, quick: the paper's four experiments on the paper's bench, 5 seeds (a few minutes).
 demo: fmus
-	$(PY) -m experiments.levelling --out experiments/out/levelling
+	$(PY) -m experiments.paper --quick --out experiments/out/paper-quick
+
+# The full study: 20 seeds, one-hour static records.
+paper: fmus
+	$(PY) -m experiments.paper --out experiments/out/paper
+
+# The loop design alone: margins, Bode and step plots.
+design: fmus
+	$(PY) -m experiments.design --out experiments/out/design
 
 test: fmus
 	$(PY) -m pytest -q

@@ -29,8 +29,10 @@ seed see the same noise (paired).
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
+import warnings
 from dataclasses import asdict, fields
 
 import numpy as np
@@ -53,6 +55,24 @@ FILTER_ORDER = (3, 1, 1)
 #: The offline filters of the static experiment, by arm.
 OFFLINE_FILTERS = {"sage_husa": SageHusaFilter, "adaptive": AdaptiveKalmanFilter}
 _DEFAULT_B = 0.97
+
+
+@contextlib.contextmanager
+def _quiet(logger: str):
+    """Raise ``logger``'s level to ERROR and ignore numpy's RuntimeWarnings for the block.
+
+    The ARIMA order search fits candidates that do not all converge (some leave residuals whose
+    Ljung–Box statistic divides by zero); the study reports the chosen order and its tests itself.
+    """
+    lg = logging.getLogger(logger)
+    level = lg.level
+    lg.setLevel(logging.ERROR)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            yield
+    finally:
+        lg.setLevel(level)
 
 
 def durations(params: dict) -> Config:
@@ -112,7 +132,8 @@ def static_record(params: dict, seed: int) -> tuple[dict, dict]:
     t = df.index.to_numpy()
     raw, truth = df["adc.y"].to_numpy(), df["platform.theta"].to_numpy()
     averaged = block_average(Series(raw, SAMPLE_RATE, "theta_acc [deg]", f"static record, seed {seed}"), cfg.average)
-    ident = identify(averaged)
+    with _quiet("estimator.identify"):  # the order search tries candidates that do not all converge
+        ident = identify(averaged)
     model = fit_arima(raw[: cfg.fit_samples], FILTER_ORDER, measurement_error=True, rate=SAMPLE_RATE)
     ss = filter_model(model)
     keep = t > cfg.burn_in

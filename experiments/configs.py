@@ -29,7 +29,7 @@ from experiments.errors import StudyError
 
 __all__ = ["Config", "FULL", "QUICK", "CONFIGS", "ARMS", "SAMPLE_RATE", "SCENARIO", "BENCH_ACCELEROMETER", "BENCH_STATIC_SIGMA",
            "BENCH_DRIFT_SIGMA", "NOISE_PROFILE", "NOISE_SEGMENT", "load_base_scenario", "scenario",
-           "static_scenario", "noise_events", "noise_scale"]
+           "static_scenario", "noise_events", "noise_scale", "add_adc", "close_loop", "FIXTURE_GAINS"]
 
 SCENARIO = Path(__file__).resolve().parent / "scenarios" / "levelling.toml"
 
@@ -55,6 +55,9 @@ BENCH_DRIFT_SIGMA = 0.0050
 _LEVELS = (1.0, 1.6, 0.6, 1.3, 0.8, 1.4)
 NOISE_PROFILE = tuple(v / math.sqrt(sum(x * x for x in _LEVELS) / len(_LEVELS)) for v in _LEVELS)
 NOISE_SEGMENT = 60.0
+#: Fixture of the in-flight static record: a stiff PID on the true attitude (about 17 rad/s, damping
+#: 0.7 with J = 2 kg m2 and k_t/R = 0.3 N m/V).
+FIXTURE_GAINS = {"kp": 2000.0, "ki": 1000.0, "kd": 160.0}
 _REFERENCE_DURATION = 3600.0
 
 
@@ -166,7 +169,7 @@ def _check_config(config: str) -> None:
         raise StudyError(f"unknown configuration {config!r}; valid: {', '.join(CONFIGS)}")
 
 
-def _add_adc(sc: dict, source: str = "theta_acc") -> None:
+def add_adc(sc: dict, source: str = "theta_acc") -> None:
     """Add the 50 Hz converter ``adc`` on ``platform.<source>`` (output in degrees) and record it."""
     sc["slaves"]["adc"] = {"block": "experiments.blocks.AveragingADC", "parameters": {"period": 1.0 / SAMPLE_RATE}}
     sc["connections"].append({"from": f"platform.{source}", "to": "adc.u", "gain": math.degrees(1.0)})
@@ -238,40 +241,53 @@ def scenario(config: str, *, duration: float, phi0_deg: float = 0.0, arm: str = 
         sc["slaves"]["controller"]["parameters"]["mode"] = "pos"
         sc["events"] = [*sc.get("events", []), {"time": pos_failure_at, "variable": "controller.mode",
                                                 "value": "levelling"}]
-    _add_adc(sc)
-    feedback = "controller.levelling"
+    add_adc(sc)
+    close_loop(sc, arm, "controller.levelling", model=model, filter_options=filter_options)
+    return sc
+
+
+def close_loop(sc: dict, arm: str, feedback: str, *, model=None, filter_options: dict | None = None) -> None:
+    """Wire the converter ``adc.y`` (degrees) to ``feedback`` (radians): directly (``raw``) or through a filter block."""
     if arm == "raw":
         sc["connections"].append({"from": "adc.y", "to": feedback, "gain": math.radians(1.0)})
-        return sc
+        return
     sc["slaves"]["sensor"] = {"block": _FILTER_BLOCK[arm], "parameters": {"model": model, **(filter_options or {})}}
     sc["connections"] += [
         {"from": "adc.y", "to": "sensor.z"},
         {"from": "sensor.estimate", "to": feedback, "gain": math.radians(1.0)},
     ]
-    sc["outputs"]["variables"] = [*sc["outputs"]["variables"], "sensor.*"]
-    return sc
+    sc["outputs"]["variables"] = [*sc["outputs"]["variables"], "sensor.*"]  # estimate, variance, r_hat, b_k, ...
 
 
-def static_scenario(config: str, *, duration: float, base: dict | None = None) -> dict:
-    """The static record of ``config``: the frame level, its control off, the converter recording.
+def static_scenario(config: str, *, duration: float, aircraft: dict | None = None, base: dict | None = None) -> dict:
+    r"""The static record of ``config``: the frame held level, the converter recording the accelerometer.
 
-    On the bench (no base motion, motor off) nothing moves the frame, so the record runs with a
+    **Bench**: no base motion, motor off, so nothing moves the frame, and the record runs with a
     20 ms step and ``h_noise`` = 20 ms: a held 20 ms sample of the white noise has the distribution
-    of the converter's mean of twenty 1 ms samples (both :math:`N/\\sqrt{20\\,\\text{ms}}`), and
-    the bias random walk has the same increments at the sample instants, so one hour costs 180 000
-    steps instead of 3.6 million. In flight the frame is held by the levelling study's fixture
-    (:mod:`experiments.levelling`), not here.
+    of the converter's mean of twenty 1 ms samples (both :math:`N/\sqrt{20\,\text{ms}}`), and the
+    bias random walk has the same increments at the sample instants, so one hour costs 180 000 steps
+    instead of 3.6 million. **Flight**: at 1 kHz, the frame held by a stiff PID on the *true*
+    attitude (:data:`FIXTURE_GAINS`), a stand-in for the paper's mechanically fixed frame (with the
+    motor off the frame would follow the aircraft's pitch through friction and back EMF);
+    ``aircraft`` overrides AircraftDisturbance parameters (e.g. ``W20 = 0``: no turbulence).
     """
-    if config != "bench":
-        raise StudyError(f"static_scenario: only the bench's static record is built here, got {config!r}")
+    _check_config(config)
     sc = _copy(base if base is not None else load_base_scenario())
-    _to_bench(sc, duration)
-    period = 1.0 / SAMPLE_RATE
-    sc["slaves"].pop("controller")
-    sc["connections"] = [c for c in sc["connections"] if "controller." not in c["from"] + c["to"]]
-    sc["experiment"]["step_size"] = period
-    sc["slaves"]["platform"]["parameters"].update(phi0=0.0, h_noise=period)
-    sc["outputs"] = {"variables": ["platform.theta", "platform.theta_acc", "platform.phi_enc"],
-                     "plot": ["platform.theta_acc"]}
-    _add_adc(sc)
+    if config == "bench":
+        _to_bench(sc, duration)
+        period = 1.0 / SAMPLE_RATE
+        sc["slaves"].pop("controller")
+        sc["connections"] = [c for c in sc["connections"] if "controller." not in c["from"] + c["to"]]
+        sc["experiment"]["step_size"] = period
+        sc["slaves"]["platform"]["parameters"].update(phi0=0.0, h_noise=period)
+        sc["outputs"] = {"variables": ["platform.theta", "platform.theta_acc", "platform.phi_enc"],
+                         "plot": ["platform.theta_acc"]}
+    else:
+        sc["slaves"]["platform"].setdefault("parameters", {})["phi0"] = 0.0
+        sc["slaves"]["controller"]["parameters"].update(FIXTURE_GAINS)
+        sc["connections"] = [c for c in sc["connections"] if c["to"] != "controller.measurement"]
+        sc["connections"].append({"from": "platform.theta", "to": "controller.measurement"})
+        if aircraft:
+            sc["slaves"]["aircraft"].setdefault("parameters", {}).update(aircraft)
+    add_adc(sc)
     return sc

@@ -25,21 +25,24 @@ from __future__ import annotations
 
 import argparse
 import copy
-import json
 import logging
 import math
 import sys
 import time
-import tomllib
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-import cosim
 from estimator import AdaptiveKalmanFilter, KalmanFilter, SageHusaFilter, Series, block_average, fit_arima, identify
 from estimator.identify import ArimaModel, min_samples
+from experiments.cases import filter_start_r
+from experiments.configs import (FIXTURE_GAINS, FULL, QUICK, SAMPLE_RATE, Config, add_adc, close_loop,
+                                 load_base_scenario, static_scenario)
+from experiments.run_metrics import DEFINITIONS, steady_metrics, transient_metrics
+from experiments.runner import simulate as _simulate
+from experiments.runner import write_json
 
 __all__ = ["Config", "FULL", "QUICK", "VARIANTS", "PAPER", "DEFINITIONS", "GROUND", "run", "main",
            "load_base_scenario", "configure", "static_experiment", "levelling_case", "steady_case", "filter_model",
@@ -47,32 +50,18 @@ __all__ = ["Config", "FULL", "QUICK", "VARIANTS", "PAPER", "DEFINITIONS", "GROUN
 
 log = logging.getLogger(__name__)
 
-SCENARIO = Path(__file__).resolve().parent / "scenarios" / "levelling.toml"
 
-#: Sample rate of the accelerometer record and of the filters, Hz (the paper's).
-SAMPLE_RATE = 50.0
 #: The filter model's order: ARIMA(3,1,1) of the raw series = the paper's "ARIMA(3,0,1)" of its difference.
 FILTER_ORDER = (3, 1, 1)
 #: Initial gimbal angles of the dynamic levelling runs, degrees.
 LEVEL_FROM = (-5.0, 5.0)
-#: Fixture of the static experiment: a stiff PID on the true attitude (about 17 rad/s, damping 0.7
-#: with J = 2 kg m2 and k_t/R = 0.3 N m/V), standing in for the paper's mechanically fixed frame.
-FIXTURE_GAINS = {"kp": 2000.0, "ki": 1000.0, "kd": 160.0}
 #: Aircraft parameters of the on-ground static record: wind at 20 ft zero, so every Dryden gust
 #: intensity (sigma_w = 0.1 W20, sigma_u,v from sigma_w) is zero; the propeller vibration stays on.
 GROUND = {"W20": 0.0}
 #: The two static records: in flight (the scenario as it is) and on the ground (:data:`GROUND`).
 STATIC_CASES = {"static": {}, "static_ground": GROUND}
-#: A levelling run whose final |theta| exceeds this is reported as diverged, degrees.
-DIVERGED = 5.0
-#: A levelling run has levelled when |theta| stays below this over its last 5 s, degrees (the steady
-#: frame error has sigma about 0.23 deg with raw feedback, so 1 deg is about 4 sigma).
-LEVELLED = 1.0
-#: Width of the centred moving average that separates the frame's vibration from its levelling trend, s.
-TREND_WINDOW = 1.0
 
 VARIANTS = ("raw", "sage-husa", "adaptive")
-_FILTER_BLOCK = {"sage-husa": "estimator.blocks.SageHusaBlock", "adaptive": "estimator.blocks.AdaptiveKalmanBlock"}
 _OFFLINE_FILTER = {"sage-husa": SageHusaFilter, "adaptive": AdaptiveKalmanFilter}
 
 #: The paper's figures (Li et al., Trans. Inst. Meas. Control, doi:10.1177/0142331212457976), degrees.
@@ -84,81 +73,16 @@ PAPER = {
     "runs_test_u": -13.3149,
 }
 
-DEFINITIONS = {
-    "static_sigma": "1σ (standard deviation about the mean) of the 50 Hz accelerometer levelling angle "
-                    "theta_acc, and of each filter's output over the same samples, after a burn-in of "
-                    "`burn_in` seconds (the filters start from a diffuse prior). 'In flight': the scenario's "
-                    "turbulence and vibration; 'on the ground': W20 = 0 (no turbulence), engine vibration on.",
-    "static_error": "standard deviation of (signal − true frame attitude theta) over the same samples.",
-    "average_sigma": "1σ of the `average`-second block means of the raw record (the series the paper plots).",
-    "transient_mse": "'MSE of vibration' of the paper, taken as an RMS in degrees: sqrt(mean over the "
-                     "50 Hz record at 0 < t ≤ `transient_window` of (controller.measurement − theta)²), "
-                     "i.e. the error of the signal that closes the position loop against the true attitude.",
-    "transient_vibration": "RMS over the same window of theta minus its centred `TREND_WINDOW`-s moving "
-                           "average: how much the frame itself shakes about its levelling trajectory.",
-    "steady_encoder": "encoder-measured frame error phi_enc + theta_b (the gimbal angle from the encoder "
-                      "plus the aircraft's pitch, i.e. the frame's attitude as the encoder sees it; the "
-                      "paper's bench had a fixed base, theta_b = 0): 1σ and RMS about 0 over "
-                      "`steady_start` ≤ t ≤ end.",
-    "steady_true": "the same statistics of the true frame attitude theta.",
-    "levelled": "a levelling run has levelled when |theta| < `LEVELLED` (1°) over its last 5 s; it has diverged "
-                "when |theta| > `DIVERGED` (5°) there (steady runs: anywhere).",
-    "filter_activity": "r_hat_max: largest R̂_k of the filter block in the window; b_lowered_share: share of "
-                       "samples with b_k < b; faded_share: share with λ_k > 1 (strong tracking acting).",
-}
 
 
-@dataclass(frozen=True)
-class Config:
-    """Durations and sizes of one study configuration.
-
-    Attributes
-    ----------
-    static_duration : float
-        Length of the static record, s (the paper: 3600).
-    average : float
-        Block-averaging window of the identification, s (the paper: 10).
-    fit_samples : int
-        50 Hz samples the filter model is fitted on (the start of the static record).
-    burn_in : float
-        Filter start-up excluded from the static statistics, s.
-    levelling_duration : float
-        Length of each dynamic levelling run, s.
-    transient_window : float
-        Window of the transient MSE from t = 0, s (the paper: 10).
-    steady_duration, steady_start : float
-        Length of each steady-precision run and start of its statistics window, s.
-    """
-
-    static_duration: float = 3600.0
-    average: float = 10.0
-    fit_samples: int = 30000
-    burn_in: float = 10.0
-    levelling_duration: float = 30.0
-    transient_window: float = 10.0
-    steady_duration: float = 120.0
-    steady_start: float = 20.0
-
-
-FULL = Config()
-QUICK = Config(static_duration=600.0, fit_samples=15000, levelling_duration=20.0, steady_duration=60.0)
 
 
 # --------------------------------------------------------------------------------------------- scenario
 
-def load_base_scenario(path: Path = SCENARIO) -> dict:
-    """The study's scenario as a dict, with FMU paths made absolute (so copies can be edited freely)."""
-    path = Path(path)
-    with path.open("rb") as f:
-        data = tomllib.load(f)
-    for slave in data["slaves"].values():
-        if "fmu" in slave:
-            slave["fmu"] = str((path.parent / slave["fmu"]).resolve())
-    return data
 
 
 def configure(base: dict, *, phi0_deg: float, source: str = "theta_acc", variant: str = "raw",
-              model=None, gains: dict | None = None, adc: bool = True) -> dict:
+              model=None, gains: dict | None = None) -> dict:
     """A copy of ``base`` for one case.
 
     Parameters
@@ -173,8 +97,6 @@ def configure(base: dict, *, phi0_deg: float, source: str = "theta_acc", variant
         What closes the loop: the 50 Hz converter ``adc`` (:class:`~experiments.blocks.AveragingADC`
         on ``platform.<source>``, in degrees, the filter model's unit) directly, or a filter block
         ``sensor`` behind it. The connections convert rad ↔ deg.
-    adc : bool
-        False: ``platform.<source>`` feeds the controller directly at 1 kHz (the fixture).
     model : StateSpace, optional
         The filter model (filter variants).
     gains : dict, optional
@@ -186,59 +108,14 @@ def configure(base: dict, *, phi0_deg: float, source: str = "theta_acc", variant
     if gains:
         sc["slaves"]["controller"]["parameters"].update(gains)
     sc["connections"] = [c for c in sc["connections"] if c["to"] != "controller.measurement"]
-    if adc is False:
-        sc["connections"].append({"from": f"platform.{source}", "to": "controller.measurement"})
-        return sc
-    _add_adc(sc, source)
-    if variant == "raw":
-        sc["connections"].append({"from": "adc.y", "to": "controller.measurement", "gain": math.radians(1.0)})
-        return sc
-    sc["slaves"]["sensor"] = {"block": _FILTER_BLOCK[variant], "parameters": {"model": model}}
-    sc["connections"] += [
-        {"from": "adc.y", "to": "sensor.z"},
-        {"from": "sensor.estimate", "to": "controller.measurement", "gain": math.radians(1.0)},
-    ]
-    sc["outputs"]["variables"] += ["sensor.*"]  # estimate, variance, innovation, r_hat, b_k (, lambda)
+    add_adc(sc, source)
+    close_loop(sc, variant.replace("-", "_"), "controller.measurement", model=model)
     return sc
 
 
-def _add_adc(sc: dict, source: str) -> None:
-    """Add the 50 Hz converter ``adc`` on ``platform.<source>`` (output in degrees) and record it."""
-    sc["slaves"]["adc"] = {"block": "experiments.blocks.AveragingADC", "parameters": {"period": 1.0 / SAMPLE_RATE}}
-    sc["connections"].append({"from": f"platform.{source}", "to": "adc.u", "gain": math.degrees(1.0)})
-    sc["outputs"] = {**sc.get("outputs", {}), "variables": [*sc["outputs"]["variables"], "adc.y"]}
-
-
 def simulate(scenario: dict, *, stop_time: float, seed: int, label: str) -> pd.DataFrame:
-    """Run one case; the record at 50 Hz with the initial sample dropped, angles in degrees."""
-    t0 = time.perf_counter()
-    result = cosim.simulate(scenario, stop_time=stop_time, seed=seed, output_interval=1.0 / SAMPLE_RATE)
-    df = result.to_pandas().iloc[1:]
-    for name in ("platform.theta", "platform.theta_acc", "platform.phi_enc", "controller.measurement",
-                 "aircraft.theta_b"):
-        df[name] = np.degrees(df[name])
-    log.info("%s: %.0f s simulated in %.1f s", label, stop_time, time.perf_counter() - t0)
-    return df
-
-
-# --------------------------------------------------------------------------------------------- metrics
-
-def rms(x) -> float:
-    """Root mean square of ``x``."""
-    x = np.asarray(x, dtype=float)
-    return float(np.sqrt(np.mean(x * x)))
-
-
-def moving_average(x, window: int) -> np.ndarray:
-    """Centred moving average over ``window`` samples (shorter at the ends)."""
-    x = np.asarray(x, dtype=float)
-    kernel = np.ones(window)
-    return np.convolve(x, kernel, "same") / np.convolve(np.ones_like(x), kernel, "same")
-
-
-def ratio(value: float, raw: float) -> float:
-    """``value`` as a percentage of ``raw``."""
-    return 100.0 * value / raw
+    """Run one case; the 50 Hz record with the initial sample dropped, angles in degrees."""
+    return _simulate(scenario, stop_time=stop_time, seed=seed, label=label, sample_rate=SAMPLE_RATE)
 
 
 # --------------------------------------------------------------------------------------------- experiments
@@ -281,10 +158,7 @@ def static_experiment(base: dict, config: Config, seed: int, aircraft: dict | No
         Arrays for the plots: ``time``, ``raw``, ``truth``, ``average`` (Series), per-filter results,
         the model's standardised innovations.
     """
-    sc = configure(base, phi0_deg=0.0, source="theta", gains=FIXTURE_GAINS, adc=False)
-    _add_adc(sc, "theta_acc")
-    if aircraft:
-        sc["slaves"]["aircraft"].setdefault("parameters", {}).update(aircraft)
+    sc = static_scenario("flight", duration=config.static_duration, aircraft=aircraft, base=base)
     label = "static record" + (f" {aircraft}" if aircraft else "")
     df = simulate(sc, stop_time=config.static_duration, seed=seed, label=label)
     t = df.index.to_numpy()
@@ -325,17 +199,6 @@ def static_experiment(base: dict, config: Config, seed: int, aircraft: dict | No
     return summary, traces
 
 
-def filter_start_r(model: ArimaModel) -> float:
-    """The filters' initial R̂ (and the reference of their bounds R_min, R_max): the fitted
-    measurement noise variance if it is significant (more than twice its standard error), else
-    the innovation variance sigma2, as the estimator's command line does when R is not identified
-    (ARMA plus white noise is an ARMA with a constrained MA; the split is often not identified)."""
-    se = model.bse.get("r", math.nan) if model.bse else math.nan
-    if model.r > 0 and not model.r <= 2.0 * se:
-        return float(model.r)
-    log.warning("measurement noise variance not identified (r = %.3g, standard error %.3g); filters start "
-                "from R = sigma2 = %.3g", model.r, se, model.sigma2)
-    return float(model.sigma2)
 
 
 def filter_model(static: dict):
@@ -353,34 +216,8 @@ def levelling_case(base: dict, model, variant: str, phi0_deg: float, duration: f
     return simulate(sc, stop_time=duration, seed=seed, label=_case_label(variant, phi0_deg))
 
 
-def _filter_metrics(df: pd.DataFrame, window) -> dict:
-    """R̂ peak, and the shares of samples with b_k < b and with λ_k > 1, of a run's filter block."""
-    if "sensor.r_hat" not in df:
-        return {}
-    out = {"r_hat_max": float(df["sensor.r_hat"].to_numpy()[window].max())}
-    b = df["sensor.b_k"].to_numpy()[window]
-    out["b_lowered_share"] = float(np.mean(b < np.nanmax(b)))
-    if "sensor.lambda" in df:
-        out["faded_share"] = float(np.mean(df["sensor.lambda"].to_numpy()[window] > 1.0))
-    return out
 
 
-def transient_metrics(df: pd.DataFrame, window: float) -> dict:
-    """Transient numbers of a levelling run (see :data:`DEFINITIONS`)."""
-    t = df.index.to_numpy()
-    theta = df["platform.theta"].to_numpy()
-    first = t <= window + 1e-9
-    trend = moving_average(theta, round(TREND_WINDOW * SAMPLE_RATE))
-    last = t >= t[-1] - 5.0
-    return {
-        **_filter_metrics(df, first),
-        "mse": rms(df["controller.measurement"].to_numpy()[first] - theta[first]),
-        "vibration": rms((theta - trend)[first]),
-        "final_mean": float(np.mean(theta[last])),
-        "final_max_abs": float(np.max(np.abs(theta[last]))),
-        "diverged": bool(np.max(np.abs(theta[last])) > DIVERGED),
-        "levelled": bool(np.max(np.abs(theta[last])) < LEVELLED),
-    }
 
 
 def steady_case(base: dict, model, variant: str, duration: float, seed: int) -> pd.DataFrame:
@@ -388,14 +225,6 @@ def steady_case(base: dict, model, variant: str, duration: float, seed: int) -> 
     return levelling_case(base, model, variant, 0.0, duration, seed)
 
 
-def steady_metrics(df: pd.DataFrame, start: float) -> dict:
-    """Steady-precision numbers of a run (see :data:`DEFINITIONS`)."""
-    window = df.index.to_numpy() >= start
-    enc = (df["platform.phi_enc"] + df["aircraft.theta_b"]).to_numpy()[window]
-    theta = df["platform.theta"].to_numpy()[window]
-    return {**_filter_metrics(df, window), "encoder_sigma": float(np.std(enc)), "encoder_rms": rms(enc),
-            "true_sigma": float(np.std(theta)), "true_rms": rms(theta),
-            "diverged": bool(np.max(np.abs(theta)) > DIVERGED)}
 
 
 def closed_loop_experiments(base: dict, ss, config: Config, seed: int, *, variants=VARIANTS) -> tuple[dict, dict]:
@@ -406,7 +235,7 @@ def closed_loop_experiments(base: dict, ss, config: Config, seed: int, *, varian
         numbers[key], runs[key] = {}, {}
         for variant in variants:
             df = levelling_case(base, ss, variant, phi0, config.levelling_duration, seed)
-            numbers[key][variant] = transient_metrics(df, config.transient_window)
+            numbers[key][variant] = transient_metrics(df, config.transient_window, SAMPLE_RATE)
             runs[key][variant] = df
     numbers["steady"], runs["steady"] = {}, {}
     for variant in variants:
@@ -459,20 +288,12 @@ def run(out: Path, *, quick: bool = False, seed: int = 2024, show_plot: bool = F
     figures = report.plot_all(out, static_traces, runs, config, show=show_plot)
     results["figures"] = [p.name for p in figures]
     results["wall_time"] = time.perf_counter() - started
-    (out / "results.json").write_text(json.dumps(results, indent=2, default=_json_default))
+    write_json(out / "results.json", results)
     report.write_markdown(out / "report.md", results)
     log.info("study done in %.1f s: %s", results["wall_time"], out / "report.md")
     return results
 
 
-def _json_default(obj):
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, tuple):
-        return list(obj)
-    raise TypeError(f"not JSON-serializable: {type(obj).__name__}")
 
 
 def main(argv: list[str] | None = None) -> int:

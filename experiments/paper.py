@@ -19,20 +19,19 @@ PNG figures like the paper's Figures 4–8.
 from __future__ import annotations
 
 import argparse
-import json
 import logging
 import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
 
 from experiments import cases, configs
 from experiments.configs import ARMS, FULL, QUICK, Config
 from experiments.errors import StudyError
 from experiments.montecarlo import cluster, interval, paired, run_cases
+from experiments.runner import write_json
 
 __all__ = ["PAPER", "EXPERIMENTS", "run", "main", "summarise"]
 
@@ -157,9 +156,6 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
 
     if config not in configs.CONFIGS:
         raise StudyError(f"unknown configuration {config!r}; valid: {', '.join(configs.CONFIGS)}")
-    if config != "bench":
-        raise StudyError("the paper's static record is defined on the bench only; the in-flight study is "
-                         "`python -m experiments.levelling`")
     cfg = durations or (QUICK if quick else FULL)
     n = seeds or (QUICK_SEEDS if quick else FULL_SEEDS)
     if n < 2:
@@ -194,25 +190,18 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     summary["design"] = design_summary(model)
     summary["durations"] = asdict(cfg)
     summary["model"] = model
-    summary["bench_accelerometer"] = configs.BENCH_ACCELEROMETER
-    summary["noise_profile"] = {"levels": list(configs.NOISE_PROFILE), "segment_s": configs.NOISE_SEGMENT}
+    if config == "bench":
+        summary["bench_accelerometer"] = configs.BENCH_ACCELEROMETER
+        summary["noise_profile"] = {"levels": list(configs.NOISE_PROFILE), "segment_s": configs.NOISE_SEGMENT}
     figures = paper_report.figures(out, base, model, static_traces, seed_list[0], show=show_plot)
     summary["figures"] = [p.name for p in figures]
     summary["wall_time"] = time.perf_counter() - started
-    (out / "summary.json").write_text(json.dumps(summary, indent=2, default=_json_default))
+    write_json(out / "summary.json", summary)
     paper_report.write_markdown(out / "report.md", summary, static, closed)
     log.info("study done in %.1f s: %s", summary["wall_time"], out / "report.md")
     return summary
 
 
-def _json_default(obj):
-    if isinstance(obj, (np.floating, np.integer, np.bool_)):
-        return obj.item()
-    if isinstance(obj, np.ndarray):
-        return obj.tolist()
-    if isinstance(obj, tuple):
-        return list(obj)
-    raise TypeError(f"not JSON-serializable: {type(obj).__name__}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -222,9 +211,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="10-minute static record, shorter runs, 5 seeds")
     parser.add_argument("--seeds", type=int, default=None, help=f"number of seeds (default {FULL_SEEDS}, quick {QUICK_SEEDS})")
     parser.add_argument("--workers", type=int, default=None, help="parallel workers (sweep engine)")
-    parser.add_argument("--config", default="bench", help="bench (the paper's set-up)")
+    parser.add_argument("--config", default="bench", choices=configs.CONFIGS,
+                        help="bench (the paper's set-up, default) or flight (the simulated aircraft)")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # the cluster's connection chatter
     try:
         summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers)
     except StudyError as exc:

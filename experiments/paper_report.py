@@ -14,7 +14,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 
 from experiments import cases, run_metrics  # noqa: E402
-from experiments.configs import ARMS, NOISE_PROFILE, NOISE_SEGMENT  # noqa: E402
+from experiments.configs import ARMS, NOISE_SEGMENT, noise_scale  # noqa: E402
 from experiments.run_metrics import encoder_attitude  # noqa: E402
 
 __all__ = ["figures", "write_markdown", "LABELS", "COLORS"]
@@ -39,7 +39,7 @@ def _save(fig, path: Path, show: bool) -> Path:
     return path
 
 
-def _fig_static(out: Path, tr: dict, show: bool) -> list[Path]:
+def _fig_static(out: Path, tr: dict, bench: bool, show: bool) -> list[Path]:
     avg = tr["average"]
     t_avg = avg.time + 1.0 / avg.rate
     fig, ax = plt.subplots(figsize=(9, 3.5))
@@ -61,11 +61,11 @@ def _fig_static(out: Path, tr: dict, show: bool) -> list[Path]:
             a.plot(t, res.estimate, color=COLORS[arm], lw=0.8, label=LABELS[arm])
         a.set_ylabel("angle [deg]")
         a.grid(True)
-    ax.set_title("Figure 6: static accelerometer angle, raw and filtered (noise level steps every "
-                 f"{NOISE_SEGMENT:g} s)")
+    ax.set_title("Figure 6: static accelerometer angle, raw and filtered"
+                 + (f" (noise level steps every {NOISE_SEGMENT:g} s)" if bench else ""))
     ax.legend(loc="upper right", fontsize=8, ncol=3)
     zoom.set_xlim(t[0] + 50.0, t[0] + 70.0)
-    zoom.set(xlabel="time [s]", title="zoom, 20 s across a noise-level change at 60 s")
+    zoom.set(xlabel="time [s]", title="zoom, 20 s" + (" across a noise-level change at 60 s" if bench else ""))
     paths.append(_save(fig, out / "fig6_static_filters.png", show))
     return paths
 
@@ -96,16 +96,17 @@ def _fig_closed(out: Path, runs: dict, steady: dict, start: float, show: bool) -
     return paths
 
 
-def _fig_adaptation(out: Path, tr: dict, runs: dict, show: bool) -> Path:
+def _fig_adaptation(out: Path, tr: dict, runs: dict, bench: bool, show: bool) -> Path:
     fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex="col")
     t = tr["time"]
     for arm, res in tr["filters"].items():
         axes[0, 0].semilogy(t, res.r_hat, color=COLORS[arm], lw=0.6, label=LABELS[arm])
         axes[1, 0].plot(t, res.b, color=COLORS[arm], lw=0.6, label=LABELS[arm])
         axes[2, 0].semilogy(t, res.fading, color=COLORS[arm], lw=0.6, label=LABELS[arm])
-    profile = [NOISE_PROFILE[int(x // NOISE_SEGMENT) % len(NOISE_PROFILE)] ** 2 for x in t]
-    axes[0, 0].semilogy(t, np.asarray(profile) * np.median(tr["filters"]["sage_husa"].r_hat), "k:", lw=0.8,
-                        label="noise-level profile (scaled)")
+    if bench:
+        profile = np.array([noise_scale(x) ** 2 for x in t])
+        axes[0, 0].semilogy(t, profile * np.median(tr["filters"]["sage_husa"].r_hat), "k:", lw=0.8,
+                            label="noise-level profile (scaled)")
     phi0, by_arm = next(iter(runs.items()))
     for arm, df in by_arm.items():
         if "sensor.r_hat" in df:
@@ -133,8 +134,9 @@ def figures(out: Path, base: dict, model: dict, static_traces: dict, seed: int, 
             for phi0 in (-5.0, 5.0)}
     steady = {arm: cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=0.0,
                                           duration=cfg.steady_duration) for arm in ARMS}
-    paths = _fig_static(out, static_traces, show) + _fig_closed(out, runs, steady, cfg.steady_start, show)
-    paths.append(_fig_adaptation(out, static_traces, runs, show))
+    bench = base.get("config", "bench") == "bench"
+    paths = _fig_static(out, static_traces, bench, show) + _fig_closed(out, runs, steady, cfg.steady_start, show)
+    paths.append(_fig_adaptation(out, static_traces, runs, bench, show))
     log.info("wrote %d figures to %s", len(paths), out)
     return paths
 
@@ -223,8 +225,8 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
     """Where and why the numbers differ from the paper's; every number is computed from the runs."""
     st = summary["static"]
     lines = [
-        f"- **Static.** The bench is calibrated to the paper's raw 0.0195°: over {summary['seeds']} seeds the raw 1σ is "
-        f"{_ci(st['raw'])}. Sage–Husa brings it to {_pct(st['sage_husa']['mean'], st['raw']['mean'])} of raw and "
+        f"- **Static.** {'The bench is calibrated to the paper' if summary['config'] == 'bench' else 'The paper had'}"
+        f"'s raw 0.0195°: over {summary['seeds']} seeds the raw 1σ is {_ci(st['raw'])}. Sage–Husa brings it to {_pct(st['sage_husa']['mean'], st['raw']['mean'])} of raw and "
         f"ours to {_pct(st['adaptive']['mean'], st['raw']['mean'])} (paper: 29.2 % and 26.7 %). What remains after "
         f"either filter is the bias drift, which the ARIMA model describes as signal (block means σ "
         f"{static['average_sigma'].mean():.4f}° on average); how much drift a record holds varies from seed to seed, "
@@ -268,27 +270,43 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                      "here): the correlated innovations of the lag raise the gain instead of R̂.")
             if ours > raw:
                 text += (" It stays above raw: between the fading episodes the gain falls back to the model's small "
-                         "steady value, and the lag it adds costs more than the white noise it removes (the raw "
-                         "feedback error here is the lever arm and the converter's lag, which no filter of the "
-                         "accelerometer alone removes).")
+                         "steady value, and the lag it adds costs more than the white noise it removes.")
+                if key != "steady":
+                    text += (" The raw feedback error in a levelling run is mostly the lever arm and the converter's "
+                             "lag, which no filter of the accelerometer alone removes.")
         lines.append(text)
-    lines.append("- **Why the bench numbers are not the paper's.** Our platform's parameters (inertia, friction, motor, "
-                 "lever arm) are assumptions (docs/modelica/UsersGuide.md). On our bench the frame sticks in its "
-                 "bearing friction once level, so the steady encoder error is near the encoder's resolution, far below "
-                 "the paper's 0.13°; the levelling error against θ comes mostly from the accelerometer's lever arm "
-                 "(it reads the frame's angular acceleration) and from the 50 Hz conversion lag, not from its noise.")
+    steady_raw = _mean(closed["steady"], "raw", "encoder_sigma")
+    lines.append(f"- **Why the {summary['config']} numbers are not the paper's.** Our platform's parameters (inertia, friction, motor, "
+                 "lever arm) are assumptions (docs/modelica/UsersGuide.md). The raw steady encoder error is "
+                 f"{steady_raw:.4f}° against the paper's 0.1297°: once level, our frame either sticks in its bearing "
+                 "friction or hunts around level in the stick-slip cycle of two integrators against Coulomb friction "
+                 "(Figure 8), depending on the seed; the accelerometer's white noise alone moves it little. The "
+                 "levelling error against θ comes mostly from the accelerometer's lever arm (it reads the frame's "
+                 "angular acceleration) and from the 50 Hz conversion lag, not from its noise.")
     return "\n".join(lines)
+
+
+def _setup(summary: dict) -> str:
+    if summary["config"] != "bench":
+        return ("**In flight.** PitchAxis and AircraftDisturbance FMUs at 1 kHz (Dryden turbulence, W20 = 7.7 m/s, "
+                "and propeller vibration), the library's accelerometer; the static record holds the frame level by a "
+                "stiff PID on the true attitude (a fixture standing in for the paper's fixed frame).")
+    acc, levels = summary["bench_accelerometer"], ", ".join(f"{v:.2f}" for v in summary["noise_profile"]["levels"])
+    return (f"**The bench.** No aircraft (base fixed), PitchAxis FMU at 1 kHz, the accelerometer set with FMU "
+            f"parameters to `acc.N` = {acc['acc.N']:.3g} m/s²/√Hz and `acc.K_b` = {acc['acc.K_b']:.3g} m/s²/√s (raw "
+            f"static 1σ 0.0195° of which 0.0050° drift; the Model 4001A data sheet was not available to us), its "
+            f"white noise multiplied in turn by {levels} (each for {summary['noise_profile']['segment_s']:g} s, mean "
+            f"square 1) by scheduled events on the master's noise block.")
 
 
 def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> Path:
     """Write ``report.md``: the table with intervals beside the paper's, paired differences, the why, the figures."""
     cfg = summary["durations"]
-    acc = summary["bench_accelerometer"]
-    levels = ", ".join(f"{v:.2f}" for v in summary["noise_profile"]["levels"])
     defs = "\n".join(f"- **{k}**: {v}" for k, v in run_metrics.DEFINITIONS.items())
     figs = "\n".join(f"![{p}]({p})" for p in summary["figures"])
     summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
-    text = f"""# The paper's experiments on the paper's bench: raw vs Sage–Husa vs ours
+    title = "on the paper's bench" if summary["config"] == "bench" else "in flight"
+    text = f"""# The paper's experiments {title}: raw vs Sage–Husa vs ours
 
 Configuration `{summary['config']}`, {summary['seeds']} seeds (0…{summary['seeds'] - 1}); static records
 {cfg['static_duration']:g} s at 50 Hz (block means per {cfg['average']:g} s), levelling runs
@@ -297,12 +315,8 @@ wall time {summary['wall_time']:.0f} s. Every number is computed by `experiments
 tables `runs_*.csv` next to this file; the paper's are from its text. Cells: mean over the seeds and the
 95 % Student-t interval of the mean.
 
-**The bench.** No aircraft (base fixed), PitchAxis FMU at 1 kHz, the accelerometer set with FMU
-parameters to `acc.N` = {acc['acc.N']:.3g} m/s²/√Hz and `acc.K_b` = {acc['acc.K_b']:.3g} m/s²/√s (raw static
-1σ 0.0195° of which 0.0050° drift; the Model 4001A data sheet was not available), its white noise
-multiplied in turn by {levels} (each for {summary['noise_profile']['segment_s']:g} s, mean square 1) by
-scheduled events on the master's noise block. The closed-loop runs use the filter model of seed 0's
-static record for both filters.
+{_setup(summary)} The closed-loop runs use the filter model of seed 0's static record for both filters,
+and the nested-loop controller with the designed gains (section Loop design).
 
 ## The table
 

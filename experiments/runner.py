@@ -2,15 +2,17 @@
 
 from __future__ import annotations
 
+import json
 import logging
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 import cosim
 
-__all__ = ["simulate", "ANGLES"]
+__all__ = ["simulate", "write_json", "ANGLES"]
 
 log = logging.getLogger(__name__)
 
@@ -30,3 +32,20 @@ def simulate(scenario: dict, *, stop_time: float, seed: int, label: str, sample_
             df[name] = np.degrees(df[name])
     log.info("%s: %.0f s simulated in %.1f s", label, stop_time, time.perf_counter() - t0)
     return df
+
+
+def _json_default(obj):
+    if isinstance(obj, (np.floating, np.integer, np.bool_)):
+        return obj.item()
+    if isinstance(obj, np.ndarray):
+        return obj.tolist()
+    if isinstance(obj, tuple):
+        return list(obj)
+    raise TypeError(f"not JSON-serializable: {type(obj).__name__}")
+
+
+def write_json(path: Path, data: dict) -> Path:
+    """Write ``data`` as indented JSON (numpy scalars and arrays as numbers and lists)."""
+    path = Path(path)
+    path.write_text(json.dumps(data, indent=2, default=_json_default))
+    return path
