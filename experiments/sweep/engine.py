@@ -44,10 +44,13 @@ def _client(workers: int | None, scheduler: str | None, security: Any):
             yield client
         return
     n = workers or os.cpu_count() or 1
-    # A run's crash is caught in its own process (isolation.py); a worker that still dies (out of
-    # memory) gets its tasks one retry on another worker, not dask's default three.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    # A run's crash is caught in its own process (isolation.py). A dask worker that still dies (out
+    # of memory) takes only the run it was running with it: one task per worker at a time
+    # (saturation 1), and that task is retried once elsewhere, then recorded as failed.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        # dashboard on a free port: another cluster on this machine may hold dask's default 8787
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
             yield client
 

@@ -20,6 +20,7 @@ import signal
 import subprocess
 import sys
 import threading
+import time
 from multiprocessing.connection import Connection
 from typing import Any
 
@@ -75,7 +76,7 @@ class IsolatedRunner:
         try:
             self._recv.recv()
         except EOFError:
-            raise RunDied(f"the run process {self._reap()} while starting") from None
+            raise RunDied(f"the run process died while starting: {self._reap()}") from None
 
     def _reap(self) -> str:
         proc, self.proc = self.proc, None
@@ -110,14 +111,14 @@ class IsolatedRunner:
         try:
             self._send.send(job)
         except (BrokenPipeError, OSError):
-            raise RunDied(f"the run process {self._reap()} before the run was sent") from None
+            raise RunDied(f"the run process died before the run was sent: {self._reap()}") from None
         if not self._recv.poll(timeout):
             self._kill()
             raise RunTimeout(f"run exceeded the time limit of {timeout:g} s; its process was killed")
         try:
             out = self._recv.recv()
         except EOFError:
-            raise RunDied(f"the run process {self._reap()} during the run") from None
+            raise RunDied(f"the run process died during the run: {self._reap()}") from None
         self.runs += 1
         return out
 
@@ -143,8 +144,16 @@ def runner() -> IsolatedRunner:
     return r
 
 
+def _exit_with(parent: int) -> None:
+    """Exit as soon as the parent is gone (a killed dask worker must not leave a hung run behind)."""
+    while os.getppid() == parent:
+        time.sleep(1.0)
+    os._exit(3)
+
+
 def serve(fd_in: int, fd_out: int) -> None:
-    """Child side: read jobs, run them, send the outcomes; exit when the parent closes the pipe."""
+    """Child side: read jobs, run them, send the outcomes; exit when the parent closes the pipe or dies."""
+    threading.Thread(target=_exit_with, args=(os.getppid(),), daemon=True).start()
     recv, send = Connection(fd_in, writable=False), Connection(fd_out, readable=False)
     sys.path[:0] = [p for p in recv.recv() if p not in sys.path]
     from experiments.sweep.execute import run_point

@@ -38,7 +38,7 @@ def run_on_worker(job: dict[str, Any]) -> dict[str, Any]:
         t0 = time.perf_counter()  # the run's own time, without the child's start-up
         out = child.call(local, job.get("timeout"))
     except RunDied as exc:
-        out = {"status": "failed", "metrics": {}, "error": f"worker process died: {exc}", "timeseries": None}
+        out = {"status": "failed", "metrics": {}, "error": str(exc), "timeseries": None}
     except RunTimeout as exc:
         out = {"status": "timeout", "metrics": {}, "error": str(exc), "timeseries": None}
     return {**out, "wall_s": time.perf_counter() - t0, "worker": _worker_name()}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import time
 
 
@@ -13,7 +14,8 @@ def quadratic(params: dict, seed: int) -> dict[str, float]:
 
 
 def misbehave(params: dict, seed: int) -> dict[str, float]:
-    """x = 0 works, 1 raises, 2 aborts the process (as a crashing FMU would), 3 hangs."""
+    """x = 0 works, 1 raises, 2 aborts the process (as a crashing FMU would), 3 hangs,
+    4 kills the dask worker process itself (the parent of the run's process)."""
     x = params["x"]
     if x == 1:
         raise ValueError("x = 1 is not allowed")
@@ -21,6 +23,9 @@ def misbehave(params: dict, seed: int) -> dict[str, float]:
         os.abort()
     if x == 3:
         time.sleep(600)
+    if x == 4:
+        os.kill(os.getppid(), signal.SIGKILL)
+        os._exit(1)
     return {"y": float(x + seed)}
 
 

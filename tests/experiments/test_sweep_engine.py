@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import hashlib
 import math
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +16,7 @@ import pandas as pd
 import pytest
 
 from experiments.sweep import run_sweep
+from experiments.sweep.table import read_runs
 
 ROOT = Path(__file__).resolve().parents[2]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
@@ -28,15 +33,24 @@ SCENARIO_SWEEP = {
 
 
 @pytest.fixture(scope="module")
-def scenario_table(tmp_path_factory):
+def cluster():
+    """One LocalCluster of 2 workers for the tests that do not test the default cluster itself."""
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=":0") as c:
+        yield c.scheduler_address
+
+
+@pytest.fixture(scope="module")
+def scenario_table(tmp_path_factory, cluster):
     out = tmp_path_factory.mktemp("sweep") / "pitch_short"
-    return out, run_sweep(SCENARIO_SWEEP, workers=2, out=out, progress=False)
+    return out, run_sweep(SCENARIO_SWEEP, scheduler=cluster, out=out, progress=False)
 
 
-def test_study_function_sweep_gives_one_row_per_point_and_seed(tmp_path):
+def test_study_function_sweep_gives_one_row_per_point_and_seed(tmp_path, cluster):
     sweep = {"name": "quad", "run": f"{STUDIES}:quadratic", "seeds": 2, "constants": {"c": 1.0},
              "parameters": {"x": {"low": 0.0, "high": 2.0, "num": 3}, "arm": ["raw", "sage_husa", "adaptive"]}}
-    df = run_sweep(sweep, workers=2, out=tmp_path, progress=False)
+    df = run_sweep(sweep, scheduler=cluster, out=tmp_path, progress=False)
     assert len(df) == 3 * 3 * 2 and set(df["status"]) == {"ok"}
     assert list(df.columns[:3]) == ["x", "arm", "seed"]
     gains = {"raw": 1.0, "sage_husa": 2.0, "adaptive": 3.0}
@@ -66,3 +80,101 @@ def test_scenario_sweep_equals_cosim_run_point_by_point(scenario_table, tmp_path
         assert row["mean_w"] == pytest.approx(mean_w, rel=1e-12, abs=1e-300)
     # the seeds matter and the gains matter (a sweep that ignored --set or --seed would fail here)
     assert df["rms_theta"].nunique() == 4
+
+
+def test_a_run_that_raises_aborts_hangs_or_kills_its_worker_is_recorded_and_the_others_complete(tmp_path):
+    sweep = {"name": "misbehave", "run": f"{STUDIES}:misbehave", "seeds": [7], "timeout": 3.0,
+             "parameters": {"x": [0, 1, 2, 3, 4]}}
+    df = run_sweep(sweep, workers=2, out=tmp_path, progress=False).set_index("x")
+    assert len(df) == 5 and (df["seed"] == 7).all()
+    assert df.loc[0, "status"] == "ok" and df.loc[0, "y"] == 7.0
+    assert df.loc[1, "status"] == "failed" and df.loc[1, "error"].startswith("ValueError: x = 1 is not allowed")
+    assert math.isnan(df.loc[1, "y"])
+    assert df.loc[2, "status"] == "failed" and "died during the run: killed by SIGABRT" in df.loc[2, "error"]
+    assert df.loc[3, "status"] == "timeout" and "3 s" in df.loc[3, "error"]
+    assert df.loc[4, "status"] == "failed" and "KilledWorker" in df.loc[4, "error"]
+
+
+def test_killed_sweep_resumes_with_only_the_missing_runs(tmp_path, cluster):
+    log = tmp_path / "calls.log"
+    sweep_file = tmp_path / "logged.toml"
+    sweep_file.write_text(f'run = "{STUDIES}:logged"\nseeds = 2\n[constants]\nlog = "{log.as_posix()}"\ntag = 1\n'
+                          '[parameters]\nx = [0, 1, 2, 3, 4, 5]\n')
+    out = tmp_path / "out"
+    cmd = [sys.executable, "-m", "experiments.sweep", "run", str(sweep_file), "--workers", "2", "--out", str(out),
+           "--no-progress", "--no-summary"]
+    proc = subprocess.Popen(cmd, cwd=ROOT, start_new_session=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    journal = out / "runs.jsonl"
+    deadline = time.monotonic() + 120
+    while not (journal.is_file() and len(journal.read_text().splitlines()) >= 4):
+        assert proc.poll() is None, proc.stderr.read().decode()
+        assert time.monotonic() < deadline, "the sweep recorded no runs"
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the CLI, its LocalCluster and the run processes at once
+    proc.wait()
+    proc.stderr.close()
+    before = {r["key"]: r for r in read_runs(out)}
+    assert 4 <= len(before) < 12
+    calls_before = len(log.read_text().splitlines())
+    df = run_sweep(sweep_file, scheduler=cluster, out=out, progress=False)
+    assert len(df) == 12 and set(df["status"]) == {"ok"}
+    np.testing.assert_array_equal(df["y"], df["x"] * 10.0 + df["seed"])
+    assert len(log.read_text().splitlines()) - calls_before == 12 - len(before)  # only the missing ones ran
+    for key, row in before.items():  # and the recorded ones were kept as they were
+        assert df.set_index("key").loc[key, "wall_s"] == row["wall_s"]
+    # a second run has nothing left to do; a changed constant is part of the key, so everything runs again
+    run_sweep(sweep_file, scheduler=cluster, out=out, progress=False)
+    assert len(log.read_text().splitlines()) - calls_before == 12 - len(before)
+    sweep_file.write_text(sweep_file.read_text().replace("seeds = 2", "seeds = 1").replace("tag = 1", "tag = 2"))
+    again = run_sweep(sweep_file, scheduler=cluster, out=out, progress=False)
+    assert len(again) == 6 and len(log.read_text().splitlines()) - calls_before == 12 - len(before) + 6
+    assert pd.read_parquet(out / "runs.parquet")["key"].tolist() == again["key"].tolist()  # stale rows dropped
+
+
+@pytest.fixture
+def separate_cluster(tmp_path):
+    """`dask scheduler` + `dask worker` as their own processes, in a scratch folder outside the repo."""
+    scratch = tmp_path / "cluster"
+    scratch.mkdir()
+    dask_cli = Path(sys.executable).with_name("dask")
+    env = {**os.environ, "GYROCOSIM_SWEEP_CACHE": str(scratch / "cache")}
+    env.pop("PYTHONPATH", None)
+    sched_file = scratch / "scheduler.json"
+    procs = [subprocess.Popen([str(dask_cli), "scheduler", "--scheduler-file", str(sched_file), "--port", "0",
+                               "--dashboard-address", ":0"], cwd=scratch, env=env, stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)]
+    try:
+        deadline = time.monotonic() + 60
+        while not sched_file.is_file():
+            assert time.monotonic() < deadline and procs[0].poll() is None, "dask scheduler did not start"
+            time.sleep(0.1)
+        procs.append(subprocess.Popen([str(dask_cli), "worker", "--scheduler-file", str(sched_file), "--nworkers", "2",
+                                       "--nthreads", "1", "--local-directory", str(scratch / "work"), "--no-dashboard"],
+                                      cwd=scratch, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        from distributed import Client
+
+        with Client(scheduler_file=str(sched_file)) as client:
+            client.wait_for_workers(2, timeout=60)
+            yield client.scheduler.address, scratch
+    finally:
+        for p in reversed(procs):
+            p.terminate()
+        for p in reversed(procs):
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_separate_scheduler_and_workers_give_the_same_table(scenario_table, separate_cluster, tmp_path):
+    address, scratch = separate_cluster
+    _, local = scenario_table
+    remote = run_sweep(SCENARIO_SWEEP, scheduler=address, out=tmp_path / "remote", progress=False)
+    columns = ["controller.kp", "seed", "rms_theta", "peak_u", "mean_w", "status", "key"]
+    pd.testing.assert_frame_equal(remote[columns], local[columns])
+    # the workers ran the shipped copies, cached by content hash, not the client's files
+    cached = {p.name for p in (scratch / "cache").iterdir()}
+    scenario_hash = hashlib.sha256(SCENARIO.read_bytes()).hexdigest()
+    fmu_hashes = {hashlib.sha256((ROOT / "fmus" / "build" / f"{n}.fmu").read_bytes()).hexdigest()
+                  for n in ("PitchAxis", "AircraftDisturbance")}
+    assert {f"{scenario_hash}.toml", *(f"{h}.fmu" for h in fmu_hashes)} <= cached

@@ -98,3 +98,33 @@ def test_random_and_latin_hypercube_designs():
         load_sweep({**base, "method": "lhs", "samples": 0})
     with pytest.raises(SweepError, match="applies to method"):
         load_sweep({**base, "method": "grid"})
+
+
+def test_run_keys_follow_the_content_of_scenario_and_fmus(tmp_path):
+    import shutil
+    import zipfile
+
+    from experiments.sweep.plan import plan_sweep
+
+    build = ROOT / "fmus" / "build"
+    for name in ("PitchAxis", "AircraftDisturbance"):
+        shutil.copy(build / f"{name}.fmu", tmp_path / f"{name}.fmu")
+    scenario = tmp_path / "scenario.toml"
+    scenario.write_text(Path(SCENARIO).read_text().replace("../../fmus/build/", ""))
+    sweep = {"scenario": str(scenario), "stop_time": 1.0, "seeds": 2, "parameters": {"controller.kp": [1.0, 2.0]},
+             "metrics": {"m": {"function": "rms", "variable": "platform.theta"}}}
+
+    def keys():
+        return [j["key"] for j in plan_sweep(load_sweep(sweep)).jobs]
+
+    first = keys()
+    assert len(set(first)) == 4 and keys() == first  # distinct per point and seed, stable
+    scenario.write_text(scenario.read_text() + "\n# a comment changes the file\n")
+    after_scenario = keys()
+    assert not set(after_scenario) & set(first)
+    with zipfile.ZipFile(tmp_path / "PitchAxis.fmu", "a") as z:  # still a valid FMU, other bytes
+        z.writestr("documentation/note.txt", "rebuilt")
+    after_fmu = keys()
+    assert not set(after_fmu) & set(after_scenario)
+    sweep["metrics"]["m"]["after"] = 0.5  # a metric defined differently is another result too
+    assert not set(keys()) & set(after_fmu)
