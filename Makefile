@@ -11,7 +11,7 @@ STAMP := $(VENV)/.installed
 MODELICA_SOURCES := $(shell find modelica -name '*.mo' -o -name 'package.order' 2>/dev/null)
 COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null | grep -v '/build/')
 
-.PHONY: setup fmus demo test bench clean
+.PHONY: setup fmus demo test bench sweep clean
 
 setup: $(STAMP)
 
@@ -33,6 +33,12 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 # The main study: the paper's levelling experiments on the simulated platform (about 5 min).
 demo: fmus
 	$(PY) -m experiments.levelling --out experiments/out/levelling
+
+# A parameter sweep or Monte Carlo on a local dask cluster, or on SCHEDULER (README: Sweeps).
+sweep: fmus
+	@test -n "$(SWEEP)" || { echo "usage: make sweep SWEEP=experiments/sweeps/NAME.toml [WORKERS=n] [SCHEDULER=tcp://host:8786] [OUT=dir]"; \
+	  echo "examples: $$(ls experiments/sweeps/*.toml | tr '\n' ' ')"; exit 2; }
+	$(PY) -m experiments.sweep run $(SWEEP) $(if $(WORKERS),--workers $(WORKERS)) $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(OUT),--out $(OUT))
 
 test: fmus
 	$(PY) -m pytest -q

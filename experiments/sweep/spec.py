@@ -13,6 +13,7 @@ import importlib
 import inspect
 import itertools
 import math
+import os
 import re
 import tomllib
 from collections.abc import Callable, Mapping
@@ -191,7 +192,7 @@ def _parse(data: Mapping[str, Any], base: Path, *, name: str, path: Path | None,
     if method != "grid" and (not isinstance(samples, int) or isinstance(samples, bool) or samples < 1):
         raise SweepError(f"method = {method!r} needs 'samples = N' (a positive integer), got {samples!r}", w("samples"))
     sw = Sweep(name=name, method=method, samples=samples, path=path, source=source, title=str(data.get("title", name)),
-               scenario=(base / data["scenario"]) if "scenario" in data else None, run=data.get("run"),
+               scenario=Path(os.path.normpath(base / data["scenario"])) if "scenario" in data else None, run=data.get("run"),
                seeds=_seeds(data.get("seeds", 1), w("seeds")), sample_seed=_int(data.get("sample_seed", 0), "sample_seed", w),
                stop_time=_positive(data.get("stop_time"), "stop_time", w), timeout=_positive(data.get("timeout"), "timeout", w),
                timeseries=bool(data.get("timeseries", False)), constants=dict(data.get("constants", {})))

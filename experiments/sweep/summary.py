@@ -1,9 +1,10 @@
 """``summary.md`` and PNGs of a sweep folder: metrics against parameters over seeds, heatmaps, best points.
 
 Statistics are over the seeds of each point and use the ``ok`` runs only (failed and timed-out
-runs are counted, not averaged): the mean and the 95 % confidence interval of the mean,
+runs are counted, not averaged): the mean with the 95 % confidence interval of the mean,
 ``mean ± t(0.975, n-1) s / sqrt(n)`` (Student t, ``s`` the sample standard deviation over the
-``n`` seeds). A point with one seed has no interval.
+``n`` seeds), and the spread of the runs themselves, their 2.5 % and 97.5 % percentiles.
+A point with one seed has neither.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ _MAX_LINES = 8  # beyond this many combinations of the other parameters, a plot 
 
 
 def point_statistics(df: pd.DataFrame, parameters: list[str], metric: str) -> pd.DataFrame:
-    """Per point: ``n`` ok seeds, ``failed``, ``mean``, ``std``, ``ci_low``, ``ci_high`` of ``metric``."""
+    """Per point: ``n`` ok seeds, ``failed``, ``mean``, ``std``, ``ci_low``, ``ci_high`` (of the mean),
+    ``p2_5``, ``p97_5`` (of the runs) of ``metric``."""
     from scipy import stats
 
     keys = parameters or None
@@ -38,8 +40,9 @@ def point_statistics(df: pd.DataFrame, parameters: list[str], metric: str) -> pd
         mean = float(ok.mean()) if n else math.nan
         std = float(ok.std(ddof=1)) if n > 1 else math.nan
         half = float(stats.t.ppf(0.975, n - 1) * std / math.sqrt(n)) if n > 1 else math.nan
+        lo, hi = (float(v) for v in np.percentile(ok, [2.5, 97.5])) if n > 1 else (math.nan, math.nan)
         rows.append({**dict(zip(parameters, key)), "n": n, "failed": int((g["status"] != "ok").sum()),
-                     "mean": mean, "std": std, "ci_low": mean - half, "ci_high": mean + half})
+                     "mean": mean, "std": std, "ci_low": mean - half, "ci_high": mean + half, "p2_5": lo, "p97_5": hi})
     return pd.DataFrame(rows)
 
 
@@ -90,7 +93,7 @@ def _line_plot(df: pd.DataFrame, params: list[str], metric: str, p: str, path: P
     fig.savefig(path, dpi=110)
 
 
-def _pair_plot(df: pd.DataFrame, metric: str, a: str, b: str, grid: bool, path: Path) -> None:
+def _pair_plot(df: pd.DataFrame, metric: str, a: str, b: str, grid: bool, path: Path, averaged: bool) -> None:
     fig = _figure(6.0, 4.6)
     ax = fig.subplots()
     st = point_statistics(df, [a, b], metric)
@@ -103,10 +106,28 @@ def _pair_plot(df: pd.DataFrame, metric: str, a: str, b: str, grid: bool, path: 
             ax.text(j, i, _fmt(float(v)), ha="center", va="center", fontsize=6, color="w")
     else:
         im = ax.scatter(st[a], st[b], c=st["mean"], cmap="viridis", s=25)
-    fig.colorbar(im, ax=ax, label=f"{metric} (mean over seeds)")
+    over = "seeds and the other parameters" if averaged else "seeds"
+    fig.colorbar(im, ax=ax, label=f"{metric} (mean over {over})")
     ax.set_xlabel(a)
     ax.set_ylabel(b)
     ax.set_title(f"{metric} over {a} and {b}", fontsize=9)
+    fig.savefig(path, dpi=110)
+
+
+def _histogram(df: pd.DataFrame, metric: str, path: Path) -> None:
+    st = point_statistics(df, [], metric).iloc[0]
+    values = df.loc[df["status"] == "ok", metric].astype(float)
+    fig = _figure(6.0, 3.6)
+    ax = fig.subplots()
+    ax.hist(values[np.isfinite(values)], bins="auto", alpha=0.7)
+    ax.axvline(st["mean"], color="k", lw=1.2, label=f"mean {_fmt(st['mean'])}")
+    ax.axvspan(st["ci_low"], st["ci_high"], color="k", alpha=0.2, label="95 % CI of the mean")
+    for q in ("p2_5", "p97_5"):
+        ax.axvline(st[q], color="C3", lw=1.0, ls="--", label="2.5 / 97.5 % of runs" if q == "p2_5" else None)
+    ax.set_xlabel(metric)
+    ax.set_ylabel("runs")
+    ax.set_title(f"{metric} over {int(st['n'])} seeds", fontsize=9)
+    ax.legend(fontsize=7)
     fig.savefig(path, dpi=110)
 
 
@@ -150,20 +171,27 @@ def summarize(out: str | Path, *, best: int = 5) -> Path:
     grid = meta["method"] == "grid"
     for m in metrics:
         st = point_statistics(df, params, m)
-        lines += [f"## {m}", "", f"Best {min(best, len(st))} point(s), lowest mean first:", "",
-                  "| " + " | ".join([*params, "n", "mean", "95 % CI", "std"]) + " |", "|" + "---|" * (len(params) + 4)]
+        head = f"Best {min(best, len(st))} point(s), lowest mean first:" if params else "Over the seeds:"
+        lines += [f"## {m}", "", head, "",
+                  "| " + " | ".join([*params, "n", "mean", "95 % CI of the mean", "2.5–97.5 % of runs", "std"]) + " |",
+                  "|" + "---|" * (len(params) + 5)]
         for _, r in st.sort_values("mean", na_position="last").head(best).iterrows():
             ci = f"[{_fmt(r['ci_low'])}, {_fmt(r['ci_high'])}]" if r["n"] > 1 else "–"
+            spread = f"[{_fmt(r['p2_5'])}, {_fmt(r['p97_5'])}]" if r["n"] > 1 else "–"
             lines.append("| " + " | ".join([*(_fmt(r[p]) for p in params), str(int(r["n"])), _fmt(r["mean"]), ci,
-                                            _fmt(r["std"])]) + " |")
+                                            spread, _fmt(r["std"])]) + " |")
         lines.append("")
+        if not params:
+            png = f"{m}__histogram.png"
+            _histogram(df, m, out / png)
+            lines.append(f"![{m} over the seeds]({png})")
         for p in params:
             png = f"{m}__{p}.png"
             _line_plot(df, params, m, p, out / png)
             lines.append(f"![{m} against {p}]({png})")
         for a, b in combinations(params, 2):
             png = f"{m}__{a}__{b}.png"
-            _pair_plot(df, m, a, b, grid, out / png)
+            _pair_plot(df, m, a, b, grid, out / png, averaged=len(params) > 2)
             lines.append(f"![{m} over {a} and {b}]({png})")
         lines.append("")
     path = out / "summary.md"

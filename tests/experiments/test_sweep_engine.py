@@ -178,3 +178,36 @@ def test_separate_scheduler_and_workers_give_the_same_table(scenario_table, sepa
     fmu_hashes = {hashlib.sha256((ROOT / "fmus" / "build" / f"{n}.fmu").read_bytes()).hexdigest()
                   for n in ("PitchAxis", "AircraftDisturbance")}
     assert {f"{scenario_hash}.toml", *(f"{h}.fmu" for h in fmu_hashes)} <= cached
+
+
+def test_summary_writes_statistics_over_seeds_and_plots(scenario_table):
+    from scipy import stats
+
+    from experiments.sweep.summary import point_statistics, summarize
+
+    out, df = scenario_table
+    text = summarize(out).read_text()
+    st = point_statistics(df, ["controller.kp"], "rms_theta").set_index("controller.kp")
+    for kp, g in df.groupby("controller.kp"):
+        y = g["rms_theta"].to_numpy()
+        low, high = stats.t.interval(0.95, len(y) - 1, loc=y.mean(), scale=stats.sem(y))
+        assert st.loc[kp, ["mean", "ci_low", "ci_high"]].tolist() == pytest.approx([y.mean(), low, high], rel=1e-12)
+    best = st["mean"].idxmin()
+    assert f"| {best:.4g} | 2 | {st.loc[best, 'mean']:.4g} |" in text  # the best point is listed first
+    for png in ("rms_theta__controller.kp.png", "peak_u__controller.kp.png", "mean_w__controller.kp.png"):
+        assert f"]({png})" in text and (out / png).stat().st_size > 10_000
+
+
+def test_command_line_refuses_a_bad_sweep_in_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(f'scenario = "{SCENARIO.as_posix()}"\n[parameters]\n"controller.kpp" = [1.0]\n'
+                   '[metrics]\nm = { function = "rms", variable = "platform.theta" }\n')
+    r = subprocess.run([sys.executable, "-m", "experiments.sweep", "run", str(bad), "--out", str(tmp_path / "o")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert r.stderr.strip() == (f"error: {bad}:3: parameter 'controller.kpp': block cosim.blocks.pid.PID has no "
+                                "parameter or input 'kpp'; did you mean 'kp'?")
+    assert not (tmp_path / "o").exists()  # refused before anything ran or was written
+    r = subprocess.run([sys.executable, "-m", "experiments.sweep", "summary", str(tmp_path)], capture_output=True,
+                       text=True, cwd=ROOT)
+    assert r.returncode == 2 and "is not a sweep folder" in r.stderr and "Traceback" not in r.stderr

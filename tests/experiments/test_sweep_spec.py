@@ -128,3 +128,9 @@ def test_run_keys_follow_the_content_of_scenario_and_fmus(tmp_path):
     assert not set(after_fmu) & set(after_scenario)
     sweep["metrics"]["m"]["after"] = 0.5  # a metric defined differently is another result too
     assert not set(keys()) & set(after_fmu)
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "experiments" / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_example_sweeps_are_valid(path):
+    sw = load_sweep(path)
+    assert sw.runs() and sw.title
