@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -211,3 +212,30 @@ def test_command_line_refuses_a_bad_sweep_in_one_line(tmp_path):
     r = subprocess.run([sys.executable, "-m", "experiments.sweep", "summary", str(tmp_path)], capture_output=True,
                        text=True, cwd=ROOT)
     assert r.returncode == 2 and "is not a sweep folder" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_sweep_on_a_tls_cluster_with_dask_security(tmp_path):
+    from distributed import LocalCluster
+    from distributed.security import Security
+
+    if shutil.which("openssl") is None:
+        pytest.fail("openssl is needed to make the test certificate")
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-keyout", str(key), "-out", str(cert),
+                    "-days", "1", "-subj", "/CN=localhost"], check=True, capture_output=True)
+    pem = {"tls_ca_file": str(cert), "require_encryption": True}
+    for role in ("scheduler", "worker", "client"):
+        pem[f"tls_{role}_cert"], pem[f"tls_{role}_key"] = str(cert), str(key)
+    security = Security(**pem)
+    sweep = {"name": "tls", "run": f"{STUDIES}:quadratic", "constants": {"c": 0.0, "arm": "raw"},
+             "parameters": {"x": [1.0, 2.0]}}
+    with LocalCluster(n_workers=1, threads_per_worker=1, protocol="tls://", security=security,
+                      dashboard_address=":0") as cluster:
+        assert cluster.scheduler_address.startswith("tls://")
+        with pytest.raises(Exception):  # without the certificates the scheduler refuses the client
+            run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "no", progress=False,
+                      security=Security())
+        df = run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "out", progress=False,
+                       security=Security(tls_ca_file=str(cert), tls_client_cert=str(cert), tls_client_key=str(key),
+                                         require_encryption=True))
+    assert df["y"].tolist() == [1.01, 4.01] and df["worker"].str.startswith("tls://").all()
