@@ -70,4 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     except SweepError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: the finished runs are recorded; run the same command again to resume", file=sys.stderr)
+        return 130
     return 0

@@ -101,8 +101,12 @@ def run_sweep(sweep: str | Path | Mapping[str, Any] | Sweep, *, workers: int | N
     _write_meta(out, sw, plan)
     todo = [j for j in plan.jobs if table.status(j["key"]) is None
             or (retry_failed and table.status(j["key"]) != "ok")]
-    if todo:
-        _run(todo, plan, table, out, workers, scheduler, security, progress, len(plan.jobs))
+    try:
+        if todo:
+            _run(todo, plan, table, out, workers, scheduler, security, progress, len(plan.jobs))
+    except BaseException:  # Ctrl-C or a lost scheduler: keep what finished, in runs.parquet too
+        table.close()
+        raise
     return table.close()
 
 

@@ -52,7 +52,7 @@ def _run_scenario(job: Mapping[str, Any]) -> tuple[dict[str, float], bytes | Non
     metrics = {}
     for name, function, variable, options in job["metrics"]:
         try:
-            metrics[name] = _number(name, Metric(name, function, variable, options).callable()(result, variable, **options))
+            metrics[name] = _number(name, Metric(name, function, variable, options).resolve()(result, variable, **options))
         except Exception as exc:
             raise RuntimeError(f"metric {name!r} ({function} of {variable}): {exc}") from exc
     series = None
@@ -67,12 +67,15 @@ def _run_scenario(job: Mapping[str, Any]) -> tuple[dict[str, float], bytes | Non
 
 
 def _run_function(job: Mapping[str, Any]) -> dict[str, float]:
-    from experiments.sweep.spec import load_callable
+    from experiments.sweep.spec import RESERVED, load_callable
 
     fn = load_callable(job["run"], what="study function")
     out = fn(dict(job["params"]), job["seed"])
     if not isinstance(out, Mapping):
         raise TypeError(f"{job['run']} returned {type(out).__name__}, not a dict of metrics")
+    clash = [k for k in out if k in RESERVED or k in job["point"]]
+    if clash:
+        raise ValueError(f"{job['run']} returned {clash[0]!r}, which is a column of the runs table already")
     return {str(k): _number(str(k), v) for k, v in out.items()}
 
 

@@ -34,6 +34,8 @@ _TOP = {"name", "title", "scenario", "run", "stop_time", "seeds", "method", "sam
         "timeseries", "parameters", "metrics", "constants", "base_dir"}
 _RANGE = {"low", "high", "num"}
 _METHODS = ("grid", "random", "lhs")
+#: Columns of the runs table besides parameters and metrics (see experiments.sweep.table).
+RESERVED = ("seed", "status", "error", "wall_s", "worker", "key")
 
 
 @dataclass(frozen=True)
@@ -68,7 +70,8 @@ class Metric:
     variable: str | None
     options: dict[str, Any] = field(default_factory=dict)
 
-    def callable(self) -> Callable[..., float]:
+    def resolve(self) -> Callable[..., float]:
+        """The metric's function (built-in, or imported from ``package.module:function``)."""
         return BUILTIN.get(self.function) or load_callable(self.function)
 
 
@@ -202,6 +205,9 @@ def _parse(data: Mapping[str, Any], base: Path, *, name: str, path: Path | None,
     if not isinstance(params, Mapping):
         raise SweepError("[parameters] must be a table of name = [values] or { low, high, num }", w("parameters"))
     for pname, spec in params.items():
+        if pname in RESERVED:
+            raise SweepError(f"{pname!r} cannot be a parameter name: the runs table has a column of that name "
+                             f"({', '.join(RESERVED)})", w("parameters", pname))
         sw.parameters[pname] = _parameter(pname, spec, method, lambda *p, n=pname: w("parameters", n, *p))
         if pname in sw.constants:
             raise SweepError(f"{pname!r} is both swept and a constant", w("parameters", pname))
@@ -211,6 +217,9 @@ def _parse(data: Mapping[str, Any], base: Path, *, name: str, path: Path | None,
     if not isinstance(metrics, Mapping):
         raise SweepError("[metrics] must be a table of name = { function, variable, options }", w("metrics"))
     for mname, spec in metrics.items():
+        if mname in RESERVED or mname in sw.parameters:
+            raise SweepError(f"{mname!r} cannot be a metric name: it is a column of the runs table already",
+                             w("metrics", mname))
         sw.metrics[mname] = _metric(mname, spec, lambda *p, n=mname: w("metrics", n, *p))
     if sw.scenario is not None and not sw.metrics:
         raise SweepError("a scenario sweep needs a [metrics] table, e.g. rms_theta = { function = \"rms\", "

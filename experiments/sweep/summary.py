@@ -18,6 +18,7 @@ import numpy as np
 import pandas as pd
 
 from experiments.sweep.errors import SweepError
+from experiments.sweep.spec import RESERVED
 
 __all__ = ["summarize", "point_statistics"]
 
@@ -147,7 +148,7 @@ def summarize(out: str | Path, *, best: int = 5) -> Path:
     meta = json.loads((out / "sweep.json").read_text())
     df = pd.read_parquet(out / "runs.parquet")
     params = [p for p in meta["parameters"] if p in df.columns]
-    metrics = [c for c in df.columns if c not in {*params, "seed", "status", "error", "wall_s", "worker", "key"}]
+    metrics = [c for c in df.columns if c not in {*params, *RESERVED}]
     counts = df["status"].value_counts().to_dict()
     what = f"scenario `{meta['scenario']}`" if meta.get("scenario") else f"study function `{meta['run']}`"
     lines = [f"# Sweep {meta['name']}", "", meta.get("title") or "", "",

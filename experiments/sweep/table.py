@@ -17,10 +17,12 @@ from typing import Any
 
 import pandas as pd
 
+from experiments.sweep.spec import RESERVED
+
 __all__ = ["RunsTable", "read_runs", "TAIL_COLUMNS"]
 
 #: Columns after the parameters, seed and metrics.
-TAIL_COLUMNS = ["status", "error", "wall_s", "worker", "key"]
+TAIL_COLUMNS = [c for c in RESERVED if c != "seed"]
 
 _FLUSH_EVERY = 2.0  # seconds between rewrites of runs.parquet during a sweep
 
@@ -72,7 +74,7 @@ class RunsTable:
         self._flushed = 0.0
 
     def _learn(self, row: dict[str, Any]) -> None:
-        reserved = {*self.parameters, "seed", *TAIL_COLUMNS}
+        reserved = {*self.parameters, *RESERVED}
         self.metrics += [k for k in row if k not in reserved and k not in self.metrics]
 
     def status(self, key: str) -> str | None:

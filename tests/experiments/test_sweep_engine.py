@@ -25,7 +25,7 @@ STUDIES = "tests.experiments.sweep_studies"
 
 #: A short scenario sweep: 2 gains x 2 seeds of 1 s of the levelling loop.
 SCENARIO_SWEEP = {
-    "name": "pitch_short", "scenario": str(SCENARIO), "stop_time": 1.0, "seeds": [1, 2],
+    "name": "pitch_short", "scenario": str(SCENARIO), "stop_time": 1.0, "seeds": [1, 2], "timeseries": True,
     "parameters": {"controller.kp": [120.0, 240.0]},
     "metrics": {"rms_theta": {"function": "rms", "variable": "platform.theta", "after": 0.5},
                 "peak_u": {"function": "max_abs", "variable": "controller.u"},
@@ -157,14 +157,14 @@ def separate_cluster(tmp_path):
         with Client(scheduler_file=str(sched_file)) as client:
             client.wait_for_workers(2, timeout=60)
             yield client.scheduler.address, scratch
-    finally:
+    finally:  # workers first: a worker whose scheduler is gone first retries to reach it
         for p in reversed(procs):
             p.terminate()
-        for p in reversed(procs):
             try:
                 p.wait(timeout=30)
             except subprocess.TimeoutExpired:
                 p.kill()
+                p.wait()
 
 
 def test_separate_scheduler_and_workers_give_the_same_table(scenario_table, separate_cluster, tmp_path):
@@ -179,6 +179,17 @@ def test_separate_scheduler_and_workers_give_the_same_table(scenario_table, sepa
     fmu_hashes = {hashlib.sha256((ROOT / "fmus" / "build" / f"{n}.fmu").read_bytes()).hexdigest()
                   for n in ("PitchAxis", "AircraftDisturbance")}
     assert {f"{scenario_hash}.toml", *(f"{h}.fmu" for h in fmu_hashes)} <= cached
+
+
+def test_each_runs_time_series_is_kept_on_request(scenario_table):
+    from cosim import load_result
+
+    out, df = scenario_table
+    for _, row in df.iterrows():
+        result = load_result(out / "timeseries" / f"{row['key']}.parquet")
+        assert result.info["seed"] == row["seed"] and result.parameters["controller.kp"] == row["controller.kp"]
+        theta = result["platform.theta"][result.time >= 0.5]
+        assert row["rms_theta"] == pytest.approx(math.sqrt(np.mean(theta**2)), rel=1e-12)
 
 
 def test_summary_writes_statistics_over_seeds_and_plots(scenario_table):

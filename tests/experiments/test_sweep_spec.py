@@ -134,3 +134,10 @@ def test_run_keys_follow_the_content_of_scenario_and_fmus(tmp_path):
 def test_example_sweeps_are_valid(path):
     sw = load_sweep(path)
     assert sw.runs() and sw.title
+
+
+def test_names_of_table_columns_are_refused():
+    with pytest.raises(SweepError, match="'seed' cannot be a parameter name"):
+        load_sweep({"run": "tests.experiments.sweep_studies:quadratic", "parameters": {"seed": [1]}})
+    with pytest.raises(SweepError, match="'status' cannot be a metric name"):
+        load_sweep({"scenario": SCENARIO, "metrics": {"status": {"function": "rms", "variable": "platform.theta"}}})
