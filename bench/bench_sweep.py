@@ -59,6 +59,7 @@ def _throughput(tmp: Path) -> dict:
     clusters = {n: LocalCluster(n_workers=n, threads_per_worker=1, dashboard_address=":0", silence_logs=logging.ERROR)
                 for n in (1, 2)}
     rates: dict[int, list[float]] = {1: [], 2: []}
+    run_wall: list[float] = []  # one run's own time on its worker (1 worker)
     seed = 1
     try:
         for n, cluster in clusters.items():  # warm-up: start every worker's run process
@@ -73,13 +74,16 @@ def _throughput(tmp: Path) -> dict:
                 elapsed = time.perf_counter() - t0
                 assert (df["status"] == "ok").all(), df.loc[df["status"] != "ok", "error"].tolist()
                 rates[n].append(RUNS / elapsed * 60.0)
+                if n == 1:
+                    run_wall.append(float(df["wall_s"].median()))
                 seed += RUNS
     finally:
         for c in clusters.values():
             c.close()
     ratios = [b / a for a, b in zip(rates[1], rates[2])]
+    overhead = [60.0 / r - w for r, w in zip(rates[1], run_wall)]
     return {"runs": RUNS, "repeats": REPEATS, "runs_per_min": {str(n): v for n, v in rates.items()},
-            "scaling_ratios": ratios}
+            "scaling_ratios": ratios, "run_wall_s": run_wall, "overhead_s": overhead}
 
 
 def _memory(tmp: Path) -> dict:
@@ -116,6 +120,8 @@ def run() -> dict:
         f"example Monte Carlo ({RUNS} runs of 10 s per sweep, median of {REPEATS} interleaved repeats, min-max): "
         f"{_mid(tp['runs_per_min']['1'])} runs/min with 1 worker, {_mid(tp['runs_per_min']['2'])} with 2",
         f"scaling ratio 2 workers / 1 worker: {_mid(tp['scaling_ratios'])} (target >= 1.8 on 2 cores)",
+        f"1 worker: a run takes {_mid(tp['run_wall_s'])} s on the worker; the sweep adds {_mid(tp['overhead_s'])} s "
+        "per run (dask task, pipe to the run process, metrics, journal)",
         f"one worker's RSS after {MEMORY_RUNS[0]} and {MEMORY_RUNS[1]} runs (1 s each): dask worker "
         f"{first['worker_kib'] / 1024:.1f} -> {last['worker_kib'] / 1024:.1f} MiB ({100 * growth['worker']:+.1f} %)"
         + (f", run process {first['run_process_kib'][0] / 1024:.1f} -> {last['run_process_kib'][0] / 1024:.1f} MiB "

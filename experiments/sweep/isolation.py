@@ -16,9 +16,11 @@ from __future__ import annotations
 
 import logging
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from multiprocessing.connection import Connection
@@ -56,14 +58,17 @@ class IsolatedRunner:
 
     def __init__(self) -> None:
         self.proc: subprocess.Popen | None = None
+        self._tmp: str | None = None
         self.runs = 0
 
     def _start(self) -> None:
         to_child_r, to_child_w = os.pipe()
         from_child_r, from_child_w = os.pipe()
         code = f"from experiments.sweep.isolation import serve; serve({to_child_r}, {from_child_w})"
+        # its own temporary folder (FMUs are unpacked there), removed with it even if it was killed mid-run
+        self._tmp = tempfile.mkdtemp(prefix="gyrocosim-run-")
         self.proc = subprocess.Popen([sys.executable, "-c", code], pass_fds=(to_child_r, from_child_w),
-                                     stdin=subprocess.DEVNULL)
+                                     stdin=subprocess.DEVNULL, env={**os.environ, "TMPDIR": self._tmp})
         os.close(to_child_r)
         os.close(from_child_w)
         self._send = Connection(to_child_w, readable=False)
@@ -83,7 +88,10 @@ class IsolatedRunner:
         for conn in (getattr(self, "_send", None), getattr(self, "_recv", None)):
             if conn is not None:
                 conn.close()
-        return _describe(proc.wait()) if proc is not None else "was not running"
+        what = _describe(proc.wait()) if proc is not None else "was not running"
+        if self._tmp:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+        return what
 
     def _kill(self) -> None:
         if self.proc is not None:
@@ -148,7 +156,15 @@ def _exit_with(parent: int) -> None:
     """Exit as soon as the parent is gone (a killed dask worker must not leave a hung run behind)."""
     while os.getppid() == parent:
         time.sleep(1.0)
+    _remove_own_tmp()
     os._exit(3)
+
+
+def _remove_own_tmp() -> None:
+    """Remove the temporary folder the parent made for this process (it does not outlive its runner)."""
+    tmp = tempfile.gettempdir()
+    if os.path.basename(tmp).startswith("gyrocosim-run-"):
+        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def serve(fd_in: int, fd_out: int) -> None:
@@ -163,5 +179,6 @@ def serve(fd_in: int, fd_out: int) -> None:
         try:
             job = recv.recv()
         except EOFError:
+            _remove_own_tmp()
             return
         send.send(run_point(job))

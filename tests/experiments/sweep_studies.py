@@ -15,7 +15,7 @@ def quadratic(params: dict, seed: int) -> dict[str, float]:
 
 def misbehave(params: dict, seed: int) -> dict[str, float]:
     """x = 0 works, 1 raises, 2 aborts the process (as a crashing FMU would), 3 hangs,
-    4 kills the dask worker process itself (the parent of the run's process)."""
+    4 kills the dask worker process itself (the parent of the run's process) and hangs."""
     x = params["x"]
     if x == 1:
         raise ValueError("x = 1 is not allowed")
@@ -25,7 +25,7 @@ def misbehave(params: dict, seed: int) -> dict[str, float]:
         time.sleep(600)
     if x == 4:
         os.kill(os.getppid(), signal.SIGKILL)
-        os._exit(1)
+        time.sleep(600)  # the run process must notice that its worker is gone and exit by itself
     return {"y": float(x + seed)}
 
 
