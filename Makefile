@@ -11,7 +11,7 @@ STAMP := $(VENV)/.installed
 MODELICA_SOURCES := $(shell find modelica -name '*.mo' -o -name 'package.order' 2>/dev/null)
 COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null | grep -v '/build/')
 
-.PHONY: setup fmus demo paper design test bench clean
+.PHONY: setup fmus demo paper design test bench sweep clean
 
 setup: $(STAMP)
 
@@ -41,6 +41,12 @@ paper: fmus
 # The loop design alone: margins, Bode and step plots.
 design: fmus
 	$(PY) -m experiments.design --out experiments/out/design
+
+# A parameter sweep or Monte Carlo on a local dask cluster, or on SCHEDULER (README: Sweeps).
+sweep: fmus
+	@test -n "$(SWEEP)" || { echo "usage: make sweep SWEEP=experiments/sweeps/NAME.toml [WORKERS=n] [SCHEDULER=tcp://host:8786] [OUT=dir]"; \
+	  echo "examples: $$(ls experiments/sweeps/*.toml | tr '\n' ' ')"; exit 2; }
+	$(PY) -m experiments.sweep run $(SWEEP) $(if $(WORKERS),--workers $(WORKERS)) $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(OUT),--out $(OUT))
 
 test: fmus
 	$(PY) -m pytest -q

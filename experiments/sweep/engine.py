@@ -44,10 +44,13 @@ def _client(workers: int | None, scheduler: str | None, security: Any):
             yield client
         return
     n = workers or os.cpu_count() or 1
-    # A run's crash is caught in its own process (isolation.py); a worker that still dies (out of
-    # memory) gets its tasks one retry on another worker, not dask's default three.
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+    # A run's crash is caught in its own process (isolation.py). A dask worker that still dies (out
+    # of memory) takes only the run it was running with it: one task per worker at a time
+    # (saturation 1), and that task is retried once elsewhere, then recorded as failed.
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        # dashboard on a free port: another cluster on this machine may hold dask's default 8787
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
             yield client
 
@@ -98,8 +101,12 @@ def run_sweep(sweep: str | Path | Mapping[str, Any] | Sweep, *, workers: int | N
     _write_meta(out, sw, plan)
     todo = [j for j in plan.jobs if table.status(j["key"]) is None
             or (retry_failed and table.status(j["key"]) != "ok")]
-    if todo:
-        _run(todo, plan, table, out, workers, scheduler, security, progress, len(plan.jobs))
+    try:
+        if todo:
+            _run(todo, plan, table, out, workers, scheduler, security, progress, len(plan.jobs))
+    except BaseException:  # Ctrl-C or a lost scheduler: keep what finished, in runs.parquet too
+        table.close()
+        raise
     return table.close()
 
 
