@@ -7,7 +7,7 @@ from typing import Any, ClassVar
 
 from cosim.block import PythonBlock
 
-__all__ = ["AveragingADC"]
+__all__ = ["AveragingADC", "LevellingAngles"]
 
 #: Relative slack when deciding whether a sample instant has been reached (as estimator.blocks).
 _TIME_SLACK = 1e-9
@@ -53,3 +53,27 @@ class AveragingADC(PythonBlock):
             self["y"] = self._sum / self._count
             self._sum, self._count = 0.0, 0
             self._samples += due
+
+
+class LevellingAngles(PythonBlock):
+    r"""Roll and pitch of the frame from a three-axis accelerometer (frame axes, z down).
+
+    Still and level the specific force is :math:`f = (0, 0, -g)`; tilted, :math:`f = -g\,d` with
+    :math:`d` the local-down direction in frame axes, so
+
+    .. math:: \phi = \operatorname{atan2}(-f_2, -f_3), \qquad
+              \theta = \operatorname{atan2}\!\left(f_1, \sqrt{f_2^2 + f_3^2}\right)
+
+    (the ThreeAxisPlatform's ``roll`` and ``pitch`` of the down vector, as the accelerometer sees
+    it). Outputs in radians.
+    """
+
+    inputs: ClassVar[dict[str, float]] = {"f1": 0.0, "f2": 0.0, "f3": -9.80665}
+    outputs: ClassVar[dict[str, float]] = {"roll": 0.0, "pitch": 0.0}
+    parameters: ClassVar[dict[str, Any]] = {}
+    direct_feedthrough: ClassVar[bool] = True
+
+    def step(self, t: float, dt: float) -> None:
+        f1, f2, f3 = self["f1"], self["f2"], self["f3"]
+        self["roll"] = math.atan2(-f2, -f3)
+        self["pitch"] = math.atan2(f1, math.hypot(f2, f3))

@@ -101,21 +101,25 @@ class Design:
                 "rate_limit": self.rate_limit}
 
 
-def linearize(fmu: Path = PITCH_AXIS, *, parameters: dict | None = None) -> control.StateSpace:
-    """The PitchAxis FMU linearized about level from its directional derivatives.
+def linearize(fmu: Path = PITCH_AXIS, *, parameters: dict | None = None, states=_STATES, inputs=("u",),
+              outputs=_OUTPUTS) -> control.StateSpace:
+    """An FMU linearized about its initial state from its directional derivatives (PitchAxis about level by default).
 
     Parameters
     ----------
     fmu : Path
-        The PitchAxis FMU (Model Exchange interface).
+        The FMU (Model Exchange interface, ``providesDirectionalDerivative``).
     parameters : dict, optional
         FMU parameters; default :data:`DESIGN_PARAMETERS`.
+    states, inputs, outputs : sequence of str
+        The states kept (the others are not reachable from ``inputs``, e.g. the accelerometer's
+        bias random walk), the inputs and the outputs, by name.
 
     Returns
     -------
     control.StateSpace
-        States ``i_m, frame.phi, frame.w_rel``; input ``u`` [V]; outputs ``w_gyro`` [rad/s],
-        ``theta_acc``, ``theta`` [rad].
+        By default states ``i_m, frame.phi, frame.w_rel``; input ``u`` [V]; outputs ``w_gyro``
+        [rad/s], ``theta_acc``, ``theta`` [rad].
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Model
@@ -126,7 +130,10 @@ def linearize(fmu: Path = PITCH_AXIS, *, parameters: dict | None = None) -> cont
     md = read_model_description(str(fmu))
     refs = {v.name: v.valueReference for v in md.modelVariables}
     derivs = {d.variable.derivative.name: d.variable.valueReference for d in md.derivatives}
-    unzipdir = tempfile.mkdtemp(prefix="pitch_lin_")
+    unknown = sorted({*states, *inputs, *outputs} - set(refs))
+    if unknown or set(states) - set(derivs):
+        raise StudyError(f"{fmu.name}: no variable or state {', '.join(unknown or sorted(set(states) - set(derivs)))}")
+    unzipdir = tempfile.mkdtemp(prefix="linearize_")
     try:
         extract(str(fmu), unzipdir)
         model = FMU2Model(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.modelExchange.modelIdentifier,
@@ -138,22 +145,23 @@ def linearize(fmu: Path = PITCH_AXIS, *, parameters: dict | None = None) -> cont
         model.enterInitializationMode()
         model.exitInitializationMode()
         model.enterContinuousTimeMode()
-        x_refs = [refs[s] for s in _STATES]
-        dx_refs = [derivs[s] for s in _STATES]
-        y_refs = [refs[o] for o in _OUTPUTS]
+        x_refs = [refs[s] for s in states]
+        dx_refs = [derivs[s] for s in states]
+        u_refs = [refs[u] for u in inputs]
+        y_refs = [refs[o] for o in outputs]
 
         def jac(unknown, known):
             cols = [model.getDirectionalDerivative(unknown, known, list(np.eye(len(known))[j]))
                     for j in range(len(known))]
             return np.array(cols, dtype=float).T
 
-        A, B = jac(dx_refs, x_refs), jac(dx_refs, [refs["u"]])
-        C, D = jac(y_refs, x_refs), jac(y_refs, [refs["u"]])
+        A, B = jac(dx_refs, x_refs), jac(dx_refs, u_refs)
+        C, D = jac(y_refs, x_refs), jac(y_refs, u_refs)
         model.terminate()
         model.freeInstance()
     finally:
         shutil.rmtree(unzipdir, ignore_errors=True)
-    return control.ss(A, B, C, D, inputs=["u"], outputs=list(_OUTPUTS), states=list(_STATES))
+    return control.ss(A, B, C, D, inputs=list(inputs), outputs=list(outputs), states=list(states))
 
 
 def _delay(seconds: float, order: int = 3) -> control.TransferFunction:

@@ -54,6 +54,8 @@ FULL_SEEDS, QUICK_SEEDS = 20, 5
 PAIRS = (("adaptive", "sage_husa"), ("adaptive", "raw"))
 #: Forgetting factors of the sensitivity study (the usual range 0.95–0.99), both filters, and its seeds.
 SENSITIVITY_B = (0.95, 0.97, 0.99)
+#: R̂ ceilings (relative to the model's R) of the levelling sensitivity: 2 is nearly a fixed-R Kalman filter.
+SENSITIVITY_R_MAX = (2.0, 10.0, 100.0)
 SENSITIVITY_SEEDS = 5
 
 
@@ -88,24 +90,27 @@ def summarise(static: pd.DataFrame, closed: dict[str, pd.DataFrame], *, config: 
 
 
 def _sensitivity(sweep, static: pd.DataFrame, closed_base: dict, seeds: list[int]) -> pd.DataFrame:
-    """Both filters over :data:`SENSITIVITY_B`: static 1σ (every seed's record, filtered again) and levelling
-    from −5° (one sweep over ``seeds``)."""
-    rows = [{"experiment": "static", "arm": arm, "b": b, "seed": r["seed"], "value": r[f"sigma_{arm}_b{b:g}"],
-             "diverged": 0.0} for _, r in static.iterrows() for arm in ("sage_husa", "adaptive") for b in SENSITIVITY_B]
-    closed = sweep("experiments.cases:closed_loop_case",
-                   {"experiment": ["dynamic_minus5"], "arm": ["sage_husa", "adaptive"], "b": list(SENSITIVITY_B)},
-                   seeds, closed_base, "sensitivity_closed")
-    rows += [{"experiment": "dynamic_minus5", "arm": r.arm, "b": r.b, "seed": r.seed, "value": r.mse,
-              "diverged": r.diverged} for r in closed.itertuples()]
+    """Both filters over :data:`SENSITIVITY_B` (static 1σ of every seed's record, filtered again; levelling from
+    −5° over ``seeds``) and over :data:`SENSITIVITY_R_MAX` (levelling); ``sweep`` runs one sweep."""
+    filters = ["sage_husa", "adaptive"]
+    rows = [{"experiment": "static", "parameter": "b", "value": b, "arm": arm, "seed": r["seed"],
+             "metric": r[f"sigma_{arm}_b{b:g}"], "diverged": 0.0}
+            for _, r in static.iterrows() for arm in filters for b in SENSITIVITY_B]
+    for parameter, values in (("b", SENSITIVITY_B), ("r_max_relative", SENSITIVITY_R_MAX)):
+        closed = sweep("experiments.cases:closed_loop_case",
+                       {"experiment": ["dynamic_minus5"], "arm": filters, parameter: list(values)},
+                       seeds, closed_base, f"sensitivity_{parameter}")
+        rows += [{"experiment": "dynamic_minus5", "parameter": parameter, "value": r[parameter], "arm": r["arm"],
+                  "seed": r["seed"], "metric": r["mse"], "diverged": r["diverged"]} for _, r in closed.iterrows()]
     return pd.DataFrame(rows)
 
 
 def summarise_sensitivity(table: pd.DataFrame) -> dict:
-    """``{experiment: {arm: {b: interval + diverged count}}}`` of the sensitivity runs."""
+    """``{parameter: {experiment: {arm: {value: interval + diverged count}}}}`` of the sensitivity runs."""
     out: dict = {}
-    for (experiment, arm, b), rows in table.groupby(["experiment", "arm", "b"]):
-        out.setdefault(experiment, {}).setdefault(arm, {})[f"{b:g}"] = {**interval(rows["value"]),
-                                                                         "diverged": int(rows["diverged"].sum())}
+    for (parameter, experiment, arm, value), rows in table.groupby(["parameter", "experiment", "arm", "value"]):
+        out.setdefault(parameter, {}).setdefault(experiment, {}).setdefault(arm, {})[f"{value:g}"] = {
+            **interval(rows["metric"]), "diverged": int(rows["diverged"].sum())}
     return out
 
 
@@ -184,9 +189,9 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     for name in EXPERIMENTS:
         closed[name] = runs[runs["experiment"] == name].reset_index(drop=True)
         closed[name].to_csv(out / f"runs_{name}.csv", index=False)
-    sensitivity.to_csv(out / "runs_sensitivity_b.csv", index=False)
+    sensitivity.to_csv(out / "runs_sensitivity.csv", index=False)
     summary = summarise(static, closed, config=config, seeds=n)
-    summary["sensitivity_b"] = summarise_sensitivity(sensitivity)
+    summary["sensitivity"] = summarise_sensitivity(sensitivity)
     summary["design"] = design_summary(model)
     summary["durations"] = asdict(cfg)
     summary["model"] = model

@@ -200,15 +200,15 @@ def _design(d: dict) -> str:
         "frequency (design_bode.png)."])
 
 
-def _sensitivity(sens: dict) -> str:
-    bs = sorted({b for arms in sens.values() for by_b in arms.values() for b in by_b}, key=float)
-    lines = ["| experiment | filter | " + " | ".join(f"b = {b}" for b in bs) + " |", "|---|---|" + "---|" * len(bs)]
-    for key, arms in sens.items():
-        for arm, by_b in arms.items():
-            cells = []
-            for b in bs:
-                s = by_b[b]
-                cells.append(_ci(s) + (f", {s['diverged']} of {s['n']} diverged" if s["diverged"] else ""))
+def _sensitivity(sens: dict, parameter: str) -> str:
+    by_exp = sens[parameter]
+    values = sorted({v for arms in by_exp.values() for by_v in arms.values() for v in by_v}, key=float)
+    lines = ["| experiment | filter | " + " | ".join(f"{parameter} = {v}" for v in values) + " |",
+             "|---|---|" + "---|" * len(values)]
+    for key, arms in by_exp.items():
+        for arm, by_v in arms.items():
+            cells = [_ci(by_v[v], 5) + (f", {by_v[v]['diverged']} of {by_v[v]['n']} diverged" if by_v[v]["diverged"]
+                                        else "") for v in values]
             lines.append(f"| {TITLES[key]} | {LABELS[arm]} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -244,23 +244,28 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                  f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
                  "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
     lag = summary["design"]["with_filter_lag"]
+    for arm in ("sage_husa", "adaptive"):
+        lost = [k for k in ("dynamic_minus5", "dynamic_plus5", "steady") if summary[k][arm].get("diverged")]
+        if not lost:
+            continue
+        r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in lost]).median()
+        at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
+        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
+        lines.append(
+            f"- **{LABELS[arm]} loses the loop** in " + ", ".join(
+                f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost) + ". "
+            f"The identified model says the signal is a slow drift under white noise, so its steady Kalman gain is "
+            f"small and the estimate lags: the designed position loop with that lag added has a phase margin of "
+            f"{lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above), i.e. it is unstable. "
+            f"The innovations of the lagging estimate raise R̂ at once (median of the largest R̂: {r_hat:.3g} deg², "
+            f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²) and the estimate "
+            f"freezes near its first samples (Figure 7, adaptation.png right). The ceiling is not the cause: with "
+            f"R̂ held within 2 R, nearly a fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs "
+            f"still diverge, and no b of 0.95–0.99 helps (sensitivity tables).")
     for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
         s, runs = summary[key], closed[key]
         metric = "mse" if key != "steady" else "encoder_sigma"
         what = TITLES[key][2:]
-        for arm in ("sage_husa", "adaptive"):
-            if s[arm].get("diverged"):
-                rows = runs[runs["arm"] == arm]
-                at_cap = np.isclose(rows["r_hat_max"].median(), 100 * summary["model_r"], rtol=1e-6)
-                lines.append(
-                    f"- **{LABELS[arm]} loses the loop in {what}** ({s[arm]['diverged']} of {s[arm]['n']} runs). "
-                    f"The identified model says the signal is a slow drift under white noise, so its steady Kalman "
-                    f"gain is small and the estimate lags: the designed position loop with that lag added has a phase "
-                    f"margin of {lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above), "
-                    f"i.e. it is unstable. The innovations of the lagging estimate then raise R̂ "
-                    f"(median of the largest R̂: {rows['r_hat_max'].median():.3g} deg², "
-                    f"{'at' if at_cap else 'below'} the ceiling R_max = 100 R = {100 * summary['model_r']:.3g} deg²), "
-                    f"which lowers the gain further (adaptation.png, right column).")
         raw, ours, sh = (_mean(runs, a, metric) for a in ("raw", "adaptive", "sage_husa"))
         text = (f"- **{what.capitalize()}**: raw {raw:.4f}°, Sage–Husa {sh:.4g}°, ours {ours:.4f}° "
                 f"({_pct(ours, raw)} of raw; paper {_pct(s['adaptive']['paper'], s['raw']['paper'])}).")
@@ -268,9 +273,14 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
             faded = 100 * runs.loc[runs["arm"] == "adaptive", "faded_share"].mean()
             text += (f" Ours keeps the loop because its fading factor acts (λ_k > 1 on {faded:.1f} % of the samples "
                      "here): the correlated innovations of the lag raise the gain instead of R̂.")
-            if ours > raw:
-                text += (" It stays above raw: between the fading episodes the gain falls back to the model's small "
-                         "steady value, and the lag it adds costs more than the white noise it removes.")
+            pr = s["paired"]["adaptive-raw"]
+            if not pr["real"]:
+                text += " Against raw the paired difference is within chance."
+            elif pr["mean"] < 0:
+                text += " It is below raw, beyond chance (paired difference above)."
+            else:
+                text += (" It stays above raw, beyond chance: between the fading episodes the gain falls back to the "
+                         "model's small steady value, and the lag it adds costs more than the white noise it removes.")
                 if key != "steady":
                     text += (" The raw feedback error in a levelling run is mostly the lever arm and the converter's "
                              "lag, which no filter of the accelerometer alone removes.")
@@ -330,9 +340,16 @@ and the nested-loop controller with the designed gains (section Loop design).
 
 {_design(summary['design'])}
 
-## Sensitivity to the forgetting factor b (both filters, same model and R̂ bounds)
+## A fair baseline: sensitivity to b and to the R̂ ceiling (both filters, same model)
 
-{_sensitivity(summary['sensitivity_b'])}
+Forgetting factor b (R̂ ceiling 100 R; the static rows filter every seed's record again, the levelling
+rows are the first {summary['sensitivity']['b']['dynamic_minus5']['adaptive']['0.97']['n']} seeds):
+
+{_sensitivity(summary['sensitivity'], 'b')}
+
+R̂ ceiling R_max / R (b = 0.97); at 2 the Sage–Husa filter is nearly the fixed-R Kalman filter of the model:
+
+{_sensitivity(summary['sensitivity'], 'r_max_relative')}
 
 ## Where and why
 
