@@ -41,6 +41,7 @@ from experiments.cases import filter_start_r
 from experiments.configs import (FIXTURE_GAINS, FULL, QUICK, SAMPLE_RATE, Config, add_adc, close_loop,
                                  load_base_scenario, static_scenario)
 from experiments.run_metrics import DEFINITIONS, steady_metrics, transient_metrics
+from experiments.paper import PAPER as _PAPER
 from experiments.runner import simulate as _simulate
 from experiments.runner import write_json
 
@@ -64,14 +65,10 @@ STATIC_CASES = {"static": {}, "static_ground": GROUND}
 VARIANTS = ("raw", "sage-husa", "adaptive")
 _OFFLINE_FILTER = {"sage-husa": SageHusaFilter, "adaptive": AdaptiveKalmanFilter}
 
-#: The paper's figures (Li et al., Trans. Inst. Meas. Control, doi:10.1177/0142331212457976), degrees.
-PAPER = {
-    "static": {"raw": 0.0195, "sage-husa": 0.0057, "adaptive": 0.0052},
-    "level_from_-5": {"raw": 0.4697, "sage-husa": 0.1792, "adaptive": 0.1647},
-    "level_from_+5": {"raw": 0.5511, "sage-husa": 0.2846, "adaptive": 0.2733},
-    "steady": {"raw": 0.1297, "sage-husa": 0.0852, "adaptive": 0.0669},
-    "runs_test_u": -13.3149,
-}
+#: The paper's figures (:data:`experiments.paper.PAPER`) under this study's keys and arm names.
+PAPER = {key: {arm.replace("_", "-"): v for arm, v in _PAPER[src].items()} for key, src in
+         (("static", "static"), ("level_from_-5", "dynamic_minus5"), ("level_from_+5", "dynamic_plus5"),
+          ("steady", "steady"))} | {"runs_test_u": _PAPER["runs_test_u"]}
 
 
 

@@ -82,7 +82,7 @@ def cluster(workers: int | None = None):
     from distributed import LocalCluster
 
     with LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                      dashboard_address=None, silence_logs=logging.ERROR) as lc:
+                      dashboard_address=":0", silence_logs=logging.ERROR) as lc:
         yield lc.scheduler_address
 
 

@@ -31,7 +31,7 @@ from experiments import cases, configs
 from experiments.configs import ARMS, FULL, QUICK, Config
 from experiments.errors import StudyError
 from experiments.montecarlo import cluster, interval, paired, run_cases
-from experiments.runner import write_json
+from experiments.runner import run_cli, write_json
 
 __all__ = ["PAPER", "EXPERIMENTS", "run", "main", "summarise"]
 
@@ -219,15 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--config", default="bench", choices=configs.CONFIGS,
                         help="bench (the paper's set-up, default) or flight (the simulated aircraft)")
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
-    logging.getLogger("distributed").setLevel(logging.ERROR)  # the cluster's connection chatter
-    try:
-        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers)
-    except StudyError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"report: {args.out / 'report.md'} ({summary['wall_time']:.0f} s)")
-    return 0
+    return run_cli(lambda: run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers), args.out)
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ import pandas as pd  # noqa: E402
 
 from experiments import cases, run_metrics  # noqa: E402
 from experiments.configs import ARMS, NOISE_SEGMENT, noise_scale  # noqa: E402
+from experiments.plotting import adaptation, save, static_pair  # noqa: E402
 from experiments.run_metrics import encoder_attitude  # noqa: E402
 
 __all__ = ["figures", "write_markdown", "LABELS", "COLORS"]
@@ -30,13 +31,6 @@ TITLES = {"static": "1 static, 1σ of the 50 Hz angle", "dynamic_minus5": "2 lev
 _YLIM = 8.0
 
 
-def _save(fig, path: Path, show: bool) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    if show:
-        plt.show()
-    plt.close(fig)
-    return path
 
 
 def _fig_static(out: Path, tr: dict, bench: bool, show: bool) -> list[Path]:
@@ -47,26 +41,21 @@ def _fig_static(out: Path, tr: dict, bench: bool, show: bool) -> list[Path]:
     ax.set(title=f"Figure 4: static accelerometer angle, mean per {1.0 / avg.rate:g} s", xlabel="time [s]",
            ylabel="angle [deg]")
     ax.grid(True)
-    paths = [_save(fig, out / "fig4_static_record.png", show)]
+    paths = [save(fig, out / "fig4_static_record.png", show)]
     fig, ax = plt.subplots(figsize=(9, 3.5))
     ax.plot(t_avg[1:], np.diff(avg.values), ".-", color="tab:purple", lw=0.8, ms=3)
     ax.set(title="Figure 5: the block means after first-order difference", xlabel="time [s]", ylabel="Δ angle [deg]")
     ax.grid(True)
-    paths.append(_save(fig, out / "fig5_static_difference.png", show))
+    paths.append(save(fig, out / "fig5_static_difference.png", show))
     t, raw = tr["time"], tr["raw"]
     fig, (ax, zoom) = plt.subplots(2, 1, figsize=(10, 6.5))
-    for a in (ax, zoom):
-        a.plot(t, raw, color=COLORS["raw"], lw=0.4, label=LABELS["raw"])
-        for arm, res in tr["filters"].items():
-            a.plot(t, res.estimate, color=COLORS[arm], lw=0.8, label=LABELS[arm])
-        a.set_ylabel("angle [deg]")
-        a.grid(True)
+    static_pair(ax, zoom, t, raw, tr["filters"], LABELS, COLORS, truth=None if bench else tr["truth"])
     ax.set_title("Figure 6: static accelerometer angle, raw and filtered"
                  + (f" (noise level steps every {NOISE_SEGMENT:g} s)" if bench else ""))
     ax.legend(loc="upper right", fontsize=8, ncol=3)
     zoom.set_xlim(t[0] + 50.0, t[0] + 70.0)
     zoom.set(xlabel="time [s]", title="zoom, 20 s" + (" across a noise-level change at 60 s" if bench else ""))
-    paths.append(_save(fig, out / "fig6_static_filters.png", show))
+    paths.append(save(fig, out / "fig6_static_filters.png", show))
     return paths
 
 
@@ -82,7 +71,7 @@ def _fig_closed(out: Path, runs: dict, steady: dict, start: float, show: bool) -
         ax.grid(True)
         ax.legend(fontsize=7, ncol=3)
     axes[-1].set_xlabel("time [s]")
-    paths = [_save(fig, out / "fig7_levelling.png", show)]
+    paths = [save(fig, out / "fig7_levelling.png", show)]
     fig, ax = plt.subplots(figsize=(10, 4))
     for arm, df in steady.items():
         ax.plot(df.index, encoder_attitude(df), color=COLORS[arm], lw=0.7, label=LABELS[arm])
@@ -92,38 +81,23 @@ def _fig_closed(out: Path, runs: dict, steady: dict, start: float, show: bool) -
     ax.set_ylim(-min(1.2 * lim, _YLIM), min(1.2 * lim, _YLIM))
     ax.grid(True)
     ax.legend(fontsize=8)
-    paths.append(_save(fig, out / "fig8_steady.png", show))
+    paths.append(save(fig, out / "fig8_steady.png", show))
     return paths
 
 
 def _fig_adaptation(out: Path, tr: dict, runs: dict, bench: bool, show: bool) -> Path:
-    fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex="col")
     t = tr["time"]
-    for arm, res in tr["filters"].items():
-        axes[0, 0].semilogy(t, res.r_hat, color=COLORS[arm], lw=0.6, label=LABELS[arm])
-        axes[1, 0].plot(t, res.b, color=COLORS[arm], lw=0.6, label=LABELS[arm])
-        axes[2, 0].semilogy(t, res.fading, color=COLORS[arm], lw=0.6, label=LABELS[arm])
+    phi0, by_arm = next(iter(runs.items()))
+    fig, axes = adaptation(t, tr["filters"], by_arm, LABELS, COLORS,
+                           ("static record (offline)", f"in the loop, levelling from {phi0:+g}°"))
     if bench:
         profile = np.array([noise_scale(x) ** 2 for x in t])
         axes[0, 0].semilogy(t, profile * np.median(tr["filters"]["sage_husa"].r_hat), "k:", lw=0.8,
                             label="noise-level profile (scaled)")
-    phi0, by_arm = next(iter(runs.items()))
-    for arm, df in by_arm.items():
-        if "sensor.r_hat" in df:
-            axes[0, 1].semilogy(df.index, df["sensor.r_hat"], color=COLORS[arm], lw=0.8, label=LABELS[arm])
-            axes[1, 1].plot(df.index, df["sensor.b_k"], color=COLORS[arm], lw=0.8, label=LABELS[arm])
-            lam = df["sensor.lambda"] if "sensor.lambda" in df else np.ones(len(df))
-            axes[2, 1].semilogy(df.index, lam, color=COLORS[arm], lw=0.8, label=LABELS[arm])
-    axes[0, 0].set_title("static record (offline)")
-    axes[0, 1].set_title(f"in the loop, levelling from {phi0:+g}°")
-    for row, label in enumerate(("R̂_k [deg²]", "forgetting factor b_k", "fading factor λ_k")):
-        axes[row, 0].set_ylabel(label)
     for ax in axes.flat:
         ax.grid(True)
         ax.legend(fontsize=7)
-    for ax in axes[2]:
-        ax.set_xlabel("time [s]")
-    return _save(fig, out / "adaptation.png", show)
+    return save(fig, out / "adaptation.png", show)
 
 
 def figures(out: Path, base: dict, model: dict, static_traces: dict, seed: int, *, show: bool = False) -> list[Path]:

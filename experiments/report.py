@@ -13,6 +13,7 @@ import numpy as np  # noqa: E402
 from statsmodels.tsa.stattools import acf  # noqa: E402
 
 from estimator.adaptive import R_MAX_RELATIVE  # noqa: E402
+from experiments.plotting import adaptation, save, static_pair  # noqa: E402
 
 __all__ = ["plot_all", "write_markdown", "commentary", "table"]
 
@@ -22,13 +23,6 @@ LABELS = {"raw": "raw (50 Hz ADC)", "sage-husa": "Sage–Husa AKF", "adaptive": 
 COLORS = {"raw": "tab:gray", "sage-husa": "tab:blue", "adaptive": "tab:red", "truth": "k"}
 
 
-def _save(fig, path: Path, show: bool) -> Path:
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    if show:
-        plt.show()
-    plt.close(fig)
-    return path
 
 
 STATIC_TITLES = {"static": "in flight", "static_ground": "on the ground (no turbulence, engine vibration)"}
@@ -38,13 +32,7 @@ def plot_static(out: Path, traces: dict, show: bool = False, key: str = "static"
     """The static record ``key``, its block means and both filters' outputs; a 20 s zoom below."""
     t, raw = traces["time"], traces["raw"]
     fig, (ax, zoom) = plt.subplots(2, 1, figsize=(10, 6.5))
-    for a in (ax, zoom):
-        a.plot(t, raw, color=COLORS["raw"], lw=0.4, label=LABELS["raw"])
-        for name, res in traces["filters"].items():
-            a.plot(t, res.estimate, color=COLORS[name], lw=0.7, label=LABELS[name])
-        a.plot(t, traces["truth"], color=COLORS["truth"], lw=0.7, label="true attitude θ")
-        a.set_ylabel("angle [deg]")
-        a.grid(True)
+    static_pair(ax, zoom, t, raw, traces["filters"], LABELS, COLORS, truth=traces["truth"])
     avg = traces["average"]
     ax.step(avg.time + 1.0 / avg.rate, avg.values, where="pre", color="tab:green", lw=1.2,
             label=f"raw, mean per {1.0 / avg.rate:g} s")
@@ -53,7 +41,7 @@ def plot_static(out: Path, traces: dict, show: bool = False, key: str = "static"
     zoom.set_xlim(t[0] + 30.0, t[0] + 50.0)
     zoom.set_xlabel("time [s]")
     zoom.set_title("zoom, 20 s")
-    return _save(fig, out / f"{key}_record.png", show)
+    return save(fig, out / f"{key}_record.png", show)
 
 
 def plot_identification(out: Path, traces: dict, show: bool = False) -> Path:
@@ -73,7 +61,7 @@ def plot_identification(out: Path, traces: dict, show: bool = False) -> Path:
         ax.set_xlabel("lag [samples]")
         ax.grid(True)
     axes[0].set_ylabel("autocorrelation (±1.96/√N)")
-    return _save(fig, out / "identification_acf.png", show)
+    return save(fig, out / "identification_acf.png", show)
 
 
 def plot_transients(out: Path, runs: dict, show: bool = False, title: str = "identified model",
@@ -93,36 +81,18 @@ def plot_transients(out: Path, runs: dict, show: bool = False, title: str = "ide
         ax.grid(True)
         ax.legend(fontsize=7, ncol=3, loc="best")
     axes[-1, 0].set_xlabel("time [s]")
-    return _save(fig, out / name, show)
+    return save(fig, out / name, show)
 
 
 def plot_adaptation(out: Path, traces: dict, runs: dict, show: bool = False) -> Path:
     """R̂_k, b_k and λ_k of both adaptive filters: offline on the in-flight static record and in the −5° loop."""
-    fig, axes = plt.subplots(3, 2, figsize=(12, 8), sharex="col")
-    t = traces["time"]
-    for name, res in traces["filters"].items():
-        axes[0, 0].semilogy(t, res.r_hat, color=COLORS[name], lw=0.6, label=LABELS[name])
-        axes[1, 0].plot(t, res.b, color=COLORS[name], lw=0.6, label=LABELS[name])
-        axes[2, 0].semilogy(t, res.fading, color=COLORS[name], lw=0.6, label=LABELS[name])
     first = next(k for k in runs if k.startswith("level_from"))
-    for name, df in runs[first].items():
-        if "sensor.r_hat" in df:
-            ti = df.index.to_numpy()
-            axes[0, 1].semilogy(ti, df["sensor.r_hat"], color=COLORS[name], lw=0.8, label=LABELS[name])
-            axes[1, 1].plot(ti, df["sensor.b_k"], color=COLORS[name], lw=0.8, label=LABELS[name])
-            lam = df["sensor.lambda"] if "sensor.lambda" in df else np.ones(len(df))
-            axes[2, 1].semilogy(ti, lam, color=COLORS[name], lw=0.8, label=LABELS[name])
-    axes[0, 0].set_title("static record in flight (offline)")
-    axes[0, 1].set_title(f"in the loop, levelling {first[11:]}°")
-    axes[0, 0].set_ylabel("R̂_k [deg²]")
-    axes[1, 0].set_ylabel("forgetting factor b_k")
-    axes[2, 0].set_ylabel("fading factor λ_k")
+    fig, axes = adaptation(traces["time"], traces["filters"], runs[first], LABELS, COLORS,
+                           ("static record in flight (offline)", f"in the loop, levelling {first[11:]}°"))
     for ax in axes.flat:
         ax.grid(True)
         ax.legend(fontsize=8)
-    for ax in axes[2]:
-        ax.set_xlabel("time [s]")
-    return _save(fig, out / "adaptation.png", show)
+    return save(fig, out / "adaptation.png", show)
 
 
 def plot_steady(out: Path, runs: dict, start: float, show: bool = False) -> Path:
@@ -137,7 +107,7 @@ def plot_steady(out: Path, runs: dict, start: float, show: bool = False) -> Path
     ax.set_ylabel("angle [deg]")
     ax.grid(True)
     ax.legend(fontsize=8)
-    return _save(fig, out / "steady_encoder.png", show)
+    return save(fig, out / "steady_encoder.png", show)
 
 
 def plot_all(out: Path, static_traces: dict, runs: dict, config, *, show: bool = False) -> list[Path]:

@@ -4,15 +4,18 @@ from __future__ import annotations
 
 import json
 import logging
+import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 import cosim
+from experiments.errors import StudyError
 
-__all__ = ["simulate", "write_json", "ANGLES"]
+__all__ = ["simulate", "write_json", "run_cli", "ANGLES"]
 
 log = logging.getLogger(__name__)
 
@@ -49,3 +52,19 @@ def write_json(path: Path, data: dict) -> Path:
     path = Path(path)
     path.write_text(json.dumps(data, indent=2, default=_json_default))
     return path
+
+
+def run_cli(study: Callable[[], dict], out: Path) -> int:
+    """A study's command line: quiet logging, run ``study()``, print where its report is; a StudyError is one line, status 2."""
+    logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
+    import distributed  # noqa: F401  (its import sets its loggers' levels from dask's config; quiet them after)
+
+    for name in [n for n in logging.root.manager.loggerDict if n.split(".")[0] in ("distributed", "bokeh", "tornado")]:
+        logging.getLogger(name).setLevel(logging.ERROR)  # the cluster's connection chatter
+    try:
+        summary = study()
+    except StudyError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"report: {Path(out) / 'report.md'} ({summary['wall_time']:.0f} s)")
+    return 0

@@ -28,7 +28,7 @@ from experiments import design, run_metrics
 from experiments.configs import SAMPLE_RATE, load_base_scenario
 from experiments.errors import StudyError
 from experiments.montecarlo import cluster, interval, run_cases
-from experiments.runner import simulate, write_json
+from experiments.runner import run_cli, simulate, write_json
 
 __all__ = ["THREE_AXIS", "SEVERITY", "START_DEG", "axis_gains", "scenario", "turbulence_case", "run", "main"]
 
@@ -211,15 +211,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--duration", type=float, default=30.0, help="run length, s (> 15)")
     parser.add_argument("--workers", type=int, default=None)
     args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.WARNING, format="%(asctime)s %(name)s: %(message)s", datefmt="%H:%M:%S")
-    logging.getLogger("distributed").setLevel(logging.ERROR)
-    try:
-        summary = run(args.out, seeds=args.seeds, duration=args.duration, workers=args.workers)
-    except StudyError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"report: {args.out / 'report.md'} ({summary['wall_time']:.0f} s)")
-    return 0
+    return run_cli(lambda: run(args.out, seeds=args.seeds, duration=args.duration, workers=args.workers), args.out)
 
 
 if __name__ == "__main__":
