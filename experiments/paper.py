@@ -11,6 +11,10 @@ or call :func:`run`. Nothing runs at import. Per seed (the arms of a seed share 
    or filtered angle closes the position loop; RMS of (feedback − θ) over the first 10 s.
 4. **Steady precision** (:func:`experiments.cases.steady_case`): encoder 1σ of the level loop.
 
+Beyond the paper: the filters' sensitivity to b and to the R̂ ceiling, and a POS failure
+(:func:`experiments.cases.pos_failure_case`: POS mode, the POS fails at 10 s, the levelling
+mode takes over through each arm; attitude error through the switch).
+
 The closed-loop cases use the filter model of the first seed's static record, as the paper
 identified its model once. Writes ``report.md``, ``summary.json``, ``runs_*.csv`` (every run) and
 PNG figures like the paper's Figures 4–8.
@@ -26,6 +30,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 import pandas as pd
+from tqdm import tqdm
 
 from experiments import cases, configs
 from experiments.configs import ARMS, FULL, QUICK, Config
@@ -57,6 +62,9 @@ SENSITIVITY_B = (0.95, 0.97, 0.99)
 #: R̂ ceilings (relative to the model's R) of the levelling sensitivity: 2 is nearly a fixed-R Kalman filter.
 SENSITIVITY_R_MAX = (2.0, 10.0, 100.0)
 SENSITIVITY_SEEDS = 5
+#: The POS fails at this time of its run, s (POS mode before, levelling after).
+POS_FAILURE_AT = 10.0
+POS_METRICS = ("error_before", "error_after", "max_after", "bump", "step_change")
 
 
 def static_long(table: pd.DataFrame) -> pd.DataFrame:
@@ -172,7 +180,9 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
     seed_list = list(range(n))
     sweeps = out / "sweeps"
     # seed 0's record here (its traces make the figures, its model is the closed-loop filter model)
-    _, static_traces = cases.static_record(base, seed_list[0])
+    with tqdm(total=1, desc=f"static record, seed {seed_list[0]} (filter model)", disable=not progress) as bar:
+        _, static_traces = cases.static_record(base, seed_list[0])
+        bar.update()
     model = static_traces["model"].to_dict()
     closed_base = {**base, "model": model}
     with cluster(workers) as address:
@@ -184,21 +194,26 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
         runs = sweep("experiments.cases:closed_loop_case", {"experiment": list(EXPERIMENTS), "arm": list(ARMS)},
                      seed_list, closed_base, "closed_loop")
         sensitivity = _sensitivity(sweep, static, closed_base, seed_list[:SENSITIVITY_SEEDS])
+        pos = sweep("experiments.cases:closed_loop_case", {"experiment": ["pos_failure"], "arm": list(ARMS)}, seed_list,
+                    {**closed_base, "pos_failure_at": POS_FAILURE_AT}, "pos_failure")
     static.to_csv(out / "runs_static.csv", index=False)
     closed = {}
     for name in EXPERIMENTS:
         closed[name] = runs[runs["experiment"] == name].reset_index(drop=True)
         closed[name].to_csv(out / f"runs_{name}.csv", index=False)
     sensitivity.to_csv(out / "runs_sensitivity.csv", index=False)
+    pos.to_csv(out / "runs_pos_failure.csv", index=False)
     summary = summarise(static, closed, config=config, seeds=n)
     summary["sensitivity"] = summarise_sensitivity(sensitivity)
+    summary["pos_failure"] = {"at_s": POS_FAILURE_AT, **{arm: {m: interval(pos.loc[pos["arm"] == arm, m]) for m in POS_METRICS}
+                                                         for arm in ARMS}}
     summary["design"] = design_summary(model)
     summary["durations"] = asdict(cfg)
     summary["model"] = model
     if config == "bench":
         summary["bench_accelerometer"] = configs.BENCH_ACCELEROMETER
         summary["noise_profile"] = {"levels": list(configs.NOISE_PROFILE), "segment_s": configs.NOISE_SEGMENT}
-    figures = paper_report.figures(out, base, model, static_traces, seed_list[0], show=show_plot)
+    figures = paper_report.figures(out, base, model, static_traces, seed_list[0], show=show_plot, progress=progress)
     summary["figures"] = [p.name for p in figures]
     summary["wall_time"] = time.perf_counter() - started
     write_json(out / "summary.json", summary)

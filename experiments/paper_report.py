@@ -12,6 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
+from tqdm import tqdm  # noqa: E402
 
 from experiments import cases, run_metrics  # noqa: E402
 from experiments.configs import ARMS, NOISE_SEGMENT, noise_scale  # noqa: E402
@@ -100,14 +101,17 @@ def _fig_adaptation(out: Path, tr: dict, runs: dict, bench: bool, show: bool) ->
     return save(fig, out / "adaptation.png", show)
 
 
-def figures(out: Path, base: dict, model: dict, static_traces: dict, seed: int, *, show: bool = False) -> list[Path]:
+def figures(out: Path, base: dict, model: dict, static_traces: dict, seed: int, *, show: bool = False,
+            progress: bool = True) -> list[Path]:
     """Every figure of the study for ``seed`` (its static traces given, its closed-loop runs re-run)."""
     cfg = cases.durations(base)
-    runs = {phi0: {arm: cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=phi0,
-                                               duration=cfg.levelling_duration) for arm in ARMS}
-            for phi0 in (-5.0, 5.0)}
-    steady = {arm: cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=0.0,
-                                          duration=cfg.steady_duration) for arm in ARMS}
+    todo = [(phi0, arm, cfg.levelling_duration) for phi0 in (-5.0, 5.0) for arm in ARMS]
+    todo += [(0.0, arm, cfg.steady_duration) for arm in ARMS]
+    records = {(phi0, arm): cases.levelling_record({**base, "arm": arm, "model": model}, seed, phi0_deg=phi0,
+                                                   duration=duration)
+               for phi0, arm, duration in tqdm(todo, desc="figures", unit="run", disable=not progress)}
+    runs = {phi0: {arm: records[phi0, arm] for arm in ARMS} for phi0 in (-5.0, 5.0)}
+    steady = {arm: records[0.0, arm] for arm in ARMS}
     bench = base.get("config", "bench") == "bench"
     paths = _fig_static(out, static_traces, bench, show) + _fig_closed(out, runs, steady, cfg.steady_start, show)
     paths.append(_fig_adaptation(out, static_traces, runs, bench, show))
@@ -184,6 +188,17 @@ def _sensitivity(sens: dict, parameter: str) -> str:
             cells = [_ci(by_v[v], 5) + (f", {by_v[v]['diverged']} of {by_v[v]['n']} diverged" if by_v[v]["diverged"]
                                         else "") for v in values]
             lines.append(f"| {TITLES[key]} | {LABELS[arm]} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def _pos_failure(pos: dict) -> str:
+    lines = ["| arm | RMS θ, 5 s before | RMS θ, 10 s after | largest |θ| after | rate-command change across the switch "
+             "[rad/s] | largest change per sample before [rad/s] |", "|---|---|---|---|---|---|"]
+    for arm in ARMS:
+        p = pos[arm]
+        lines.append(f"| {LABELS[arm]} | {_ci(p['error_before'])} | {_ci(p['error_after'])} | {_ci(p['max_after'])} | "
+                     f"{p['bump']['mean']:.2e} [{p['bump']['ci95'][0]:.2e}, {p['bump']['ci95'][1]:.2e}] | "
+                     f"{p['step_change']['mean']:.2e} |")
     return "\n".join(lines)
 
 
@@ -324,6 +339,14 @@ rows are the first {summary['sensitivity']['b']['dynamic_minus5']['adaptive']['0
 R̂ ceiling R_max / R (b = 0.97); at 2 the Sage–Husa filter is nearly the fixed-R Kalman filter of the model:
 
 {_sensitivity(summary['sensitivity'], 'r_max_relative')}
+
+## POS failure (beyond the paper)
+
+POS mode (the POS attitude closes the position loop) until the POS fails at {summary['pos_failure']['at_s']:g} s; a scenario
+event switches the controller to levelling through each arm, with bumpless transfer (the position
+integrator keeps the rate command):
+
+{_pos_failure(summary['pos_failure'])}
 
 ## Where and why
 
