@@ -310,7 +310,8 @@ def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict
 Configuration `{summary['config']}`, {summary['seeds']} seeds (0…{summary['seeds'] - 1}); static records
 {cfg['static_duration']:g} s at 50 Hz (block means per {cfg['average']:g} s), levelling runs
 {cfg['levelling_duration']:g} s, steady runs {cfg['steady_duration']:g} s (statistics from {cfg['steady_start']:g} s);
-wall time {summary['wall_time']:.0f} s. Every number is computed by `experiments/paper.py` from the runs
+wall time {summary['wall_time']:.0f} s (runs already in the sweep tables under `sweeps/` from an earlier run
+in this folder are not repeated). Every number is computed by `experiments/paper.py` from the runs
 tables `runs_*.csv` next to this file; the paper's are from its text. Cells: mean over the seeds and the
 95 % Student-t interval of the mean.
 
