@@ -157,17 +157,21 @@ def _pairs(summary: dict) -> str:
     return "\n".join(lines)
 
 
+def _db(value: float) -> str:
+    return f"{value:.1f} dB" if math.isfinite(value) else "no phase crossover"
+
+
 def _design(d: dict) -> str:
     r, f, g = d["rate_loop"], d["with_filter_lag"], d["gains"]
     t = d["targets"]
     return "\n".join([
         "| loop | asked | crossover | phase margin | gain margin |", "|---|---|---|---|---|",
         f"| rate (gyro → voltage, 1 kHz) | {t['rate_crossover_hz']:g} Hz | {r['crossover_hz']:.3g} Hz | "
-        f"{r['phase_margin_deg']:.1f}° | {r['gain_margin_db']:.1f} dB |",
+        f"{r['phase_margin_deg']:.1f}° | {_db(r['gain_margin_db'])} |",
         f"| position (accelerometer via the 50 Hz converter) | {t['crossover_hz']:g} Hz, PM {t['phase_margin_deg']:g}° | "
-        f"{d['crossover_hz']:.3g} Hz | {d['phase_margin_deg']:.1f}° | {d['gain_margin_db']:.1f} dB |",
+        f"{d['crossover_hz']:.3g} Hz | {d['phase_margin_deg']:.1f}° | {_db(d['gain_margin_db'])} |",
         f"| position, with the identified model's steady Kalman lag | — | {f['crossover_hz']:.3g} Hz | "
-        f"{f['phase_margin_deg']:.1f}° | {f['gain_margin_db']:.1f} dB |",
+        f"{f['phase_margin_deg']:.1f}° | {_db(f['gain_margin_db'])} |",
         "",
         f"Gains (the scenario's): kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
         f"{g['kp_rate']:.4g} V/(rad/s), ki_rate {g['ki_rate']:.4g} V/rad, rate limit {g['rate_limit']:g} rad/s; "
