@@ -217,23 +217,29 @@ def _mean(runs: pd.DataFrame, arm: str, metric: str) -> float:
 def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> str:
     """Where and why the numbers differ from the paper's; every number is computed from the runs."""
     st = summary["static"]
+    bench = summary["config"] == "bench"
+    opening = ("The bench is calibrated to the paper's raw 0.0195°" if bench else
+               "The paper's bench had a raw 1σ of 0.0195°; in flight")
+    remains = ("the bias drift, which the ARIMA model describes as signal" if bench else
+               "mostly the slow horizontal acceleration of the aircraft in turbulence, which the accelerometer "
+               "cannot tell from tilt and the ARIMA model describes as signal")
     lines = [
-        f"- **Static.** {'The bench is calibrated to the paper' if summary['config'] == 'bench' else 'The paper had'}"
-        f"'s raw 0.0195°: over {summary['seeds']} seeds the raw 1σ is {_ci(st['raw'])}. Sage–Husa brings it to {_pct(st['sage_husa']['mean'], st['raw']['mean'])} of raw and "
-        f"ours to {_pct(st['adaptive']['mean'], st['raw']['mean'])} (paper: 29.2 % and 26.7 %). What remains after "
-        f"either filter is the bias drift, which the ARIMA model describes as signal (block means σ "
-        f"{static['average_sigma'].mean():.4f}° on average); how much drift a record holds varies from seed to seed, "
-        f"hence the width of the filtered intervals. Runs test on the block means: U = {st['runs_test_u']['mean']:.1f} "
-        f"on average (paper {st['runs_test_u']['paper']}); orders identified by BIC: "
-        + ", ".join(f"ARIMA{k} × {v}" for k, v in st["identified_orders"].items()) + ".",
+        f"- **Static.** {opening}: over {summary['seeds']} seeds the raw 1σ is {_ci(st['raw'])}. Sage–Husa brings it "
+        f"to {_pct(st['sage_husa']['mean'], st['raw']['mean'])} of raw and ours to "
+        f"{_pct(st['adaptive']['mean'], st['raw']['mean'])} (paper: 29.2 % and 26.7 %). What remains after either "
+        f"filter is {remains} (block means σ {static['average_sigma'].mean():.4f}° on average); how much of it a "
+        f"record holds varies from seed to seed, hence the width of the filtered intervals. Runs test on the block "
+        f"means: U = {st['runs_test_u']['mean']:.1f} on average (paper {st['runs_test_u']['paper']}); orders "
+        f"identified by BIC: " + ", ".join(f"ARIMA{k} × {v}" for k, v in st["identified_orders"].items()) + ".",
     ]
     d = st["paired"]["adaptive-sage_husa"]
     lines.append(f"- **Ours vs Sage–Husa, static.** Paired difference {d['mean']:+.5f}° "
                  f"[{d['ci95'][0]:+.5f}, {d['ci95'][1]:+.5f}]: "
                  + ("ours is lower, and not by chance." if d["real"] and d["mean"] < 0 else
                     "ours is higher, and not by chance." if d["real"] else "no difference beyond chance.")
-                 + f" Our filter lowers b_k on {100 * static['b_lowered_share'].mean():.1f} % of the samples (at each "
-                 f"noise-level step the normalised innovations leave their band) and fades on "
+                 + f" Our filter lowers b_k on {100 * static['b_lowered_share'].mean():.1f} % of the samples"
+                 + (" (at each noise-level step the normalised innovations leave their band)" if bench else "")
+                 + f" and fades on "
                  f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
                  "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
     lag = summary["design"]["with_filter_lag"]
@@ -244,17 +250,20 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
         r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in lost]).median()
         at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
         tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
-        lines.append(
-            f"- **{LABELS[arm]} loses the loop** in " + ", ".join(
-                f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost) + ". "
-            f"The identified model says the signal is a slow drift under white noise, so its steady Kalman gain is "
-            f"small and the estimate lags: the designed position loop with that lag added has a phase margin of "
-            f"{lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above), i.e. it is unstable. "
-            f"The innovations of the lagging estimate raise R̂ at once (median of the largest R̂: {r_hat:.3g} deg², "
-            f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²) and the estimate "
-            f"freezes near its first samples (Figure 7, adaptation.png right). The ceiling is not the cause: with "
-            f"R̂ held within 2 R, nearly a fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs "
-            f"still diverge, and no b of 0.95–0.99 helps (sensitivity tables).")
+        unstable = lag["phase_margin_deg"] < 0
+        text = (f"- **{LABELS[arm]} loses the loop** in " + ", ".join(
+            f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost) + ". "
+            f"The identified model says the signal is slow under white noise, so its steady Kalman gain is small and "
+            f"the estimate lags: the designed position loop with that lag added has a phase margin of "
+            f"{lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above)"
+            + (", i.e. it is unstable. " if unstable else ", stable as a linear loop; what loses it is the adaptation. ")
+            + f"The innovations of the lagging estimate raise R̂ at once (median of the largest R̂: {r_hat:.3g} deg², "
+            f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²), the gain falls "
+            f"and the estimate freezes near its first samples (Figure 7, adaptation.png right). With R̂ held within "
+            f"2 R, nearly a fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge")
+        text += (": the ceiling is not the cause, the model's lag is" if tight["diverged"] == tight["n"] else
+                 ": the growth of R̂ is what loses the loop" if tight["diverged"] == 0 else "")
+        lines.append(text + "; the b of 0.95–0.99 change little (sensitivity tables).")
     for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
         s, runs = summary[key], closed[key]
         metric = "mse" if key != "steady" else "encoder_sigma"
@@ -279,13 +288,19 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                              "lag, which no filter of the accelerometer alone removes.")
         lines.append(text)
     steady_raw = _mean(closed["steady"], "raw", "encoder_sigma")
-    lines.append(f"- **Why the {summary['config']} numbers are not the paper's.** Our platform's parameters (inertia, friction, motor, "
-                 "lever arm) are assumptions (docs/modelica/UsersGuide.md). The raw steady encoder error is "
-                 f"{steady_raw:.4f}° against the paper's 0.1297°: once level, our frame either sticks in its bearing "
-                 "friction or hunts around level in the stick-slip cycle of two integrators against Coulomb friction "
-                 "(Figure 8), depending on the seed; the accelerometer's white noise alone moves it little. The "
-                 "levelling error against θ comes mostly from the accelerometer's lever arm (it reads the frame's "
-                 "angular acceleration) and from the 50 Hz conversion lag, not from its noise.")
+    if bench:
+        why = ("once level, our frame either sticks in its bearing friction or hunts around level in the stick-slip "
+               "cycle of two integrators against Coulomb friction (Figure 8), depending on the seed; the "
+               "accelerometer's white noise alone moves it little. The levelling error against θ comes mostly from "
+               "the accelerometer's lever arm (it reads the frame's angular acceleration) and from the 50 Hz "
+               "conversion lag, not from its noise.")
+    else:
+        why = ("in flight the accelerometer reads the aircraft's horizontal accelerations as tilt and the frame "
+               "follows the base through friction and back EMF, errors the paper's bench did not have and no filter "
+               "of the accelerometer alone removes.")
+    lines.append(f"- **Why the {summary['config']} numbers are not the paper's.** Our platform's parameters (inertia, "
+                 "friction, motor, lever arm) are assumptions (docs/modelica/UsersGuide.md). The raw steady encoder "
+                 f"error is {steady_raw:.4f}° against the paper's 0.1297°: {why}")
     return "\n".join(lines)
 
 

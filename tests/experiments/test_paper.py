@@ -90,7 +90,10 @@ _MODEL = {"order": [3, 1, 1], "ar": [-0.43, -0.34, -0.18], "ma": [-0.58], "sigma
           "mean": 0.0, "rate": 50.0, "bse": {"r": 1e-5}}
 
 
-def test_paper_study_smoke(tmp_path):
+def test_paper_study_smoke(tmp_path, monkeypatch):
+    # one value of each sensitivity (the report reads b = 0.97 and R_max = 2 R) keeps the smoke run short
+    monkeypatch.setattr(paper, "SENSITIVITY_B", (0.97,))
+    monkeypatch.setattr(paper, "SENSITIVITY_R_MAX", (2.0,))
     summary = paper.run(tmp_path, seeds=2, durations=SHORT, workers=2, progress=False)
     on_disk = json.loads((tmp_path / "summary.json").read_text())
     assert on_disk["config"] == "bench" and on_disk["seeds"] == 2
@@ -106,3 +109,4 @@ def test_paper_study_smoke(tmp_path):
     for name in summary["figures"]:
         assert (tmp_path / name).stat().st_size > 10_000
     assert {"fig4_static_record.png", "fig7_levelling.png", "fig8_steady.png"} <= set(summary["figures"])
+    assert on_disk["pos_failure"]["raw"]["error_after"]["n"] == 2
