@@ -111,8 +111,9 @@ def turbulence_case(params: dict, seed: int) -> dict[str, float]:
     duration = float(params.get("duration", 30.0))
     if duration <= SETTLED + 5.0:
         raise StudyError(f"duration must exceed {SETTLED + 5.0:g} s, got {duration:g}")
-    df = simulate(scenario(float(params["W20"]), duration=duration), stop_time=duration, seed=seed,
-                  label=f"three-axis W20 {params['W20']}")
+    sc = scenario(float(params["W20"]), duration=duration)
+    sc["outputs"]["variables"] += ["adc_roll.y", "adc_pitch.y"]
+    df = simulate(sc, stop_time=duration, seed=seed, label=f"three-axis W20 {params['W20']}")
     keep = df.index.to_numpy() >= SETTLED
     out = {}
     for axis in ("roll", "pitch"):
@@ -120,6 +121,10 @@ def turbulence_case(params: dict, seed: int) -> dict[str, float]:
         out[f"{axis}_rms"] = run_metrics.rms(x[keep])
         out[f"{axis}_sigma"] = float(np.std(x[keep]))
         out[f"{axis}_max"] = float(np.max(np.abs(x[keep])))
+        # what the loop's accelerometer angle (the 50 Hz conversion, radians) gets wrong
+        error = np.degrees(df[f"adc_{axis}.y"].to_numpy()[keep]) - x[keep]
+        out[f"{axis}_acc_error_rms"] = run_metrics.rms(error)
+        out[f"{axis}_follows_error"] = float(np.corrcoef(x[keep], -error)[0, 1]) if np.std(error) > 0 else 0.0
     out["base_roll_sigma"] = float(np.std(np.degrees(df["aircraft.phi_b"].to_numpy()[keep])))
     return out
 
@@ -145,7 +150,8 @@ def run(out: Path, *, seeds: int = 5, duration: float = 30.0, workers: int | Non
     for label, w20 in SEVERITY.items():
         rows = table[table["W20"] == w20]
         summary["severity"][label] = {"W20": w20, **{m: interval(rows[m]) for m in
-                                                     ("roll_rms", "pitch_rms", "base_roll_sigma")}}
+                                                     ("roll_rms", "pitch_rms", "base_roll_sigma", "roll_acc_error_rms",
+                                                      "pitch_acc_error_rms", "roll_follows_error")}}
     fig, ax = plt.subplots(figsize=(8, 4))
     x = np.array(list(SEVERITY.values()))
     for axis, color in (("roll", "tab:blue"), ("pitch", "tab:red")):
@@ -168,7 +174,8 @@ def run(out: Path, *, seeds: int = 5, duration: float = 30.0, workers: int | Non
 
 def _write_report(path: Path, summary: dict) -> None:
     rows = "\n".join(
-        f"| {label} | {s['W20']:g} | {_ci(s['base_roll_sigma'])} | {_ci(s['roll_rms'])} | {_ci(s['pitch_rms'])} |"
+        f"| {label} | {s['W20']:g} | {_ci(s['base_roll_sigma'])} | {_ci(s['roll_acc_error_rms'])} | {_ci(s['roll_rms'])} | "
+        f"{s['roll_follows_error']['mean']:.2f} | {_ci(s['pitch_acc_error_rms'])} | {_ci(s['pitch_rms'])} |"
         for label, s in summary["severity"].items())
     g = summary["gains"]
     gains = "\n".join(f"| {axis} | {v['kp_pos']:.3g} | {v['ki_pos']:.3g} | {v['kp_rate']:.3g} | {v['ki_rate']:.3g} | "
@@ -180,8 +187,8 @@ def _write_report(path: Path, summary: dict) -> None:
 statistics from {summary['settled_from']:g} s; raw accelerometer feedback through the 50 Hz converters; wall time
 {summary['wall_time']:.0f} s. Mean and 95 % interval over the seeds (`runs.csv` has every run).
 
-| turbulence | W20 [m/s] | aircraft roll 1σ | frame roll RMS | frame pitch RMS |
-|---|---|---|---|---|
+| turbulence | W20 [m/s] | aircraft roll 1σ | accelerometer roll error RMS | frame roll RMS | corr(frame roll, −error) | accelerometer pitch error RMS | frame pitch RMS |
+|---|---|---|---|---|---|---|---|
 {rows}
 
 Gains (loop design of `experiments/design.py` on each axis of the ThreeAxisPlatform FMU, same targets as the pitch axis):
@@ -190,9 +197,10 @@ Gains (loop design of `experiments/design.py` on each axis of the ThreeAxisPlatf
 |---|---|---|---|---|---|---|---|
 {gains}
 
-In turbulence the accelerometer reads the aircraft's horizontal accelerations as tilt, and the
-low-bandwidth levelling loop cannot reject the base motion that reaches the frame through bearing
-friction and back EMF, so the frame error grows with the severity.
+"Accelerometer error" is the converter's angle (what the loop reads) minus the true angle: in
+turbulence it reads the aircraft's horizontal accelerations as tilt. The levelling loop drives the
+measured angle to zero, so the frame takes on minus that error: the correlation column says how
+much of the frame's roll is that (1 = all of it).
 
 ![three_axis.png](three_axis.png)
 """)
