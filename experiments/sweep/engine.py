@@ -18,6 +18,7 @@ from typing import Any
 
 import pandas as pd
 
+from experiments.sweep.errors import SweepError
 from experiments.sweep.plan import plan_sweep
 from experiments.sweep.shipping import ShipFiles, sha256
 from experiments.sweep.spec import Sweep, load_sweep
@@ -40,7 +41,11 @@ def _client(workers: int | None, scheduler: str | None, security: Any):
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        with Client(scheduler, security=security) as client:
+        try:
+            client = Client(scheduler, security=security)
+        except Exception as exc:  # OSError, TimeoutError, dask's TypeError for tls:// without certificates
+            raise SweepError(f"cannot connect to the dask scheduler at {scheduler}: {type(exc).__name__}: {exc}") from None
+        with client:
             yield client
         return
     n = workers or os.cpu_count() or 1

@@ -59,7 +59,8 @@ class IsolatedRunner:
     def __init__(self) -> None:
         self.proc: subprocess.Popen | None = None
         self._tmp: str | None = None
-        self.runs = 0
+        self._send: Connection | None = None
+        self._recv: Connection | None = None
 
     def _start(self) -> None:
         to_child_r, to_child_w = os.pipe()
@@ -85,9 +86,10 @@ class IsolatedRunner:
 
     def _reap(self) -> str:
         proc, self.proc = self.proc, None
-        for conn in (getattr(self, "_send", None), getattr(self, "_recv", None)):
+        for conn in (self._send, self._recv):
             if conn is not None:
                 conn.close()
+        self._send = self._recv = None
         what = _describe(proc.wait()) if proc is not None else "was not running"
         if self._tmp:
             shutil.rmtree(self._tmp, ignore_errors=True)
@@ -127,18 +129,7 @@ class IsolatedRunner:
             out = self._recv.recv()
         except EOFError:
             raise RunDied(f"the run process died during the run: {self._reap()}") from None
-        self.runs += 1
         return out
-
-    def close(self) -> None:
-        """Stop the child (it also exits by itself when this process goes away)."""
-        if self.proc is not None:
-            self._send.close()
-            try:
-                self.proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                self.proc.kill()
-            self._reap()
 
 
 _local = threading.local()

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.sweep import run_sweep
+from experiments.sweep import SweepError, run_sweep
 from experiments.sweep.table import read_runs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -243,7 +243,7 @@ def test_sweep_on_a_tls_cluster_with_dask_security(tmp_path):
     with LocalCluster(n_workers=1, threads_per_worker=1, protocol="tls://", security=security,
                       dashboard_address=":0") as cluster:
         assert cluster.scheduler_address.startswith("tls://")
-        with pytest.raises(Exception):  # without the certificates the scheduler refuses the client
+        with pytest.raises(SweepError, match="cannot connect to the dask scheduler at tls://"):  # no certificates
             run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "no", progress=False,
                       security=Security())
         df = run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "out", progress=False,
