@@ -57,6 +57,11 @@ def _numeric(series: pd.Series) -> bool:
     return pd.api.types.is_numeric_dtype(series) and not pd.api.types.is_bool_dtype(series)
 
 
+def _levels(df: pd.DataFrame, p: str) -> list:
+    """Values of a parameter: sorted numbers, else in the order of the sweep file (design order)."""
+    return sorted(df[p].unique()) if _numeric(df[p]) else list(dict.fromkeys(df[p]))
+
+
 def _figure(w: float, h: float):
     import matplotlib
 
@@ -74,7 +79,7 @@ def _line_plot(df: pd.DataFrame, params: list[str], metric: str, p: str, path: P
     fig = _figure(6.4, 4.0)
     ax = fig.subplots()
     numeric = _numeric(df[p])
-    levels = sorted(df[p].unique(), key=str) if not numeric else None
+    levels = None if numeric else _levels(df, p)
     for combo, g in (st.groupby(others, sort=True) if groups != [p] else [((), st)]):
         g = g.sort_values(p) if numeric else g.set_index(p).loc[[v for v in levels if v in set(g[p])]].reset_index()
         x = g[p].to_numpy(float) if numeric else np.array([levels.index(v) for v in g[p]])
@@ -99,7 +104,7 @@ def _pair_plot(df: pd.DataFrame, metric: str, a: str, b: str, grid: bool, path: 
     ax = fig.subplots()
     st = point_statistics(df, [a, b], metric)
     if grid:
-        table = st.pivot(index=b, columns=a, values="mean")
+        table = st.pivot(index=b, columns=a, values="mean").reindex(index=_levels(df, b), columns=_levels(df, a))
         im = ax.imshow(table.to_numpy(float), origin="lower", aspect="auto", cmap="viridis")
         ax.set_xticks(range(len(table.columns)), [_fmt(v) for v in table.columns], fontsize=7, rotation=45)
         ax.set_yticks(range(len(table.index)), [_fmt(v) for v in table.index], fontsize=7)
