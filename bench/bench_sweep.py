@@ -109,8 +109,12 @@ def _mid(values: list[float]) -> str:
 
 
 def run() -> dict:
+    import os
+
+    load = [os.getloadavg()[0]]  # the machine is shared: the ratio means little when it is loaded
     with tempfile.TemporaryDirectory(prefix="bench_sweep_") as tmp:
         tp = _throughput(Path(tmp))
+        load.append(os.getloadavg()[0])
         mem = _memory(Path(tmp))
     first, last = (mem[str(n)] for n in MEMORY_RUNS)
     growth = {"worker": last["worker_kib"] / first["worker_kib"] - 1.0}
@@ -119,7 +123,8 @@ def run() -> dict:
     summary = [
         f"example Monte Carlo ({RUNS} runs of 10 s per sweep, median of {REPEATS} interleaved repeats, min-max): "
         f"{_mid(tp['runs_per_min']['1'])} runs/min with 1 worker, {_mid(tp['runs_per_min']['2'])} with 2",
-        f"scaling ratio 2 workers / 1 worker: {_mid(tp['scaling_ratios'])} (target >= 1.8 on 2 cores)",
+        f"scaling ratio 2 workers / 1 worker: {_mid(tp['scaling_ratios'])} (target >= 1.8 on 2 cores; "
+        f"1-min load average {load[0]:.1f} before, {load[1]:.1f} after, on {os.cpu_count()} cores)",
         f"1 worker: a run takes {_mid(tp['run_wall_s'])} s on the worker; the sweep adds {_mid(tp['overhead_s'])} s "
         "per run (dask task, pipe to the run process, metrics, journal)",
         f"one worker's RSS after {MEMORY_RUNS[0]} and {MEMORY_RUNS[1]} runs (1 s each): dask worker "
@@ -128,4 +133,4 @@ def run() -> dict:
            f"({100 * growth['run_process']:+.1f} %)" if "run_process" in growth else ", run process not found")
         + " (target: growth < 10 %)",
     ]
-    return {"throughput": tp, "memory": mem, "growth": growth, "summary": summary}
+    return {"throughput": tp, "memory": mem, "growth": growth, "load_average": load, "summary": summary}
