@@ -194,13 +194,13 @@ def _parse(data: Mapping[str, Any], base: Path, *, name: str, path: Path | None,
         raise SweepError("'samples' applies to method = \"random\" or \"lhs\"; a grid runs every combination", w("samples"))
     if method != "grid" and (not isinstance(samples, int) or isinstance(samples, bool) or samples < 1):
         raise SweepError(f"method = {method!r} needs 'samples = N' (a positive integer), got {samples!r}", w("samples"))
+    if not isinstance(data.get("constants", {}), Mapping):
+        raise SweepError("[constants] must be a table of name = value", w("constants"))
     sw = Sweep(name=name, method=method, samples=samples, path=path, source=source, title=str(data.get("title", name)),
                scenario=Path(os.path.normpath(base / data["scenario"])) if "scenario" in data else None, run=data.get("run"),
                seeds=_seeds(data.get("seeds", 1), w("seeds")), sample_seed=_int(data.get("sample_seed", 0), "sample_seed", w),
                stop_time=_positive(data.get("stop_time"), "stop_time", w), timeout=_positive(data.get("timeout"), "timeout", w),
                timeseries=bool(data.get("timeseries", False)), constants=dict(data.get("constants", {})))
-    if not isinstance(data.get("constants", {}), Mapping):
-        raise SweepError("[constants] must be a table of name = value", w("constants"))
     params = data.get("parameters", {})
     if not isinstance(params, Mapping):
         raise SweepError("[parameters] must be a table of name = [values] or { low, high, num }", w("parameters"))
