@@ -6,6 +6,8 @@ import os
 import signal
 import time
 
+from cosim.block import PythonBlock
+
 
 def quadratic(params: dict, seed: int) -> dict[str, float]:
     """(x - c)^2 with an arm-dependent gain; ``c`` comes from [constants]."""
@@ -35,3 +37,16 @@ def logged(params: dict, seed: int) -> dict[str, float]:
         f.write(f"{params['x']} {seed}\n")
     time.sleep(0.25)
     return {"y": float(params["x"] * 10 + seed)}
+
+
+class Ramp(PythonBlock):
+    """y = rate * t; calls os.abort() in its first step when rate == abort_at (a crashing slave)."""
+
+    outputs = {"y": 0.0}
+    parameters = {"rate": 1.0, "abort_at": -1.0}
+    direct_feedthrough = False
+
+    def step(self, t: float, dt: float) -> None:
+        if self.p["rate"] == self.p["abort_at"]:
+            os.abort()
+        self["y"] = self.p["rate"] * (t + dt)

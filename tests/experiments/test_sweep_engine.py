@@ -96,6 +96,18 @@ def test_a_run_that_raises_aborts_hangs_or_kills_its_worker_is_recorded_and_the_
     assert df.loc[4, "status"] == "failed" and "KilledWorker" in df.loc[4, "error"]
 
 
+def test_a_slave_that_aborts_fails_its_run_only(tmp_path, cluster):
+    scenario = tmp_path / "ramp.toml"
+    scenario.write_text(f'[experiment]\nstop_time = 1.0\nstep_size = 0.01\n[slaves.ramp]\nblock = "{STUDIES}.Ramp"\n'
+                        '[slaves.ramp.parameters]\nabort_at = 2.0\n[outputs]\nvariables = ["ramp.y"]\n')
+    sweep = {"scenario": str(scenario), "parameters": {"ramp.rate": [1.0, 2.0, 3.0]},
+             "metrics": {"y_end": {"function": "final", "variable": "ramp.y"}}}
+    df = run_sweep(sweep, scheduler=cluster, out=tmp_path / "out", progress=False).set_index("ramp.rate")
+    assert df["status"].tolist() == ["ok", "failed", "ok"]
+    assert "killed by SIGABRT" in df.loc[2.0, "error"]
+    assert df.loc[1.0, "y_end"] == pytest.approx(1.0, rel=1e-12) and df.loc[3.0, "y_end"] == pytest.approx(3.0, rel=1e-12)
+
+
 def test_killed_sweep_resumes_with_only_the_missing_runs(tmp_path, cluster):
     log = tmp_path / "calls.log"
     sweep_file = tmp_path / "logged.toml"
