@@ -40,15 +40,48 @@ def _rss_kib(pid: int | str) -> int:
     raise RuntimeError(f"no VmRSS for pid {pid}")
 
 
-def _worker_memory() -> dict:
-    """On a worker: its own RSS and that of its run process (its child running experiments.sweep)."""
+def _run_processes() -> list[str]:
+    """On a worker: the pids of its run processes (its children running experiments.sweep.isolation)."""
     import os
 
     children = []
     for task in Path(f"/proc/{os.getpid()}/task").iterdir():
         children += (task / "children").read_text().split()
-    runs = [c for c in children if b"experiments.sweep.isolation" in Path(f"/proc/{c}/cmdline").read_bytes()]
-    return {"worker_kib": _rss_kib(os.getpid()), "run_process_kib": [_rss_kib(c) for c in runs]}
+    return [c for c in children if b"experiments.sweep.isolation" in Path(f"/proc/{c}/cmdline").read_bytes()]
+
+
+def _cpu_s(pid: int | str) -> float:
+    """User + system CPU seconds of a live process."""
+    import os
+
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _worker_memory() -> dict:
+    """On a worker: its own RSS and that of its run process."""
+    import os
+
+    return {"worker_kib": _rss_kib(os.getpid()), "run_process_kib": [_rss_kib(c) for c in _run_processes()]}
+
+
+def _worker_cpu() -> dict:
+    """On a worker: CPU seconds of the worker process and of its run processes."""
+    import os
+
+    return {"worker": _cpu_s(os.getpid()), "runs": sum(_cpu_s(c) for c in _run_processes())}
+
+
+def _cpu(cluster) -> dict:
+    """CPU seconds so far of this process (client and LocalCluster scheduler), the workers and the run processes."""
+    from distributed import Client
+
+    with Client(cluster) as client:
+        per_worker = client.run(_worker_cpu).values()
+    import os
+
+    return {"client_scheduler": _cpu_s(os.getpid()), "workers": sum(w["worker"] for w in per_worker),
+            "runs": sum(w["runs"] for w in per_worker)}
 
 
 def _throughput(tmp: Path) -> dict:
@@ -60,6 +93,7 @@ def _throughput(tmp: Path) -> dict:
                 for n in (1, 2)}
     rates: dict[int, list[float]] = {1: [], 2: []}
     run_wall: list[float] = []  # one run's own time on its worker (1 worker)
+    cpu: list[dict] = []  # CPU seconds per run by process kind (1 worker)
     seed = 1
     try:
         for n, cluster in clusters.items():  # warm-up: start every worker's run process
@@ -68,6 +102,7 @@ def _throughput(tmp: Path) -> dict:
             seed += 2 * n
         for r in range(REPEATS):
             for n, cluster in clusters.items():
+                before = _cpu(cluster) if n == 1 else None
                 t0 = time.perf_counter()
                 df = run_sweep(_sweep(list(range(seed, seed + RUNS))), scheduler=cluster.scheduler_address,
                                out=tmp / f"rep{r}_{n}", progress=False)
@@ -76,6 +111,8 @@ def _throughput(tmp: Path) -> dict:
                 rates[n].append(RUNS / elapsed * 60.0)
                 if n == 1:
                     run_wall.append(float(df["wall_s"].median()))
+                    after = _cpu(cluster)
+                    cpu.append({k: (after[k] - before[k]) / RUNS for k in after})
                 seed += RUNS
     finally:
         for c in clusters.values():
@@ -83,7 +120,7 @@ def _throughput(tmp: Path) -> dict:
     ratios = [b / a for a, b in zip(rates[1], rates[2])]
     overhead = [60.0 / r - w for r, w in zip(rates[1], run_wall)]
     return {"runs": RUNS, "repeats": REPEATS, "runs_per_min": {str(n): v for n, v in rates.items()},
-            "scaling_ratios": ratios, "run_wall_s": run_wall, "overhead_s": overhead}
+            "scaling_ratios": ratios, "run_wall_s": run_wall, "overhead_s": overhead, "cpu_per_run_s": cpu}
 
 
 def _memory(tmp: Path) -> dict:
@@ -127,6 +164,9 @@ def run() -> dict:
         f"1-min load average {load[0]:.1f} before, {load[1]:.1f} after, on {os.cpu_count()} cores)",
         f"1 worker: a run takes {_mid(tp['run_wall_s'])} s on the worker; the sweep adds {_mid(tp['overhead_s'])} s "
         "per run (dask task, pipe to the run process, metrics, journal)",
+        "CPU seconds per run (1 worker): run process {}, dask worker {}, client + scheduler {}: the engine's "
+        "share of the CPU is what limits scaling on idle cores".format(
+            *(_mid([c[k] for c in tp["cpu_per_run_s"]]) for k in ("runs", "workers", "client_scheduler"))),
         f"one worker's RSS after {MEMORY_RUNS[0]} and {MEMORY_RUNS[1]} runs (1 s each): dask worker "
         f"{first['worker_kib'] / 1024:.1f} -> {last['worker_kib'] / 1024:.1f} MiB ({100 * growth['worker']:+.1f} %)"
         + (f", run process {first['run_process_kib'][0] / 1024:.1f} -> {last['run_process_kib'][0] / 1024:.1f} MiB "
