@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from experiments.sweep import run_sweep
+from experiments.sweep import SweepError, run_sweep
 from experiments.sweep.table import read_runs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,6 +94,18 @@ def test_a_run_that_raises_aborts_hangs_or_kills_its_worker_is_recorded_and_the_
     assert df.loc[2, "status"] == "failed" and "died during the run: killed by SIGABRT" in df.loc[2, "error"]
     assert df.loc[3, "status"] == "timeout" and "3 s" in df.loc[3, "error"]
     assert df.loc[4, "status"] == "failed" and "KilledWorker" in df.loc[4, "error"]
+
+
+def test_a_slave_that_aborts_fails_its_run_only(tmp_path, cluster):
+    scenario = tmp_path / "ramp.toml"
+    scenario.write_text(f'[experiment]\nstop_time = 1.0\nstep_size = 0.01\n[slaves.ramp]\nblock = "{STUDIES}.Ramp"\n'
+                        '[slaves.ramp.parameters]\nabort_at = 2.0\n[outputs]\nvariables = ["ramp.y"]\n')
+    sweep = {"scenario": str(scenario), "parameters": {"ramp.rate": [1.0, 2.0, 3.0]},
+             "metrics": {"y_end": {"function": "final", "variable": "ramp.y"}}}
+    df = run_sweep(sweep, scheduler=cluster, out=tmp_path / "out", progress=False).set_index("ramp.rate")
+    assert df["status"].tolist() == ["ok", "failed", "ok"]
+    assert "killed by SIGABRT" in df.loc[2.0, "error"]
+    assert df.loc[1.0, "y_end"] == pytest.approx(1.0, rel=1e-12) and df.loc[3.0, "y_end"] == pytest.approx(3.0, rel=1e-12)
 
 
 def test_killed_sweep_resumes_with_only_the_missing_runs(tmp_path, cluster):
@@ -243,7 +255,7 @@ def test_sweep_on_a_tls_cluster_with_dask_security(tmp_path):
     with LocalCluster(n_workers=1, threads_per_worker=1, protocol="tls://", security=security,
                       dashboard_address=":0") as cluster:
         assert cluster.scheduler_address.startswith("tls://")
-        with pytest.raises(Exception):  # without the certificates the scheduler refuses the client
+        with pytest.raises(SweepError, match="cannot connect to the dask scheduler at tls://"):  # no certificates
             run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "no", progress=False,
                       security=Security())
         df = run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "out", progress=False,
