@@ -37,3 +37,15 @@ def fmu_dir(tmp_path_factory):
     for name in ("Mass1", "Mass2Coupling", "TwoMasses"):
         built[name + "3"] = fmus.build([MODELS / f"{name}.mo"], name, out / "fmi3", fmi_version=3)
     return built
+
+
+@pytest.fixture(scope="session")
+def cfmus(tmp_path_factory):
+    """The C test FMUs (bouncing ball, stair, feedthrough), FMI 2 and 3, built once with gcc.
+
+    Keys ``"BouncingBall"`` (FMI 2) and ``"BouncingBall3"`` (FMI 3), and so on.
+    """
+    from . import cfmu
+
+    out = tmp_path_factory.mktemp("cfmus")
+    return {path.stem: path for m in cfmu.MODELS.values() for path in (cfmu.build(m, v, out) for v in (2, 3))}
