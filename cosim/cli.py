@@ -87,5 +87,8 @@ def main(argv: list[str] | None = None) -> int:
         return 1
     files = _write(result, out, args.format, plot, stem)
     print(result.statistics.summary())
+    if result.status == "terminated":
+        print(f"note: slave {result.info['terminated_by']!r} asked to terminate at t = "
+              f"{result.info['termination_time']:.9g} s; the run ended there (last row at t = {result.time[-1]:.9g} s)")
     print("wrote " + ", ".join(map(str, files)))
     return 0

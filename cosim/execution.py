@@ -121,7 +121,10 @@ class Execution:
             k = self._loop(stats)
             if alg.stop_requested:
                 status = "terminated"
-                log.info("slave %r asked to stop at t = %s", alg.stop_requested, format_seconds(self.start_ns + k * sysm.step_ns))
+                who = sysm.by_name[alg.stop_requested]
+                at = who.stopped_at if who.stopped_at is not None else (self.start_ns + k * sysm.step_ns) / 1e9
+                self.info.update(terminated_by=who.name, termination_time=at)
+                log.info("slave %r asked to stop at t = %.9g s", who.name, at)
         except SlaveError as exc:
             status, error = "failed", exc
             log.error("run stopped: %s", exc)

@@ -43,6 +43,10 @@ class Slave(ABC):
     #: (Model Exchange FMUs); the algorithm then tells it how per input.
     interpolates_inputs: bool = False
 
+    #: Time (s) at which the slave asked the simulation to stop, set when :meth:`do_step`
+    #: returns False (it may lie inside the step, e.g. an FMU terminating at an event).
+    stopped_at: float | None = None
+
     def __init__(self, name: str) -> None:
         self.name = name
 

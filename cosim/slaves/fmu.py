@@ -207,8 +207,10 @@ class FmuSlave(Slave):
         extract(str(self.path), unzipdir=self._unzip)
         return self._unzip
 
-    def _instantiate(self, cls, kind: str) -> None:
-        """Create and instantiate the fmpy object; set up fast function pointers."""
+    def _instantiate(self, cls, kind: str, **fmi3_options: Any) -> None:
+        """Create and instantiate the fmpy object; set up fast function pointers.
+
+        ``fmi3_options`` go to fmpy's FMI 3 ``instantiate`` (e.g. ``earlyReturnAllowed``)."""
         unzip = self._extract()
         guid = self.md.guid
         self.fmu = cls(guid=guid, unzipDirectory=unzip, modelIdentifier=self._model_identifier(kind), instanceName=self.name)
@@ -217,7 +219,7 @@ class FmuSlave(Slave):
                 cb = self._callbacks = _fmi2_callbacks(self)
                 self.fmu.instantiate(callbacks=cb, loggingOn=self.debug_logging)
             else:
-                self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3)
+                self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3, **fmi3_options)
         except Exception as exc:
             raise self._error(f"instantiation failed: {exc}", "instantiate") from exc
         self._c = self.fmu.component

@@ -1,4 +1,16 @@
-"""An FMU in Co-Simulation: the FMU integrates itself; inputs are held over each step."""
+"""An FMU in Co-Simulation: the FMU integrates itself over each step.
+
+Termination: an FMI 2 FMU that returns ``fmi2Discard`` and then reports
+``fmi2GetBooleanStatus(fmi2Terminated)`` asked to stop; an FMI 3 FMU sets
+``terminateSimulation``. Either ends the slave at the FMU's last successful time (its
+``fmi2LastSuccessfulTime`` or ``lastSuccessfulTime``): :meth:`do_step` returns False and
+:attr:`stopped_at` holds that time. A Discard without termination is an error.
+
+FMI 3 early return: an FMU that can handle a variable communication step is instantiated with
+``earlyReturnAllowed``; when it returns early (at an event inside the step) the slave completes
+the communication step with further ``fmi3DoStep`` calls from the time it stopped at, so the
+master's grid is unchanged.
+"""
 
 from __future__ import annotations
 
@@ -10,6 +22,9 @@ from cosim.slaves.fmu import STATUS, FmuSlave
 __all__ = ["CoSimulationSlave"]
 
 log = logging.getLogger(__name__)
+
+#: early returns allowed in one communication step before the slave gives up
+MAX_EARLY_RETURNS = 10000
 
 
 class CoSimulationSlave(FmuSlave):
@@ -26,9 +41,13 @@ class CoSimulationSlave(FmuSlave):
         from fmpy.fmi3 import FMU3Slave
 
         self._time = start_ns / 1e9
-        self._instantiate(FMU2Slave if self.fmi_version == 2 else FMU3Slave, "cs")
+        self.stopped_at = None
+        self._variable_step = bool(self.md.coSimulation.canHandleVariableCommunicationStepSize)
         if self.fmi_version == 2:
+            self._instantiate(FMU2Slave, "cs")
             self._call("setupExperiment", self.tolerance, start_ns / 1e9, stop_ns / 1e9)
+        else:
+            self._instantiate(FMU3Slave, "cs", earlyReturnAllowed=self._variable_step)
         self._apply_start_values()
         self._start, self._stop = start_ns / 1e9, stop_ns / 1e9
         dll = self.fmu.dll
@@ -42,21 +61,41 @@ class CoSimulationSlave(FmuSlave):
     def initialize(self) -> None:
         self._enter_and_exit_initialization(self.tolerance)
 
+    def _stop_at(self, t: float) -> bool:
+        self.stopped_at = self._time = t
+        log.info("%s asked to terminate at t = %.9g s", self.name, t)
+        return False
+
     def do_step(self, t_ns: int, dt_ns: int) -> bool:
-        t = t_ns / 1e9
+        t, h = t_ns / 1e9, dt_ns / 1e9
         self._time = t
+        if self.stopped_at is not None:
+            return False
         if self.fmi_version == 2:
-            status = self._do_step_fn(self._c, t, dt_ns / 1e9, 1)
+            status = self._do_step_fn(self._c, t, h, 1)
+            if status == 2:  # fmi2Discard: the FMU may have asked to terminate
+                from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+                if self._call("getBooleanStatus", fmi2Terminated):
+                    try:
+                        last = self._call("getRealStatus", fmi2LastSuccessfulTime)
+                    except Exception:  # optional in FMI 2; the step's start is then the best we know
+                        last = t
+                    return self._stop_at(last)
             if status > 1:
                 raise self._error(f"fmi2DoStep returned fmi2{STATUS[status]}", "fmi2DoStep", status)
             return True
-        status = self._do_step_fn(self._c, t, dt_ns / 1e9, True, *self._flag_refs)
-        if status > 1:
-            raise self._error(f"fmi3DoStep returned fmi3{STATUS[status]}", "fmi3DoStep", status)
-        event, terminate, early = self._flags[0].value, self._flags[1].value, self._flags[2].value
-        if early:
-            raise self._error(f"fmi3DoStep returned early at t = {self._flags[3].value}", "fmi3DoStep", status)
-        if event:
-            # eventModeUsed is False, so the FMU handles its events inside doStep
-            log.debug("%s: event handled inside fmi3DoStep at %s", self.name, t)
-        return not terminate
+        t_end = t + h
+        for _ in range(MAX_EARLY_RETURNS):
+            status = self._do_step_fn(self._c, t, t_end - t, True, *self._flag_refs)
+            if status > 1:
+                raise self._error(f"fmi3DoStep returned fmi3{STATUS[status]}", "fmi3DoStep", status)
+            terminate, early, last = self._flags[1].value, self._flags[2].value, self._flags[3].value
+            if terminate:
+                return self._stop_at(last)
+            if not early or last >= t_end:
+                return True
+            if last <= t:
+                raise self._error(f"fmi3DoStep returned early at t = {last:.17g} without progress", "fmi3DoStep", status)
+            t = self._time = last
+        raise self._error(f"more than {MAX_EARLY_RETURNS} early returns in one step", "fmi3DoStep")

@@ -1,8 +1,7 @@
-"""An FMU in Model Exchange, integrated by the master with an error-controlled solver.
+"""An FMU in Model Exchange, integrated by the master, with FMI events.
 
-The master owns the integration (scipy ``solve_ivp``: LSODA, RK45, DOP853, Radau, BDF) and
-therefore sees inputs *inside* its steps. For each connected continuous input the
-algorithm chooses (see :meth:`cosim.system.System.interpolation_mode`):
+The master owns the integration and therefore sees inputs *inside* its steps. For each
+connected continuous input the algorithm chooses (see :meth:`cosim.system.System.interpolation_mode`):
 
 ``interpolate``
     the source stepped before this slave, so the value set before the step belongs to the
@@ -14,11 +13,22 @@ algorithm chooses (see :meth:`cosim.system.System.interpolation_mode`):
     discrete inputs (a controller's zero-order hold) and inputs set by events.
 
 With either linear rule the coupling error is second order in the step (first order with
-hold, as in Co-Simulation). The solver is restarted at each communication point (the input
-polynomial changes there) but keeps its last step size, so it does not start from scratch.
-Time events (``nextEventTime``) end integration segments; state events are located with
-the FMU's event indicators as ``solve_ivp`` terminal events; ``completedIntegratorStep`` is
-called once per communication step.
+hold, as in Co-Simulation).
+
+Integrators (:mod:`cosim.slaves.integrators`): CVode by default, which keeps its history across
+communication steps (inputs that jump at a communication point are a discontinuity of the
+right-hand side it steps over under error control); or a scipy method restarted at every
+communication step and after every event.
+
+Events, as FMI 2 and 3 define them: time events end an integration segment at
+``nextEventTime``; state events are located on the event indicators (CVode's root finding, or
+:func:`~cosim.slaves.integrators.locate_event` for scipy); step events come from
+``completedIntegratorStep`` (called once per communication step when the FMU needs it). Each
+event is handled by the event iteration (``newDiscreteStates``/``updateDiscreteStates`` until no
+new discrete states are needed), after which the states are read back and the integrator
+restarts. ``terminateSimulation`` stops the slave at the event time: :meth:`do_step` returns
+False and :attr:`stopped_at` holds that time; the FMU then holds its post-event values (which
+the recorder writes at the end of the communication step).
 """
 
 from __future__ import annotations
@@ -32,12 +42,15 @@ import numpy as np
 
 from cosim.errors import ScenarioError
 from cosim.slaves.fmu import STATUS, FmuSlave
+from cosim.slaves.integrators import SCIPY_METHODS, CVodeIntegrator, IntegratorError, ScipyIntegrator
 
 __all__ = ["ModelExchangeSlave"]
 
 log = logging.getLogger(__name__)
 
-_METHODS = ("LSODA", "RK45", "RK23", "DOP853", "Radau", "BDF")
+_METHODS = ("CVode", *SCIPY_METHODS)
+#: events allowed inside one communication step before the slave gives up (a Zeno model)
+MAX_EVENTS_PER_STEP = 10000
 
 
 class ModelExchangeSlave(FmuSlave):
@@ -48,9 +61,9 @@ class ModelExchangeSlave(FmuSlave):
     name, path, start_values, tolerance, debug_logging
         As for :class:`~cosim.slaves.fmu.FmuSlave`.
     solver : mapping, optional
-        ``method`` (default ``"LSODA"``), ``rtol`` (default: ``tolerance``, else the FMU's
-        default experiment tolerance, else 1e-6), ``atol`` (default ``rtol * 1e-3``),
-        ``max_step`` (s, default unlimited).
+        ``method`` (default ``"CVode"``; or one of LSODA, RK45, RK23, DOP853, Radau, BDF),
+        ``rtol`` (default: ``tolerance``, else the FMU's default experiment tolerance, else
+        1e-6), ``atol`` (default ``rtol * 1e-3``), ``max_step`` (s, default unlimited).
     """
 
     interface = "me"
@@ -63,7 +76,7 @@ class ModelExchangeSlave(FmuSlave):
         if unknown:
             raise ScenarioError(f"slave {name!r}: unknown solver option(s) {', '.join(sorted(unknown))}; "
                                 "valid: method, rtol, atol, max_step")
-        self.method = opts.get("method", "LSODA")
+        self.method = opts.get("method", "CVode")
         if self.method not in _METHODS:
             raise ScenarioError(f"slave {name!r}: solver method {self.method!r} is not one of {', '.join(_METHODS)}")
         de = self.default_experiment() or {}
@@ -75,7 +88,11 @@ class ModelExchangeSlave(FmuSlave):
         self._mode = ["hold"] * len(self._inputs)
         self.nx = len(self.md.derivatives)
         self.nz = int(self.md.numberOfEventIndicators or 0)
+        me = self.md.modelExchange
+        self._needs_completed_step = bool(me is not None and me.needsCompletedIntegratorStep)
         self.function_evaluations = 0
+        self.events = 0
+        self._integrator = None
 
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
@@ -94,48 +111,71 @@ class ModelExchangeSlave(FmuSlave):
         self._apply_start_values()
         n = max(self.nx, 1)
         self._x_c = (ctypes.c_double * n)()
-        self._dx_c = (ctypes.c_double * n)()
-        self._z_c = (ctypes.c_double * max(self.nz, 1))()
         self._x = np.ctypeslib.as_array(self._x_c)[: self.nx]
-        self._dx = np.ctypeslib.as_array(self._dx_c)[: self.nx]
-        self._z = np.ctypeslib.as_array(self._z_c)[: self.nz]
-        dll = self.fmu.dll
-        v = self.fmi_version
-        self._set_time = dll.fmi2SetTime if v == 2 else dll.fmi3SetTime
-        self._set_states = dll.fmi2SetContinuousStates if v == 2 else dll.fmi3SetContinuousStates
-        self._get_states = dll.fmi2GetContinuousStates if v == 2 else dll.fmi3GetContinuousStates
-        self._get_der = dll.fmi2GetDerivatives if v == 2 else dll.fmi3GetContinuousStateDerivatives
-        self._get_ind = dll.fmi2GetEventIndicators if v == 2 else dll.fmi3GetEventIndicators
-        ni = len(self._inputs)
+        # the model functions once more, with raw pointers for the integrators' callbacks
+        dll, v, vp, sz = self.fmu.dll, self.fmi_version, ctypes.c_void_p, ctypes.c_size_t
+        st = ctypes.c_int
+
+        def raw(name2: str, name3: str, *args):
+            return ctypes.CFUNCTYPE(st, vp, *args)((name2 if v == 2 else name3, dll))
+
+        self._set_time = raw("fmi2SetTime", "fmi3SetTime", ctypes.c_double)
+        self._set_states = raw("fmi2SetContinuousStates", "fmi3SetContinuousStates", vp, sz)
+        self._get_states = raw("fmi2GetContinuousStates", "fmi3GetContinuousStates", vp, sz)
+        self._get_der = raw("fmi2GetDerivatives", "fmi3GetContinuousStateDerivatives", vp, sz)
+        self._get_ind = raw("fmi2GetEventIndicators", "fmi3GetEventIndicators", vp, sz)
         self._u_latest = np.array([float(self.variables[n].start or 0.0) for n in self._inputs])
         self._u_before = self._u_latest.copy()
-        self._h_in = super().real_handle(self._inputs) if ni else None
-        self._first_step: float | None = None
+        self._h_in = super().real_handle(self._inputs) if self._inputs else None
+        self._h_ramp = None
         self._dt_prev: float | None = None
         self._next_event: float | None = None
+        self._terminated = False
+        self.stopped_at = None
 
     def initialize(self) -> None:
         self._enter_and_exit_initialization(self.rtol)
-        self._event_iteration()
-        self._check(self._get_states(self._c, self._x_c, self.nx), "GetContinuousStates")
-        self._state = self._x.copy()
+        if self._event_iteration():
+            self._terminated = True
+            self.stopped_at = self._start
+            log.info("%s asked to terminate in its initial event iteration", self.name)
+            return
+        self._call("enterContinuousTimeMode")
+        self._read_states()
         self._t = self._start
+        self._integrator = self._make_integrator(self._start, self._x.copy())
+        self._integrator.reset(self._start, self._x.copy())
 
-    def _event_iteration(self) -> None:
-        """Event mode → update discrete states until converged → continuous-time mode."""
+    def _make_integrator(self, t0: float, x0: np.ndarray):
+        if self.method == "CVode":
+            return CVodeIntegrator(self._rhs, self._indicators, self.nx, self.nz, t0, x0, rtol=self.rtol,
+                                   atol=self.atol, max_step=self.max_step)
+        return ScipyIntegrator(self.method, self._rhs, self._indicators, self.nx, self.nz, rtol=self.rtol,
+                               atol=self.atol, max_step=self.max_step)
+
+    def terminate(self) -> None:
+        if self._integrator is not None and hasattr(self._integrator, "close"):
+            self._integrator.close()
+        self._integrator = None
+        super().terminate()
+
+    def _event_iteration(self) -> bool:
+        """Update discrete states until converged; returns True when the FMU asks to terminate."""
+        update = "newDiscreteStates" if self.fmi_version == 2 else "updateDiscreteStates"
         for _ in range(1000):
-            if self.fmi_version == 2:
-                need, terminate, _, _, defined, t_next = self._call("newDiscreteStates")
-            else:
-                need, terminate, _, _, defined, t_next = self._call("updateDiscreteStates")
+            need, terminate, _, _, defined, t_next = self._call(update)
             if terminate:
-                self._terminate_requested = True
+                return True
             if not need:
                 break
         else:
-            raise self._error("event iteration did not converge in 1000 iterations")
-        self._next_event = t_next if defined else None
-        self._call("enterContinuousTimeMode")
+            raise self._error("event iteration did not converge in 1000 iterations (newDiscreteStatesNeeded stays true)")
+        self._next_event = float(t_next) if defined else None
+        return False
+
+    def _read_states(self) -> None:
+        if self.nx:
+            self._check(self._get_states(self._c, self._x_c, self.nx), "GetContinuousStates")
 
     def _check(self, status: int, function: str) -> None:
         if status > 1:
@@ -167,6 +207,9 @@ class ModelExchangeSlave(FmuSlave):
         i = self._input_index.get(name)
         if i is not None and self._initialized:
             self._u_latest[i] = self._u_before[i] = float(value)
+        elif self._integrator is not None:
+            # a tunable parameter changes the right-hand side: restart the integrator there
+            self._restart = True
 
     # --- integration ------------------------------------------------------------------------
     def _input_polynomial(self, t0: float, dt: float) -> None:
@@ -180,88 +223,108 @@ class ModelExchangeSlave(FmuSlave):
             elif mode == "extrapolate" and self._dt_prev:
                 b[i] = (self._u_latest[i] - self._u_before[i]) / self._dt_prev
         self._ua, self._ub, self._t0 = a, b, t0
-        self._ramped = np.flatnonzero(b != 0.0) if len(b) else np.zeros(0, dtype=np.intp)
-        if len(self._ramped):
-            self._h_ramp = super().real_handle([self._inputs[i] for i in self._ramped])
-        else:
-            self._h_ramp = None
-        if self._h_in is not None:
-            super().set_reals(self._h_in, list(a))
+        ramped = np.flatnonzero(b != 0.0) if len(b) else np.zeros(0, dtype=np.intp)
+        self._ramped = ramped
+        self._h_ramp = super().real_handle([self._inputs[i] for i in ramped]) if len(ramped) else None
+        if self._h_ramp is not None:
+            super().set_reals(self._h_in, a.tolist())
 
     def _set_inputs_at(self, t: float) -> None:
         if self._h_ramp is not None:
             r = self._ramped
-            super().set_reals(self._h_ramp, list(self._ua[r] + self._ub[r] * (t - self._t0)))
+            super().set_reals(self._h_ramp, (self._ua[r] + self._ub[r] * (t - self._t0)).tolist())
+
+    def _rhs(self, t: float, x: int, dx: int) -> None:
+        c = self._c
+        self.function_evaluations += 1
+        if self._set_time(c, t) > 1 or self._set_states(c, x, self.nx) > 1:
+            raise self._error(f"setting time and states at t = {t:.9g} failed", "SetContinuousStates")
+        if self._h_ramp is not None:
+            self._set_inputs_at(t)
+        self._check(self._get_der(c, dx, self.nx), "GetDerivatives")
+
+    def _indicators(self, t: float, x: int, z: int) -> None:
+        c = self._c
+        if self._set_time(c, t) > 1 or (self.nx and self._set_states(c, x, self.nx) > 1):
+            raise self._error(f"setting time and states at t = {t:.9g} failed", "SetContinuousStates")
+        if self._h_ramp is not None:
+            self._set_inputs_at(t)
+        self._check(self._get_ind(c, z, self.nz), "GetEventIndicators")
 
     def _load(self, t: float, x: np.ndarray) -> None:
+        """Leave the FMU at (t, x) with the inputs of t (the callbacks leave it anywhere)."""
         self._check(self._set_time(self._c, t), "SetTime")
-        self._x[:] = x
-        self._check(self._set_states(self._c, self._x_c, self.nx), "SetContinuousStates")
+        if self.nx:
+            self._x[:] = x
+            self._check(self._set_states(self._c, self._x_c, self.nx), "SetContinuousStates")
         self._set_inputs_at(t)
 
-    def _rhs(self, t: float, x: np.ndarray) -> np.ndarray:
+    def _event(self, t: float, x: np.ndarray) -> bool:
+        """Handle an event at (t, x); returns True when the FMU asks to terminate."""
+        self.events += 1
+        self._time = t
         self._load(t, x)
-        self.function_evaluations += 1
-        self._check(self._get_der(self._c, self._dx_c, self.nx), "GetDerivatives")
-        return self._dx.copy()
+        self._call("enterEventMode")
+        if self._event_iteration():
+            return True
+        self._call("enterContinuousTimeMode")
+        self._read_states()
+        self._integrator.reset(t, self._x.copy())
+        return False
 
-    def _indicator(self, i: int):
-        def f(t: float, x: np.ndarray) -> float:
-            self._load(t, x)
-            self._check(self._get_ind(self._c, self._z_c, self.nz), "GetEventIndicators")
-            return float(self._z[i])
-
-        f.terminal = True
-        return f
+    def _terminated_at(self, t: float) -> bool:
+        self._terminated = True
+        self.stopped_at = t
+        self._time = t
+        log.info("%s asked to terminate at t = %.9g s", self.name, t)
+        return False
 
     def do_step(self, t_ns: int, dt_ns: int) -> bool:
-        from scipy.integrate import solve_ivp
-
+        if self._terminated:
+            return False
         t0, t1 = t_ns / 1e9, (t_ns + dt_ns) / 1e9
-        dt = t1 - t0
+        eps = 1e-12 * max(1.0, abs(t1))
         self._time = t0
-        self._input_polynomial(t0, dt)
-        t, x = t0, self._state
-        events = [self._indicator(i) for i in range(self.nz)] if self.nz else None
-        self._terminate_requested = False
-        for _ in range(10000):
-            if t >= t1:
-                break
-            t_end = t1
-            if self._next_event is not None and t < self._next_event < t1:
-                t_end = self._next_event
-            if self.nx:
-                first = min(self._first_step, t_end - t) if self._first_step else None
-                sol = solve_ivp(self._rhs, (t, t_end), x, method=self.method, rtol=self.rtol, atol=self.atol,
-                                first_step=first, max_step=self.max_step, events=events)
-                if sol.status == -1:
-                    raise self._error(f"{self.method} failed at t = {sol.t[-1]:.9g}: {sol.message}")
-                if len(sol.t) > 2:
-                    self._first_step = float(max(np.diff(sol.t[-3:])))
-                elif len(sol.t) == 2 and self._first_step is None:
-                    self._first_step = float(sol.t[1] - sol.t[0])
-                t, x = float(sol.t[-1]), sol.y[:, -1].copy()
-                state_event = sol.status == 1
+        self._input_polynomial(t0, t1 - t0)
+        integ = self._integrator
+        if getattr(self, "_restart", False):
+            self._read_states()
+            integ.reset(t0, self._x.copy())
+            self._restart = False
+        t, x = t0, None
+        try:
+            for _ in range(MAX_EVENTS_PER_STEP):
+                te = self._next_event
+                time_event_due = te is not None and te <= t1 + eps
+                t_stop = max(te, t) if time_event_due else t1
+                if t_stop > t:
+                    t, x, state_event = integ.advance(t_stop)
+                else:
+                    state_event = False
+                    if x is None:
+                        self._read_states()
+                        x = self._x.copy()
+                time_event = time_event_due and t >= t_stop - eps
+                if time_event:
+                    t = max(t, te)
+                if state_event or time_event:
+                    if self._event(t, x):
+                        return self._terminated_at(t)
+                    x = self._x.copy()
+                if t >= t1 - eps:
+                    break
             else:
-                t, state_event = t_end, False
-            time_event = self._next_event is not None and t >= self._next_event
-            if state_event or time_event:
-                self._time = t
-                self._load(t, x)
-                self._call("enterEventMode")
-                self._event_iteration()
-                self._check(self._get_states(self._c, self._x_c, self.nx), "GetContinuousStates")
-                x = self._x.copy()
-        else:
-            raise self._error(f"more than 10000 events in one step from t = {t0}")
+                raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
+                                  "(a model chattering at an event?)")
+        except IntegratorError as exc:
+            raise self._error(str(exc)) from None
         self._load(t1, x)
-        self._state = x
         self._time = t1
-        enter, terminate = self._call("completedIntegratorStep")
-        if enter:
-            self._call("enterEventMode")
-            self._event_iteration()
-            self._check(self._get_states(self._c, self._x_c, self.nx), "GetContinuousStates")
-            self._state = self._x.copy()
-        self._dt_prev = dt
-        return not (terminate or self._terminate_requested)
+        self._dt_prev = t1 - t0
+        if self._needs_completed_step:
+            enter, terminate = self._call("completedIntegratorStep")
+            if terminate:
+                return self._terminated_at(t1)
+            if enter and self._event(t1, np.array(self._x)):
+                return self._terminated_at(t1)
+        return True
