@@ -14,14 +14,22 @@ A slave with step multiple ``m > 1`` steps over ``m h``:
 
 and its outputs are published when its interval ends (``(k + 1) % m == 0``), so no slave
 sees a value before its time. With ``m = 1`` both rules are plain Gauss–Seidel.
+
+Published Real values live in one table ``V`` (a ctypes double array). Consecutive slaves
+that step every base step and need no Python inside a step (Co-Simulation FMUs, noise
+sources; see :meth:`cosim.slaves.base.Slave.native_entry`) run as one call of the compiled
+inner loop (:mod:`cosim.native`); the others step in Python. Both read and write ``V`` the
+same way, so the results do not depend on which runs where.
 """
 
 from __future__ import annotations
 
+import ctypes
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from cosim import native
 from cosim.errors import SlaveError
 from cosim.slaves.base import Slave
 from cosim.system import System
@@ -37,16 +45,25 @@ class _Entry:
     dt_ns: int
     at_end: bool
     in_handle: Any = None
-    plan: list[tuple[int, int, float, float]] = field(default_factory=list)
+    plan: list[tuple[int, float, float]] = field(default_factory=list)   # (V index, gain, offset)
     slow: list[tuple[Slave, str, str]] = field(default_factory=list)
     out_handle: Any = None
     out_names: list[str] = field(default_factory=list)
+    out_off: int = 0
     busy_ns: int = 0
     steps: int = 0
+    native: Any = None     # the kernel's Entry when this slave runs in the compiled loop
+    keep: tuple = ()       # arrays the kernel's Entry points into
 
 
 class FixedStepAlgorithm:
     """Step a :class:`System` with base step ``system.step_ns``.
+
+    Parameters
+    ----------
+    system : System
+    use_native : bool, optional
+        Run eligible slaves in the compiled inner loop (default: when it can be built).
 
     Attributes
     ----------
@@ -54,82 +71,135 @@ class FixedStepAlgorithm:
         Name of a slave that asked to stop (the execution ends after this base step).
     """
 
-    def __init__(self, system: System) -> None:
+    def __init__(self, system: System, use_native: bool | None = None) -> None:
         self.system = system
         self.h = system.step_ns
         self.stop_requested: str | None = None
         self.entries: list[_Entry] = []
+        self._lib = native.load() if use_native in (None, True) else None
 
     def prepare(self) -> None:
-        """Build transfer plans and handles; call after the slaves are set up."""
+        """Build transfer plans, handles and the value table; call after the slaves are set up."""
         sysm = self.system
         for i, name in enumerate(sysm.order):
             s = sysm.by_name[name]
             m = sysm.multiples[name]
             self.entries.append(_Entry(i, s, m, m * self.h, at_end=bool(sysm.feedthrough_inputs(s))))
-        pos = sysm.position
         # outputs each slave publishes: its Real outputs used by connections
         used: dict[str, list[str]] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
             _, var = sysm.variable(c.source)
             if var.type == "Real" and c.source_variable not in used[c.source_slave]:
                 used[c.source_slave].append(c.source_variable)
-        for e in self.entries:
-            e.out_names = used[e.slave.name]
-            e.out_handle = e.slave.real_handle(e.out_names) if e.out_names else None
         by_target: dict[str, list] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
             by_target[c.target_slave].append(c)
+        native_ok = {e.slave.name: self._lib is not None and e.m == 1 and e.slave.native_kind() is not None
+                     and all(sysm.variable(c.source)[1].type == "Real" for c in by_target[e.slave.name])
+                     for e in self.entries}
+        size = 0
+        for e in self.entries:
+            if native_ok[e.slave.name] and e.slave.native_kind() == native.K_NOISE:
+                used[e.slave.name] = e.slave.names("output")  # all of them: the block reads them back from V
+            e.out_names = used[e.slave.name]
+            e.out_handle = e.slave.real_handle(e.out_names) if e.out_names else None
+            e.out_off, size = size, size + len(e.out_names)
+        self.V = (ctypes.c_double * max(size, 1))()
+        self._V_addr = ctypes.addressof(self.V)
+        pos = {e.slave.name: e for e in self.entries}
         for e in self.entries:
             reals = []
             for c in by_target[e.slave.name]:
-                src_entry = self.entries[pos[c.source_slave]]
+                src = pos[c.source_slave]
                 _, var = sysm.variable(c.source)
                 if var.type == "Real":
                     reals.append(c.target_variable)
-                    e.plan.append((src_entry.index, src_entry.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
+                    e.plan.append((src.out_off + src.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
                 else:
-                    e.slow.append((src_entry.slave, c.source_variable, c.target_variable))
+                    e.slow.append((src.slave, c.source_variable, c.target_variable))
                 if e.slave.interpolates_inputs:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
-        self.buffers: list[Any] = [None] * len(self.entries)
+        self._native_ok = native_ok
+
+    def _build_runs(self) -> None:
+        """Group consecutive native slaves into kernel calls (after initialization)."""
+        runs: list[tuple[str, Any]] = []
+        group: list[_Entry] = []
+        for e in self.entries + [None]:
+            if e is not None and self._native_ok[e.slave.name]:
+                spec = e.slave.native_entry(e.in_handle, e.out_handle)
+                if spec is not None:
+                    self._fill_inputs(e, spec)
+                    group.append(e)
+                    continue
+            if group:
+                arr = (native.Entry * len(group))(*[g.native for g in group])
+                for k, g in enumerate(group):
+                    g.native = arr[k]  # the element inside the array the kernel writes
+                    g.slave.native_attach(g.native, g.dt_ns)
+                runs.append(("native", (arr, ctypes.addressof(arr), group)))
+                group = []
+            if e is not None:
+                runs.append(("python", e))
+        self.runs = runs
+
+    @staticmethod
+    def _fill_inputs(e: _Entry, spec) -> None:
+        """The kernel's side of a slave's connections: sources in V, gains, offsets, output slot."""
+        n = len(e.plan)
+        src = (ctypes.c_int64 * max(n, 1))(*[i for i, _, _ in e.plan])
+        gain = (ctypes.c_double * max(n, 1))(*[g for _, g, _ in e.plan])
+        offset = (ctypes.c_double * max(n, 1))(*[o for _, _, o in e.plan])
+        buf = (ctypes.c_double * max(n, 1))()
+        spec.n_in, spec.src, spec.gain, spec.offset, spec.input = n, *map(ctypes.addressof, (src, gain, offset, buf))
+        spec.n_out, spec.out = len(e.out_names), e.out_off
+        e.native, e.keep = spec, (src, gain, offset, buf)
+
+    def publish(self, e: _Entry) -> None:
+        """Copy a slave's published outputs into the value table."""
+        if e.out_handle is not None:
+            self.V[e.out_off:e.out_off + len(e.out_names)] = list(e.slave.get_reals(e.out_handle))
 
     def publish_all(self) -> None:
         """Read every slave's published outputs (after initialization)."""
         for e in self.entries:
-            if e.out_handle is not None:
-                self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
+            self.publish(e)
 
     def transfer_all(self) -> None:
-        """Make inputs and outputs consistent at the start time.
+        """Make inputs and outputs consistent at the start time, then set up the stepping.
 
         Gauss–Seidel sweeps (set inputs, re-read outputs) in order, repeated until the
         published values stop changing (at most one sweep per slave, which suffices for a
         system without algebraic loops).
         """
+        V = self.V
         for _ in range(max(1, len(self.entries))):
-            before = [None if b is None else list(b) for b in self.buffers]
+            before = V[:]
             for e in self.entries:
                 self._transfer(e)
-                if e.out_handle is not None:
-                    self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
-            if self.buffers == before:
+                self.publish(e)
+            if V[:] == before:
                 break
+        self._build_runs()
 
     def _transfer(self, e: _Entry) -> None:
         if e.plan:
-            bufs = self.buffers
-            e.slave.set_reals(e.in_handle, [bufs[s][i] * g + o for s, i, g, o in e.plan])
+            V = self.V
+            e.slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
         for src, sname, dname in e.slow:
             e.slave.set(dname, src.get(sname))
 
     def step(self, k: int, t_ns: int) -> None:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
         h = self.h
-        bufs = self.buffers
+        V = self.V
         perf = time.perf_counter_ns
-        for e in self.entries:
+        for kind, run in self.runs:
+            if kind == "native":
+                self._step_native(run, t_ns)
+                continue
+            e = run
             m = e.m
             if m == 1:
                 due = publish = True
@@ -144,7 +214,7 @@ class FixedStepAlgorithm:
                 t0 = perf()
                 slave = e.slave
                 if e.plan:
-                    slave.set_reals(e.in_handle, [bufs[s][i] * g + o for s, i, g, o in e.plan])
+                    slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
                 if e.slow:
                     for src, sname, dname in e.slow:
                         slave.set(dname, src.get(sname))
@@ -155,8 +225,42 @@ class FixedStepAlgorithm:
                 if not ok and self.stop_requested is None:
                     self.stop_requested = slave.name
                 if publish and e.out_handle is not None:
-                    bufs[e.index] = slave.get_reals(e.out_handle)
+                    V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
                 e.busy_ns += perf() - t0
                 e.steps += 1
             elif publish and e.out_handle is not None:
-                bufs[e.index] = e.slave.get_reals(e.out_handle)
+                V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
+
+    def _step_native(self, run, t_ns: int) -> None:
+        _, addr, group = run
+        t, h = t_ns / 1e9, self.h / 1e9
+        start, n = 0, len(group)
+        step, V = self._lib.kernel_step, self._V_addr
+        while True:
+            j = step(addr, n, start, V, t, h)
+            if j < 0:
+                return
+            e = group[j]
+            t0 = time.perf_counter_ns()
+            try:
+                ok, resume = e.slave.native_resume(e.native, t_ns, self.h)
+            except SlaveError as exc:
+                raise exc.with_time(t)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = e.slave.name
+            if resume == "next":
+                self.publish(e)
+                e.busy_ns += time.perf_counter_ns() - t0
+                e.steps += 1
+                start = j + 1
+            else:  # "again": the slave refilled, the kernel redoes this entry
+                e.busy_ns += time.perf_counter_ns() - t0
+                start = j
+
+    def collect_timing(self) -> None:
+        """Fold the kernel's per-slave counters into the entries (after the run)."""
+        for e in self.entries:
+            if e.native is not None:
+                e.busy_ns += e.native.busy_ns
+                e.steps += e.native.steps
+                e.native.busy_ns = e.native.steps = 0

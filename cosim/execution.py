@@ -175,6 +175,7 @@ class Execution:
                     break
         finally:
             stats.wall_time = time.perf_counter() - wall0
+            alg.collect_timing()
             stats.steps = k
             progress.update(k)
             progress.close()

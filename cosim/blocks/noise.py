@@ -52,18 +52,36 @@ class WhiteNoise(PythonBlock):
 
     def initialize(self, t0: float) -> None:
         self._rng = np.random.Generator(np.random.PCG64(self.p["seed"]))
-        self._batch: list[list[float]] = []
+        self.next_unit_samples()
         self._draw(None)
 
-    def _draw(self, dt: float | None) -> None:
+    def next_unit_samples(self) -> np.ndarray:
+        """Draw the next batch of unit samples, shape ``(1024, len(names))``; row 0 is next."""
+        self._z = self._rng.standard_normal((self._BATCH, len(self._names)))
+        self._rows: list[list[float]] | None = None  # as Python floats, made when step() needs them
+        self._row = 0
+        return self._z
+
+    def unit_samples(self) -> tuple[np.ndarray, int]:
+        """The current batch of unit samples and the index of the next row to use."""
+        return self._z, self._row
+
+    def affine(self, dt: float | None) -> tuple[float, float]:
+        """``(mean, sigma)`` of the samples of a step of length ``dt`` (``y = mean + sigma z``)."""
         p = self.p
-        sigma = p["sigma"]
         if p["psd"] is not None and dt:
-            sigma = (p["psd"] / dt) ** 0.5
-        if not self._batch:
-            self._batch = self._rng.standard_normal((self._BATCH, len(self._names))).tolist()[::-1]
-        z = self._batch.pop()
-        mean, values = p["mean"], self.values
+            return p["mean"], (p["psd"] / dt) ** 0.5
+        return p["mean"], p["sigma"]
+
+    def _draw(self, dt: float | None) -> None:
+        if self._row == self._BATCH:
+            self.next_unit_samples()
+        if self._rows is None:
+            self._rows = self._z.tolist()
+        z = self._rows[self._row]
+        self._row += 1
+        mean, sigma = self.affine(dt)
+        values = self.values
         for n, v in zip(self._names, z):
             values[n] = mean + sigma * v
 

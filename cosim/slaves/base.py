@@ -126,6 +126,28 @@ class Slave(ABC):
         Slaves that cannot use it (Co-Simulation FMUs, blocks) hold their inputs.
         """
 
+    # --- the compiled inner loop (cosim.native) ---------------------------------------------
+    def native_kind(self) -> int | None:
+        """``cosim.native.K_*`` when this slave can step inside the compiled loop, else None."""
+        return None
+
+    def native_entry(self, in_handle: Any, out_handle: Any) -> Any:
+        """A ``cosim.native.Entry`` with the slave's part filled in (kind, functions, value
+        references), for the handles :meth:`real_handle` gave; None to step in Python."""
+        return None
+
+    def native_attach(self, entry: Any, dt_ns: int) -> None:
+        """Called with the entry the kernel works on (inside its array) before the first step."""
+
+    def native_resume(self, entry: Any, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        """Finish what the kernel handed back (``entry.at`` says where it stopped).
+
+        Returns ``(ok, resume)``: ``ok`` as from :meth:`do_step`; ``resume`` is ``"next"``
+        when this slave's step is complete (the algorithm then reads its outputs) or
+        ``"again"`` when the kernel should redo the entry (a refilled noise batch).
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not step in the compiled loop")
+
     # --- helpers ----------------------------------------------------------------------------
     def names(self, causality: str) -> list[str]:
         """Names of the variables with the given causality, in declaration order."""

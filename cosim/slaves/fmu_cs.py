@@ -72,25 +72,31 @@ class CoSimulationSlave(FmuSlave):
         if self.stopped_at is not None:
             return False
         if self.fmi_version == 2:
-            status = self._do_step_fn(self._c, t, h, 1)
-            if status == 2:  # fmi2Discard: the FMU may have asked to terminate
-                from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+            return self._after_step2(t, self._do_step_fn(self._c, t, h, 1))
+        status = self._do_step_fn(self._c, t, h, True, *self._flag_refs)
+        f = self._flags
+        return self._after_step3(t, t + h, status, f[1].value, f[2].value, f[3].value)
 
-                if self._call("getBooleanStatus", fmi2Terminated):
-                    try:
-                        last = self._call("getRealStatus", fmi2LastSuccessfulTime)
-                    except Exception:  # optional in FMI 2; the step's start is then the best we know
-                        last = t
-                    return self._stop_at(last)
-            if status > 1:
-                raise self._error(f"fmi2DoStep returned fmi2{STATUS[status]}", "fmi2DoStep", status)
-            return True
-        t_end = t + h
+    def _after_step2(self, t: float, status: int) -> bool:
+        """Status of fmi2DoStep from ``t``: fine, a termination (Discard + fmi2Terminated) or an error."""
+        if status == 2:  # fmi2Discard: the FMU may have asked to terminate
+            from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+
+            if self._call("getBooleanStatus", fmi2Terminated):
+                try:
+                    last = self._call("getRealStatus", fmi2LastSuccessfulTime)
+                except Exception:  # optional in FMI 2; the step's start is then the best we know
+                    last = t
+                return self._stop_at(last)
+        if status > 1:
+            raise self._error(f"fmi2DoStep returned fmi2{STATUS[status]}", "fmi2DoStep", status)
+        return True
+
+    def _after_step3(self, t: float, t_end: float, status: int, terminate: bool, early: bool, last: float) -> bool:
+        """Outcome of fmi3DoStep from ``t``; an early return is completed with further steps to ``t_end``."""
         for _ in range(MAX_EARLY_RETURNS):
-            status = self._do_step_fn(self._c, t, t_end - t, True, *self._flag_refs)
             if status > 1:
                 raise self._error(f"fmi3DoStep returned fmi3{STATUS[status]}", "fmi3DoStep", status)
-            terminate, early, last = self._flags[1].value, self._flags[2].value, self._flags[3].value
             if terminate:
                 return self._stop_at(last)
             if not early or last >= t_end:
@@ -98,4 +104,42 @@ class CoSimulationSlave(FmuSlave):
             if last <= t:
                 raise self._error(f"fmi3DoStep returned early at t = {last:.17g} without progress", "fmi3DoStep", status)
             t = self._time = last
+            status = self._do_step_fn(self._c, t, t_end - t, True, *self._flag_refs)
+            f = self._flags
+            terminate, early, last = f[1].value, f[2].value, f[3].value
         raise self._error(f"more than {MAX_EARLY_RETURNS} early returns in one step", "fmi3DoStep")
+
+    # --- the compiled inner loop ------------------------------------------------------------
+    def native_kind(self) -> int | None:
+        from cosim import native
+
+        return native.K_FMU2 if self.fmi_version == 2 else native.K_FMU3
+
+    def native_entry(self, in_handle, out_handle):
+        from cosim import native
+
+        if any(h is not None and h[0] == "slow" for h in (in_handle, out_handle)):
+            return None
+        addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
+        e = native.Entry()
+        e.kind = self.native_kind()
+        e.c = self._c if isinstance(self._c, int) else self._c.value
+        e.set, e.get, e.step = addr(self._set_real), addr(self._get_real), addr(self._do_step_fn)
+        e.vr_in = ctypes.addressof(in_handle[0]) if in_handle is not None else None
+        e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
+        return e
+
+    def native_resume(self, entry, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        from cosim import native
+
+        t, h = t_ns / 1e9, dt_ns / 1e9
+        self._time = t
+        if entry.at == native.AT_SET:
+            raise self._error(f"fmi{self.fmi_version}Set{'Real' if self.fmi_version == 2 else 'Float64'} returned "
+                              f"{STATUS[entry.status]}", "setReal", entry.status)
+        if entry.at == native.AT_GET:
+            raise self._error(f"fmi{self.fmi_version}Get{'Real' if self.fmi_version == 2 else 'Float64'} returned "
+                              f"{STATUS[entry.status]}", "getReal", entry.status)
+        if self.fmi_version == 2:
+            return self._after_step2(t, entry.status), "next"
+        return self._after_step3(t, t + h, entry.status, entry.flags[1], entry.flags[2], entry.last), "next"

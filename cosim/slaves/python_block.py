@@ -111,17 +111,73 @@ class BlockSlave(Slave):
         return True
 
     def get(self, name: str) -> Any:
+        if self._native is not None:
+            self._sync_native()
         return self.block.get(name)
 
     def set(self, name: str, value: Any) -> None:
         self.block.set(name, value)
+        if self._native is not None:  # a noise level changed by an event
+            self._params[:] = self.block.affine(self._dt)
 
     def real_handle(self, names: Sequence[str]) -> Any:
         return tuple(names)
 
     def get_reals(self, handle: Any) -> Sequence[float]:
+        if self._native is not None:
+            self._sync_native()
         v = self.block.values
         return [v[n] for n in handle]
+
+    # --- the compiled inner loop: noise sources ---------------------------------------------
+    # A block without inputs that offers unit_samples() / next_unit_samples() / affine(dt)
+    # (cosim.blocks.noise.WhiteNoise) has its outputs computed in C as mean + sigma * z.
+    _native = None
+
+    def native_kind(self) -> int | None:
+        from cosim import native
+
+        b = self.block
+        if b.inputs or not all(hasattr(b, f) for f in ("unit_samples", "next_unit_samples", "affine")):
+            return None
+        return native.K_NOISE
+
+    def native_entry(self, in_handle: Any, out_handle: Any) -> Any:
+        from cosim import native
+
+        if out_handle is None or list(out_handle) != list(self.block.outputs):
+            return None
+        return native.Entry(kind=native.K_NOISE)
+
+    def native_attach(self, entry: Any, dt_ns: int) -> None:
+        import numpy as np
+
+        self._native = entry
+        self._dt = dt_ns / 1e9
+        self._params = np.array(self.block.affine(self._dt), dtype=float)
+        entry.params = self._params.ctypes.data
+        z, row = self.block.unit_samples()
+        self._use_samples(z, row)
+        self._untouched = (z, row)  # the values from initialize() hold until the kernel steps
+
+    def _use_samples(self, z, row: int) -> None:
+        self._z = z
+        e = self._native
+        e.z, e.rows, e.row = z.ctypes.data, z.shape[0], row
+
+    def native_resume(self, entry: Any, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        self._use_samples(self.block.next_unit_samples(), 0)
+        return True, "again"
+
+    def _sync_native(self) -> None:
+        """The block's output values from the row the kernel used last (same operations)."""
+        e = self._native
+        if (self._untouched[0] is self._z and self._untouched[1] == e.row) or e.row == 0:
+            return
+        mean, sigma = float(self._params[0]), float(self._params[1])
+        values = self.block.values
+        for n, v in zip(self.block.outputs, self._z[e.row - 1].tolist()):
+            values[n] = mean + sigma * v
 
     def set_reals(self, handle: Any, values: Sequence[float]) -> None:
         v = self.block.values

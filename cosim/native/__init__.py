@@ -1,0 +1,89 @@
+"""The compiled inner loop (``kernel.c``): Co-Simulation FMUs and noise sources stepped in C.
+
+Built with gcc on first use into the user's cache (``$XDG_CACHE_HOME/gyrocosim``, else
+``~/.cache/gyrocosim``), keyed by the source's hash, and loaded with ctypes. Without gcc, or
+with ``COSIM_NATIVE=0`` in the environment, :func:`load` returns None and the master runs
+every slave in Python, with the same results bit for bit (the kernel does the same IEEE
+operations in the same order; it is compiled with ``-ffp-contract=off``).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import logging
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+__all__ = ["load", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
+
+log = logging.getLogger(__name__)
+
+SOURCE = Path(__file__).with_name("kernel.c")
+K_FMU2, K_FMU3, K_NOISE = 0, 1, 2
+AT_SET, AT_STEP, AT_GET, AT_REFILL = 1, 2, 3, 4
+
+_vp, _i32, _i64 = ctypes.c_void_p, ctypes.c_int32, ctypes.c_int64
+
+
+class Entry(ctypes.Structure):
+    """One slave in the kernel (the C struct ``Entry`` of kernel.c)."""
+
+    _fields_ = [("kind", _i32), ("at", _i32), ("status", _i32), ("n_in", _i32), ("n_out", _i32), ("pad", _i32),
+                ("c", _vp), ("set", _vp), ("get", _vp), ("step", _vp), ("vr_in", _vp), ("vr_out", _vp),
+                ("src", _vp), ("gain", _vp), ("offset", _vp), ("input", _vp), ("out", _i64),
+                ("z", _vp), ("rows", _i64), ("row", _i64), ("params", _vp),
+                ("flags", ctypes.c_bool * 4), ("last", ctypes.c_double), ("busy_ns", _i64), ("steps", _i64)]
+
+
+_lib: ctypes.CDLL | None = None
+_tried = False
+
+
+def _cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "gyrocosim"
+
+
+def _build(target: Path) -> None:
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
+    os.close(fd)
+    try:
+        subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-ffp-contract=off", "-std=c11", "-D_POSIX_C_SOURCE=199309L",
+                        str(SOURCE), "-o", tmp], check=True, capture_output=True, text=True)
+        os.replace(tmp, target)  # atomic: a concurrent run sees the whole library or none
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def load() -> ctypes.CDLL | None:
+    """The kernel library, or None when disabled or not buildable (then the master runs in Python)."""
+    global _lib, _tried
+    if os.environ.get("COSIM_NATIVE", "1") == "0":
+        return None
+    if _tried:
+        return _lib
+    _tried = True
+    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
+    target = _cache_dir() / f"kernel-{digest}.so"
+    try:
+        if not target.is_file():
+            if shutil.which("gcc") is None:
+                log.info("gcc not found: the master steps every slave in Python")
+                return None
+            _build(target)
+        lib = ctypes.CDLL(str(target))
+    except (OSError, subprocess.CalledProcessError) as exc:
+        detail = getattr(exc, "stderr", "") or exc
+        log.warning("the compiled inner loop is not available (%s); stepping every slave in Python", detail)
+        return None
+    # addresses travel as ints (cheaper to convert than typed pointers, once per base step)
+    lib.kernel_step.argtypes = [_vp, _i32, _i32, _vp, ctypes.c_double, ctypes.c_double]
+    lib.kernel_step.restype = _i32
+    _lib = lib
+    return lib
