@@ -1,0 +1,35 @@
+"""The compiled inner loop gives the Python path's results bit for bit."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import cosim
+from cosim import native
+from cosim.algorithm import FixedStepAlgorithm
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(scenario, use_native, monkeypatch, **kw):
+    monkeypatch.setattr("cosim.execution.FixedStepAlgorithm",
+                        lambda system: FixedStepAlgorithm(system, use_native=use_native))
+    return cosim.simulate(scenario, progress=False, **kw)
+
+
+@pytest.mark.skipif(native.load() is None, reason="the compiled inner loop cannot be built here (no gcc)")
+def test_native_loop_is_bit_identical_to_python(monkeypatch):
+    sc = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
+    # record the noise blocks too, and change a noise level mid-run (an event on a native slave)
+    sc.outputs = [*sc.outputs, "sensor_noise.n_ax", "turbulence.n_w"]
+    sc.events.append(cosim.Event(1_500_000_000, "turbulence.sigma", 2.5))
+    # 1.1 s: past the first 1024-sample noise batch, so the refill is exercised
+    fast = run(sc, True, monkeypatch, stop_time=1.6)
+    slow = run(sc, False, monkeypatch, stop_time=1.6)
+    assert fast.names == slow.names and len(fast) == len(slow) == 161
+    assert fast.data.tobytes() == slow.data.tobytes()
+    assert fast.statistics.per_slave["aircraft"]["steps"] == 1600  # stepped (and timed) in C
+    n_w, t = fast["turbulence.n_w"], fast.time
+    assert n_w[t > 1.5].std() > 1.8 * n_w[(t > 0) & (t <= 1.5)].std()  # the event reached the kernel
