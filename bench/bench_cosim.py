@@ -75,7 +75,7 @@ def _master_pair(n_steps: int, h: float) -> float:
 def _convergence() -> dict:
     import cosim
     from cosim import Connection, Execution, System
-    from cosim.slaves.fmu import open_fmu
+    from cosim.slaves.factory import open_fmu
     from fmus import build
 
     models = ROOT / "tests" / "cosim" / "models"

@@ -19,6 +19,7 @@ from cosim.connections import Connection, split_ref
 from cosim.errors import ScenarioError
 from cosim.manipulators import Event
 from cosim.slaves.base import Slave
+from cosim.slaves.factory import make_slave
 from cosim.sourcemap import SourceMap
 from cosim.system import System, suggest
 from cosim.timebase import to_ns
@@ -161,67 +162,6 @@ def load_scenario(path: str | Path) -> Scenario:
     return Scenario.from_dict(data, base_dir=path.parent, path=path, source=SourceMap(text, str(path)))
 
 
-def _missing_fmu(spec: SlaveSpec, where: str | None) -> ScenarioError:
-    p = spec.fmu
-    hint = (f"build it with `.venv/bin/python -m fmus build MODEL.mo --model {p.stem} --out {p.parent}`"
-            f" (or `from fmus import build; build([...], '{p.stem}', '{p.parent}')`)")
-    if "fmus/build" in p.as_posix() or p.parent.name == "build":
-        hint = f"run `make fmus` (it builds the models listed in fmus/exports.toml into fmus/build), or {hint}"
-    return ScenarioError(f"FMU of slave {spec.name!r} not found: {p}; {hint}", where)
-
-
-def _make_slave(spec: SlaveSpec, scenario: Scenario) -> Slave:
-    from cosim.slaves.python_block import BlockSlave
-
-    where = scenario.where("slaves", spec.name)
-    if spec.instance is not None:
-        if not isinstance(spec.instance, Slave):
-            raise ScenarioError(f"slaves.{spec.name}.instance must be a cosim Slave", where)
-        spec.instance.name = spec.name
-        return spec.instance
-    if spec.block is not None:
-        from cosim.slaves.python_block import load_block_class
-
-        try:
-            cls = load_block_class(spec.block)
-        except ScenarioError as exc:
-            raise ScenarioError(exc.reason, scenario.where("slaves", spec.name, "block", value=spec.block)) from None
-        ctor = {k: v for k, v in spec.parameters.items() if k in cls.parameters}
-        for k in spec.parameters:
-            if k not in cls.parameters and k not in cls.inputs:
-                raise ScenarioError(f"block {spec.block} has no parameter or input {k!r}"
-                                    f"{suggest(k, [*cls.parameters, *cls.inputs])}",
-                                    scenario.where("slaves", spec.name, "parameters", k))
-        slave = BlockSlave(spec.name, cls, ctor)
-        for k, v in spec.parameters.items():
-            if k in cls.inputs and k not in cls.parameters:
-                slave.block.set(k, v)
-        return slave
-    from cosim.slaves.fmu import open_fmu
-
-    if not spec.fmu.is_file():
-        raise _missing_fmu(spec, scenario.where("slaves", spec.name, "fmu", value=None))
-    if spec.interface not in (None, "cs", "me"):
-        raise ScenarioError(f"interface must be 'cs' or 'me', got {spec.interface!r}", scenario.where("slaves", spec.name, "interface"))
-    try:
-        slave = open_fmu(spec.name, spec.fmu, spec.interface, tolerance=spec.tolerance, debug_logging=spec.debug_logging,
-                         **({"solver": spec.solver} if spec.solver else {}))
-    except ScenarioError as exc:
-        raise ScenarioError(exc.reason, where) from None
-    for k, v in spec.parameters.items():
-        var = slave.variables.get(k)
-        pw = scenario.where("slaves", spec.name, "parameters", k)
-        if var is None:
-            settable = [n for n, x in slave.variables.items() if x.is_parameter or x.causality == "input" or x.start is not None]
-            raise ScenarioError(f"{spec.fmu.name} has no variable {k!r}{suggest(k, settable)}", pw)
-        if var.causality in ("output", "independent") or (var.start is None and not var.is_parameter and var.causality != "input"):
-            raise ScenarioError(f"{k!r} of {spec.fmu.name} is {var.causality} without a start value; it cannot be set", pw)
-        if var.variability == "constant":
-            raise ScenarioError(f"{k!r} of {spec.fmu.name} is a constant", pw)
-    slave.start_values = dict(spec.parameters)
-    return slave
-
-
 def apply_overrides(scenario: Scenario, values: Mapping[str, Any]) -> None:
     """Merge ``{"slave.var": value}`` (``--set``, ``start_values``) into slave parameters."""
     for ref, v in values.items():
@@ -242,7 +182,8 @@ def build(scenario: Scenario, *, stop_time: float | None = None, step_size: floa
         ``start_ns``, ``stop_ns``, ``output_interval_ns`` and the other
         :class:`~cosim.execution.Execution` keyword arguments taken from the scenario.
     """
-    slaves = [_make_slave(spec, scenario) for spec in scenario.slaves.values()]
+    slaves = [make_slave(spec, lambda *path, value=None: scenario.where(*path, value=value))
+              for spec in scenario.slaves.values()]
     de = next((d for d in (s.default_experiment() for s in slaves) if d), {}) or {}
     start = start_time if start_time is not None else scenario.start_time if scenario.start_time is not None else de.get("start", 0.0)
     stop = stop_time if stop_time is not None else scenario.stop_time if scenario.stop_time is not None else de.get("stop")

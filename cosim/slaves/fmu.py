@@ -23,7 +23,7 @@ from cosim.errors import ScenarioError, SlaveError
 from cosim.slaves.base import Slave
 from cosim.variables import Variable, normalize_type
 
-__all__ = ["FmuSlave", "open_fmu", "read_interface"]
+__all__ = ["FmuSlave", "read_interface"]
 
 log = logging.getLogger(__name__)
 
@@ -111,7 +111,7 @@ def _start_value(sv) -> Any:
 
 
 class FmuSlave(Slave):
-    """Base of the FMU slaves; use :func:`open_fmu` to create one.
+    """Base of the FMU slaves; create one with :func:`cosim.slaves.factory.open_fmu`.
 
     Parameters
     ----------
@@ -337,32 +337,3 @@ class FmuSlave(Slave):
             shutil.rmtree(self._unzip, ignore_errors=True)
             self._unzip = None
         self._initialized = False
-
-
-def open_fmu(name: str, path: str | Path, interface: str | None = None, **kwargs: Any) -> FmuSlave:
-    """Create the slave for an FMU.
-
-    Parameters
-    ----------
-    name : str
-        Slave name.
-    path : path-like
-        The ``.fmu`` file.
-    interface : {"cs", "me", None}
-        Co-Simulation or Model Exchange; None prefers Co-Simulation.
-    **kwargs
-        Passed to :class:`~cosim.slaves.fmu_cs.CoSimulationSlave` or
-        :class:`~cosim.slaves.fmu_me.ModelExchangeSlave`.
-    """
-    from cosim.slaves.fmu_cs import CoSimulationSlave
-    from cosim.slaves.fmu_me import ModelExchangeSlave
-
-    md = read_interface(path)
-    if interface is None:
-        interface = "cs" if md.coSimulation is not None else "me"
-    interface = interface.lower()
-    if interface in ("cs", "cosimulation", "co-simulation"):
-        return CoSimulationSlave(name, path, **{k: v for k, v in kwargs.items() if k != "solver"})
-    if interface in ("me", "modelexchange", "model-exchange"):
-        return ModelExchangeSlave(name, path, **kwargs)
-    raise ScenarioError(f"interface must be 'cs' or 'me', got {interface!r}")

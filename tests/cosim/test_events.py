@@ -11,6 +11,7 @@ import pytest
 
 import cosim
 from cosim.cli import main
+from cosim.slaves.factory import open_fmu
 from cosim.slaves.integrators import locate_event
 
 G, E, V_MIN = 9.81, 0.7, 0.1
@@ -108,7 +109,7 @@ def test_cvode_keeps_its_history_across_communication_steps(fmu_dir):
     # a smooth linear ODE: a persistent BDF takes a few right-hand sides per 1 ms step, a restart dozens
     costs = {}
     for method in ("CVode", "LSODA"):
-        s = cosim.slaves.fmu.open_fmu("m", fmu_dir["TwoMasses"], "me", solver={"method": method, "rtol": 1e-6})
+        s = open_fmu("m", fmu_dir["TwoMasses"], "me", solver={"method": method, "rtol": 1e-6})
         cosim.Execution(cosim.System([s], [], 1_000_000), 0, 1_000_000_000, outputs=["m.x1"]).run()
         costs[method] = s.function_evaluations / 1000
     assert costs["CVode"] < 5 < costs["LSODA"], costs

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from cosim import Connection, Execution, SlaveError, System
-from cosim.slaves.fmu import open_fmu
+from cosim.slaves.factory import open_fmu
 
 from .conftest import two_masses_exact
 
