@@ -1,11 +1,20 @@
 """Benchmark of the co-simulation master (``python -m bench cosim``).
 
-1. Per-step cost of the master over a hand-written fmpy loop that drives the same two FMUs
-   (AircraftDisturbance → PitchAxis, the five base-motion connections) in the same process.
-2. Real-time factor of the example scenario ``pitch_levelling.toml`` at 1 kHz, and a profile
-   of what dominates its cost.
-3. Soft real-time pacing of the example (achieved factor, deadline misses).
-4. Convergence order of split vs monolithic two-mass FMUs (CS and ME), from the test models.
+Every figure is the median over repeats (with the min–max), measured in this run beside its
+baseline, because the machines are shared and noisy.
+
+1. The master against a hand-written fmpy loop on the same two FMUs (AircraftDisturbance →
+   PitchAxis, the five base-motion links).
+2. The levelling loops at 1 kHz: ``pitch_levelling.toml`` and the study's ``levelling.toml``
+   with the 50 Hz converter and our adaptive Kalman filter at 50 Hz (as
+   ``experiments.levelling.configure`` builds it), beside a hand-written fmpy loop doing the same
+   work (both FMUs, seeded noise, the PID); with the compiled inner loop and without it (the
+   Python path, same results), and the per-slave breakdown.
+3. Model Exchange against Co-Simulation: ``PitchAxis`` in the example loop, µs per step of the
+   platform slave (CVode, persistent; LSODA, restarted every step).
+4. Soft real-time pacing, convergence orders of split vs monolithic FMUs, and a profile.
+
+The numbers table of ``docs/cosim.md`` is rewritten from these results (:func:`write_docs`).
 """
 
 from __future__ import annotations
@@ -13,6 +22,8 @@ from __future__ import annotations
 import cProfile
 import io
 import pstats
+import re
+import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -23,29 +34,40 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
 BUILD = ROOT / "fmus" / "build"
 LINKS = ["theta_b", "q_b", "dq_b", "ax_b", "az_b"]
+SENSOR_NOISE = ["n_ax", "n_az", "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"]
+TURBULENCE = ["n_u", "n_v", "n_w", "n_p", "n_vx", "n_vy", "n_vz"]
+DOCS = ROOT / "docs" / "cosim.md"
+REPEATS = 5
 
 
-def _hand_loop(n_steps: int, h: float) -> float:
-    """What an FMPy user writes: FMU2Slave, setReal/doStep/getReal per step. Seconds per step."""
+def _median(values: list[float]) -> dict:
+    return {"median": statistics.median(values), "min": min(values), "max": max(values), "n": len(values)}
+
+
+def _fmt(d: dict, digits: int = 1) -> str:
+    return f"{d['median']:.{digits}f} ({d['min']:.{digits}f}–{d['max']:.{digits}f})"
+
+
+def _open_cs(name: str):
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
 
-    fmus = {}
-    for name in ("AircraftDisturbance", "PitchAxis"):
-        path = BUILD / f"{name}.fmu"
-        md = read_model_description(str(path))
-        vrs = {v.name: v.valueReference for v in md.modelVariables}
-        fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
-                        instanceName=name)
-        fmu.instantiate()
-        fmu.setupExperiment(startTime=0.0)
+    path = BUILD / f"{name}.fmu"
+    md = read_model_description(str(path))
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=md.coSimulation.modelIdentifier,
+                    instanceName=name)
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    return fmu, {v.name: v.valueReference for v in md.modelVariables}
+
+
+def _hand_pair(n_steps: int, h: float) -> float:
+    """What an FMPy user writes: FMU2Slave, setReal/doStep/getReal per step. Seconds per step."""
+    (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
+    for fmu in (air, plat):
         fmu.enterInitializationMode()
         fmu.exitInitializationMode()
-        fmus[name] = (fmu, vrs)
-    air, avr = fmus["AircraftDisturbance"]
-    plat, pvr = fmus["PitchAxis"]
-    out_vr = [avr[n] for n in LINKS]
-    in_vr = [pvr[n] for n in LINKS]
+    out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
     t = 0.0
     t0 = time.perf_counter()
     for k in range(n_steps):
@@ -54,26 +76,127 @@ def _hand_loop(n_steps: int, h: float) -> float:
         plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         t = (k + 1) * h
     dt = (time.perf_counter() - t0) / n_steps
-    for fmu, _ in fmus.values():
+    for fmu in (air, plat):
         fmu.terminate()
         fmu.freeInstance()
     return dt
 
 
-def _master_pair(n_steps: int, h: float) -> float:
+def _hand_levelling(n_steps: int, h: float) -> float:
+    """The example loop written by hand on fmpy: both FMUs, numpy noise, the PID. Seconds per step."""
+    from cosim.blocks.pid import PID
+
+    (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
+    plat.setReal([pvr["phi0"], pvr["h_noise"]], [0.0872664626, h])
+    for fmu in (air, plat):
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+    pid = PID(kp=240.0, ki=100.0, kd=53.0, use_rate_input=True, u_min=-24.0, u_max=24.0, mode="levelling")
+    pid.initialize(0.0)
+    rng = np.random.default_rng(1)
+    noise_p, noise_a = rng.standard_normal((n_steps, 7)), rng.standard_normal((n_steps, 7))
+    link_out, link_in = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
+    air_in = [avr[n] for n in TURBULENCE]
+    plat_in = [pvr[n] for n in SENSOR_NOISE] + link_in + [pvr["u"]]
+    meas = [pvr["theta_acc"], pvr["w_gyro"]]
+    u, t = 0.0, 0.0
+    t0 = time.perf_counter()
+    for k in range(n_steps):
+        air.setReal(air_in, noise_a[k].tolist())
+        air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        plat.setReal(plat_in, noise_p[k].tolist() + air.getReal(link_out) + [u])
+        plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        pid["measurement"], pid["rate"] = plat.getReal(meas)
+        pid.step(t, h)
+        u = pid["u"]
+        t = (k + 1) * h
+    dt = (time.perf_counter() - t0) / n_steps
+    for fmu in (air, plat):
+        fmu.terminate()
+        fmu.freeInstance()
+    return dt
+
+
+def _pair_scenario(n_steps: int, h: float) -> dict:
+    return {"experiment": {"stop_time": n_steps * h, "step_size": h, "output_interval": n_steps * h},
+            "slaves": {"air": {"fmu": str(BUILD / "AircraftDisturbance.fmu")},
+                       "plat": {"fmu": str(BUILD / "PitchAxis.fmu"), "direct_feedthrough": LINKS}},
+            "connections": [{"from": f"air.{n}", "to": f"plat.{n}"} for n in LINKS],
+            "outputs": {"variables": ["plat.theta"]}}
+
+
+def _study_scenario() -> dict:
+    """``levelling.toml`` as the study runs it with our filter: 50 Hz converter + AKF block at 50 Hz.
+
+    The filter model is a fixed ARIMA(3,1,1) of the paper's form (the cost does not depend on
+    the fitted numbers)."""
+    from estimator.identify import ArimaModel
+    from experiments.levelling import configure, load_base_scenario
+
+    model = ArimaModel(order=(3, 1, 1), ar=[0.6, -0.2, 0.1], ma=[0.3], sigma2=1e-4, r=1e-3, rate=50.0).state_space()
+    return configure(load_base_scenario(), phi0_deg=5.0, variant="adaptive", model=model)
+
+
+def _run(scenario, native: bool, **kw):
+    """One run of the master; ``native=False`` forces the Python path (same results, slower)."""
+    import cosim
+    from cosim import execution
+    from cosim.algorithm import FixedStepAlgorithm
+
+    saved = execution.FixedStepAlgorithm
+    execution.FixedStepAlgorithm = lambda system: FixedStepAlgorithm(system, use_native=native)
+    try:
+        return cosim.simulate(scenario, progress=False, **kw)
+    finally:
+        execution.FixedStepAlgorithm = saved
+
+
+def _loop(label: str, scenario, hand_steps: int) -> tuple[dict, str]:
+    """Real-time factor (median, min–max) with and without the compiled loop, and the hand loop."""
+    fast, slow, hand, stats = [], [], [], []
+    for _ in range(REPEATS):
+        r = _run(scenario, True)
+        fast.append(r.statistics.real_time_factor)
+        stats.append(r.statistics)
+        slow.append(_run(scenario, False).statistics.real_time_factor)
+        hand.append(1e-3 / _hand_levelling(hand_steps, 1e-3))
+    median_run = sorted(stats, key=lambda s: s.real_time_factor)[len(stats) // 2]
+    res = {"native": _median(fast), "python": _median(slow), "hand_fmpy": _median(hand),
+           "per_slave_us": {k: v["us_per_step"] for k, v in median_run.per_slave.items()},
+           "us_per_step": 1e6 * median_run.wall_time / median_run.steps}
+    ratio = res["native"]["median"] / res["hand_fmpy"]["median"]
+    line = (f"{label} at 1 kHz: real-time factor {_fmt(res['native'])}x (target >= 100x); Python path "
+            f"{_fmt(res['python'])}x; hand-written fmpy loop {_fmt(res['hand_fmpy'])}x (master/hand {ratio:.2f}); "
+            f"{res['us_per_step']:.1f} us/step, per slave: "
+            + ", ".join(f"{k} {v:.2f}" for k, v in res["per_slave_us"].items()))
+    res["ratio_to_hand"] = ratio
+    return res, line
+
+
+def _me_vs_cs() -> tuple[dict, str]:
+    """µs per step of the platform slave in the example loop, CS vs ME (CVode; LSODA restarted)."""
     import cosim
 
-    sc = {"experiment": {"stop_time": n_steps * h, "step_size": h, "output_interval": n_steps * h},
-          "slaves": {"air": {"fmu": str(BUILD / "AircraftDisturbance.fmu")},
-                     "plat": {"fmu": str(BUILD / "PitchAxis.fmu"), "direct_feedthrough": LINKS}},
-          "connections": [{"from": f"air.{n}", "to": f"plat.{n}"} for n in LINKS],
-          "outputs": {"variables": ["plat.theta"]}}
-    r = cosim.simulate(sc, progress=False)
-    return r.statistics.wall_time / r.statistics.steps
+    per = {"cs": [], "me-cvode": [], "me-lsoda": []}
+    for _ in range(REPEATS):
+        for key, iface, solver, stop in (("cs", "cs", None, 4.0), ("me-cvode", "me", {"method": "CVode"}, 4.0),
+                                         ("me-lsoda", "me", {"method": "LSODA"}, 0.5)):
+            sc = cosim.load_scenario(SCENARIO)
+            sc.slaves["platform"].interface = iface
+            if solver:
+                sc.slaves["platform"].solver = solver
+            r = cosim.simulate(sc, stop_time=stop, progress=False)
+            per[key].append(r.statistics.per_slave["platform"]["us_per_step"])
+    res = {k: _median(v) for k, v in per.items()}
+    res["ratio_cvode"] = res["me-cvode"]["median"] / res["cs"]["median"]
+    res["ratio_lsoda"] = res["me-lsoda"]["median"] / res["cs"]["median"]
+    line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {_fmt(res['cs'], 2)}, "
+            f"ME with CVode (persistent) {_fmt(res['me-cvode'], 2)} = {res['ratio_cvode']:.2f}x CS (target <= 3x), "
+            f"ME with LSODA (restarted every step) {_fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
+    return res, line
 
 
 def _convergence() -> dict:
-    import cosim
     from cosim import Connection, Execution, System
     from cosim.slaves.factory import open_fmu
     from fmus import build
@@ -97,57 +220,58 @@ def _convergence() -> dict:
             errs.append(float(np.max(np.abs(r["a.x1"] - ref))))
         res[iface] = {"steps_ms": [16, 8, 4, 2], "max_error": errs,
                       "orders": [float(np.log2(errs[i] / errs[i + 1])) for i in range(3)]}
-    del cosim
     return res
+
+
+def _profile() -> list[dict]:
+    import cosim
+
+    prof = cProfile.Profile()
+    prof.enable()
+    cosim.simulate(SCENARIO, stop_time=2.0, progress=False)
+    prof.disable()
+    stats = pstats.Stats(prof, stream=io.StringIO())
+    top = []
+    for (file, _, fn), (_, nc, tt, _, _) in sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:6]:
+        top.append({"function": f"{Path(file).name}:{fn}", "calls": nc, "tottime_s": tt})
+    return top
 
 
 def run() -> dict:
     import cosim
 
-    summary = []
-    out: dict = {}
     if not (BUILD / "PitchAxis.fmu").is_file() or not (BUILD / "AircraftDisturbance.fmu").is_file():
         return {"summary": ["SKIPPED: fmus/build/PitchAxis.fmu or AircraftDisturbance.fmu missing (run `make fmus`)"]}
+    from cosim import native
+
+    summary = [f"compiled inner loop: {'built' if native.load() is not None else 'NOT available (Python path only)'}"]
+    out: dict = {"repeats": REPEATS}
     h, n = 0.001, 5000
-    # 1. master vs hand-written loop, interleaved, best of 3 each (shared machine)
+    # 1. master vs hand-written loop on the FMU pair, interleaved
     hand, master = [], []
-    for _ in range(3):
-        hand.append(_hand_loop(n, h))
-        master.append(_master_pair(n, h))
-    ratio = min(master) / min(hand)
-    out["pair"] = {"hand_us_per_step": 1e6 * min(hand), "master_us_per_step": 1e6 * min(master), "ratio": ratio}
+    for _ in range(REPEATS):
+        hand.append(1e6 * _hand_pair(n, h))
+        r = cosim.simulate(_pair_scenario(n, h), progress=False)
+        master.append(1e6 * r.statistics.wall_time / r.statistics.steps)
+    out["pair"] = {"hand_us_per_step": _median(hand), "master_us_per_step": _median(master),
+                   "ratio": statistics.median(master) / statistics.median(hand)}
     summary.append(f"master vs hand-written fmpy loop (AircraftDisturbance -> PitchAxis, 5 links, CS, 1 kHz): "
-                   f"{1e6 * min(master):.1f} vs {1e6 * min(hand):.1f} us/step, ratio {ratio:.2f} (target <= 1.3)")
-    # 2. example scenario: real-time factor and profile
-    rtf = []
-    for _ in range(3):
-        r = cosim.simulate(SCENARIO, progress=False)
-        rtf.append(r.statistics.real_time_factor)
-    st = r.statistics
-    out["example"] = {"real_time_factor": max(rtf), "per_slave": st.per_slave, "wall_time": st.wall_time}
-    slaves_us = sum(d["time"] for d in st.per_slave.values()) / st.steps * 1e6
-    summary.append(f"pitch_levelling.toml at 1 kHz (2 CS FMUs + PID + 2 noise blocks): real-time factor {max(rtf):.1f}x "
-                   f"(target >= 50x); {1e6 * st.wall_time / st.steps:.1f} us/step, of which slaves {slaves_us:.1f} us: "
-                   + ", ".join(f"{k} {v['us_per_step']:.1f}" for k, v in st.per_slave.items()))
-    prof = cProfile.Profile()
-    prof.enable()
-    cosim.simulate(SCENARIO, stop_time=2.0, progress=False)
-    prof.disable()
-    s = io.StringIO()
-    stats = pstats.Stats(prof, stream=s).sort_stats("tottime")
-    stats.print_stats(8)
-    top = []
-    for (file, line, fn), (cc, nc, tt, ct, _) in sorted(stats.stats.items(), key=lambda kv: -kv[1][2])[:6]:
-        top.append({"function": f"{Path(file).name}:{fn}", "calls": nc, "tottime_s": tt})
-    out["profile_top"] = top
-    summary.append("profile (tottime): " + "; ".join(f"{t['function']} {t['tottime_s']:.3f} s" for t in top[:5]))
-    # 3. real-time pacing
+                   f"{_fmt(out['pair']['master_us_per_step'])} vs {_fmt(out['pair']['hand_us_per_step'])} us/step, "
+                   f"ratio {out['pair']['ratio']:.2f}")
+    # 2. the levelling loops
+    out["example"], line = _loop("pitch_levelling.toml (2 CS FMUs + PID + 2 noise blocks)", SCENARIO, 5000)
+    summary.append(line)
+    out["study"], line = _loop("levelling.toml + 50 Hz ADC + our AKF at 50 Hz (the study's loop)", _study_scenario(), 5000)
+    summary.append(line)
+    # 3. ME vs CS
+    out["me_vs_cs"], line = _me_vs_cs()
+    summary.append(line)
+    # 4. pacing, convergence, profile
     r = cosim.simulate(SCENARIO, stop_time=2.0, real_time=True, progress=False)
     st = r.statistics
     out["real_time"] = {"factor": st.real_time_factor, "misses": st.deadline_misses, "max_lateness_s": st.max_lateness}
     summary.append(f"--real-time (2 s of the example): achieved factor {st.real_time_factor:.3f}, "
                    f"{st.deadline_misses} deadline misses of {st.steps}, max lateness {1e3 * st.max_lateness:.2f} ms")
-    # 4. convergence orders
     try:
         conv = _convergence()
         out["convergence"] = conv
@@ -157,8 +281,50 @@ def run() -> dict:
                            + ", ".join(f"{o:.2f}" for o in c["orders"]) + (" (predicted 1)" if iface == "cs" else " (predicted 2)"))
     except ImportError as exc:
         summary.append(f"convergence: skipped ({exc})")
+    out["profile_top"] = _profile()
+    summary.append("profile of the example (tottime): "
+                   + "; ".join(f"{t['function']} {t['tottime_s']:.3f} s" for t in out["profile_top"][:5]))
     out["summary"] = summary
+    write_docs(out)
     return out
+
+
+def docs_table(res: dict) -> str:
+    """The "Measured" table of docs/cosim.md from a :func:`run` result."""
+    pair, ex, st, me = res["pair"], res["example"], res["study"], res["me_vs_cs"]
+    rows = [
+        ("master vs hand-written fmpy loop, AircraftDisturbance → PitchAxis (CS, 1 kHz), µs/step",
+         f"{_fmt(pair['master_us_per_step'])} vs {_fmt(pair['hand_us_per_step'])}, ratio {pair['ratio']:.2f}"),
+        ("`pitch_levelling.toml` at 1 kHz, real-time factor",
+         f"{_fmt(ex['native'])}× (Python path {_fmt(ex['python'])}×; hand-written fmpy loop {_fmt(ex['hand_fmpy'])}×)"),
+        ("its cost per step, µs", f"{ex['us_per_step']:.1f}: " + ", ".join(f"{k} {v:.2f}" for k, v in ex["per_slave_us"].items())),
+        ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor",
+         f"{_fmt(st['native'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy loop {_fmt(st['hand_fmpy'])}×)"),
+        ("PitchAxis step in the loop, µs: CS / ME CVode / ME LSODA",
+         f"{_fmt(me['cs'], 2)} / {_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.2f}× CS) / "
+         f"{_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.1f}× CS)"),
+        ("`--real-time`, 2 s", f"achieved factor {res['real_time']['factor']:.3f}; {res['real_time']['misses']} deadline misses"),
+    ]
+    if "convergence" in res:
+        for iface, c in res["convergence"].items():
+            rows.append((f"split two-mass vs monolithic, {iface.upper()}, orders at h = 16/8/4/2 ms",
+                         ", ".join(f"{o:.2f}" for o in c["orders"])))
+    lines = [f"Generated by `make bench` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; median (min–max) of "
+             f"{res['repeats']} runs on a shared 2-core machine), from `bench/out/bench_cosim.json`.", "",
+             "| what | value |", "|---|---|"]
+    lines += [f"| {a} | {b} |" for a, b in rows]
+    return "\n".join(lines)
+
+
+_MARK = re.compile(r"(<!-- bench:cosim -->\n).*?(\n<!-- /bench:cosim -->)", re.S)
+
+
+def write_docs(res: dict, path: Path = DOCS) -> None:
+    """Replace the generated block of ``docs/cosim.md`` with :func:`docs_table`."""
+    text = path.read_text()
+    if not _MARK.search(text):
+        return
+    path.write_text(_MARK.sub(lambda m: m.group(1) + docs_table(res) + m.group(2), text))
 
 
 if __name__ == "__main__":

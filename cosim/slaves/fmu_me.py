@@ -92,6 +92,7 @@ class ModelExchangeSlave(FmuSlave):
         self._needs_completed_step = bool(me is not None and me.needsCompletedIntegratorStep)
         self.function_evaluations = 0
         self.events = 0
+        self.restarts = 0
         self._integrator = None
 
     def set_input_interpolation(self, name: str, mode: str) -> None:
@@ -131,6 +132,7 @@ class ModelExchangeSlave(FmuSlave):
         self._dt_prev: float | None = None
         self._next_event: float | None = None
         self._terminated = False
+        self._restart = False
         self.stopped_at = None
 
     def initialize(self) -> None:
@@ -279,45 +281,63 @@ class ModelExchangeSlave(FmuSlave):
         log.info("%s asked to terminate at t = %.9g s", self.name, t)
         return False
 
+    def _integrate(self, t0: float, t1: float, x: np.ndarray) -> tuple[float | None, Any]:
+        """Integrate from ``t0`` to ``t1`` through the events on the way.
+
+        Returns ``(t1, x)``, or ``(None, t)`` when the FMU asked to terminate at ``t``.
+        """
+        eps = 1e-12 * max(1.0, abs(t1))
+        integ, t = self._integrator, t0
+        for _ in range(MAX_EVENTS_PER_STEP):
+            te = self._next_event
+            time_event_due = te is not None and te <= t1 + eps
+            t_stop = max(te, t) if time_event_due else t1
+            state_event = False
+            if t_stop > t:
+                t, x, state_event = integ.advance(t_stop)
+            time_event = time_event_due and t >= t_stop - eps
+            if time_event:
+                t = max(t, te)
+            if state_event or time_event:
+                if self._event(t, x):
+                    return None, t
+                x = self._x.copy()
+            if t >= t1 - eps:
+                return t1, x
+        raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
+                          "(a model chattering at an event?)")
+
     def do_step(self, t_ns: int, dt_ns: int) -> bool:
         if self._terminated:
             return False
         t0, t1 = t_ns / 1e9, (t_ns + dt_ns) / 1e9
-        eps = 1e-12 * max(1.0, abs(t1))
         self._time = t0
+        self._next_event_at_start = self._next_event
         self._input_polynomial(t0, t1 - t0)
         integ = self._integrator
-        if getattr(self, "_restart", False):
+        if self._restart:
             self._read_states()
             integ.reset(t0, self._x.copy())
             self._restart = False
-        t, x = t0, None
+        self._read_states()
+        x0, events = self._x.copy(), self.events
         try:
-            for _ in range(MAX_EVENTS_PER_STEP):
-                te = self._next_event
-                time_event_due = te is not None and te <= t1 + eps
-                t_stop = max(te, t) if time_event_due else t1
-                if t_stop > t:
-                    t, x, state_event = integ.advance(t_stop)
-                else:
-                    state_event = False
-                    if x is None:
-                        self._read_states()
-                        x = self._x.copy()
-                time_event = time_event_due and t >= t_stop - eps
-                if time_event:
-                    t = max(t, te)
-                if state_event or time_event:
-                    if self._event(t, x):
-                        return self._terminated_at(t)
-                    x = self._x.copy()
-                if t >= t1 - eps:
-                    break
-            else:
-                raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
-                                  "(a model chattering at an event?)")
+            t, x = self._integrate(t0, t1, x0)
         except IntegratorError as exc:
-            raise self._error(str(exc)) from None
+            if self.method != "CVode" or self.events != events:  # an event changed the model: no redo
+                raise self._error(str(exc)) from None
+            # CVode's history across the input jump at t0 can defeat its error test (a stiff
+            # region reached with a stale Jacobian and a high order): start afresh from t0
+            self.restarts += 1
+            log.debug("%s: %s; CVode restarted at t = %.9g s", self.name, exc, t0)
+            self._next_event = self._next_event_at_start
+            integ.reset(t0, x0)
+            try:
+                t, x = self._integrate(t0, t1, x0)
+            except IntegratorError as exc2:
+                raise self._error(f"{exc2} (also after restarting CVode at t = {t0:.9g} s)") from None
+        if t is None:
+            return self._terminated_at(x)
         self._load(t1, x)
         self._time = t1
         self._dt_prev = t1 - t0
