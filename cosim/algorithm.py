@@ -46,7 +46,7 @@ class _Entry:
     at_end: bool
     in_handle: Any = None
     plan: list[tuple[int, float, float]] = field(default_factory=list)   # (V index, gain, offset)
-    slow: list[tuple[Slave, str, str]] = field(default_factory=list)
+    slow: list[tuple] = field(default_factory=list)   # (source, name, target name, converter, connection)
     out_handle: Any = None
     out_names: list[str] = field(default_factory=list)
     out_off: int = 0
@@ -88,14 +88,13 @@ class FixedStepAlgorithm:
         # outputs each slave publishes: its Real outputs used by connections
         used: dict[str, list[str]] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
-            _, var = sysm.variable(c.source)
-            if var.type == "Real" and c.source_variable not in used[c.source_slave]:
+            if self._fast(c) and c.source_variable not in used[c.source_slave]:
                 used[c.source_slave].append(c.source_variable)
         by_target: dict[str, list] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
             by_target[c.target_slave].append(c)
         native_ok = {e.slave.name: self._lib is not None and e.m == 1 and e.slave.native_kind() is not None
-                     and all(sysm.variable(c.source)[1].type == "Real" for c in by_target[e.slave.name])
+                     and all(self._fast(c) for c in by_target[e.slave.name])
                      for e in self.entries}
         size = 0
         for e in self.entries:
@@ -111,16 +110,32 @@ class FixedStepAlgorithm:
             reals = []
             for c in by_target[e.slave.name]:
                 src = pos[c.source_slave]
-                _, var = sysm.variable(c.source)
-                if var.type == "Real":
+                if self._fast(c):
                     reals.append(c.target_variable)
                     e.plan.append((src.out_off + src.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
                 else:
-                    e.slow.append((src.slave, c.source_variable, c.target_variable))
+                    e.slow.append((src.slave, c.source_variable, c.target_variable, sysm.converters[c.target], c))
                 if e.slave.interpolates_inputs:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
         self._native_ok = native_ok
+
+    def _fast(self, c) -> bool:
+        """A connection between Real variables (the value table's fast path)."""
+        sysm = self.system
+        return sysm.variable(c.source)[1].type == "Real" and sysm.variable(c.target)[1].type == "Real"
+
+    def _transfer_slow(self, e: _Entry) -> None:
+        """Connections of other types, value by value, converted (cosim.conversion)."""
+        for src, sname, dname, convert, c in e.slow:
+            value = src.get(sname)
+            if convert is not None:
+                try:
+                    value = convert(value)
+                except ValueError as exc:
+                    where = f" ({c.where})" if c.where else ""
+                    raise SlaveError(e.slave.name, f"connection {c.source} -> {c.target}{where}: {exc}") from None
+            e.slave.set(dname, value)
 
     def _build_runs(self) -> None:
         """Group consecutive native slaves into kernel calls (after initialization)."""
@@ -187,8 +202,8 @@ class FixedStepAlgorithm:
         if e.plan:
             V = self.V
             e.slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
-        for src, sname, dname in e.slow:
-            e.slave.set(dname, src.get(sname))
+        if e.slow:
+            self._transfer_slow(e)
 
     def step(self, k: int, t_ns: int) -> None:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
@@ -216,8 +231,7 @@ class FixedStepAlgorithm:
                 if e.plan:
                     slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
                 if e.slow:
-                    for src, sname, dname in e.slow:
-                        slave.set(dname, src.get(sname))
+                    self._transfer_slow(e)
                 try:
                     ok = slave.do_step(t_start, e.dt_ns)
                 except SlaveError as exc:

@@ -12,6 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+from cosim.conversion import ConversionError, coerce
 from cosim.errors import ScenarioError, SlaveError
 from cosim.system import System
 from cosim.timebase import format_seconds
@@ -59,7 +60,7 @@ class ScheduledEvents:
             else:
                 raise ScenarioError(f"event sets {ev.variable!r}, which is {var.causality!r}; only inputs and tunable "
                                     "parameters can be set", ev.where)
-            _check_value(ev, var.type)
+            value = _check_value(ev, var)
             if ev.time_ns > stop_ns:  # e.g. a shortened run (--stop-time): not an error
                 log.info("event %s = %r at %s is after the stop time; ignored", ev.variable, ev.value, format_seconds(ev.time_ns))
                 continue
@@ -70,7 +71,7 @@ class ScheduledEvents:
                 raise ScenarioError(f"event time {format_seconds(ev.time_ns)} is not on the communication grid "
                                     f"(step {format_seconds(h)})", ev.where)
             k = (ev.time_ns - start_ns) // h
-            self.by_step.setdefault(k, []).append((slave, vname, ev.value, ev))
+            self.by_step.setdefault(k, []).append((slave, vname, value, ev))
         self.applied: list[tuple[int, str, Any]] = []
 
     def apply(self, k: int) -> None:
@@ -86,13 +87,11 @@ class ScheduledEvents:
             self.applied.append((ev.time_ns, ev.variable, value))
 
 
-def _check_value(ev: Event, typ: str) -> None:
-    v = ev.value
-    ok = {
-        "Real": isinstance(v, (int, float)) and not isinstance(v, bool),
-        "Integer": isinstance(v, int) and not isinstance(v, bool),
-        "Boolean": isinstance(v, bool),
-        "String": isinstance(v, str),
-    }.get(typ, True)
-    if not ok:
-        raise ScenarioError(f"event value {v!r} for {ev.variable!r} does not match its type {typ}", ev.where)
+def _check_value(ev: Event, var) -> Any:
+    """The event's value converted to the variable's type (cosim.conversion), or a ScenarioError."""
+    if var.declared_type == "Object":  # a Python block parameter of any type
+        return ev.value
+    try:
+        return coerce(ev.value, var.declared_type, var.item_values)
+    except ConversionError as exc:
+        raise ScenarioError(f"event value {ev.value!r} for {ev.variable!r} ({var.declared_type}): {exc}", ev.where) from None

@@ -96,7 +96,13 @@ class Recorder:
         for slave, handle, cols in self._groups:
             row[cols] = list(slave.get_reals(handle))
         for slave, vname, col in self._slow:
-            row[col] = float(slave.get(vname))
+            value = slave.get(vname)
+            if isinstance(value, int) and abs(value) > 2**53:  # Int64/UInt64 beyond a float's integers
+                from cosim.errors import SlaveError
+
+                raise SlaveError(slave.name, f"cannot record {vname} = {value} exactly (results are 64-bit floats, "
+                                 "exact for integers up to 2**53)", time=t_ns / 1e9)
+            row[col] = float(value)
         self.time_ns[r] = t_ns
         self.rows = r + 1
 

@@ -93,14 +93,14 @@ class Result:
 
     def to_csv(self, path: str | Path) -> Path:
         """Write the FMI cross-check CSV: comma separated, ``"time"`` first, quoted names,
-        no unit row, booleans as 0/1, 17 significant digits (lossless round trip)."""
+        no unit row, booleans as 0/1, integers as integers, 17 significant digits (lossless round trip)."""
         path = Path(path)
-        bools = [m.get("type") == "Boolean" for m in self.meta] if self.meta else [False] * len(self.names)
+        whole = [m.get("type") in ("Boolean", "Integer") for m in self.meta] if self.meta else [False] * len(self.names)
         with open(path, "w", newline="") as f:
             w = csv.writer(f, quoting=csv.QUOTE_NONE, escapechar="\\", lineterminator="\n")
             f.write(",".join(['"time"', *['"' + n.replace('"', '""') + '"' for n in self.names]]) + "\n")
             for t, row in zip(self.time, self.data):
-                w.writerow([repr(float(t)), *[str(int(v)) if b else repr(float(v)) for v, b in zip(row, bools)]])
+                w.writerow([repr(float(t)), *[str(int(v)) if b and v == v else repr(float(v)) for v, b in zip(row, whole)]])
         return path
 
     def to_parquet(self, path: str | Path) -> Path:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from cosim.connections import Connection, split_ref
+from cosim.conversion import ConversionError, connection_converter
 from cosim.errors import ScenarioError
 from cosim.ordering import gauss_seidel_order
 from cosim.slaves.base import Slave
@@ -106,6 +107,8 @@ class System:
 
     def _check_connections(self) -> None:
         seen: dict[str, Connection] = {}
+        #: per target input: the conversion of each value (None: same type), see cosim.conversion
+        self.converters: dict[str, Any] = {}
         for c in self.connections:
             src_slave, src = self.variable(c.source, c.where, "output")
             dst_slave, dst = self.variable(c.target, c.where, "input")
@@ -119,10 +122,14 @@ class System:
                 raise ScenarioError(
                     f"causality mismatch: {c.target!r} is {dst.causality!r}, a connection must end at an input"
                     f"{suggest(dst.name, ins)}", c.where)
-            if src.type != dst.type:
-                raise ScenarioError(f"type mismatch: {c.source!r} is {src.type}, {c.target!r} is {dst.type}", c.where)
-            if (c.gain != 1.0 or c.offset != 0.0) and src.type != "Real":
-                raise ScenarioError(f"gain/offset need Real variables; {c.source!r} is {src.type}", c.where)
+            try:
+                self.converters[c.target] = connection_converter(src.declared_type, dst.declared_type, dst.item_values)
+            except ConversionError as exc:
+                raise ScenarioError(f"type mismatch: {c.source!r} is {src.declared_type}, {c.target!r} is "
+                                    f"{dst.declared_type}: {exc}", c.where) from None
+            if (c.gain != 1.0 or c.offset != 0.0) and (src.type != "Real" or dst.type != "Real"):
+                raise ScenarioError(f"gain/offset need Real variables; {c.source!r} is {src.declared_type}, "
+                                    f"{c.target!r} is {dst.declared_type}", c.where)
             if c.interpolation not in (None, "linear", "hold"):
                 raise ScenarioError(f"interpolation must be 'linear' or 'hold', got {c.interpolation!r}", c.where)
             if c.target in seen:

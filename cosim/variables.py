@@ -51,6 +51,11 @@ class Variable:
         Start value, if any.
     unit, description : str
         Metadata carried into results.
+    fmi_type : str
+        The FMI type as declared (``Float32``, ``Int8``, ``Enumeration``...; FMI 2 names for FMI 2
+        FMUs); empty for Python blocks, whose variables are Real.
+    items : tuple of (str, int)
+        The items of an enumeration.
     """
 
     name: str
@@ -60,11 +65,23 @@ class Variable:
     start: Any = None
     unit: str = ""
     description: str = ""
+    fmi_type: str = ""
+    items: tuple[tuple[str, int], ...] = ()
 
     @property
     def is_parameter(self) -> bool:
         """True for parameters of any kind."""
         return self.causality in PARAMETER_CAUSALITIES
+
+    @property
+    def declared_type(self) -> str:
+        """The FMI type (``fmi_type``, else ``type``)."""
+        return self.fmi_type or self.type
+
+    @property
+    def item_values(self) -> dict[str, int] | None:
+        """Enumeration items by name, or None for other types."""
+        return dict(self.items) if self.declared_type == "Enumeration" else None
 
     @property
     def is_numeric(self) -> bool:

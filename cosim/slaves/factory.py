@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
+from cosim.conversion import ConversionError, coerce
 from cosim.errors import ScenarioError
 from cosim.slaves.base import Slave
 from cosim.slaves.fmu import FmuSlave, read_interface
@@ -119,5 +120,9 @@ def _make_fmu(spec: Any, where: Where) -> Slave:
             raise ScenarioError(f"{k!r} of {spec.fmu.name} is {var.causality} without a start value; it cannot be set", pw)
         if var.variability == "constant":
             raise ScenarioError(f"{k!r} of {spec.fmu.name} is a constant", pw)
+        try:
+            spec.parameters[k] = coerce(spec.parameters[k], var.declared_type, var.item_values)
+        except ConversionError as exc:
+            raise ScenarioError(f"{k!r} of {spec.fmu.name} is {var.declared_type}: {exc}", pw) from None
     slave.start_values = dict(spec.parameters)
     return slave

@@ -19,6 +19,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from cosim.conversion import ConversionError, coerce
 from cosim.errors import ScenarioError, SlaveError
 from cosim.slaves.base import Slave
 from cosim.variables import Variable, normalize_type
@@ -110,6 +111,14 @@ def _start_value(sv) -> Any:
     return s
 
 
+def _variable(sv) -> Variable:
+    declared = getattr(sv, "declaredType", None)
+    unit = sv.unit or (getattr(declared, "unit", None) if declared is not None else None) or ""
+    items = tuple((it.name, int(it.value)) for it in (getattr(declared, "items", None) or []))
+    return Variable(sv.name, normalize_type(sv.type), sv.causality or "local", sv.variability or "continuous",
+                    _start_value(sv), unit, sv.description or "", fmi_type=sv.type, items=items)
+
+
 class FmuSlave(Slave):
     """Base of the FMU slaves; create one with :func:`cosim.slaves.factory.open_fmu`.
 
@@ -138,13 +147,7 @@ class FmuSlave(Slave):
         if self.fmi_version not in (2, 3):
             raise ScenarioError(f"{self.path.name}: FMI {self.md.fmiVersion} is not supported (FMI 2.0 and 3.0 are)")
         self._sv = {sv.name: sv for sv in self.md.modelVariables}
-        self._variables = {
-            sv.name: Variable(
-                sv.name, normalize_type(sv.type), sv.causality or "local", sv.variability or "continuous",
-                _start_value(sv), sv.unit or (sv.declaredType.unit if getattr(sv, "declaredType", None) is not None and getattr(sv.declaredType, "unit", None) else "") or "",
-                sv.description or "")
-            for sv in self.md.modelVariables
-        }
+        self._variables = {sv.name: _variable(sv) for sv in self.md.modelVariables}
         self.start_values = dict(start_values or {})
         self.tolerance = tolerance
         self.debug_logging = debug_logging
@@ -264,15 +267,12 @@ class FmuSlave(Slave):
         sv = self._sv.get(name)
         if sv is None:
             raise KeyError(f"{self.path.name} has no variable {name!r}")
-        vr = [sv.valueReference]
-        t = sv.type
-        fn = self._accessor("set", t)
-        conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+        var = self._variables[name]
         try:
-            v = conv[normalize_type(t)](value)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name} is {normalize_type(t)}; cannot set it to {value!r}") from exc
-        self._call(fn, vr, [v])
+            v = coerce(value, sv.type, var.item_values)
+        except ConversionError as exc:
+            raise ValueError(f"{name} is {sv.type}: {exc}") from None
+        self._call(self._accessor("set", sv.type), [sv.valueReference], [v])
 
     # --- values -----------------------------------------------------------------------------
     def get(self, name: str) -> Any:
@@ -280,7 +280,7 @@ class FmuSlave(Slave):
         if sv is None:
             raise KeyError(f"{self.path.name} has no variable {name!r}")
         v = self._call(self._accessor("get", sv.type), [sv.valueReference])[0]
-        return v.decode() if isinstance(v, bytes) else v
+        return v.decode() if isinstance(v, bytes) and sv.type == "String" else v
 
     def set(self, name: str, value: Any) -> None:
         self._set_any(name, value)
@@ -295,9 +295,9 @@ class FmuSlave(Slave):
         return (vr, buf, n)
 
     def get_reals(self, handle: Any) -> Sequence[float]:
+        if handle[0] == "slow":  # Float32 variables: through fmpy, one by one
+            return [float(self.get(x)) for x in handle[1]]
         vr, buf, n = handle
-        if vr == "slow":
-            return [float(self.get(x)) for x in buf]
         if self.fmi_version == 2:
             status = self._get_real(self._c, vr, n, buf)
         else:
@@ -307,11 +307,11 @@ class FmuSlave(Slave):
         return buf
 
     def set_reals(self, handle: Any, values: Sequence[float]) -> None:
-        vr, buf, n = handle
-        if vr == "slow":
-            for x, v in zip(buf, values):
+        if handle[0] == "slow":
+            for x, v in zip(handle[1], values):
                 self.set(x, v)
             return
+        vr, buf, n = handle
         buf[:] = values
         if self.fmi_version == 2:
             status = self._set_real(self._c, vr, n, buf)

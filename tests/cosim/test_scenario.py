@@ -145,17 +145,18 @@ def test_algebraic_loop_is_reported_naming_its_connections(tmp_path, fmu_dir):
 
 
 def test_type_mismatch_is_rejected():
+    # Integer into Real converts without loss (tests/cosim/test_types.py); a String cannot
     class IntSource(FunctionSlave):
         @property
         def variables(self):
-            return {"n": Variable("n", "Integer", "output", "discrete", 0)}
+            return {"n": Variable("n", "String", "output", "discrete", "")}
 
     src = IntSource("src", outputs={"n": lambda t, dt, v: 1})
     dst = FunctionSlave("dst", inputs={"u": 0.0}, outputs={"y": lambda t, dt, v: v["u"]})
     sc = {"experiment": {"stop_time": 0.1, "step_size": 0.01},
           "slaves": {"src": {"instance": src}, "dst": {"instance": dst}},
           "connections": [{"from": "src.n", "to": "dst.u"}]}
-    with pytest.raises(ScenarioError, match="type mismatch: 'src.n' is Integer, 'dst.u' is Real"):
+    with pytest.raises(ScenarioError, match="type mismatch: 'src.n' is String, 'dst.u' is Real"):
         cosim.prepare(sc)
 
 
