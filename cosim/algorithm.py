@@ -25,6 +25,7 @@ same way, so the results do not depend on which runs where.
 from __future__ import annotations
 
 import ctypes
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -93,8 +94,9 @@ class FixedStepAlgorithm:
         by_target: dict[str, list] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
             by_target[c.target_slave].append(c)
+        in_loop = {n for members, _ in sysm.loops for n in members}
         native_ok = {e.slave.name: self._lib is not None and e.m == 1 and e.slave.native_kind() is not None
-                     and all(self._fast(c) for c in by_target[e.slave.name])
+                     and e.slave.name not in in_loop and all(self._fast(c) for c in by_target[e.slave.name])
                      for e in self.entries}
         size = 0
         for e in self.entries:
@@ -119,6 +121,7 @@ class FixedStepAlgorithm:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
         self._native_ok = native_ok
+        self.loops_by_first = {members[0]: [pos[n] for n in members] for members, _ in sysm.loops}
 
     def _fast(self, c) -> bool:
         """A connection between Real variables (the value table's fast path)."""
@@ -141,7 +144,11 @@ class FixedStepAlgorithm:
         """Group consecutive native slaves into kernel calls (after initialization)."""
         runs: list[tuple[str, Any]] = []
         group: list[_Entry] = []
+        loop_of = {members[0]: (members, labels) for members, labels in self.system.loops}
+        skip: set[str] = set()
         for e in self.entries + [None]:
+            if e is not None and e.slave.name in skip:
+                continue
             if e is not None and self._native_ok[e.slave.name]:
                 spec = e.slave.native_entry(e.in_handle, e.out_handle)
                 if spec is not None:
@@ -155,7 +162,11 @@ class FixedStepAlgorithm:
                     g.slave.native_attach(g.native, g.dt_ns)
                 runs.append(("native", (arr, ctypes.addressof(arr), group)))
                 group = []
-            if e is not None:
+            if e is not None and e.slave.name in loop_of:
+                members, labels = loop_of[e.slave.name]
+                skip.update(members)
+                runs.append(("loop", (self.loops_by_first[e.slave.name], labels)))
+            elif e is not None:
                 runs.append(("python", e))
         self.runs = runs
 
@@ -181,6 +192,8 @@ class FixedStepAlgorithm:
         for e in self.entries:
             self.publish(e)
 
+    start_time = 0.0  #: seconds, for messages before the first step (set by the execution)
+
     def transfer_all(self) -> None:
         """Make inputs and outputs consistent at the start time, then set up the stepping.
 
@@ -196,6 +209,8 @@ class FixedStepAlgorithm:
                 self.publish(e)
             if V[:] == before:
                 break
+        for members, labels in self.system.loops:
+            self._solve_loop(self.loops_by_first[members[0]], labels, self.start_time)
         self._build_runs()
 
     def _transfer(self, e: _Entry) -> None:
@@ -213,6 +228,9 @@ class FixedStepAlgorithm:
         for kind, run in self.runs:
             if kind == "native":
                 self._step_native(run, t_ns)
+                continue
+            if kind == "loop":
+                self._step_loop(run, t_ns)
                 continue
             e = run
             m = e.m
@@ -270,6 +288,61 @@ class FixedStepAlgorithm:
             else:  # "again": the slave refilled, the kernel redoes this entry
                 e.busy_ns += time.perf_counter_ns() - t0
                 start = j
+
+    #: Algebraic loops: fixed-point iteration x <- (1 - w) x + w g(x) on the loop's outputs
+    loop_relaxation = 1.0
+    loop_rtol, loop_atol, loop_max_iterations = 1e-10, 1e-12, 100
+
+    def _solve_loop(self, entries: list[_Entry], labels: list[str], t: float) -> None:
+        """Make the outputs of a loop's slaves consistent with their inputs at the current time.
+
+        Gauss–Seidel sweeps (set inputs from the value table, read outputs) with relaxation,
+        until no output of the loop changes by more than ``rtol |y| + atol``.
+
+        Raises
+        ------
+        SlaveError
+            When it does not converge; the message names the loop's connections.
+        """
+        V, w = self.V, self.loop_relaxation
+        change = float("nan")
+        for it in range(1, self.loop_max_iterations + 1):
+            change, scale = 0.0, 0.0
+            for e in entries:
+                self._transfer(e)
+                if e.out_handle is None:
+                    continue
+                new = list(e.slave.get_reals(e.out_handle))
+                for j, y in enumerate(new):
+                    old = V[e.out_off + j]
+                    y = old + w * (y - old) if w != 1.0 else y
+                    change, scale = max(change, abs(y - old)), max(scale, abs(y))
+                    V[e.out_off + j] = y
+            if not math.isfinite(change):
+                break
+            if change <= self.loop_rtol * scale + self.loop_atol:
+                return
+        raise SlaveError(entries[0].slave.name,
+                         f"algebraic loop through {'; '.join(labels)} did not converge in {it} fixed-point iterations "
+                         f"(last change {change:.3g}, relaxation {w:g}): check the loop gain (it must be below 1 in "
+                         "magnitude for the iteration), or break the loop with a delay", time=t)
+
+    def _step_loop(self, run, t_ns: int) -> None:
+        """Step the slaves of an algebraic loop from consistent inputs, then solve the loop at the step's end."""
+        entries, labels = run
+        perf = time.perf_counter_ns
+        for e in entries:
+            t0 = perf()
+            self._transfer(e)
+            try:
+                ok = e.slave.do_step(t_ns, e.dt_ns)
+            except SlaveError as exc:
+                raise exc.with_time(t_ns / 1e9)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = e.slave.name
+            e.busy_ns += perf() - t0
+            e.steps += 1
+        self._solve_loop(entries, labels, (t_ns + self.h) / 1e9)
 
     def collect_timing(self) -> None:
         """Fold the kernel's per-slave counters into the entries (after the run)."""

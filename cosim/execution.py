@@ -114,6 +114,7 @@ class Execution:
             for name in sysm.order:
                 sysm.by_name[name].initialize()
             alg.publish_all()
+            alg.start_time = self.start_ns / 1e9
             alg.transfer_all()
             self._params = self._parameter_values()
             rec.record(self.start_ns)
@@ -212,6 +213,7 @@ class Execution:
         params = getattr(self, "_params", {})
         info = {**self.info, "status": status, "start_time": self.start_ns / 1e9, "stop_time": self.stop_ns / 1e9,
                 "step_size": sysm.step_ns / 1e9, "seed": self.seed, "order": list(sysm.order),
+                "algebraic_loops": [labels for _, labels in sysm.loops],
                 "multiples": dict(sysm.multiples), "events_applied": [(t / 1e9, v, val) for t, v, val in self.events.applied]}
         if error is not None:
             info["error"] = str(error)

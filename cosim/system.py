@@ -161,7 +161,18 @@ class System:
                 hard.append((a, b, label))
             else:
                 soft.append((a, b))
-        return gauss_seidel_order([s.name for s in self.slaves], hard, soft)
+        order, self.loops = gauss_seidel_order([s.name for s in self.slaves], hard, soft, self._solvable)
+        return order
+
+    def _solvable(self, members: list[str]) -> bool:
+        """A loop the master can solve: every slave computes outputs from inputs and steps every base step."""
+        for n in members:
+            if not self.by_name[n].evaluates_outputs:
+                return False
+            if self.multiples[n] != 1:
+                raise ScenarioError(f"slave {n!r} is in an algebraic loop and must step every communication step "
+                                    f"(its step is {self.multiples[n]} steps)", self.where.get(n))
+        return True
 
     def interpolation_mode(self, c: Connection) -> str:
         """``hold``, ``interpolate`` or ``extrapolate`` for the input of connection ``c``."""

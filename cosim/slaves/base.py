@@ -43,6 +43,10 @@ class Slave(ABC):
     #: (Model Exchange FMUs); the algorithm then tells it how per input.
     interpolates_inputs: bool = False
 
+    #: True when setting inputs and reading outputs at the current time, without a step, gives
+    #: the outputs for those inputs (FMUs): the master can then solve algebraic loops through it.
+    evaluates_outputs: bool = False
+
     #: Time (s) at which the slave asked the simulation to stop, set when :meth:`do_step`
     #: returns False (it may lie inside the step, e.g. an FMU terminating at an event).
     stopped_at: float | None = None

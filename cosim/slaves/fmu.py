@@ -137,6 +137,7 @@ class FmuSlave(Slave):
     """
 
     interface = "?"
+    evaluates_outputs = True
 
     def __init__(self, name: str, path: str | Path, *, start_values: Mapping[str, Any] | None = None,
                  tolerance: float | None = None, debug_logging: bool = False) -> None:

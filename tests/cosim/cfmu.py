@@ -1,4 +1,5 @@
-"""Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU).
+"""Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU): a bouncing
+ball, a stair, a feedthrough of every type and a gain (y = k u + c + s t).
 
 One table per model lists its variables; from it come ``vars.h`` (value references, types,
 start values) for the C code and ``modelDescription.xml``. Compiled with gcc against the FMI
@@ -245,4 +246,12 @@ def _feedthrough_vars() -> list[Var]:
 
 
 FEEDTHROUGH = Model("Feedthrough", "feedthrough.c", _feedthrough_vars(), stop_time=2.0, step_size=0.1)
-MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH)}
+
+GAIN = Model("Gain", "gain.c", [
+    Var("u", causality="input", start=0.0),
+    Var("y", causality="output", depends=("u",)),
+    Var("k", causality="parameter", variability="tunable", start=0.5),
+    Var("c", causality="parameter", variability="tunable", start=1.0),
+    Var("s", causality="parameter", variability="tunable", start=0.0),
+], stop_time=1.0, step_size=0.1)
+MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN)}

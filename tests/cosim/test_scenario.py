@@ -138,10 +138,13 @@ def test_feedthrough_comes_from_the_fmus_dependencies(tmp_path, fmu_dir):
     assert cosim.prepare(p) is not None
 
 
-def test_algebraic_loop_is_reported_naming_its_connections(tmp_path, fmu_dir):
+def test_algebraic_loop_between_fmus_is_solved_and_named(tmp_path, fmu_dir):
+    # FMUs compute outputs from inputs without a step, so the master solves the loop (test_loops.py)
     p = split_toml(tmp_path, fmu_dir, **{"direct_feedthrough = false": "direct_feedthrough = true"})
-    with pytest.raises(ScenarioError, match=r"algebraic loop.*a.x1 -> b.x1.*b.F -> a.F"):
-        cosim.prepare(p)
+    loops = cosim.prepare(p).system.loops
+    assert loops == [(["a", "b"], [f"a.x1 -> b.x1 ({p}:{line_of(p, 'from = "a.x1"')})",
+                                   f"a.v1 -> b.v1 ({p}:{line_of(p, 'from = "a.v1"')})",
+                                   f"b.F -> a.F ({p}:{line_of(p, 'from = "b.F"')})"])]
 
 
 def test_type_mismatch_is_rejected():
