@@ -13,9 +13,18 @@ from cosim.execution import Execution
 from cosim.results import Result
 from cosim.scenario import Scenario, apply_overrides, build, load_scenario
 
-__all__ = ["simulate", "prepare"]
+__all__ = ["simulate", "prepare", "load"]
 
 log = logging.getLogger(__name__)
+
+
+def load(path: str | Path) -> Scenario:
+    """A scenario from a file: TOML (``.toml``) or a System Structure Package (``.ssp``)."""
+    if Path(path).suffix.lower() == ".ssp":
+        from cosim.ssp import load_ssp
+
+        return load_ssp(path)
+    return load_scenario(path)
 
 
 def prepare(
@@ -36,7 +45,7 @@ def prepare(
     Parameters are those of :func:`simulate`.
     """
     if isinstance(scenario, (str, Path)):
-        sc = load_scenario(scenario)
+        sc = load(scenario)
     elif isinstance(scenario, Scenario):
         sc = copy.copy(scenario)
         sc.slaves = {k: copy.copy(v) for k, v in scenario.slaves.items()}
@@ -81,7 +90,8 @@ def simulate(
     Parameters
     ----------
     scenario : path, Scenario or dict
-        A TOML file, a parsed :class:`~cosim.scenario.Scenario`, or a dict with the same layout.
+        A TOML file or ``.ssp`` package, a parsed :class:`~cosim.scenario.Scenario`, or a dict
+        with the TOML layout.
     stop_time, step_size, start_time : float, optional
         Override the experiment times (seconds).
     start_values : mapping, optional

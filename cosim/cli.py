@@ -1,4 +1,5 @@
-"""Command line: ``python -m cosim run SCENARIO [--out DIR] [--set slave.var=value ...] ...``."""
+"""Command line: ``python -m cosim run SCENARIO [--out DIR] [--set slave.var=value ...] ...`` (a TOML
+scenario or a ``.ssp``) and ``python -m cosim export SCENARIO --out SYSTEM.ssp``."""
 
 from __future__ import annotations
 
@@ -45,6 +46,18 @@ def _write(result, out: Path, fmt: str, plot: list[str] | None, stem: str) -> li
     return files
 
 
+def _export(scenario: Path, out: Path) -> int:
+    from cosim.api import load
+    from cosim.ssp import save_ssp
+
+    try:
+        print(f"wrote {save_ssp(load(scenario), out)}")
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m cosim", description="Co-simulation master")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -60,10 +73,15 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--seed", type=int, default=None)
     run.add_argument("--no-progress", action="store_true")
     run.add_argument("-v", "--verbose", action="count", default=0)
+    export = sub.add_parser("export", help="write a scenario of FMUs as a System Structure Package (.ssp)")
+    export.add_argument("scenario", type=Path)
+    export.add_argument("--out", type=Path, required=True, metavar="SYSTEM.ssp")
     args = parser.parse_args(argv)
+    if args.command == "export":
+        return _export(args.scenario, args.out)
     logging.basicConfig(level=logging.WARNING - 10 * min(args.verbose, 2), format="%(levelname)s %(name)s: %(message)s")
 
-    from cosim.api import prepare
+    from cosim.api import load, prepare
 
     stem = args.scenario.stem
     out = args.out or Path("experiments/out") / stem
@@ -74,9 +92,7 @@ def main(argv: list[str] | None = None) -> int:
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    from cosim.scenario import load_scenario
-
-    plot = load_scenario(args.scenario).plot
+    plot = load(args.scenario).plot
     try:
         result = execution.run()
     except SlaveError as exc:
