@@ -18,6 +18,7 @@ signal dictionaries, parameter mappings, components that are not FMUs.
 
 from __future__ import annotations
 
+import atexit
 import json
 import shutil
 import tempfile
@@ -84,6 +85,7 @@ def load_ssp(path: str | Path) -> Scenario:
     if any(not isinstance(e, Component) for e in system.elements):
         raise _unsupported(path, "a nested system or a signal dictionary")
     unzip = Path(tempfile.mkdtemp(prefix="cosim_ssp_"))
+    atexit.register(shutil.rmtree, unzip, ignore_errors=True)  # the FMUs are needed until the runs end
     with zipfile.ZipFile(path) as z:
         z.extractall(unzip)
     extra = {}
