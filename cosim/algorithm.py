@@ -33,6 +33,7 @@ from typing import Any
 from cosim import native
 from cosim.errors import SlaveError
 from cosim.slaves.base import Slave
+from cosim.slaves.python_block import BlockSlave
 from cosim.system import System
 
 __all__ = ["FixedStepAlgorithm"]
@@ -166,6 +167,8 @@ class FixedStepAlgorithm:
                 members, labels = loop_of[e.slave.name]
                 skip.update(members)
                 runs.append(("loop", (self.loops_by_first[e.slave.name], labels)))
+            elif e is not None and isinstance(e.slave, BlockSlave) and e.m == 1 and not e.slow:
+                runs.append(("block", self._block_stepper(e)))
             elif e is not None:
                 runs.append(("python", e))
         self.runs = runs
@@ -222,46 +225,70 @@ class FixedStepAlgorithm:
 
     def step(self, k: int, t_ns: int) -> None:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
-        h = self.h
-        V = self.V
-        perf = time.perf_counter_ns
         for kind, run in self.runs:
             if kind == "native":
                 self._step_native(run, t_ns)
-                continue
-            if kind == "loop":
+            elif kind == "block":
+                run(t_ns)
+            elif kind == "loop":
                 self._step_loop(run, t_ns)
-                continue
-            e = run
-            m = e.m
-            if m == 1:
-                due = publish = True
-                t_start = t_ns
             else:
-                publish = (k + 1) % m == 0
-                if e.at_end:
-                    due, t_start = publish, t_ns + h - e.dt_ns
-                else:
-                    due, t_start = k % m == 0, t_ns
-            if due:
-                t0 = perf()
-                slave = e.slave
-                if e.plan:
-                    slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
-                if e.slow:
-                    self._transfer_slow(e)
-                try:
-                    ok = slave.do_step(t_start, e.dt_ns)
-                except SlaveError as exc:
-                    raise exc.with_time(t_start / 1e9)
-                if not ok and self.stop_requested is None:
-                    self.stop_requested = slave.name
-                if publish and e.out_handle is not None:
-                    V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
-                e.busy_ns += perf() - t0
-                e.steps += 1
-            elif publish and e.out_handle is not None:
+                self._step_python(run, k, t_ns)
+
+    def _step_python(self, e: _Entry, k: int, t_ns: int) -> None:
+        V, h = self.V, self.h
+        m = e.m
+        if m == 1:
+            due = publish = True
+            t_start = t_ns
+        else:
+            publish = (k + 1) % m == 0
+            if e.at_end:
+                due, t_start = publish, t_ns + h - e.dt_ns
+            else:
+                due, t_start = k % m == 0, t_ns
+        if due:
+            t0 = time.perf_counter_ns()
+            slave = e.slave
+            if e.plan:
+                slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
+            if e.slow:
+                self._transfer_slow(e)
+            try:
+                ok = slave.do_step(t_start, e.dt_ns)
+            except SlaveError as exc:
+                raise exc.with_time(t_start / 1e9)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = slave.name
+            if publish and e.out_handle is not None:
                 V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
+            e.busy_ns += time.perf_counter_ns() - t0
+            e.steps += 1
+        elif publish and e.out_handle is not None:
+            V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
+
+    def _block_stepper(self, e: _Entry):
+        """A Python block stepping every base step, with its transfers inlined (the same
+        operations as the generic path, fewer calls: blocks are most of the Python per step)."""
+        block, V, perf = e.slave.block, self.V, time.perf_counter_ns
+        values, step, dt = block.values, block.step, e.dt_ns / 1e9
+        ins = [(name, i, g, o) for name, (i, g, o) in zip(e.in_handle or (), e.plan)]
+        outs = [(e.out_off + j, name) for j, name in enumerate(e.out_names)]
+
+        def run(t_ns: int) -> None:
+            t0 = perf()
+            for name, i, g, o in ins:
+                values[name] = V[i] * g + o
+            try:
+                step(t_ns / 1e9, dt)
+            except Exception as exc:  # as BlockSlave.do_step: a block's bug names the block and time
+                raise e.slave.step_error(exc, t_ns) from exc
+            for j, name in outs:
+                V[j] = values[name]
+            e.busy_ns += perf() - t0
+            e.steps += 1
+
+        return run
 
     def _step_native(self, run, t_ns: int) -> None:
         _, addr, group = run

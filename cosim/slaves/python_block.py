@@ -107,8 +107,12 @@ class BlockSlave(Slave):
         try:
             self.block.step(t_ns / 1e9, dt_ns / 1e9)
         except Exception as exc:  # a block's bug must name the block and time
-            raise SlaveError(self.name, f"{type(exc).__name__} in step(): {exc}", time=t_ns / 1e9) from exc
+            raise self.step_error(exc, t_ns) from exc
         return True
+
+    def step_error(self, exc: Exception, t_ns: int) -> SlaveError:
+        """The error for an exception raised by the block's ``step()`` at ``t_ns``."""
+        return SlaveError(self.name, f"{type(exc).__name__} in step(): {exc}", time=t_ns / 1e9)
 
     def get(self, name: str) -> Any:
         if self._native is not None:
