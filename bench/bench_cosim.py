@@ -11,7 +11,7 @@ baseline, because the machines are shared and noisy.
    work (both FMUs, seeded noise, the PID); with the compiled inner loop and without it (the
    Python path, same results), and the per-slave breakdown.
 3. Model Exchange against Co-Simulation: ``PitchAxis`` in the example loop, µs per step of the
-   platform slave (CVode, persistent; LSODA, restarted every step).
+   platform slave (DOPRI5 in the compiled loop; CVode, persistent; LSODA, restarted every step).
 4. Soft real-time pacing, convergence orders of split vs monolithic FMUs, and a profile.
 
 The numbers table of ``docs/cosim.md`` is rewritten from these results (:func:`write_docs`).
@@ -177,9 +177,10 @@ def _me_vs_cs() -> tuple[dict, str]:
     """µs per step of the platform slave in the example loop, CS vs ME (CVode; LSODA restarted)."""
     import cosim
 
-    per = {"cs": [], "me-cvode": [], "me-lsoda": []}
+    per = {"cs": [], "me-dopri5": [], "me-cvode": [], "me-lsoda": []}
     for _ in range(REPEATS):
-        for key, iface, solver, stop in (("cs", "cs", None, 4.0), ("me-cvode", "me", {"method": "CVode"}, 4.0),
+        for key, iface, solver, stop in (("cs", "cs", None, 4.0), ("me-dopri5", "me", {"method": "DOPRI5"}, 4.0),
+                                         ("me-cvode", "me", {"method": "CVode"}, 1.0),
                                          ("me-lsoda", "me", {"method": "LSODA"}, 0.5)):
             sc = cosim.load_scenario(SCENARIO)
             sc.slaves["platform"].interface = iface
@@ -188,10 +189,13 @@ def _me_vs_cs() -> tuple[dict, str]:
             r = cosim.simulate(sc, stop_time=stop, progress=False)
             per[key].append(r.statistics.per_slave["platform"]["us_per_step"])
     res = {k: _median(v) for k, v in per.items()}
+    res["ratio_dopri5"] = res["me-dopri5"]["median"] / res["cs"]["median"]
     res["ratio_cvode"] = res["me-cvode"]["median"] / res["cs"]["median"]
     res["ratio_lsoda"] = res["me-lsoda"]["median"] / res["cs"]["median"]
     line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {_fmt(res['cs'], 2)}, "
-            f"ME with CVode (persistent) {_fmt(res['me-cvode'], 2)} = {res['ratio_cvode']:.2f}x CS (target <= 3x), "
+            f"ME with DOPRI5 (compiled loop, step size kept) {_fmt(res['me-dopri5'], 2)} = {res['ratio_dopri5']:.2f}x CS "
+            f"(target <= 3x), ME with CVode (persistent, Python callbacks) {_fmt(res['me-cvode'], 2)} = "
+            f"{res['ratio_cvode']:.1f}x CS, "
             f"ME with LSODA (restarted every step) {_fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
     return res, line
 
@@ -300,9 +304,9 @@ def docs_table(res: dict) -> str:
         ("its cost per step, µs", f"{ex['us_per_step']:.1f}: " + ", ".join(f"{k} {v:.2f}" for k, v in ex["per_slave_us"].items())),
         ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor",
          f"{_fmt(st['native'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy loop {_fmt(st['hand_fmpy'])}×)"),
-        ("PitchAxis step in the loop, µs: CS / ME CVode / ME LSODA",
-         f"{_fmt(me['cs'], 2)} / {_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.2f}× CS) / "
-         f"{_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.1f}× CS)"),
+        ("PitchAxis step in the loop, µs: CS / ME DOPRI5 / ME CVode / ME LSODA",
+         f"{_fmt(me['cs'], 2)} / {_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS) / "
+         f"{_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),
         ("`--real-time`, 2 s", f"achieved factor {res['real_time']['factor']:.3f}; {res['real_time']['misses']} deadline misses"),
     ]
     if "convergence" in res:

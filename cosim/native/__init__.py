@@ -18,15 +18,16 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-__all__ = ["load", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
+__all__ = ["load", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "K_ME2", "K_ME3", "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
 
 log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
-K_FMU2, K_FMU3, K_NOISE = 0, 1, 2
+K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3 = 0, 1, 2, 3, 4
+HOLD, INTERPOLATE, EXTRAPOLATE = 0, 1, 2
 AT_SET, AT_STEP, AT_GET, AT_REFILL = 1, 2, 3, 4
 
-_vp, _i32, _i64 = ctypes.c_void_p, ctypes.c_int32, ctypes.c_int64
+_vp, _i32, _i64, _d = ctypes.c_void_p, ctypes.c_int32, ctypes.c_int64, ctypes.c_double
 
 
 class Entry(ctypes.Structure):
@@ -36,7 +37,11 @@ class Entry(ctypes.Structure):
                 ("c", _vp), ("set", _vp), ("get", _vp), ("step", _vp), ("vr_in", _vp), ("vr_out", _vp),
                 ("src", _vp), ("gain", _vp), ("offset", _vp), ("input", _vp), ("out", _i64),
                 ("z", _vp), ("rows", _i64), ("row", _i64), ("params", _vp),
-                ("flags", ctypes.c_bool * 4), ("last", ctypes.c_double), ("busy_ns", _i64), ("steps", _i64)]
+                ("flags", ctypes.c_bool * 4), ("last", ctypes.c_double), ("busy_ns", _i64), ("steps", _i64),
+                ("set_time", _vp), ("set_states", _vp), ("get_der", _vp), ("nx", _i32), ("pad2", _i32),
+                ("x", _vp), ("work", _vp), ("mode", _vp), ("prev", _vp), ("a", _vp), ("b", _vp),
+                ("h_next", _d), ("rtol", _d), ("atol", _d), ("dt_prev", _d), ("max_step", _d),
+                ("rhs", _i64), ("rejected", _i64)]
 
 
 _lib: ctypes.CDLL | None = None
@@ -54,7 +59,7 @@ def _build(target: Path) -> None:
     os.close(fd)
     try:
         subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-ffp-contract=off", "-std=c11", "-D_POSIX_C_SOURCE=199309L",
-                        str(SOURCE), "-o", tmp], check=True, capture_output=True, text=True)
+                        str(SOURCE), "-o", tmp, "-lm"], check=True, capture_output=True, text=True)
         os.replace(tmp, target)  # atomic: a concurrent run sees the whole library or none
     finally:
         if os.path.exists(tmp):

@@ -48,7 +48,8 @@ __all__ = ["ModelExchangeSlave"]
 
 log = logging.getLogger(__name__)
 
-_METHODS = ("CVode", *SCIPY_METHODS)
+_METHODS = ("CVode", "DOPRI5", *SCIPY_METHODS)
+_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2}  # cosim.native HOLD, INTERPOLATE, EXTRAPOLATE
 #: events allowed inside one communication step before the slave gives up (a Zeno model)
 MAX_EVENTS_PER_STEP = 10000
 
@@ -61,7 +62,9 @@ class ModelExchangeSlave(FmuSlave):
     name, path, start_values, tolerance, debug_logging
         As for :class:`~cosim.slaves.fmu.FmuSlave`.
     solver : mapping, optional
-        ``method`` (default ``"CVode"``; or one of LSODA, RK45, RK23, DOP853, Radau, BDF),
+        ``method`` (default ``"CVode"``; ``"DOPRI5"``, Dormand–Prince 5(4) in the compiled inner
+        loop keeping its step size across communication steps, for models without events; or
+        one of the scipy methods LSODA, RK45, RK23, DOP853, Radau, BDF),
         ``rtol`` (default: ``tolerance``, else the FMU's default experiment tolerance, else
         1e-6), ``atol`` (default ``rtol * 1e-3``), ``max_step`` (s, default unlimited).
     """
@@ -90,6 +93,15 @@ class ModelExchangeSlave(FmuSlave):
         self.nz = int(self.md.numberOfEventIndicators or 0)
         me = self.md.modelExchange
         self._needs_completed_step = bool(me is not None and me.needsCompletedIntegratorStep)
+        if self.method == "DOPRI5":
+            from cosim import native
+
+            if self.nz or self._needs_completed_step:
+                raise ScenarioError(f"slave {name!r}: DOPRI5 integrates models without events, and "
+                                    f"{self.path.name} has event indicators or needs completedIntegratorStep; use CVode")
+            if native.load() is None:
+                raise ScenarioError(f"slave {name!r}: DOPRI5 runs in the compiled inner loop, which cannot be built "
+                                    "here (gcc missing or COSIM_NATIVE=0); use CVode")
         self.function_evaluations = 0
         self.events = 0
         self.restarts = 0
@@ -145,6 +157,12 @@ class ModelExchangeSlave(FmuSlave):
         self._call("enterContinuousTimeMode")
         self._read_states()
         self._t = self._start
+        if self.method == "DOPRI5":
+            if self._next_event is not None:
+                raise self._error(f"the model has a time event at t = {self._next_event:.9g} s; DOPRI5 handles no "
+                                  "events: use CVode")
+            self._dopri = None  # made at the first step, when the inputs hold their start-time values
+            return
         self._integrator = self._make_integrator(self._start, self._x.copy())
         self._integrator.reset(self._start, self._x.copy())
 
@@ -307,9 +325,79 @@ class ModelExchangeSlave(FmuSlave):
         raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
                           "(a model chattering at an event?)")
 
+    # --- DOPRI5: Dormand-Prince in the compiled inner loop --------------------------------
+    def _dopri_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None):
+        """A kernel entry integrating this FMU with the inputs ``names`` (states shared by all entries).
+
+        ``prev_values``: the inputs of the previous communication point (default: the latest set)."""
+        from cosim import native
+
+        dll, v = self.fmu.dll, self.fmi_version
+        addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
+        n, nx = len(names), max(self.nx, 1)
+        if not hasattr(self, "_dp_x"):  # the states and the work space, kept across steps
+            self._dp_x = (ctypes.c_double * nx)(*self._x)
+            self._dp_work = (ctypes.c_double * (9 * nx))()
+        vr = (ctypes.c_uint * max(n, 1))(*[self._sv[x].valueReference for x in names])
+        mode = (ctypes.c_int32 * max(n, 1))(*[_MODES[self._mode[self._input_index[x]]] for x in names])
+        prev_values = self._u_latest if prev_values is None else prev_values
+        prev = (ctypes.c_double * max(n, 1))(*[prev_values[self._input_index[x]] for x in names])
+        a, b = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
+        e = native.Entry(kind=native.K_ME2 if v == 2 else native.K_ME3, c=self._c, n_in=n, nx=self.nx)
+        e.set, e.get = addr(self._set_real), addr(self._get_real)
+        e.set_time = addr(dll.fmi2SetTime if v == 2 else dll.fmi3SetTime)
+        e.set_states = addr(dll.fmi2SetContinuousStates if v == 2 else dll.fmi3SetContinuousStates)
+        e.get_der = addr(dll.fmi2GetDerivatives if v == 2 else dll.fmi3GetContinuousStateDerivatives)
+        e.x, e.work = ctypes.addressof(self._dp_x), ctypes.addressof(self._dp_work)
+        e.vr_in, e.mode, e.prev, e.a, e.b = map(ctypes.addressof, (vr, mode, prev, a, b))
+        e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
+        e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
+        self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b]
+        if names is self._inputs:  # the slave's own entry: inputs from a private table
+            self._dp_in = (ctypes.c_double * max(n, 1))()
+            src = (ctypes.c_int64 * max(n, 1))(*range(n))
+            gain = (ctypes.c_double * max(n, 1))(*([1.0] * n))
+            off, buf = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
+            e.src, e.gain, e.offset, e.input = map(ctypes.addressof, (src, gain, off, buf))
+            self._dp_keep += [src, gain, off, buf]
+        return e
+
+    def native_kind(self) -> int | None:
+        from cosim import native
+
+        if self.method != "DOPRI5":
+            return None
+        return native.K_ME2 if self.fmi_version == 2 else native.K_ME3
+
+    def native_entry(self, in_handle, out_handle):
+        if out_handle is not None and out_handle[0] == "slow":
+            return None
+        names = [self._inputs[i] for i in in_handle[1]] if in_handle is not None else []
+        return self._dopri_entry(names, out_handle)
+
+    def native_resume(self, entry, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        self._time = t_ns / 1e9
+        what = "DOPRI5 step size underflow" if entry.status == 3 and entry.at == 2 else f"status {STATUS[entry.status]}"
+        raise self._error(f"integration failed ({what})", "DOPRI5", entry.status)
+
+    def _dopri_step(self, t_ns: int, dt_ns: int) -> bool:
+        from cosim import native
+
+        if self._dopri is None:  # this step's inputs are set already: the previous ones are in _u_before
+            self._dopri = self._dopri_entry(self._inputs, None, self._u_before)
+        e = self._dopri
+        self._dp_in[: len(self._inputs)] = self._u_latest.tolist()
+        # t and h exactly as the algorithm passes them to the kernel (t1 - t0 would round differently)
+        if native.load().kernel_step(ctypes.addressof(e), 1, 0, ctypes.addressof(self._dp_in), t_ns / 1e9, dt_ns / 1e9) >= 0:
+            self.native_resume(e, t_ns, dt_ns)
+        self._time = (t_ns + dt_ns) / 1e9
+        return True
+
     def do_step(self, t_ns: int, dt_ns: int) -> bool:
         if self._terminated:
             return False
+        if self.method == "DOPRI5":
+            return self._dopri_step(t_ns, dt_ns)
         t0, t1 = t_ns / 1e9, (t_ns + dt_ns) / 1e9
         self._time = t0
         self._next_event_at_start = self._next_event

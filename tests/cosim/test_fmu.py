@@ -86,3 +86,28 @@ def test_fmu_error_mid_run_stops_with_its_message_and_keeps_results(fmu_dir, tmp
     np.testing.assert_allclose(res["f.y"][:-1], np.sqrt(0.5 - res.time[:-1]), atol=1e-6)
     res.to_csv(tmp_path / "partial.csv")
     assert (tmp_path / "partial.csv").read_text().count("\n") == len(res) + 1
+
+
+def test_dopri5_in_the_compiled_loop_converges_with_order_2_and_matches_analytic(fmu_dir, monolithic):
+    # Dormand-Prince in C with the same input interpolation as the Python ME path
+    dp = {"method": "DOPRI5", "rtol": 1e-11, "atol": 1e-13}
+    errs = []
+    for h in (16, 8, 4):
+        a = open_fmu("a", fmu_dir["Mass1"], "me", solver=dp)
+        b = open_fmu("b", fmu_dir["Mass2Coupling"], "me", solver=dp)
+        conns = [Connection("a.x1", "b.x1"), Connection("a.v1", "b.v1"), Connection("b.F", "a.F")]
+        r = Execution(System([a, b], conns, h * MS, feedthrough={"a": False}), 0, 2000 * MS,
+                      output_interval_ns=80 * MS, outputs=["a.x1"]).run()
+        errs.append(np.max(np.abs(r["a.x1"] - monolithic["m.x1"])))
+    rates = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(rates - 2.0) < 0.15), (errs, rates)
+    s = open_fmu("m", fmu_dir["TwoMasses"], "me", solver=dp)
+    mono = Execution(System([s], [], 16 * MS), 0, 2000 * MS, output_interval_ns=80 * MS, outputs=["m.x1"]).run()
+    np.testing.assert_allclose(mono["m.x1"], two_masses_exact(mono.time)[0], atol=1e-9)
+
+
+def test_dopri5_refuses_models_with_events(cfmus):
+    from cosim import ScenarioError
+
+    with pytest.raises(ScenarioError, match="DOPRI5 integrates models without events.*use CVode"):
+        open_fmu("b", cfmus["BouncingBall"], "me", solver={"method": "DOPRI5"})

@@ -33,3 +33,17 @@ def test_native_loop_is_bit_identical_to_python(monkeypatch):
     assert fast.statistics.per_slave["aircraft"]["steps"] == 1600  # stepped (and timed) in C
     n_w, t = fast["turbulence.n_w"], fast.time
     assert n_w[t > 1.5].std() > 1.8 * n_w[(t > 0) & (t <= 1.5)].std()  # the event reached the kernel
+
+
+@pytest.mark.skipif(native.load() is None, reason="the compiled inner loop cannot be built here (no gcc)")
+def test_dopri5_model_exchange_in_the_loop_equals_its_own_stepping(monkeypatch):
+    # the platform as Model Exchange with DOPRI5: inside the kernel's group, or stepped on its own
+    sc = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
+    sc.slaves["platform"].interface = "me"
+    sc.slaves["platform"].solver = {"method": "DOPRI5"}
+    fast = run(sc, True, monkeypatch, stop_time=0.5)
+    slow = run(sc, False, monkeypatch, stop_time=0.5)
+    assert fast.data.tobytes() == slow.data.tobytes()
+    cs = cosim.simulate(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml", stop_time=0.5, progress=False)
+    # a different integrator of the same model: the angle within its tolerance (rtol 1e-6)
+    assert abs(fast["platform.theta"] - cs["platform.theta"]).max() < 1e-5
