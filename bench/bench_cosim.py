@@ -61,25 +61,36 @@ def _open_cs(name: str):
     return fmu, {v.name: v.valueReference for v in md.modelVariables}
 
 
-def _hand_pair(n_steps: int, h: float) -> float:
-    """What an FMPy user writes: FMU2Slave, setReal/doStep/getReal per step. Seconds per step."""
-    (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
-    for fmu in (air, plat):
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
-    out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
-    t = 0.0
+def _timed(fmus, step, n_steps: int, h: float) -> float:
+    """Seconds per step of ``step(k, t)`` over ``n_steps``; then the FMUs are freed."""
     t0 = time.perf_counter()
     for k in range(n_steps):
-        air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        plat.setReal(in_vr, air.getReal(out_vr))
-        plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        t = (k + 1) * h
+        step(k, k * h)
     dt = (time.perf_counter() - t0) / n_steps
-    for fmu in (air, plat):
+    for fmu in fmus:
         fmu.terminate()
         fmu.freeInstance()
     return dt
+
+
+def _initialized(*fmus) -> None:
+    for fmu in fmus:
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+
+
+def _hand_pair(n_steps: int, h: float) -> float:
+    """What an FMPy user writes: FMU2Slave, setReal/doStep/getReal per step. Seconds per step."""
+    (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
+    _initialized(air, plat)
+    out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
+
+    def step(k: int, t: float) -> None:
+        air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        plat.setReal(in_vr, air.getReal(out_vr))
+        plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+
+    return _timed((air, plat), step, n_steps, h)
 
 
 def _hand_levelling(n_steps: int, h: float) -> float:
@@ -88,33 +99,25 @@ def _hand_levelling(n_steps: int, h: float) -> float:
 
     (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
     plat.setReal([pvr["phi0"], pvr["h_noise"]], [0.0872664626, h])
-    for fmu in (air, plat):
-        fmu.enterInitializationMode()
-        fmu.exitInitializationMode()
+    _initialized(air, plat)
     pid = PID(kp=240.0, ki=100.0, kd=53.0, use_rate_input=True, u_min=-24.0, u_max=24.0, mode="levelling")
     pid.initialize(0.0)
     rng = np.random.default_rng(1)
     noise_p, noise_a = rng.standard_normal((n_steps, 7)), rng.standard_normal((n_steps, 7))
-    link_out, link_in = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
+    link_out = [avr[n] for n in LINKS]
     air_in = [avr[n] for n in TURBULENCE]
-    plat_in = [pvr[n] for n in SENSOR_NOISE] + link_in + [pvr["u"]]
+    plat_in = [pvr[n] for n in SENSOR_NOISE] + [pvr[n] for n in LINKS] + [pvr["u"]]
     meas = [pvr["theta_acc"], pvr["w_gyro"]]
-    u, t = 0.0, 0.0
-    t0 = time.perf_counter()
-    for k in range(n_steps):
+
+    def step(k: int, t: float) -> None:
         air.setReal(air_in, noise_a[k].tolist())
         air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        plat.setReal(plat_in, noise_p[k].tolist() + air.getReal(link_out) + [u])
+        plat.setReal(plat_in, noise_p[k].tolist() + air.getReal(link_out) + [pid["u"]])
         plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         pid["measurement"], pid["rate"] = plat.getReal(meas)
         pid.step(t, h)
-        u = pid["u"]
-        t = (k + 1) * h
-    dt = (time.perf_counter() - t0) / n_steps
-    for fmu in (air, plat):
-        fmu.terminate()
-        fmu.freeInstance()
-    return dt
+
+    return _timed((air, plat), step, n_steps, h)
 
 
 def _pair_scenario(n_steps: int, h: float) -> dict:

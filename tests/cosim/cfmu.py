@@ -101,6 +101,16 @@ def _start_attr(v: Var, fmi: int) -> str:
     return f" start={quoteattr(str(s))}"
 
 
+def _outputs(vs: list[Var], index: dict[str, int], element: str, base: int) -> list[str]:
+    """ModelStructure entries of the outputs with their dependencies (FMI 2 indices are 1-based)."""
+    out = []
+    for v in vs:
+        if v.causality == "output":
+            deps = "" if v.depends is None else f' dependencies="{" ".join(str(index[d] + base) for d in v.depends)}"'
+            out.append(element.format(index[v.name] + base, deps))
+    return out
+
+
 def _model_description(model: Model, fmi: int) -> str:
     vs = model.vars_for(fmi)
     index = {v.name: i for i, v in enumerate(vs)}   # vr; FMI 2 indices are vr + 1
@@ -128,10 +138,7 @@ def _model_description(model: Model, fmi: int) -> str:
                 inner += f' derivative="{index[v.derivative_of] + 1}"'
             out.append(f"<ScalarVariable {attrs}><{t}{inner}/></ScalarVariable>")
         out.append("</ModelVariables><ModelStructure><Outputs>")
-        for v in vs:
-            if v.causality == "output":
-                deps = "" if v.depends is None else f' dependencies="{" ".join(str(index[d] + 1) for d in v.depends)}"'
-                out.append(f'<Unknown index="{index[v.name] + 1}"{deps}/>')
+        out += _outputs(vs, index, '<Unknown index="{}"{}/>', 1)
         out.append("</Outputs>")
         ders = [f'<Unknown index="{index[v.name] + 1}"/>' for v in vs if v.derivative_of]
         if ders:
@@ -160,10 +167,7 @@ def _model_description(model: Model, fmi: int) -> str:
             else:
                 out.append(f"<{v.type} {attrs}/>")
         out.append("</ModelVariables><ModelStructure>")
-        for v in vs:
-            if v.causality == "output":
-                deps = "" if v.depends is None else f' dependencies="{" ".join(str(index[d]) for d in v.depends)}"'
-                out.append(f'<Output valueReference="{index[v.name]}"{deps}/>')
+        out += _outputs(vs, index, '<Output valueReference="{}"{}/>', 0)
         out += [f'<ContinuousStateDerivative valueReference="{index[v.name]}"/>' for v in vs if v.derivative_of]
         out += [f'<EventIndicator valueReference="{index[v.name]}"/>' for v in vs if v.indicator]
         out.append("</ModelStructure></fmiModelDescription>")
