@@ -156,19 +156,21 @@ def _run(scenario, native: bool, **kw):
 
 def _loop(label: str, scenario, hand_steps: int) -> tuple[dict, str]:
     """Real-time factor (median, min–max) with and without the compiled loop, and the hand loop."""
-    fast, slow, hand, stats = [], [], [], []
+    fast, fast_cpu, slow, hand, stats = [], [], [], [], []
     for _ in range(REPEATS):
         r = _run(scenario, True)
         fast.append(r.statistics.real_time_factor)
+        fast_cpu.append(r.statistics.cpu_real_time_factor)
         stats.append(r.statistics)
         slow.append(_run(scenario, False).statistics.real_time_factor)
         hand.append(1e-3 / _hand_levelling(hand_steps, 1e-3))
     median_run = sorted(stats, key=lambda s: s.real_time_factor)[len(stats) // 2]
-    res = {"native": _median(fast), "python": _median(slow), "hand_fmpy": _median(hand),
+    res = {"native": _median(fast), "native_cpu": _median(fast_cpu), "python": _median(slow), "hand_fmpy": _median(hand),
            "per_slave_us": {k: v["us_per_step"] for k, v in median_run.per_slave.items()},
            "us_per_step": 1e6 * median_run.wall_time / median_run.steps}
     ratio = res["native"]["median"] / res["hand_fmpy"]["median"]
-    line = (f"{label} at 1 kHz: real-time factor {_fmt(res['native'])}x (target >= 100x); Python path "
+    line = (f"{label} at 1 kHz: real-time factor {_fmt(res['native'])}x (target >= 100x; by the process's CPU "
+            f"time {_fmt(res['native_cpu'])}x); Python path "
             f"{_fmt(res['python'])}x; hand-written fmpy loop {_fmt(res['hand_fmpy'])}x (master/hand {ratio:.2f}); "
             f"{res['us_per_step']:.1f} us/step, per slave: "
             + ", ".join(f"{k} {v:.2f}" for k, v in res["per_slave_us"].items()))
@@ -302,11 +304,13 @@ def docs_table(res: dict) -> str:
     rows = [
         ("master vs hand-written fmpy loop, AircraftDisturbance → PitchAxis (CS, 1 kHz), µs/step",
          f"{_fmt(pair['master_us_per_step'])} vs {_fmt(pair['hand_us_per_step'])}, ratio {pair['ratio']:.2f}"),
-        ("`pitch_levelling.toml` at 1 kHz, real-time factor",
-         f"{_fmt(ex['native'])}× (Python path {_fmt(ex['python'])}×; hand-written fmpy loop {_fmt(ex['hand_fmpy'])}×)"),
+        ("`pitch_levelling.toml` at 1 kHz, real-time factor (wall clock; by CPU time)",
+         f"{_fmt(ex['native'])}×; {_fmt(ex['native_cpu'])}× (Python path {_fmt(ex['python'])}×; hand-written fmpy loop "
+         f"{_fmt(ex['hand_fmpy'])}×)"),
         ("its cost per step, µs", f"{ex['us_per_step']:.1f}: " + ", ".join(f"{k} {v:.2f}" for k, v in ex["per_slave_us"].items())),
-        ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor",
-         f"{_fmt(st['native'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy loop {_fmt(st['hand_fmpy'])}×)"),
+        ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor (wall clock; by CPU time)",
+         f"{_fmt(st['native'])}×; {_fmt(st['native_cpu'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy "
+         f"loop {_fmt(st['hand_fmpy'])}×)"),
         ("PitchAxis step in the loop, µs: CS / ME DOPRI5 / ME CVode / ME LSODA",
          f"{_fmt(me['cs'], 2)} / {_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS) / "
          f"{_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),

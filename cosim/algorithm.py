@@ -172,6 +172,10 @@ class FixedStepAlgorithm:
             elif e is not None:
                 runs.append(("python", e))
         self.runs = runs
+        calls = {"native": self._native_stepper, "block": lambda run: (lambda k, t_ns: run(t_ns)),
+                 "loop": lambda run: (lambda k, t_ns: self._step_loop(run, t_ns)),
+                 "python": lambda e: (lambda k, t_ns: self._step_python(e, k, t_ns))}
+        self._calls = [calls[kind](run) for kind, run in runs]
 
     @staticmethod
     def _fill_inputs(e: _Entry, spec) -> None:
@@ -225,15 +229,8 @@ class FixedStepAlgorithm:
 
     def step(self, k: int, t_ns: int) -> None:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
-        for kind, run in self.runs:
-            if kind == "native":
-                self._step_native(run, t_ns)
-            elif kind == "block":
-                run(t_ns)
-            elif kind == "loop":
-                self._step_loop(run, t_ns)
-            else:
-                self._step_python(run, k, t_ns)
+        for run in self._calls:
+            run(k, t_ns)
 
     def _step_python(self, e: _Entry, k: int, t_ns: int) -> None:
         V, h = self.V, self.h
@@ -290,15 +287,23 @@ class FixedStepAlgorithm:
 
         return run
 
-    def _step_native(self, run, t_ns: int) -> None:
+    def _native_stepper(self, run):
+        """One base step of a kernel group: a single C call unless a slave needs Python."""
         _, addr, group = run
-        t, h = t_ns / 1e9, self.h / 1e9
-        start, n = 0, len(group)
-        step, V = self._lib.kernel_step, self._V_addr
-        while True:
-            j = step(addr, n, start, V, t, h)
-            if j < 0:
-                return
+        n, step, V, h, resume = len(group), self._lib.kernel_step, self._V_addr, self.h / 1e9, self._resume_native
+
+        def run_group(k: int, t_ns: int) -> None:
+            j = step(addr, n, 0, V, t_ns / 1e9, h)
+            if j >= 0:
+                resume(run, j, t_ns)
+
+        return run_group
+
+    def _resume_native(self, run, j: int, t_ns: int) -> None:
+        """Let slave ``j`` finish in Python what the kernel handed back, then let the kernel go on."""
+        _, addr, group = run
+        t, h, n = t_ns / 1e9, self.h / 1e9, len(group)
+        while j >= 0:
             e = group[j]
             t0 = time.perf_counter_ns()
             try:
@@ -311,10 +316,10 @@ class FixedStepAlgorithm:
                 self.publish(e)
                 e.busy_ns += time.perf_counter_ns() - t0
                 e.steps += 1
-                start = j + 1
+                j += 1
             else:  # "again": the slave refilled, the kernel redoes this entry
                 e.busy_ns += time.perf_counter_ns() - t0
-                start = j
+            j = self._lib.kernel_step(addr, n, j, self._V_addr, t, h) if j < n else -1
 
     #: Algebraic loops: fixed-point iteration x <- (1 - w) x + w g(x) on the loop's outputs
     loop_relaxation = 1.0

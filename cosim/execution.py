@@ -154,7 +154,7 @@ class Execution:
             stats.target_real_time_factor = factor
         has_events = bool(events.by_step)
         step = alg.step
-        wall0 = time.perf_counter()
+        wall0, cpu0 = time.perf_counter(), time.thread_time()
         if pacer:
             pacer.start()
         k = 0
@@ -176,6 +176,7 @@ class Execution:
                     break
         finally:
             stats.wall_time = time.perf_counter() - wall0
+            stats.cpu_time = time.thread_time() - cpu0
             alg.collect_timing()
             stats.steps = k
             progress.update(k)
@@ -204,6 +205,7 @@ class Execution:
         stats.steps = k
         stats.simulated_time = k * sysm.step_ns / 1e9
         stats.real_time_factor = stats.simulated_time / stats.wall_time if stats.wall_time > 0 else float("nan")
+        stats.cpu_real_time_factor = stats.simulated_time / stats.cpu_time if stats.cpu_time > 0 else float("nan")
         for e in self.algorithm.entries:
             stats.per_slave[e.slave.name] = {
                 "steps": e.steps, "time": e.busy_ns / 1e9,

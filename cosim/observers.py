@@ -94,7 +94,7 @@ class Recorder:
             return
         row = self.data[r]
         for slave, handle, cols in self._groups:
-            row[cols] = list(slave.get_reals(handle))
+            row[cols] = slave.get_reals(handle)
         for slave, vname, col in self._slow:
             value = slave.get(vname)
             if isinstance(value, int) and abs(value) > 2**53:  # Int64/UInt64 beyond a float's integers
@@ -154,6 +154,10 @@ class RunStatistics:
         Simulated seconds.
     real_time_factor : float
         ``simulated_time / wall_time``.
+    cpu_time, cpu_real_time_factor : float
+        CPU seconds of the stepping thread over the same interval, and ``simulated_time / cpu_time``:
+        what the run gives on a core of its own (the wall-clock figure includes time taken by
+        other processes on a shared machine).
     steps : int
         Base steps done.
     per_slave : dict
@@ -168,6 +172,8 @@ class RunStatistics:
     init_time: float = 0.0
     simulated_time: float = 0.0
     real_time_factor: float = float("nan")
+    cpu_time: float = 0.0
+    cpu_real_time_factor: float = float("nan")
     steps: int = 0
     per_slave: dict[str, dict[str, float]] = field(default_factory=dict)
     deadline_misses: int = 0
