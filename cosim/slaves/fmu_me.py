@@ -156,7 +156,6 @@ class ModelExchangeSlave(FmuSlave):
             return
         self._call("enterContinuousTimeMode")
         self._read_states()
-        self._t = self._start
         if self.method == "DOPRI5":
             if self._next_event is not None:
                 raise self._error(f"the model has a time event at t = {self._next_event:.9g} s; DOPRI5 handles no "
