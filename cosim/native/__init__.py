@@ -41,7 +41,7 @@ class Entry(ctypes.Structure):
                 ("set_time", _vp), ("set_states", _vp), ("get_der", _vp), ("nx", _i32), ("pad2", _i32),
                 ("x", _vp), ("work", _vp), ("mode", _vp), ("prev", _vp), ("a", _vp), ("b", _vp),
                 ("h_next", _d), ("rtol", _d), ("atol", _d), ("dt_prev", _d), ("max_step", _d),
-                ("rhs", _i64), ("rejected", _i64)]
+                ("rhs", _i64), ("rejected", _i64), ("t0", _d), ("get_ind", _vp), ("nz", _i32), ("pad3", _i32)]
 
 
 _lib: ctypes.CDLL | None = None

@@ -57,6 +57,10 @@ typedef struct {
     double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
     double h_next, rtol, atol, dt_prev, max_step;
     int64_t rhs, rejected;
+    /* CVode's callbacks (kernel_rhs, kernel_roots): the step's start and the indicator function */
+    double t0;
+    void *get_ind;
+    int32_t nz, pad3;
 } Entry;
 
 static int64_t now_ns(void) {
@@ -153,6 +157,24 @@ static int me_step(Entry *x, double *V, double t, double h) {
     if ((st = ((time_fn)x->set_time)(x->c, t + h)) > 1) return st;
     if ((st = ((states_fn)x->set_states)(x->c, x->x, (size_t)x->nx)) > 1) return st;
     return set_inputs(x, t + h, t);
+}
+
+/* CVode's right-hand side and root function (CVRhsFn, CVRootFn) for an ME entry passed as
+ * user data: the FMU at (t, y) with the inputs a + b (t - t0) of the current step. */
+typedef struct { int64_t length; int32_t own_data; double *data; } NvContent;  /* N_Vector_Serial */
+static double *nv_data(void *v) { return (*(NvContent **)v)->data; }
+
+int kernel_rhs(double t, void *y, void *ydot, void *user) {
+    Entry *x = user;
+    return rhs(x, t, x->t0, nv_data(y), nv_data(ydot)) > 1 ? -1 : 0;
+}
+
+int kernel_roots(double t, void *y, double *g, void *user) {
+    Entry *x = user;
+    if (((time_fn)x->set_time)(x->c, t) > 1) return -1;
+    if (x->nx && ((states_fn)x->set_states)(x->c, nv_data(y), (size_t)x->nx) > 1) return -1;
+    if (set_inputs(x, t, x->t0) > 1) return -1;
+    return ((der_fn)x->get_ind)(x->c, g, (size_t)x->nz) > 1 ? -1 : 0;
 }
 
 /* Step entries start..n-1 from t by h. Returns -1 when all are done, else the index of the

@@ -102,10 +102,16 @@ class ModelExchangeSlave(FmuSlave):
             if native.load() is None:
                 raise ScenarioError(f"slave {name!r}: DOPRI5 runs in the compiled inner loop, which cannot be built "
                                     "here (gcc missing or COSIM_NATIVE=0); use CVode")
-        self.function_evaluations = 0
+        self._py_rhs = 0
         self.events = 0
         self.restarts = 0
         self._integrator = None
+
+    @property
+    def function_evaluations(self) -> int:
+        """Right-hand sides evaluated so far, in Python callbacks and in the compiled loop."""
+        entries = [getattr(self, k, None) for k in ("_cv_entry", "_dopri")]
+        return self._py_rhs + sum(e.rhs for e in entries if e is not None)
 
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
@@ -167,8 +173,17 @@ class ModelExchangeSlave(FmuSlave):
 
     def _make_integrator(self, t0: float, x0: np.ndarray):
         if self.method == "CVode":
+            from cosim import native
+
+            lib, self._cv_entry = native.load(), None
+            if lib is not None:  # right-hand sides and indicators in C, the step's inputs from Python
+                self._cv_entry = self._kernel_entry(self._inputs, None)
+                self._cv_a = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.a))
+                self._cv_b = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.b))
+                c_fns = (ctypes.cast(lib.kernel_rhs, ctypes.c_void_p).value, ctypes.cast(lib.kernel_roots, ctypes.c_void_p).value,
+                         ctypes.addressof(self._cv_entry))
             return CVodeIntegrator(self._rhs, self._indicators, self.nx, self.nz, t0, x0, rtol=self.rtol,
-                                   atol=self.atol, max_step=self.max_step)
+                                   atol=self.atol, max_step=self.max_step, native=c_fns if lib is not None else None)
         return ScipyIntegrator(self.method, self._rhs, self._indicators, self.nx, self.nz, rtol=self.rtol,
                                atol=self.atol, max_step=self.max_step)
 
@@ -242,6 +257,10 @@ class ModelExchangeSlave(FmuSlave):
             elif mode == "extrapolate" and self._dt_prev:
                 b[i] = (self._u_latest[i] - self._u_before[i]) / self._dt_prev
         self._ua, self._ub, self._t0 = a, b, t0
+        if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
+            n = len(a)
+            self._cv_a[:n], self._cv_b[:n] = a, b
+            self._cv_entry.t0 = t0
         ramped = np.flatnonzero(b != 0.0) if len(b) else np.zeros(0, dtype=np.intp)
         self._ramped = ramped
         self._h_ramp = super().real_handle([self._inputs[i] for i in ramped]) if len(ramped) else None
@@ -255,7 +274,7 @@ class ModelExchangeSlave(FmuSlave):
 
     def _rhs(self, t: float, x: int, dx: int) -> None:
         c = self._c
-        self.function_evaluations += 1
+        self._py_rhs += 1
         if self._set_time(c, t) > 1 or self._set_states(c, x, self.nx) > 1:
             raise self._error(f"setting time and states at t = {t:.9g} failed", "SetContinuousStates")
         if self._h_ramp is not None:
@@ -325,8 +344,9 @@ class ModelExchangeSlave(FmuSlave):
                           "(a model chattering at an event?)")
 
     # --- DOPRI5: Dormand-Prince in the compiled inner loop --------------------------------
-    def _dopri_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None):
-        """A kernel entry integrating this FMU with the inputs ``names`` (states shared by all entries).
+    def _kernel_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None):
+        """A kernel entry for this FMU with the inputs ``names``: DOPRI5 steps it (states shared by
+        all its entries), CVode calls its right-hand side and indicators (``kernel_rhs``, ``kernel_roots``).
 
         ``prev_values``: the inputs of the previous communication point (default: the latest set)."""
         from cosim import native
@@ -347,6 +367,7 @@ class ModelExchangeSlave(FmuSlave):
         e.set_time = addr(dll.fmi2SetTime if v == 2 else dll.fmi3SetTime)
         e.set_states = addr(dll.fmi2SetContinuousStates if v == 2 else dll.fmi3SetContinuousStates)
         e.get_der = addr(dll.fmi2GetDerivatives if v == 2 else dll.fmi3GetContinuousStateDerivatives)
+        e.get_ind, e.nz = addr(dll.fmi2GetEventIndicators if v == 2 else dll.fmi3GetEventIndicators), self.nz
         e.x, e.work = ctypes.addressof(self._dp_x), ctypes.addressof(self._dp_work)
         e.vr_in, e.mode, e.prev, e.a, e.b = map(ctypes.addressof, (vr, mode, prev, a, b))
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
@@ -372,7 +393,10 @@ class ModelExchangeSlave(FmuSlave):
         if out_handle is not None and out_handle[0] == "slow":
             return None
         names = [self._inputs[i] for i in in_handle[1]] if in_handle is not None else []
-        return self._dopri_entry(names, out_handle)
+        return self._kernel_entry(names, out_handle)
+
+    def native_attach(self, entry, dt_ns: int) -> None:
+        self._dopri = entry  # stepped by the kernel's group from now on (do_step is not called)
 
     def native_resume(self, entry, t_ns: int, dt_ns: int) -> tuple[bool, str]:
         self._time = t_ns / 1e9
@@ -383,7 +407,7 @@ class ModelExchangeSlave(FmuSlave):
         from cosim import native
 
         if self._dopri is None:  # this step's inputs are set already: the previous ones are in _u_before
-            self._dopri = self._dopri_entry(self._inputs, None, self._u_before)
+            self._dopri = self._kernel_entry(self._inputs, None, self._u_before)
         e = self._dopri
         self._dp_in[: len(self._inputs)] = self._u_latest.tolist()
         # t and h exactly as the algorithm passes them to the kernel (t1 - t0 would round differently)

@@ -11,8 +11,9 @@ FMU. Their interface:
     integrate to ``t_stop`` or to the first state event before it, whichever comes first.
 
 :class:`CVodeIntegrator` keeps its state (BDF order, step size, Jacobian) across calls, so a
-communication step costs a few right-hand sides; it uses the SUNDIALS libraries fmpy bundles and
-their root finding on the indicators (as ``fmpy.simulate_fmu`` does). :class:`ScipyIntegrator`
+smooth communication step costs a few right-hand sides; it uses the SUNDIALS libraries fmpy
+bundles and their root finding on the indicators (as ``fmpy.simulate_fmu`` does), with Python
+callbacks or the C ones of :mod:`cosim.native`. :class:`ScipyIntegrator`
 restarts a scipy ``OdeSolver`` at every call (keeping the last step size) and locates events
 with :func:`locate_event`.
 
@@ -172,10 +173,14 @@ class CVodeIntegrator:
     rtol, atol, max_step : float
     max_steps : int
         Internal steps allowed per :meth:`advance`.
+    native : tuple of int, optional
+        ``(rhs, roots, user_data)``: C functions of the compiled inner loop (``kernel_rhs``,
+        ``kernel_roots``) and their entry, used instead of ``rhs`` and ``indicators`` so that no
+        right-hand side passes through Python.
     """
 
     def __init__(self, rhs, indicators, nx: int, nz: int, t0: float, x0: np.ndarray, *, rtol: float, atol: float,
-                 max_step: float = np.inf, max_steps: int = 100000) -> None:
+                 max_step: float = np.inf, max_steps: int = 100000, native: tuple[int, int, int] | None = None) -> None:
         from fmpy.sundials import libraries as L
         from fmpy.sundials.cvode import CV_BDF
 
@@ -215,10 +220,17 @@ class CVodeIntegrator:
         np.ctypeslib.as_array((ctypes.c_double * n).from_address(self._data_ptr(self._atol_v)))[:] = atol
         self.x[:nx] = x0
         self._mem = bind(cv, "CVodeCreate", vp, ci, vp)(CV_BDF, self._ctx)
-        self._check(bind(cv, "CVodeInit", ci, vp, rhs_t, cd, vp)(self._mem, self._f, t0, self._y), "CVodeInit")
+        if native is not None:
+            f, g, user = native
+            self._check(bind(cv, "CVodeInit", ci, vp, vp, cd, vp)(self._mem, f, t0, self._y), "CVodeInit")
+            self._check(bind(cv, "CVodeSetUserData", ci, vp, vp)(self._mem, user), "CVodeSetUserData")
+        else:
+            f, g = self._f, self._g
+            self._check(bind(cv, "CVodeInit", ci, vp, rhs_t, cd, vp)(self._mem, f, t0, self._y), "CVodeInit")
         self._check(bind(cv, "CVodeSVtolerances", ci, vp, cd, vp)(self._mem, rtol, self._atol_v), "CVodeSVtolerances")
         if nz:
-            self._check(bind(cv, "CVodeRootInit", ci, vp, ci, root_t)(self._mem, nz, self._g), "CVodeRootInit")
+            root = bind(cv, "CVodeRootInit", ci, vp, ci, vp if native is not None else root_t)
+            self._check(root(self._mem, nz, g), "CVodeRootInit")
             self._check(bind(cv, "CVodeSetNoInactiveRootWarn", ci, vp)(self._mem), "CVodeSetNoInactiveRootWarn")
         self._A = bind(L.sundials_sunmatrixdense, "SUNDenseMatrix", vp, sz, sz, vp)(n, n, self._ctx)
         self._LS = bind(L.sundials_sunlinsoldense, "SUNLinSol_Dense", vp, vp, vp, vp)(self._y, self._A, self._ctx)
