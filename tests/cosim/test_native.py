@@ -47,3 +47,18 @@ def test_dopri5_model_exchange_in_the_loop_equals_its_own_stepping(monkeypatch):
     cs = cosim.simulate(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml", stop_time=0.5, progress=False)
     # a different integrator of the same model: the angle within its tolerance (rtol 1e-6)
     assert abs(fast["platform.theta"] - cs["platform.theta"]).max() < 1e-5
+
+
+@pytest.mark.skipif(native.load() is None, reason="the compiled inner loop cannot be built here (no gcc)")
+def test_cvode_with_c_callbacks_equals_python_callbacks(cfmus, monkeypatch):
+    # state events and resets of the bouncing ball, and the interpolated inputs of the platform
+    ball = {"experiment": {"stop_time": 3.0, "step_size": 0.01},
+            "slaves": {"b": {"fmu": str(cfmus["BouncingBall3"]), "interface": "me"}}}
+    loop = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
+    loop.slaves["platform"].interface = "me"
+    for sc, stop in ((ball, 3.0), (loop, 0.2)):
+        c = cosim.simulate(sc, stop_time=stop, progress=False)
+        monkeypatch.setenv("COSIM_NATIVE", "0")
+        py = cosim.simulate(sc, stop_time=stop, progress=False)
+        monkeypatch.delenv("COSIM_NATIVE")
+        assert c.data.tobytes() == py.data.tobytes()
