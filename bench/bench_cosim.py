@@ -199,7 +199,7 @@ def _me_vs_cs() -> tuple[dict, str]:
     res["ratio_lsoda"] = res["me-lsoda"]["median"] / res["cs"]["median"]
     line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {_fmt(res['cs'], 2)}, "
             f"ME with DOPRI5 (compiled loop, step size kept) {_fmt(res['me-dopri5'], 2)} = {res['ratio_dopri5']:.2f}x CS "
-            f"(target <= 3x), ME with CVode (persistent, Python callbacks) {_fmt(res['me-cvode'], 2)} = "
+            f"(target <= 3x), ME with CVode (persistent; C callbacks when the loop is built) {_fmt(res['me-cvode'], 2)} = "
             f"{res['ratio_cvode']:.1f}x CS, "
             f"ME with LSODA (restarted every step) {_fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
     return res, line
