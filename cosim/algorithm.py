@@ -14,16 +14,26 @@ A slave with step multiple ``m > 1`` steps over ``m h``:
 
 and its outputs are published when its interval ends (``(k + 1) % m == 0``), so no slave
 sees a value before its time. With ``m = 1`` both rules are plain Gauss–Seidel.
+
+Published Real values live in one table ``V`` (a ctypes double array). Consecutive slaves
+that step every base step and need no Python inside a step (Co-Simulation FMUs, noise
+sources; see :meth:`cosim.slaves.base.Slave.native_entry`) run as one call of the compiled
+inner loop (:mod:`cosim.native`); the others step in Python. Both read and write ``V`` the
+same way, so the results do not depend on which runs where.
 """
 
 from __future__ import annotations
 
+import ctypes
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
+from cosim import native
 from cosim.errors import SlaveError
 from cosim.slaves.base import Slave
+from cosim.slaves.python_block import BlockSlave
 from cosim.system import System
 
 __all__ = ["FixedStepAlgorithm"]
@@ -37,16 +47,25 @@ class _Entry:
     dt_ns: int
     at_end: bool
     in_handle: Any = None
-    plan: list[tuple[int, int, float, float]] = field(default_factory=list)
-    slow: list[tuple[Slave, str, str]] = field(default_factory=list)
+    plan: list[tuple[int, float, float]] = field(default_factory=list)   # (V index, gain, offset)
+    slow: list[tuple] = field(default_factory=list)   # (source, name, target name, converter, connection)
     out_handle: Any = None
     out_names: list[str] = field(default_factory=list)
+    out_off: int = 0
     busy_ns: int = 0
     steps: int = 0
+    native: Any = None     # the kernel's Entry when this slave runs in the compiled loop
+    keep: tuple = ()       # arrays the kernel's Entry points into
 
 
 class FixedStepAlgorithm:
     """Step a :class:`System` with base step ``system.step_ns``.
+
+    Parameters
+    ----------
+    system : System
+    use_native : bool, optional
+        Run eligible slaves in the compiled inner loop (default: when it can be built).
 
     Attributes
     ----------
@@ -54,109 +73,313 @@ class FixedStepAlgorithm:
         Name of a slave that asked to stop (the execution ends after this base step).
     """
 
-    def __init__(self, system: System) -> None:
+    def __init__(self, system: System, use_native: bool | None = None) -> None:
         self.system = system
         self.h = system.step_ns
         self.stop_requested: str | None = None
         self.entries: list[_Entry] = []
+        self._lib = native.load() if use_native in (None, True) else None
 
     def prepare(self) -> None:
-        """Build transfer plans and handles; call after the slaves are set up."""
+        """Build transfer plans, handles and the value table; call after the slaves are set up."""
         sysm = self.system
         for i, name in enumerate(sysm.order):
             s = sysm.by_name[name]
             m = sysm.multiples[name]
             self.entries.append(_Entry(i, s, m, m * self.h, at_end=bool(sysm.feedthrough_inputs(s))))
-        pos = sysm.position
         # outputs each slave publishes: its Real outputs used by connections
         used: dict[str, list[str]] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
-            _, var = sysm.variable(c.source)
-            if var.type == "Real" and c.source_variable not in used[c.source_slave]:
+            if self._fast(c) and c.source_variable not in used[c.source_slave]:
                 used[c.source_slave].append(c.source_variable)
-        for e in self.entries:
-            e.out_names = used[e.slave.name]
-            e.out_handle = e.slave.real_handle(e.out_names) if e.out_names else None
         by_target: dict[str, list] = {e.slave.name: [] for e in self.entries}
         for c in sysm.connections:
             by_target[c.target_slave].append(c)
+        in_loop = {n for members, _ in sysm.loops for n in members}
+        native_ok = {e.slave.name: self._lib is not None and e.m == 1 and e.slave.native_kind() is not None
+                     and e.slave.name not in in_loop and all(self._fast(c) for c in by_target[e.slave.name])
+                     for e in self.entries}
+        size = 0
+        for e in self.entries:
+            if native_ok[e.slave.name] and e.slave.native_kind() == native.K_NOISE:
+                used[e.slave.name] = e.slave.names("output")  # all of them: the block reads them back from V
+            e.out_names = used[e.slave.name]
+            e.out_handle = e.slave.real_handle(e.out_names) if e.out_names else None
+            e.out_off, size = size, size + len(e.out_names)
+        self.V = (ctypes.c_double * max(size, 1))()
+        self._V_addr = ctypes.addressof(self.V)
+        pos = {e.slave.name: e for e in self.entries}
         for e in self.entries:
             reals = []
             for c in by_target[e.slave.name]:
-                src_entry = self.entries[pos[c.source_slave]]
-                _, var = sysm.variable(c.source)
-                if var.type == "Real":
+                src = pos[c.source_slave]
+                if self._fast(c):
                     reals.append(c.target_variable)
-                    e.plan.append((src_entry.index, src_entry.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
+                    e.plan.append((src.out_off + src.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
                 else:
-                    e.slow.append((src_entry.slave, c.source_variable, c.target_variable))
+                    e.slow.append((src.slave, c.source_variable, c.target_variable, sysm.converters[c.target], c))
                 if e.slave.interpolates_inputs:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
-        self.buffers: list[Any] = [None] * len(self.entries)
+        self._native_ok = native_ok
+        self.loops_by_first = {members[0]: [pos[n] for n in members] for members, _ in sysm.loops}
+
+    def _fast(self, c) -> bool:
+        """A connection between Real variables (the value table's fast path)."""
+        sysm = self.system
+        return sysm.variable(c.source)[1].type == "Real" and sysm.variable(c.target)[1].type == "Real"
+
+    def _transfer_slow(self, e: _Entry) -> None:
+        """Connections of other types, value by value, converted (cosim.conversion)."""
+        for src, sname, dname, convert, c in e.slow:
+            value = src.get(sname)
+            if convert is not None:
+                try:
+                    value = convert(value)
+                except ValueError as exc:
+                    where = f" ({c.where})" if c.where else ""
+                    raise SlaveError(e.slave.name, f"connection {c.source} -> {c.target}{where}: {exc}") from None
+            e.slave.set(dname, value)
+
+    def _build_runs(self) -> None:
+        """Group consecutive native slaves into kernel calls (after initialization)."""
+        runs: list[tuple[str, Any]] = []
+        group: list[_Entry] = []
+        loop_of = {members[0]: (members, labels) for members, labels in self.system.loops}
+        skip: set[str] = set()
+        for e in self.entries + [None]:
+            if e is not None and e.slave.name in skip:
+                continue
+            if e is not None and self._native_ok[e.slave.name]:
+                spec = e.slave.native_entry(e.in_handle, e.out_handle)
+                if spec is not None:
+                    self._fill_inputs(e, spec)
+                    group.append(e)
+                    continue
+            if group:
+                arr = (native.Entry * len(group))(*[g.native for g in group])
+                for k, g in enumerate(group):
+                    g.native = arr[k]  # the element inside the array the kernel writes
+                    g.slave.native_attach(g.native, g.dt_ns)
+                runs.append(("native", (arr, ctypes.addressof(arr), group)))
+                group = []
+            if e is not None and e.slave.name in loop_of:
+                members, labels = loop_of[e.slave.name]
+                skip.update(members)
+                runs.append(("loop", (self.loops_by_first[e.slave.name], labels)))
+            elif e is not None and isinstance(e.slave, BlockSlave) and e.m == 1 and not e.slow:
+                runs.append(("block", self._block_stepper(e)))
+            elif e is not None:
+                runs.append(("python", e))
+        self.runs = runs
+        calls = {"native": self._native_stepper, "block": lambda run: (lambda k, t_ns: run(t_ns)),
+                 "loop": lambda run: (lambda k, t_ns: self._step_loop(run, t_ns)),
+                 "python": lambda e: (lambda k, t_ns: self._step_python(e, k, t_ns))}
+        self._calls = [calls[kind](run) for kind, run in runs]
+
+    @staticmethod
+    def _fill_inputs(e: _Entry, spec) -> None:
+        """The kernel's side of a slave's connections: sources in V, gains, offsets, output slot."""
+        n = len(e.plan)
+        src = (ctypes.c_int64 * max(n, 1))(*[i for i, _, _ in e.plan])
+        gain = (ctypes.c_double * max(n, 1))(*[g for _, g, _ in e.plan])
+        offset = (ctypes.c_double * max(n, 1))(*[o for _, _, o in e.plan])
+        buf = (ctypes.c_double * max(n, 1))()
+        spec.n_in, spec.src, spec.gain, spec.offset, spec.input = n, *map(ctypes.addressof, (src, gain, offset, buf))
+        spec.n_out, spec.out = len(e.out_names), e.out_off
+        e.native, e.keep = spec, (src, gain, offset, buf)
+
+    def publish(self, e: _Entry) -> None:
+        """Copy a slave's published outputs into the value table."""
+        if e.out_handle is not None:
+            self.V[e.out_off:e.out_off + len(e.out_names)] = list(e.slave.get_reals(e.out_handle))
 
     def publish_all(self) -> None:
         """Read every slave's published outputs (after initialization)."""
         for e in self.entries:
-            if e.out_handle is not None:
-                self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
+            self.publish(e)
+
+    start_time = 0.0  #: seconds, for messages before the first step (set by the execution)
 
     def transfer_all(self) -> None:
-        """Make inputs and outputs consistent at the start time.
+        """Make inputs and outputs consistent at the start time, then set up the stepping.
 
         Gauss–Seidel sweeps (set inputs, re-read outputs) in order, repeated until the
         published values stop changing (at most one sweep per slave, which suffices for a
         system without algebraic loops).
         """
+        V = self.V
         for _ in range(max(1, len(self.entries))):
-            before = [None if b is None else list(b) for b in self.buffers]
+            before = V[:]
             for e in self.entries:
                 self._transfer(e)
-                if e.out_handle is not None:
-                    self.buffers[e.index] = list(e.slave.get_reals(e.out_handle))
-            if self.buffers == before:
+                self.publish(e)
+            if V[:] == before:
                 break
+        for members, labels in self.system.loops:
+            self._solve_loop(self.loops_by_first[members[0]], labels, self.start_time)
+        self._build_runs()
 
     def _transfer(self, e: _Entry) -> None:
         if e.plan:
-            bufs = self.buffers
-            e.slave.set_reals(e.in_handle, [bufs[s][i] * g + o for s, i, g, o in e.plan])
-        for src, sname, dname in e.slow:
-            e.slave.set(dname, src.get(sname))
+            V = self.V
+            e.slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
+        if e.slow:
+            self._transfer_slow(e)
 
     def step(self, k: int, t_ns: int) -> None:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
-        h = self.h
-        bufs = self.buffers
-        perf = time.perf_counter_ns
-        for e in self.entries:
-            m = e.m
-            if m == 1:
-                due = publish = True
-                t_start = t_ns
+        for run in self._calls:
+            run(k, t_ns)
+
+    def _step_python(self, e: _Entry, k: int, t_ns: int) -> None:
+        V, h = self.V, self.h
+        m = e.m
+        if m == 1:
+            due = publish = True
+            t_start = t_ns
+        else:
+            publish = (k + 1) % m == 0
+            if e.at_end:
+                due, t_start = publish, t_ns + h - e.dt_ns
             else:
-                publish = (k + 1) % m == 0
-                if e.at_end:
-                    due, t_start = publish, t_ns + h - e.dt_ns
-                else:
-                    due, t_start = k % m == 0, t_ns
-            if due:
-                t0 = perf()
-                slave = e.slave
-                if e.plan:
-                    slave.set_reals(e.in_handle, [bufs[s][i] * g + o for s, i, g, o in e.plan])
-                if e.slow:
-                    for src, sname, dname in e.slow:
-                        slave.set(dname, src.get(sname))
-                try:
-                    ok = slave.do_step(t_start, e.dt_ns)
-                except SlaveError as exc:
-                    raise exc.with_time(t_start / 1e9)
-                if not ok and self.stop_requested is None:
-                    self.stop_requested = slave.name
-                if publish and e.out_handle is not None:
-                    bufs[e.index] = slave.get_reals(e.out_handle)
-                e.busy_ns += perf() - t0
+                due, t_start = k % m == 0, t_ns
+        if due:
+            t0 = time.perf_counter_ns()
+            slave = e.slave
+            if e.plan:
+                slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
+            if e.slow:
+                self._transfer_slow(e)
+            try:
+                ok = slave.do_step(t_start, e.dt_ns)
+            except SlaveError as exc:
+                raise exc.with_time(t_start / 1e9)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = slave.name
+            if publish and e.out_handle is not None:
+                V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
+            e.busy_ns += time.perf_counter_ns() - t0
+            e.steps += 1
+        elif publish and e.out_handle is not None:
+            V[e.out_off:e.out_off + len(e.out_names)] = e.slave.get_reals(e.out_handle)
+
+    def _block_stepper(self, e: _Entry):
+        """A Python block stepping every base step, with its transfers inlined (the same
+        operations as the generic path, fewer calls: blocks are most of the Python per step)."""
+        block, V, perf = e.slave.block, self.V, time.perf_counter_ns
+        values, step, dt = block.values, block.step, e.dt_ns / 1e9
+        ins = [(name, i, g, o) for name, (i, g, o) in zip(e.in_handle or (), e.plan)]
+        outs = [(e.out_off + j, name) for j, name in enumerate(e.out_names)]
+
+        def run(t_ns: int) -> None:
+            t0 = perf()
+            for name, i, g, o in ins:
+                values[name] = V[i] * g + o
+            try:
+                step(t_ns / 1e9, dt)
+            except Exception as exc:  # as BlockSlave.do_step: a block's bug names the block and time
+                raise e.slave.step_error(exc, t_ns) from exc
+            for j, name in outs:
+                V[j] = values[name]
+            e.busy_ns += perf() - t0
+            e.steps += 1
+
+        return run
+
+    def _native_stepper(self, run):
+        """One base step of a kernel group: a single C call unless a slave needs Python."""
+        _, addr, group = run
+        n, step, V, h, resume = len(group), self._lib.kernel_step, self._V_addr, self.h / 1e9, self._resume_native
+
+        def run_group(k: int, t_ns: int) -> None:
+            j = step(addr, n, 0, V, t_ns / 1e9, h)
+            if j >= 0:
+                resume(run, j, t_ns)
+
+        return run_group
+
+    def _resume_native(self, run, j: int, t_ns: int) -> None:
+        """Let slave ``j`` finish in Python what the kernel handed back, then let the kernel go on."""
+        _, addr, group = run
+        t, h, n = t_ns / 1e9, self.h / 1e9, len(group)
+        while j >= 0:
+            e = group[j]
+            t0 = time.perf_counter_ns()
+            try:
+                ok, resume = e.slave.native_resume(e.native, t_ns, self.h)
+            except SlaveError as exc:
+                raise exc.with_time(t)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = e.slave.name
+            if resume == "next":
+                self.publish(e)
+                e.busy_ns += time.perf_counter_ns() - t0
                 e.steps += 1
-            elif publish and e.out_handle is not None:
-                bufs[e.index] = e.slave.get_reals(e.out_handle)
+                j += 1
+            else:  # "again": the slave refilled, the kernel redoes this entry
+                e.busy_ns += time.perf_counter_ns() - t0
+            j = self._lib.kernel_step(addr, n, j, self._V_addr, t, h) if j < n else -1
+
+    #: Algebraic loops: fixed-point iteration x <- (1 - w) x + w g(x) on the loop's outputs
+    loop_relaxation = 1.0
+    loop_rtol, loop_atol, loop_max_iterations = 1e-10, 1e-12, 100
+
+    def _solve_loop(self, entries: list[_Entry], labels: list[str], t: float) -> None:
+        """Make the outputs of a loop's slaves consistent with their inputs at the current time.
+
+        Gauss–Seidel sweeps (set inputs from the value table, read outputs) with relaxation,
+        until no output of the loop changes by more than ``rtol |y| + atol``.
+
+        Raises
+        ------
+        SlaveError
+            When it does not converge; the message names the loop's connections.
+        """
+        V, w = self.V, self.loop_relaxation
+        change = float("nan")
+        for it in range(1, self.loop_max_iterations + 1):
+            change, scale = 0.0, 0.0
+            for e in entries:
+                self._transfer(e)
+                if e.out_handle is None:
+                    continue
+                new = list(e.slave.get_reals(e.out_handle))
+                for j, y in enumerate(new):
+                    old = V[e.out_off + j]
+                    y = old + w * (y - old) if w != 1.0 else y
+                    change, scale = max(change, abs(y - old)), max(scale, abs(y))
+                    V[e.out_off + j] = y
+            if not math.isfinite(change):
+                break
+            if change <= self.loop_rtol * scale + self.loop_atol:
+                return
+        raise SlaveError(entries[0].slave.name,
+                         f"algebraic loop through {'; '.join(labels)} did not converge in {it} fixed-point iterations "
+                         f"(last change {change:.3g}, relaxation {w:g}): check the loop gain (it must be below 1 in "
+                         "magnitude for the iteration), or break the loop with a delay", time=t)
+
+    def _step_loop(self, run, t_ns: int) -> None:
+        """Step the slaves of an algebraic loop from consistent inputs, then solve the loop at the step's end."""
+        entries, labels = run
+        perf = time.perf_counter_ns
+        for e in entries:
+            t0 = perf()
+            self._transfer(e)
+            try:
+                ok = e.slave.do_step(t_ns, e.dt_ns)
+            except SlaveError as exc:
+                raise exc.with_time(t_ns / 1e9)
+            if not ok and self.stop_requested is None:
+                self.stop_requested = e.slave.name
+            e.busy_ns += perf() - t0
+            e.steps += 1
+        self._solve_loop(entries, labels, (t_ns + self.h) / 1e9)
+
+    def collect_timing(self) -> None:
+        """Fold the kernel's per-slave counters into the entries (after the run)."""
+        for e in self.entries:
+            if e.native is not None:
+                e.busy_ns += e.native.busy_ns
+                e.steps += e.native.steps
+                e.native.busy_ns = e.native.steps = 0

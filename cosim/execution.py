@@ -114,6 +114,7 @@ class Execution:
             for name in sysm.order:
                 sysm.by_name[name].initialize()
             alg.publish_all()
+            alg.start_time = self.start_ns / 1e9
             alg.transfer_all()
             self._params = self._parameter_values()
             rec.record(self.start_ns)
@@ -121,7 +122,10 @@ class Execution:
             k = self._loop(stats)
             if alg.stop_requested:
                 status = "terminated"
-                log.info("slave %r asked to stop at t = %s", alg.stop_requested, format_seconds(self.start_ns + k * sysm.step_ns))
+                who = sysm.by_name[alg.stop_requested]
+                at = who.stopped_at if who.stopped_at is not None else (self.start_ns + k * sysm.step_ns) / 1e9
+                self.info.update(terminated_by=who.name, termination_time=at)
+                log.info("slave %r asked to stop at t = %.9g s", who.name, at)
         except SlaveError as exc:
             status, error = "failed", exc
             log.error("run stopped: %s", exc)
@@ -150,7 +154,7 @@ class Execution:
             stats.target_real_time_factor = factor
         has_events = bool(events.by_step)
         step = alg.step
-        wall0 = time.perf_counter()
+        wall0, cpu0 = time.perf_counter(), time.thread_time()
         if pacer:
             pacer.start()
         k = 0
@@ -172,6 +176,8 @@ class Execution:
                     break
         finally:
             stats.wall_time = time.perf_counter() - wall0
+            stats.cpu_time = time.thread_time() - cpu0
+            alg.collect_timing()
             stats.steps = k
             progress.update(k)
             progress.close()
@@ -199,6 +205,7 @@ class Execution:
         stats.steps = k
         stats.simulated_time = k * sysm.step_ns / 1e9
         stats.real_time_factor = stats.simulated_time / stats.wall_time if stats.wall_time > 0 else float("nan")
+        stats.cpu_real_time_factor = stats.simulated_time / stats.cpu_time if stats.cpu_time > 0 else float("nan")
         for e in self.algorithm.entries:
             stats.per_slave[e.slave.name] = {
                 "steps": e.steps, "time": e.busy_ns / 1e9,
@@ -208,6 +215,7 @@ class Execution:
         params = getattr(self, "_params", {})
         info = {**self.info, "status": status, "start_time": self.start_ns / 1e9, "stop_time": self.stop_ns / 1e9,
                 "step_size": sysm.step_ns / 1e9, "seed": self.seed, "order": list(sysm.order),
+                "algebraic_loops": [labels for _, labels in sysm.loops],
                 "multiples": dict(sysm.multiples), "events_applied": [(t / 1e9, v, val) for t, v, val in self.events.applied]}
         if error is not None:
             info["error"] = str(error)

@@ -19,11 +19,12 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
+from cosim.conversion import ConversionError, coerce
 from cosim.errors import ScenarioError, SlaveError
 from cosim.slaves.base import Slave
 from cosim.variables import Variable, normalize_type
 
-__all__ = ["FmuSlave", "open_fmu", "read_interface"]
+__all__ = ["FmuSlave", "read_interface"]
 
 log = logging.getLogger(__name__)
 
@@ -110,8 +111,16 @@ def _start_value(sv) -> Any:
     return s
 
 
+def _variable(sv) -> Variable:
+    declared = getattr(sv, "declaredType", None)
+    unit = sv.unit or (getattr(declared, "unit", None) if declared is not None else None) or ""
+    items = tuple((it.name, int(it.value)) for it in (getattr(declared, "items", None) or []))
+    return Variable(sv.name, normalize_type(sv.type), sv.causality or "local", sv.variability or "continuous",
+                    _start_value(sv), unit, sv.description or "", fmi_type=sv.type, items=items)
+
+
 class FmuSlave(Slave):
-    """Base of the FMU slaves; use :func:`open_fmu` to create one.
+    """Base of the FMU slaves; create one with :func:`cosim.slaves.factory.open_fmu`.
 
     Parameters
     ----------
@@ -128,6 +137,7 @@ class FmuSlave(Slave):
     """
 
     interface = "?"
+    evaluates_outputs = True
 
     def __init__(self, name: str, path: str | Path, *, start_values: Mapping[str, Any] | None = None,
                  tolerance: float | None = None, debug_logging: bool = False) -> None:
@@ -138,13 +148,7 @@ class FmuSlave(Slave):
         if self.fmi_version not in (2, 3):
             raise ScenarioError(f"{self.path.name}: FMI {self.md.fmiVersion} is not supported (FMI 2.0 and 3.0 are)")
         self._sv = {sv.name: sv for sv in self.md.modelVariables}
-        self._variables = {
-            sv.name: Variable(
-                sv.name, normalize_type(sv.type), sv.causality or "local", sv.variability or "continuous",
-                _start_value(sv), sv.unit or (sv.declaredType.unit if getattr(sv, "declaredType", None) is not None and getattr(sv.declaredType, "unit", None) else "") or "",
-                sv.description or "")
-            for sv in self.md.modelVariables
-        }
+        self._variables = {sv.name: _variable(sv) for sv in self.md.modelVariables}
         self.start_values = dict(start_values or {})
         self.tolerance = tolerance
         self.debug_logging = debug_logging
@@ -207,8 +211,10 @@ class FmuSlave(Slave):
         extract(str(self.path), unzipdir=self._unzip)
         return self._unzip
 
-    def _instantiate(self, cls, kind: str) -> None:
-        """Create and instantiate the fmpy object; set up fast function pointers."""
+    def _instantiate(self, cls, kind: str, **fmi3_options: Any) -> None:
+        """Create and instantiate the fmpy object; set up fast function pointers.
+
+        ``fmi3_options`` go to fmpy's FMI 3 ``instantiate`` (e.g. ``earlyReturnAllowed``)."""
         unzip = self._extract()
         guid = self.md.guid
         self.fmu = cls(guid=guid, unzipDirectory=unzip, modelIdentifier=self._model_identifier(kind), instanceName=self.name)
@@ -217,7 +223,7 @@ class FmuSlave(Slave):
                 cb = self._callbacks = _fmi2_callbacks(self)
                 self.fmu.instantiate(callbacks=cb, loggingOn=self.debug_logging)
             else:
-                self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3)
+                self.fmu.instantiate(loggingOn=self.debug_logging, logMessage=self._log3, **fmi3_options)
         except Exception as exc:
             raise self._error(f"instantiation failed: {exc}", "instantiate") from exc
         self._c = self.fmu.component
@@ -262,15 +268,12 @@ class FmuSlave(Slave):
         sv = self._sv.get(name)
         if sv is None:
             raise KeyError(f"{self.path.name} has no variable {name!r}")
-        vr = [sv.valueReference]
-        t = sv.type
-        fn = self._accessor("set", t)
-        conv = {"Real": float, "Integer": int, "Boolean": bool, "String": str}
+        var = self._variables[name]
         try:
-            v = conv[normalize_type(t)](value)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{name} is {normalize_type(t)}; cannot set it to {value!r}") from exc
-        self._call(fn, vr, [v])
+            v = coerce(value, sv.type, var.item_values)
+        except ConversionError as exc:
+            raise ValueError(f"{name} is {sv.type}: {exc}") from None
+        self._call(self._accessor("set", sv.type), [sv.valueReference], [v])
 
     # --- values -----------------------------------------------------------------------------
     def get(self, name: str) -> Any:
@@ -278,7 +281,7 @@ class FmuSlave(Slave):
         if sv is None:
             raise KeyError(f"{self.path.name} has no variable {name!r}")
         v = self._call(self._accessor("get", sv.type), [sv.valueReference])[0]
-        return v.decode() if isinstance(v, bytes) else v
+        return v.decode() if isinstance(v, bytes) and sv.type == "String" else v
 
     def set(self, name: str, value: Any) -> None:
         self._set_any(name, value)
@@ -293,9 +296,9 @@ class FmuSlave(Slave):
         return (vr, buf, n)
 
     def get_reals(self, handle: Any) -> Sequence[float]:
+        if handle[0] == "slow":  # Float32 variables: through fmpy, one by one
+            return [float(self.get(x)) for x in handle[1]]
         vr, buf, n = handle
-        if vr == "slow":
-            return [float(self.get(x)) for x in buf]
         if self.fmi_version == 2:
             status = self._get_real(self._c, vr, n, buf)
         else:
@@ -305,11 +308,11 @@ class FmuSlave(Slave):
         return buf
 
     def set_reals(self, handle: Any, values: Sequence[float]) -> None:
-        vr, buf, n = handle
-        if vr == "slow":
-            for x, v in zip(buf, values):
+        if handle[0] == "slow":
+            for x, v in zip(handle[1], values):
                 self.set(x, v)
             return
+        vr, buf, n = handle
         buf[:] = values
         if self.fmi_version == 2:
             status = self._set_real(self._c, vr, n, buf)
@@ -335,32 +338,3 @@ class FmuSlave(Slave):
             shutil.rmtree(self._unzip, ignore_errors=True)
             self._unzip = None
         self._initialized = False
-
-
-def open_fmu(name: str, path: str | Path, interface: str | None = None, **kwargs: Any) -> FmuSlave:
-    """Create the slave for an FMU.
-
-    Parameters
-    ----------
-    name : str
-        Slave name.
-    path : path-like
-        The ``.fmu`` file.
-    interface : {"cs", "me", None}
-        Co-Simulation or Model Exchange; None prefers Co-Simulation.
-    **kwargs
-        Passed to :class:`~cosim.slaves.fmu_cs.CoSimulationSlave` or
-        :class:`~cosim.slaves.fmu_me.ModelExchangeSlave`.
-    """
-    from cosim.slaves.fmu_cs import CoSimulationSlave
-    from cosim.slaves.fmu_me import ModelExchangeSlave
-
-    md = read_interface(path)
-    if interface is None:
-        interface = "cs" if md.coSimulation is not None else "me"
-    interface = interface.lower()
-    if interface in ("cs", "cosimulation", "co-simulation"):
-        return CoSimulationSlave(name, path, **{k: v for k, v in kwargs.items() if k != "solver"})
-    if interface in ("me", "modelexchange", "model-exchange"):
-        return ModelExchangeSlave(name, path, **kwargs)
-    raise ScenarioError(f"interface must be 'cs' or 'me', got {interface!r}")

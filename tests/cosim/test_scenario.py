@@ -138,24 +138,28 @@ def test_feedthrough_comes_from_the_fmus_dependencies(tmp_path, fmu_dir):
     assert cosim.prepare(p) is not None
 
 
-def test_algebraic_loop_is_reported_naming_its_connections(tmp_path, fmu_dir):
+def test_algebraic_loop_between_fmus_is_solved_and_named(tmp_path, fmu_dir):
+    # FMUs compute outputs from inputs without a step, so the master solves the loop (test_loops.py)
     p = split_toml(tmp_path, fmu_dir, **{"direct_feedthrough = false": "direct_feedthrough = true"})
-    with pytest.raises(ScenarioError, match=r"algebraic loop.*a.x1 -> b.x1.*b.F -> a.F"):
-        cosim.prepare(p)
+    loops = cosim.prepare(p).system.loops
+    assert loops == [(["a", "b"], [f"a.x1 -> b.x1 ({p}:{line_of(p, 'from = "a.x1"')})",
+                                   f"a.v1 -> b.v1 ({p}:{line_of(p, 'from = "a.v1"')})",
+                                   f"b.F -> a.F ({p}:{line_of(p, 'from = "b.F"')})"])]
 
 
 def test_type_mismatch_is_rejected():
+    # Integer into Real converts without loss (tests/cosim/test_types.py); a String cannot
     class IntSource(FunctionSlave):
         @property
         def variables(self):
-            return {"n": Variable("n", "Integer", "output", "discrete", 0)}
+            return {"n": Variable("n", "String", "output", "discrete", "")}
 
     src = IntSource("src", outputs={"n": lambda t, dt, v: 1})
     dst = FunctionSlave("dst", inputs={"u": 0.0}, outputs={"y": lambda t, dt, v: v["u"]})
     sc = {"experiment": {"stop_time": 0.1, "step_size": 0.01},
           "slaves": {"src": {"instance": src}, "dst": {"instance": dst}},
           "connections": [{"from": "src.n", "to": "dst.u"}]}
-    with pytest.raises(ScenarioError, match="type mismatch: 'src.n' is Integer, 'dst.u' is Real"):
+    with pytest.raises(ScenarioError, match="type mismatch: 'src.n' is String, 'dst.u' is Real"):
         cosim.prepare(sc)
 
 
