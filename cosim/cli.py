@@ -58,6 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     run.add_argument("--real-time", nargs="?", const=1.0, type=float, default=None, metavar="FACTOR",
                      help="pace to real time (or to FACTOR x real time)")
     run.add_argument("--seed", type=int, default=None)
+    run.add_argument("--hil", action="append", default=[], metavar="SLAVE=PORT",
+                     help="replace an FMU slave by the device on a serial port (docs/hil-protocol.md)")
     run.add_argument("--no-progress", action="store_true")
     run.add_argument("-v", "--verbose", action="count", default=0)
     args = parser.parse_args(argv)
@@ -68,7 +70,14 @@ def main(argv: list[str] | None = None) -> int:
     stem = args.scenario.stem
     out = args.out or Path("experiments/out") / stem
     try:
-        execution = prepare(args.scenario, stop_time=args.stop_time, step_size=args.step_size,
+        scenario = args.scenario
+        if args.hil:
+            from cosim.hil.scenario import parse_hil, use_serial
+            from cosim.scenario import load_scenario
+
+            scenario = load_scenario(args.scenario)
+            use_serial(scenario, parse_hil(args.hil))
+        execution = prepare(scenario, stop_time=args.stop_time, step_size=args.step_size,
                             start_values=_parse_set(args.set), real_time=args.real_time, seed=args.seed,
                             progress=not args.no_progress)
     except ScenarioError as exc:

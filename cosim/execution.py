@@ -204,6 +204,7 @@ class Execution:
                 "steps": e.steps, "time": e.busy_ns / 1e9,
                 "share": (e.busy_ns / 1e9 / stats.wall_time) if stats.wall_time > 0 else float("nan"),
                 "us_per_step": e.busy_ns / 1e3 / e.steps if e.steps else float("nan"),
+                **e.slave.statistics(),
             }
         params = getattr(self, "_params", {})
         info = {**self.info, "status": status, "start_time": self.start_ns / 1e9, "stop_time": self.stop_ns / 1e9,

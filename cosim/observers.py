@@ -176,6 +176,9 @@ class RunStatistics:
                  f"(real-time factor {self.real_time_factor:.4g}; init {self.init_time:.3g} s)"]
         for n, d in self.per_slave.items():
             lines.append(f"  {n}: {d['steps']} steps, {d['us_per_step']:.2f} µs/step, {100 * d['share']:.1f} % of wall time")
+            extra = {k: v for k, v in d.items() if k not in ("steps", "time", "share", "us_per_step")}
+            if extra:  # slave-specific statistics, e.g. a serial link's counters
+                lines.append("    " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in extra.items()))
         if self.target_real_time_factor is not None:
             lines.append(f"  real-time pacing at {self.target_real_time_factor:g}x: {self.deadline_misses} deadline misses, "
                          f"max lateness {1e3 * self.max_lateness:.3f} ms")

@@ -29,8 +29,9 @@ log = logging.getLogger(__name__)
 
 _TOP = {"title", "description", "seed", "experiment", "slaves", "connections", "events", "outputs"}
 _EXPERIMENT = {"start_time", "stop_time", "step_size", "output_interval", "real_time"}
+_SERIAL = ("serial", "like", "baudrate", "link_timeout")   # a device instead of an FMU (cosim.hil)
 _SLAVE = {"fmu", "block", "interface", "parameters", "step_size", "step_multiple", "direct_feedthrough", "solver",
-          "tolerance", "debug_logging"}
+          "tolerance", "debug_logging", *_SERIAL}
 _CONNECTION = {"from", "to", "gain", "offset", "interpolation"}
 _EVENT = {"time", "variable", "value"}
 _OUTPUTS = {"variables", "plot", "interval"}
@@ -52,6 +53,7 @@ class SlaveSpec:
     solver: dict[str, Any] = field(default_factory=dict)
     tolerance: float | None = None
     debug_logging: bool = False
+    serial: dict[str, Any] | None = None   # serial, like, baudrate, link_timeout: see cosim.hil.scenario
 
 
 @dataclass
@@ -98,15 +100,22 @@ class Scenario:
             if not isinstance(t, Mapping):
                 raise ScenarioError(f"slaves.{name} must be a table", where)
             _keys(t, _SLAVE | {"instance"}, f"[slaves.{name}]", lambda k, name=name: w("slaves", name, k))
-            kinds = [k for k in ("fmu", "block", "instance") if k in t]
+            kinds = [k for k in ("fmu", "block", "instance", "serial") if k in t]
             if len(kinds) != 1:
-                raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"' or 'block = \"package.module.Class\"'", where)
+                raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"', 'block = \"package.module.Class\"' "
+                                    f"or 'serial = \"/dev/ttyUSB0\"'", where)
             fmu = t.get("fmu")
+            serial = {k: t[k] for k in _SERIAL if k in t} if "serial" in t else None
+            if serial is None and any(k in t for k in _SERIAL):
+                raise ScenarioError(f"{', '.join(k for k in _SERIAL if k in t)} of slave {name!r} need 'serial = \"PORT\"'", where)
+            if serial and "like" in serial:
+                serial["like"] = base / serial["like"]
             slaves[name] = SlaveSpec(
                 name, fmu=(base / fmu) if fmu else None, block=t.get("block"), instance=t.get("instance"),
                 interface=t.get("interface"), parameters=dict(t.get("parameters", {})), step_size=t.get("step_size"),
                 step_multiple=t.get("step_multiple"), direct_feedthrough=t.get("direct_feedthrough"),
-                solver=dict(t.get("solver", {})), tolerance=t.get("tolerance"), debug_logging=bool(t.get("debug_logging", False)))
+                solver=dict(t.get("solver", {})), tolerance=t.get("tolerance"), debug_logging=bool(t.get("debug_logging", False)),
+                serial=serial)
         conns = []
         for i, c in enumerate(data.get("connections", [])):
             where = w("connections", i, "from", value=c.get("from"))
@@ -197,6 +206,10 @@ def _make_slave(spec: SlaveSpec, scenario: Scenario) -> Slave:
             if k in cls.inputs and k not in cls.parameters:
                 slave.block.set(k, v)
         return slave
+    if spec.serial is not None:
+        from cosim.hil.scenario import open_serial_slave
+
+        return open_serial_slave(spec, scenario)
     from cosim.slaves.fmu import open_fmu
 
     if not spec.fmu.is_file():

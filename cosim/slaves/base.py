@@ -87,6 +87,10 @@ class Slave(ABC):
     def terminate(self) -> None:
         """Release resources. Must be safe to call more than once and after a failure."""
 
+    def statistics(self) -> dict[str, Any]:
+        """Slave-specific run statistics (e.g. a serial link's counters), merged into the run's."""
+        return {}
+
     # --- values -----------------------------------------------------------------------------
     @abstractmethod
     def get(self, name: str) -> Any:
