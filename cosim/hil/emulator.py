@@ -101,9 +101,11 @@ class _Plant:
     def get(self, vrs: list[int]) -> list[float]:
         return self._get(vrs)
 
-    def step(self, dt: float) -> None:
-        self.fmu.doStep(self.t, dt)
-        self.t += dt
+    def step(self, n: int, dt: float) -> None:
+        """Advance from tick ``n`` to ``n + 1`` (times as n * dt, so no rounding accumulates)."""
+        t0, t1 = n * dt, (n + 1) * dt
+        self.fmu.doStep(t0, t1 - t0)
+        self.t = t1
 
     def stop(self) -> None:
         fmu, self.fmu = self.fmu, None
@@ -290,7 +292,7 @@ class Emulator:
 
     # --- the tick ---------------------------------------------------------------------------
     def tick(self, now: float) -> None:
-        """Apply the newest command, send telemetry sampled now, advance the plant one period."""
+        """Sample the sensors, apply the newest command, send telemetry, advance the plant one period."""
         if self.armed and now - self.last_rx > self.watchdog_s:
             self.armed, self.watchdog_tripped = False, True
             self.error(E_WATCHDOG, self.cmd_seq, f"no command for {1e3 * (now - self.last_rx):.0f} ms: actuators off")
@@ -301,8 +303,8 @@ class Emulator:
         self.clamped = self.new_command = False
         if not self.faulted:
             try:
+                values = self.plant.get([v.vr for v in self.outputs])  # sample, then actuate
                 self.plant.set_inputs([v.vr for v in self.inputs], applied)
-                values = self.plant.get([v.vr for v in self.outputs])
             except Exception as exc:
                 self._fault(exc)
         if self.faulted:
@@ -313,7 +315,7 @@ class Emulator:
             self._log_rows.append([t / 1e6, self.cmd_seq, *applied])
         if not self.faulted:
             try:
-                self.plant.step(self.period_us / 1e6)
+                self.plant.step(self.tick_n, self.period_us / 1e6)
             except Exception as exc:
                 self._fault(exc)
         self.tick_n += 1
@@ -326,10 +328,12 @@ class Emulator:
     def write_log(self) -> None:
         if self.log_path is None or not self._log_rows:
             return
-        with open(self.log_path, "w", newline="") as f:
+        tmp = self.log_path.with_name(self.log_path.name + ".part")
+        with open(tmp, "w", newline="") as f:
             w = csv.writer(f)
             w.writerow(["time", "cmd_seq", *[v.name for v in self.inputs]])
             w.writerows(self._log_rows)
+        tmp.replace(self.log_path)  # whole or not at all: a reader never sees half a log
         self._log_rows = []
 
     # --- main loop --------------------------------------------------------------------------

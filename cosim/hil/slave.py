@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections import OrderedDict
+from collections import OrderedDict, deque
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -106,6 +106,7 @@ class SerialSlave(Slave):
         self._t_unwrap = 0
         self._last_t_raw: int | None = None
         self._t_dev = -1
+        self._queue: deque = deque()
         self._offset: float | None = None
         self._offset_at = 0.0
         self.status = 0
@@ -222,9 +223,20 @@ class SerialSlave(Slave):
 
     # --- internals --------------------------------------------------------------------------
     def _wait_for(self, target_us: int, deadline: float) -> bool:
-        """Read frames until the telemetry for ``target_us`` (within half a device period) or ``deadline``."""
+        """Take the telemetry of device time ``target_us`` (± half a tick), reading until ``deadline``.
+
+        When the host is behind, newer frames wait in the queue, so every step gets the
+        sample of its own time; a lost target frame is replaced by the next newer one.
+        """
         half = self.info.period_us // 2
         while True:
+            q = self._queue
+            while q and q[0][0] < target_us - half:
+                q.popleft()
+            if q:
+                t, tel = q.popleft()
+                self._t_dev, self.outputs, self.status, self._cmd_seq = t, list(tel.values), tel.status, tel.cmd_seq
+                return True
             try:
                 frames = self.link.receive(deadline)
             except LinkError as exc:
@@ -232,31 +244,29 @@ class SerialSlave(Slave):
             for f in frames:
                 if f.type == MsgType.TELEMETRY:
                     self._telemetry(f)
-            if self._t_dev >= target_us - half:
-                return True
             now = time.monotonic()
-            if now - self.link.last_rx_time > self.link_timeout:
-                self._fail(f"no valid frame for {self.link_timeout:g} s (link timeout)")
-            if now >= deadline:
-                return False
+            if not self._queue:
+                if now - self.link.last_rx_time > self.link_timeout:
+                    self._fail(f"no valid frame for {self.link_timeout:g} s (link timeout)")
+                if now >= deadline:
+                    return False
 
     def _telemetry(self, f) -> None:
+        """Queue a TELEMETRY frame; measure the latency of the command it acknowledges."""
         now = time.monotonic()
         try:
             tel = decode_telemetry(f, len(self.outs))
         except ValueError as exc:
             log.warning("%s: ignoring %s", self.port, exc)
             return
-        if self._last_t_raw is not None and tel.t_us < self._last_t_raw:
+        if self._last_t_raw is not None and tel.t_us < self._last_t_raw - (1 << 31):
             self._t_unwrap += 1 << 32  # the u32 microsecond clock wraps every 71.6 min
         self._last_t_raw = tel.t_us
         t = tel.t_us + self._t_unwrap
-        if t <= self._t_dev:
-            self.stale_frames += 1
+        if self._queue and t <= self._queue[-1][0] or t <= self._t_dev:
+            self.stale_frames += 1  # out of order or repeated device time
             return
-        self._t_dev = t
-        self.outputs = list(tel.values)
-        self.status = tel.status
+        self._queue.append((t, tel))
         # offset = wall time of device time 0; the minimum transit, allowed to drift 100 ppm
         off = now - t / 1e6
         if self._offset is None or off < self._offset + 1e-4 * (now - self._offset_at):
@@ -268,13 +278,16 @@ class SerialSlave(Slave):
                 if s == tel.cmd_seq:
                     self.latencies.append(now - sent)
                     break
-        self._cmd_seq = tel.cmd_seq
 
     def _request(self, msg: int, payload: bytes) -> int:
         try:
-            return self.link.request(msg, payload, timeout=max(1.0, self.link_timeout))
+            return self.link.request(msg, payload, timeout=max(1.0, self.link_timeout), keep=self._keep)
         except LinkError as exc:
             self._fail(exc.reason, closed=self.link.closed)
+
+    def _keep(self, f) -> None:
+        if f.type == MsgType.TELEMETRY:
+            self._telemetry(f)
 
     def _send(self, msg: int, payload: bytes) -> tuple[int, float]:
         try:
