@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import fnmatch
 import logging
 import math
 import os
@@ -29,6 +30,8 @@ import time
 import tty
 from dataclasses import dataclass
 from pathlib import Path
+
+import numpy as np
 
 from cosim.hil.firmware import ByteDecoder, frame, pack, unpack
 
@@ -134,10 +137,17 @@ class Emulator:
     device_id : str
     log_path : path, optional
         CSV of the inputs applied at every tick (time, then one column per input).
+    noise : str, optional
+        Glob of environment inputs (``"n_*"``) that get seeded unit white noise at each tick
+        while no COMMAND has arrived in the session: a recording (``cosim.hil record``)
+        then sees sensor noise as on the real bench, where no master drives it.
+    seed : int
+        Seed of that noise.
     """
 
     def __init__(self, fmu: Path, fd: int, *, rate: float | None = None, actuators: dict | None = None,
-                 watchdog_ms: int = 100, device_id: str | None = None, log_path: Path | None = None) -> None:
+                 watchdog_ms: int = 100, device_id: str | None = None, log_path: Path | None = None,
+                 noise: str | None = None, seed: int = 0) -> None:
         self.plant = _Plant(Path(fmu))
         md = self.plant.md
         step = md.defaultExperiment.stepSize if md.defaultExperiment and md.defaultExperiment.stepSize else 1e-3
@@ -182,6 +192,9 @@ class Emulator:
         self.tx_dropped = 0
         os.set_blocking(fd, False)
         self.log_path = log_path
+        self._noisy = [i for i, v in enumerate(self.inputs) if noise and v.kind == ENVIRONMENT and fnmatch.fnmatchcase(v.name, noise)]
+        self._rng = np.random.default_rng(seed)
+        self._commanded = False
         self._log_rows: list[list[float]] = []
 
     # --- output -----------------------------------------------------------------------------
@@ -225,7 +238,7 @@ class Emulator:
                     y = min(max(x, var.lo), var.hi) if not math.isnan(x) else 0.0
                     self.clamped |= y != x
                     self.command[i] = y
-                self.cmd_seq, self.new_command = seq, True
+                self.cmd_seq, self.new_command, self._commanded = seq, True, True
         elif msg_type == HEARTBEAT:
             self.last_rx = now
         elif msg_type == ARM:
@@ -271,7 +284,7 @@ class Emulator:
         self._stop_session()
         params = {self.params[i].vr: v for i, v in self.set_params.items()}
         self.command = [x.value for x in self.inputs]
-        self.cmd_seq, self.new_command = 0xFFFF, False
+        self.cmd_seq, self.new_command, self._commanded = 0xFFFF, False, False
         try:
             self.plant.start(params, {x.vr: x.value for x in self.inputs}, self.period_us / 1e6)
         except Exception as exc:  # the plant's failure is the device's error, reported on the link
@@ -296,6 +309,9 @@ class Emulator:
         if self.armed and now - self.last_rx > self.watchdog_s:
             self.armed, self.watchdog_tripped = False, True
             self.error(E_WATCHDOG, self.cmd_seq, f"no command for {1e3 * (now - self.last_rx):.0f} ms: actuators off")
+        if self._noisy and not self._commanded:
+            for i, x in zip(self._noisy, self._rng.standard_normal(len(self._noisy))):
+                self.command[i] = float(np.float32(x))
         applied = [x if (var.kind != ACTUATOR or self.armed) else 0.0 for var, x in zip(self.inputs, self.command)]
         t = self.tick_n * self.period_us
         status = self._status() | (0 if self.new_command else STALE)
@@ -399,6 +415,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--watchdog", type=int, default=100, metavar="MS")
     parser.add_argument("--id", default=None, help="device id reported in the handshake")
     parser.add_argument("--log", type=Path, default=None, help="CSV of the inputs applied at each tick")
+    parser.add_argument("--noise", metavar="GLOB", help="feed these inputs unit white noise until a host commands (e.g. 'n_*')")
+    parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--duration", type=float, default=None, help="exit after this many seconds")
     args = parser.parse_args(argv)
     if not args.fmu.is_file():
@@ -422,7 +440,7 @@ def main(argv: list[str] | None = None) -> int:
         fd, port = ser.fileno(), args.port
     try:
         emu = Emulator(args.fmu, fd, rate=args.rate, actuators=actuators, watchdog_ms=args.watchdog,
-                       device_id=args.id, log_path=args.log)
+                       device_id=args.id, log_path=args.log, noise=args.noise, seed=args.seed)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
