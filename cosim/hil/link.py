@@ -96,16 +96,17 @@ class Link:
         """
         seq, _ = self.send(msg_type, payload)
         end = time.monotonic() + timeout
+        code = None
         while True:
-            for f in self.receive(end):
-                if f.type == MsgType.ACK:
-                    t, s, code = decode_ack(f.payload)
-                    if t == msg_type and s == seq:
-                        return code
-                elif f.type == MsgType.ERROR and decode_error(f.payload)[1] == seq:
-                    return decode_error(f.payload)[0]
+            for f in self.receive(end):  # the whole batch: frames after the answer are kept too
+                if code is None and f.type == MsgType.ACK and decode_ack(f.payload)[:2] == (msg_type, seq):
+                    code = decode_ack(f.payload)[2]
+                elif code is None and f.type == MsgType.ERROR and decode_error(f.payload)[1] == seq:
+                    code = decode_error(f.payload)[0]
                 elif keep is not None:
                     keep(f)
+            if code is not None:
+                return code
             if time.monotonic() >= end:
                 raise LinkError(self.port, f"no answer to {MsgType.NAMES[msg_type]} within {timeout:g} s", self.last_text)
 

@@ -226,13 +226,16 @@ class SerialSlave(Slave):
         """Take the telemetry of device time ``target_us`` (± half a tick), reading until ``deadline``.
 
         When the host is behind, newer frames wait in the queue, so every step gets the
-        sample of its own time; a lost target frame is replaced by the next newer one.
+        sample of its own time. A target frame that was lost (a newer one is already there)
+        is late at once: the outputs hold, the newer frame waits for its own step.
         """
         half = self.info.period_us // 2
         while True:
             q = self._queue
             while q and q[0][0] < target_us - half:
                 q.popleft()
+            if q and q[0][0] > target_us + half:
+                return False
             if q:
                 t, tel = q.popleft()
                 self._t_dev, self.outputs, self.status, self._cmd_seq = t, list(tel.values), tel.status, tel.cmd_seq

@@ -40,7 +40,7 @@ class FakeDevice(threading.Thread):
         self.seq = 0
         self.streaming = False
         self.n = 0
-        self._stop = threading.Event()
+        self._halt = threading.Event()
         os.set_blocking(self.master, False)
 
     def send(self, msg_type: int, payload: bytes = b"") -> bytes:
@@ -80,7 +80,7 @@ class FakeDevice(threading.Thread):
     def run(self) -> None:
         dec = ByteDecoder()
         period = self.period_us / 1e6
-        while not self._stop.is_set():
+        while not self._halt.is_set():
             wait = 0.05
             if self.streaming:
                 due = self.t0 + self.n * period
@@ -102,8 +102,16 @@ class FakeDevice(threading.Thread):
                 for t, seq, p in dec.feed(data):
                     self.handle(t, seq, p)
 
-    def close(self) -> None:
-        self._stop.set()
+    def hang_up(self) -> None:
+        """Stop and close the pty's master side, as a device unplugged mid-run."""
+        self._halt.set()
         self.join(2)
-        os.close(self.master)
-        os.close(self._slave)
+        if self.master is not None:
+            os.close(self.master)
+            self.master = None
+
+    def close(self) -> None:
+        self.hang_up()
+        if self._slave is not None:
+            os.close(self._slave)
+            self._slave = None
