@@ -1,0 +1,37 @@
+"""The shipped levelling scenario against the emulated platform, compared with simulation."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from cosim.hil.emulated import compare_levelling
+from tests.hil.conftest import LEVELLING
+
+
+def _first_below(t, theta, deg):
+    return t[np.argmax(np.abs(np.degrees(theta)) < deg)]
+
+
+def test_emulated_levelling_matches_the_fmu_within_what_the_link_timing_explains(pitch_axis):
+    c = compare_levelling(LEVELLING, ("--watchdog", "1000"))  # full length: 10 s in real time
+    link = c.statistics["per_slave"]["platform"]
+    # frames are lost only when the host stalls so long that the device's transmit buffer fills
+    assert link["corrupt_frames"] <= link["dropped_frames"] <= 0.02 * link["frames"]
+    assert c.statistics["steps"] == 10_000 and 0.9 < c.statistics["real_time_factor"] < 1.02
+    # everything but timing is exact: where telemetry was on time, the HIL run equals fmpy's
+    # simulate_fmu driven by the inputs the device logged as applied (float32 on the link)
+    on_time = c.difference("hil", "replay", on_time=True)
+    assert on_time.size > 0.5 * len(c.results["hil"].time)
+    assert np.abs(on_time).max() < 1e-6
+    # so the HIL-FMU difference is the inputs' timing (one tick always, more on late commands);
+    # the rest is the rows whose telemetry was late and held
+    assert c.explained > 0.7
+    # a link without late commands would cost the one-tick delay alone, far less
+    assert c.rms("delayed", "fmu") < c.rms("hil", "fmu")
+    # it levels like the FMU-only run: below 0.1 deg at the same time (+-50 ms), about 0.5 s
+    t, th_fmu = c.series("fmu")
+    _, th_hil = c.series("hil")
+    assert abs(_first_below(t, th_hil, 0.1) - _first_below(t, th_fmu, 0.1)) <= 0.05
+    assert np.abs(np.degrees(th_fmu[(t > 2) & (t < 5)])).max() < 0.5
+    if link["latency_max_ms"] < 50:  # no host stall: the commands kept coming
+        assert np.abs(np.degrees(th_hil[(t > 2) & (t < 5)])).max() < 0.5
