@@ -11,7 +11,7 @@ STAMP := $(VENV)/.installed
 MODELICA_SOURCES := $(shell find modelica -name '*.mo' -o -name 'package.order' 2>/dev/null)
 COMPILER_SOURCES := $(shell find fmus -name '*.py' -o -name '*.c' -o -name '*.h' 2>/dev/null | grep -v '/build/')
 
-.PHONY: setup fmus demo test bench clean
+.PHONY: setup fmus demo test bench hil hil-emulated clean
 
 setup: $(STAMP)
 
@@ -39,6 +39,17 @@ test: fmus
 
 bench: fmus
 	$(PY) -m bench --out bench/out
+
+# Hardware in the loop: the scenario with its platform FMU swapped for the device on PORT.
+SCENARIO ?= experiments/scenarios/pitch_levelling.toml
+SLAVE ?= platform
+hil: fmus
+	@test -n "$(PORT)" || { echo "usage: make hil PORT=/dev/ttyUSB0 [SCENARIO=...] [SLAVE=platform]"; exit 2; }
+	$(PY) -m cosim run $(SCENARIO) --hil $(SLAVE)=$(PORT) --out experiments/out/hil/$(basename $(notdir $(SCENARIO)))
+
+# The levelling scenario against the firmware emulator on a pty, at 1 kHz and 200 Hz (about 2 min).
+hil-emulated: fmus
+	$(PY) -m cosim.hil emulated --out bench/out/hil
 
 clean:
 	rm -rf fmus/build experiments/out bench/out

@@ -1,9 +1,10 @@
-"""``python -m cosim.hil record|emulated``: record raw telemetry; run the emulated levelling study.
+"""``python -m cosim.hil record|emulated|budget``: record telemetry; the emulated levelling study; link budget.
 
 ::
 
     python -m cosim.hil record --port /dev/ttyUSB0 --duration 3600 --out static.csv [--baudrate 921600]
     python -m cosim.hil emulated --out bench/out/hil [--rates 1000 200] [--stop-time 10]
+    python -m cosim.hil budget          # bytes, wire time and highest loop rate per step
 
 (The emulator itself is ``python -m cosim.hil.emulator``.)
 """
@@ -31,7 +32,9 @@ def main(argv: list[str] | None = None) -> int:
     emu.add_argument("--out", type=Path, default=Path("bench/out/hil"))
     emu.add_argument("--scenario", type=Path, default=Path("experiments/scenarios/pitch_levelling.toml"))
     emu.add_argument("--rates", type=float, nargs="+", default=[1000.0, 200.0], metavar="HZ")
+    emu.add_argument("--repeats", type=int, default=3)
     emu.add_argument("--stop-time", type=float, default=None)
+    sub.add_parser("budget", help="print the link budget table of docs/hil-protocol.md")
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s")
     if args.command == "record":
@@ -50,10 +53,16 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         print(f"wrote {path}")
         return 0
+    if args.command == "budget":
+        from cosim.hil.budget import table
+
+        print(table())
+        return 0
     from cosim.hil.report import run
 
     try:
-        result = run(args.out, scenario=args.scenario, rates=tuple(args.rates), stop_time=args.stop_time)
+        result = run(args.out, scenario=args.scenario, rates=tuple(args.rates), repeats=args.repeats,
+                     stop_time=args.stop_time)
     except CosimError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 1

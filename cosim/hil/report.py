@@ -68,44 +68,72 @@ def _plot(rate: float, c: Comparison, out: Path) -> Path:
     return path
 
 
+def _spread(rows: list[dict], key: str, sub: str | None = None) -> tuple[float, float, float]:
+    """Median, min and max of a row value over the repeats."""
+    v = np.array([r[key][sub] if sub else r[key] for r in rows], float)
+    return float(np.median(v)), float(v.min()), float(v.max())
+
+
+def _fmt(spread: tuple[float, float, float], f: str = ".3g", scale: float = 1.0) -> str:
+    m, lo, hi = (scale * x for x in spread)
+    return f"{m:{f}} ({lo:{f}}–{hi:{f}})"
+
+
 def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_levelling.toml",
-        rates: tuple[float, ...] = (1000.0, 200.0), stop_time: float | None = None, watchdog_ms: int = 1000) -> dict:
-    """Run the comparison at each rate; write the report into ``out``; return the results."""
+        rates: tuple[float, ...] = (1000.0, 200.0), repeats: int = 3, stop_time: float | None = None,
+        watchdog_ms: int = 1000) -> dict:
+    """Run the comparison ``repeats`` times at each rate; write the report into ``out``; return the results."""
     from tqdm import tqdm
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     base = load_scenario(scenario)
-    rows, lines = [], []
-    for rate in tqdm(rates, desc="hil-emulated", unit="rate"):
-        sc = retimed(base, 1.0 / rate)
-        c = compare_levelling(sc, ("--rate", f"{rate:g}", "--watchdog", str(watchdog_ms)), stop_time=stop_time)
-        row = _row(rate, c)
-        row["plot"] = str(_plot(rate, c, out))
-        rows.append(row)
-    lines += [f"# Levelling against the emulated platform (`{scenario}`)", "",
-              "Emulator on a pseudo-terminal (no baud-rate limit), scenario step = device tick, "
-              f"watchdog {watchdog_ms} ms. Deadline misses: telemetry later than half a tick after its "
-              "device time (outputs held, `link_late` = 1) plus commands that reached the device after "
-              "the tick they were meant for. Latency: command sent → first telemetry applying it (one tick "
-              "by design, plus transit and scheduling).", "",
-              "| rate | steps | real-time factor | late telemetry | late commands | latency p50 / p90 / p99 / max (ms) "
-              "| RMS θ HIL−FMU | FMU one tick late − FMU | HIL − replay | explained by input timing |",
-              "|---|---|---|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lat = r["latency_ms"]
+    by_rate: dict[float, list[dict]] = {}
+    with tqdm(total=len(rates) * repeats, desc="hil-emulated", unit="run") as bar:
+        for rate in rates:
+            sc = retimed(base, 1.0 / rate)
+            for i in range(repeats):
+                c = compare_levelling(sc, ("--rate", f"{rate:g}", "--watchdog", str(watchdog_ms)), stop_time=stop_time)
+                row = _row(rate, c)
+                if i == 0:
+                    row["plot"] = str(_plot(rate, c, out))
+                by_rate.setdefault(rate, []).append(row)
+                bar.update(1)
+    lines = [f"# Levelling against the emulated platform (`{scenario}`)", "",
+             f"Emulator on a pseudo-terminal (no baud-rate limit), scenario step = device tick, watchdog "
+             f"{watchdog_ms} ms; {repeats} runs per rate, median (min–max). Deadline misses: telemetry later than "
+             "half a tick after its device time (outputs held, `link_late` = 1) and commands that reached the "
+             "device after the tick they were meant for. Latency: command sent → first telemetry applying it "
+             "(one tick by design, plus transit and scheduling; commands overtaken by a newer one before any "
+             "tick have none). RMS of θ over the run: HIL − FMU; the FMU with its inputs one tick late − FMU "
+             "(the cost of a link without late commands); HIL − fmpy's replay of the inputs the device applied "
+             "(what timing does not explain: rows held after late telemetry).", "",
+             "| rate | steps | real-time factor | late telemetry % | late commands % | latency p50 ms | latency p99 ms "
+             "| latency max ms | RMS θ HIL − FMU (rad) | one tick late − FMU (rad) | HIL − replay (rad) | explained by input timing % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    summary = []
+    for rate, rows in by_rate.items():
+        steps = rows[0]["steps"]
+        late = _spread(rows, "late_frames")
+        cmds = _spread(rows, "late_commands")
+        rtf = _spread(rows, "real_time_factor")
+        p50, p99 = _spread(rows, "latency_ms", "p50"), _spread(rows, "latency_ms", "p99")
         lines.append(
-            f"| {r['rate_hz']:g} Hz | {r['steps']} | {r['real_time_factor']:.4f} | {r['late_frames']} "
-            f"({100 * r['late_frames'] / r['steps']:.1f} %) | {r['late_commands']} ({100 * r['late_commands'] / r['steps']:.1f} %) "
-            f"| {lat['p50']:.3f} / {lat['p90']:.3f} / {lat['p99']:.3f} / {lat['max']:.2f} "
-            f"| {r['rms_hil_fmu']:.3g} rad | {r['rms_delayed_fmu']:.3g} rad | {r['rms_hil_replay']:.3g} rad "
-            f"| {100 * r['explained']:.1f} % |")
-    lines += ["", "Link errors: " + ", ".join(f"{r['rate_hz']:g} Hz: corrupt {r['corrupt_frames']}, dropped "
-                                              f"{r['dropped_frames']}, duplicated {r['duplicated_frames']}" for r in rows),
-              "", "On rows whose telemetry was on time, the HIL run equals fmpy's `simulate_fmu` replay of the inputs "
-              "the device applied to within " + ", ".join(f"{r['max_on_time_hil_replay']:.2g} rad ({r['rate_hz']:g} Hz)"
-                                                         for r in rows) + " (float32 on the link).", ""]
-    lines += [f"![{r['rate_hz']:g} Hz]({Path(r['plot']).name})" for r in rows]
+            f"| {rate:g} Hz | {steps} | {_fmt(rtf, '.4f')} | {_fmt(late, '.1f', 100 / steps)} | {_fmt(cmds, '.1f', 100 / steps)} "
+            f"| {_fmt(p50, '.3f')} | {_fmt(p99, '.2f')} | {_fmt(_spread(rows, 'latency_ms', 'max'), '.1f')} "
+            f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_delayed_fmu'))} "
+            f"| {_fmt(_spread(rows, 'rms_hil_replay'))} | {_fmt(_spread(rows, 'explained'), '.1f', 100)} |")
+        summary.append(f"{rate:g} Hz: real-time factor {_fmt(rtf, '.4f')}, deadline misses {_fmt(late, '.1f', 100 / steps)} % "
+                       f"late telemetry + {_fmt(cmds, '.1f', 100 / steps)} % late commands, latency p50 {_fmt(p50, '.3f')} ms, "
+                       f"p99 {_fmt(p99, '.2f')} ms; input timing explains {_fmt(_spread(rows, 'explained'), '.1f', 100)} % "
+                       "of the HIL − FMU difference")
+    errors = [f"{r['rate_hz']:g} Hz: corrupt {r['corrupt_frames']}, dropped {r['dropped_frames']}, "
+              f"duplicated {r['duplicated_frames']}" for rows in by_rate.values() for r in rows]
+    worst = max(r["max_on_time_hil_replay"] for rows in by_rate.values() for r in rows)
+    lines += ["", "Link errors per run: " + "; ".join(errors), "",
+              f"On rows whose telemetry was on time, the HIL run equals the replay to within {worst:.2g} rad in every run "
+              "(float32 on the link).", ""]
+    lines += [f"![{rate:g} Hz]({Path(rows[0]['plot']).name})" for rate, rows in by_rate.items()]
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    (out / "results.json").write_text(json.dumps(rows, indent=2))
-    return {"rows": rows, "report": str(out / "report.md")}
+    (out / "results.json").write_text(json.dumps({str(k): v for k, v in by_rate.items()}, indent=2))
+    return {"runs": by_rate, "report": str(out / "report.md"), "summary": summary}

@@ -80,3 +80,17 @@ def test_reader_rejects_oversized_length_and_resyncs():
     r = FrameReader()
     assert [f.payload for f in r.feed(junk + good)] == [b"abc"]
     assert r.corrupt == 1
+
+
+def test_document_cost_table_is_the_generated_one():
+    from pathlib import Path
+
+    from cosim.hil.budget import budget, table
+
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "hil-protocol.md").read_text()
+    assert table() in doc
+    assert DOC_FRAME.hex(" ") in doc
+    # the arithmetic, by hand: 1 command and 5 telemetry channels at 115200 baud, 8N1
+    b = budget(1, 5, 115200)
+    assert (b.command_bytes, b.telemetry_bytes) == (8 + 4, 8 + 8 + 20)
+    assert b.round_trip_s == pytest.approx(48 * 10 / 115200)
