@@ -9,6 +9,7 @@ Writes ``report.md``, ``results.json`` and PNG plots.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 from typing import Any
 
@@ -93,8 +94,10 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
         for rate in rates:
             sc = retimed(base, 1.0 / rate)
             for i in range(repeats):
+                load0 = os.getloadavg()[0]
                 c = compare_levelling(sc, ("--rate", f"{rate:g}", "--watchdog", str(watchdog_ms)), stop_time=stop_time)
                 row = _row(rate, c)
+                row["load_average"] = (load0, os.getloadavg()[0])  # 1-min load before and after: the machine is shared
                 if i == 0:
                     row["plot"] = str(_plot(rate, c, out))
                 by_rate.setdefault(rate, []).append(row)
@@ -102,7 +105,7 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
     lines = [f"# Levelling against the emulated platform (`{scenario}`)", "",
              f"Emulator on a pseudo-terminal (no baud-rate limit), scenario step = device tick, watchdog "
              f"{watchdog_ms} ms; {repeats} runs per rate, median (min–max). Deadline misses: telemetry later than "
-             "half a tick after its device time (outputs held, `link_late` = 1) and commands that reached the "
+             "half a step after its device time (outputs held, `link_late` = 1) and commands that reached the "
              "device after the tick they were meant for. Latency: command sent → first telemetry applying it "
              "(one tick by design, plus transit and scheduling; commands overtaken by a newer one before any "
              "tick have none). RMS of θ over the run: HIL − FMU; the FMU with its inputs one tick late − FMU "
@@ -128,9 +131,12 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
                        f"p99 {_fmt(p99, '.2f')} ms; input timing explains {_fmt(_spread(rows, 'explained'), '.1f', 100)} % "
                        "of the HIL − FMU difference")
     errors = [f"{r['rate_hz']:g} Hz: corrupt {r['corrupt_frames']}, dropped {r['dropped_frames']}, "
-              f"duplicated {r['duplicated_frames']}" for rows in by_rate.values() for r in rows]
+              f"duplicated {r['duplicated_frames']} (load {r['load_average'][0]:.1f}→{r['load_average'][1]:.1f})"
+              for rows in by_rate.values() for r in rows]
     worst = max(r["max_on_time_hil_replay"] for rows in by_rate.values() for r in rows)
-    lines += ["", "Link errors per run: " + "; ".join(errors), "",
+    lines += ["", f"Link errors per run, with the 1-minute load average on {os.cpu_count()} cores before→after: "
+              + "; ".join(errors) + ". Frames are dropped (by the emulator: its transmit buffer is full) "
+              "only when the host stalls for a long time.", "",
               f"On rows whose telemetry was on time, the HIL run equals the replay to within {worst:.2g} rad in every run "
               "(float32 on the link).", ""]
     lines += [f"![{rate:g} Hz]({Path(rows[0]['plot']).name})" for rate, rows in by_rate.items()]

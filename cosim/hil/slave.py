@@ -40,6 +40,7 @@ log = logging.getLogger(__name__)
 #: Output set to 1 on a step whose telemetry was late (values held), else 0.
 LATE_FLAG = "link_late"
 _US = 1_000
+_MAX_PENDING = 1024
 
 
 class SerialSlave(Slave):
@@ -79,13 +80,13 @@ class SerialSlave(Slave):
         self.outs = self.info.of(Direction.OUT)
         self.ins = self.info.of(Direction.IN)
         self.params = {c.name: c for c in self.info.of(Direction.PARAM)}
-        self._like_md = _model_description(self.like) if self.like else None
-        described = {v.name: v for v in self._like_md.modelVariables} if self._like_md else {}
+        self.like_md = _model_description(self.like) if self.like else None
+        described = {v.name: v for v in self.like_md.modelVariables} if self.like_md else {}
         v: dict[str, Variable] = {}
         for c, causality in [*((c, "output") for c in self.outs), *((c, "input") for c in self.ins),
                              *((c, "parameter") for c in self.params.values())]:
             sv = described.get(c.name)
-            start = _float(sv.start) if sv is not None and causality != "output" else 0.0 if causality != "output" else None
+            start = None if causality == "output" else _float(sv.start) if sv is not None else 0.0
             v[c.name] = Variable(c.name, "Real", causality, "continuous" if causality != "parameter" else "fixed",
                                  start, c.unit, (sv.description or "") if sv is not None else Kind.NAMES[c.kind])
         v[LATE_FLAG] = Variable(LATE_FLAG, "Real", "output", "discrete", 0.0, "1",
@@ -123,7 +124,7 @@ class SerialSlave(Slave):
         return frozenset()
 
     def default_experiment(self) -> dict[str, float] | None:
-        de = self._like_md.defaultExperiment if self._like_md else None
+        de = self.like_md.defaultExperiment if self.like_md else None
         if de is None:
             return {"step": self.info.period_us / 1e6}
         return {k: float(getattr(de, a)) for k, a in (("start", "startTime"), ("stop", "stopTime"), ("step", "stepSize"))
@@ -135,6 +136,8 @@ class SerialSlave(Slave):
         self._start_ns = start_ns
         self._time = start_ns / 1e9
         for name, value in self.start_values.items():
+            if name not in self.params:
+                raise self._error(f"the device has no parameter {name!r}{suggest(name, list(self.params))}")
             code = self._request(MsgType.SET_PARAM, encode_set_param(self.params[name].index, float(value)))
             if code != ErrorCode.OK:
                 raise self._error(f"the device refused parameter {name} = {value}: {ErrorCode.NAMES.get(code, code)}")
@@ -154,6 +157,8 @@ class SerialSlave(Slave):
         self._time = t_ns / 1e9
         seq, sent = self._send(MsgType.COMMAND, encode_command(self.inputs))
         self._pending[seq] = sent
+        if len(self._pending) > _MAX_PENDING:  # a device that never acknowledges: keep memory bounded
+            self._pending.popitem(last=False)
         target_us = (t_ns + dt_ns - self._start_ns) // _US
         deadline = self._offset + target_us / 1e6 + 0.5 * dt_ns / 1e9
         got = self._wait_for(target_us, deadline)
@@ -341,7 +346,7 @@ def check_references(slave: SerialSlave, refs: Sequence[tuple[str, str | None, s
             continue
         pool = [n for n in slave.variables if n != LATE_FLAG]
         like = ""
-        if slave._like_md is not None and any(v.name == var for v in slave._like_md.modelVariables):
+        if slave.like_md is not None and any(v.name == var for v in slave.like_md.modelVariables):
             like = f" ({slave.like.name} has it; the device does not)"
         raise ScenarioError(f"{role} {slave.name}.{var}: the device on {slave.port} ({slave.info.device_id}) has no "
                             f"channel {var!r}{like}{suggest(var, pool)}", where)
