@@ -46,11 +46,18 @@ def record(port: str, duration: float, out: str | Path, *, baudrate: int = 92160
         info = link.handshake()
         names = [c.name for c in info.of(Direction.OUT)]
         n_out = len(names)
-        code = link.request(MsgType.MODE, b"\x01")
-        if code != ErrorCode.OK:
-            raise LinkError(port, f"the device refused to stream: {ErrorCode.NAMES.get(code, code)}")
         n_total = max(1, round(duration * 1e6 / info.period_us))
         bar = tqdm(total=n_total, unit="frame", desc="record", disable=not progress)
+
+        def keep(f) -> None:
+            if f.type == MsgType.TELEMETRY and len(rows) < n_total:
+                tel = decode_telemetry(f, n_out)
+                rows.append((tel.t_us, *tel.values, tel.status))
+                bar.update(1)
+
+        code = link.request(MsgType.MODE, b"\x01", keep=keep)  # the first frames may come with the ACK
+        if code != ErrorCode.OK:
+            raise LinkError(port, f"the device refused to stream: {ErrorCode.NAMES.get(code, code)}")
         next_beat = time.monotonic()
         try:
             while len(rows) < n_total:
@@ -59,10 +66,7 @@ def record(port: str, duration: float, out: str | Path, *, baudrate: int = 92160
                     link.send(MsgType.HEARTBEAT)
                     next_beat = now + HEARTBEAT_S
                 for f in link.receive(min(next_beat, now + link_timeout)):
-                    if f.type == MsgType.TELEMETRY:
-                        tel = decode_telemetry(f, n_out)
-                        rows.append((tel.t_us, *tel.values, tel.status))
-                        bar.update(1)
+                    keep(f)
                 if time.monotonic() - link.last_rx_time > link_timeout:
                     raise LinkError(port, f"no valid frame for {link_timeout:g} s (link timeout)", link.last_text)
         finally:

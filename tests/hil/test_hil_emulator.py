@@ -46,7 +46,7 @@ def test_channel_list_is_the_fmus_interface(emulator, pitch_axis):
 
 def test_watchdog_switches_the_motor_off_and_clamps_commands(emulator, tmp_path):
     log = tmp_path / "applied.csv"
-    emu = emulator("--watchdog", "50", "--log", str(log))
+    emu = emulator("--watchdog", "150", "--log", str(log))
     link = Link(emu.port)
     try:
         info = link.handshake()
@@ -55,12 +55,16 @@ def test_watchdog_switches_the_motor_off_and_clamps_commands(emulator, tmp_path)
         assert link.request(MsgType.MODE, b"\x01") == ErrorCode.OK
         assert link.request(MsgType.ARM, b"\x01") == ErrorCode.OK
         end = time.monotonic() + 0.3
-        driven = []
+        driven, errors = [], []
         while time.monotonic() < end:  # 100 V asked, 24 V the amplifier's limit
             link.send(MsgType.COMMAND, encode_command([100.0] + [0.0] * (n_in - 1)))
-            driven += [decode_telemetry(f, n_out) for f in link.receive(time.monotonic() + 0.002)
-                       if f.type == MsgType.TELEMETRY]
-        silent, errors = _telemetry(link, n_out, 0.4)  # commands stop
+            for f in link.receive(time.monotonic() + 0.002):
+                if f.type == MsgType.TELEMETRY:
+                    driven.append(decode_telemetry(f, n_out))
+                elif f.type == MsgType.ERROR:
+                    errors.append(decode_error(f.payload))
+        silent, more = _telemetry(link, n_out, 0.6)  # commands stop
+        errors += more
         link.send(MsgType.MODE, b"\x00")
     finally:
         link.close()
@@ -72,9 +76,10 @@ def test_watchdog_switches_the_motor_off_and_clamps_commands(emulator, tmp_path)
     assert not first.status & Status.ARMED
     assert all(x.status & Status.WATCHDOG for x in tel[tripped[0]:])
     assert [e[0] for e in errors] == [ErrorCode.WATCHDOG]
-    # it trips 50 ms (device clock) after the last tick that received a command
+    # it trips 150 ms after the last command (wall clock; seen on the device clock, whose ticks
+    # run late by the emulator's scheduling, so give or take 10 %), and not much later
     last_fresh = max(x.t_us for x in tel[: tripped[0]] if not x.status & Status.STALE)
-    assert 45_000 <= first.t_us - last_fresh <= 150_000
+    assert 135_000 <= first.t_us - last_fresh <= 300_000
     # the motor was driven (24 V / 4 ohm less back EMF) and its current is gone 30 ms after the trip
     before = tel[tripped[0] - 1].values[i_m]
     assert before > 1.0
@@ -108,3 +113,51 @@ def test_record_writes_telemetry_that_estimator_identify_reads(emulator, tmp_pat
     assert hil_main(["record", "--port", str(tmp_path / "nope"), "--duration", "1", "--out", str(tmp_path / "x.csv")]) == 1
     err = capsys.readouterr().err
     assert "cannot open the port" in err and str(tmp_path / "nope") in err
+
+
+def test_emulator_serves_a_serial_port(pitch_axis):
+    """``--port``: the emulator opens a serial device with pyserial; two ptys bridged stand for the cable."""
+    import os
+    import select
+    import subprocess
+    import sys
+    import threading
+    import tty
+
+    ends = [os.openpty() for _ in range(2)]
+    for _, s in ends:
+        tty.setraw(s)
+    (dev_master, dev_slave), (host_master, host_slave) = ends
+    stop = threading.Event()
+
+    def cable():
+        while not stop.is_set():
+            ready, _, _ = select.select([dev_master, host_master], [], [], 0.05)
+            for fd in ready:
+                os.write(host_master if fd == dev_master else dev_master, os.read(fd, 4096))
+
+    wire = threading.Thread(target=cable, daemon=True)
+    wire.start()
+    proc = subprocess.Popen([sys.executable, "-m", "cosim.hil.emulator", "--fmu", str(pitch_axis), "--port",
+                             os.ttyname(dev_slave), "--baudrate", "115200"], stdout=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == f"device: {os.ttyname(dev_slave)}"
+        link = Link(os.ttyname(host_slave), 115200)
+        try:
+            info = link.handshake(timeout=10)
+            n_out = len(info.of(Direction.OUT))
+            first = []
+            keep = lambda f: first.append(decode_telemetry(f, n_out)) if f.type == MsgType.TELEMETRY else None  # noqa: E731
+            assert link.request(MsgType.MODE, b"\x01", keep=keep) == ErrorCode.OK
+            tel, _ = _telemetry(link, n_out, 0.2)
+            tel = first + tel
+        finally:
+            link.close()
+        assert len(tel) > 50 and tel[0].t_us == 0
+    finally:
+        proc.terminate()
+        proc.wait(10)
+        stop.set()
+        wire.join(2)
+        for fd in (dev_master, dev_slave, host_master, host_slave):
+            os.close(fd)
