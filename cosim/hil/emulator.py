@@ -2,8 +2,8 @@
 
 ::
 
-    python -m cosim.hil.emulator --fmu fmus/build/PitchAxis.fmu --pty [--rate 1000]
-        [--actuator u=-24:24] [--watchdog 100] [--log applied.csv]
+    python -m cosim.hil.emulator --fmu fmus/build/PitchAxis.fmu --pty [--rate 1000] [--baudrate 921600]
+        [--actuator u=-24:24] [--watchdog 100] [--log applied.csv] [--noise 'n_*']
     python -m cosim.hil.emulator --fmu ... --port /dev/ttyUSB1 --baudrate 921600
 
 The first line on stdout is ``device: /dev/pts/N`` (the port to give the host). The
@@ -28,6 +28,7 @@ import select
 import sys
 import time
 import tty
+from collections import deque
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -48,6 +49,7 @@ OUT, IN, PARAM = 0, 1, 2
 SENSOR, ACTUATOR, ENVIRONMENT = 0, 1, 2
 PROTOCOL_VERSION = 1
 IDLE_HEARTBEAT_S = 0.1
+TX_QUEUE_FRAMES = 64  # transmit buffer of the emulated line
 
 
 @dataclass
@@ -143,11 +145,14 @@ class Emulator:
         then sees sensor noise as on the real bench, where no master drives it.
     seed : int
         Seed of that noise.
+    wire_baud : int, optional
+        On a pty, emulate the transmission time of a serial line at this baud rate (8N1)
+        in both directions; a pty otherwise delivers at once.
     """
 
     def __init__(self, fmu: Path, fd: int, *, rate: float | None = None, actuators: dict | None = None,
                  watchdog_ms: int = 100, device_id: str | None = None, log_path: Path | None = None,
-                 noise: str | None = None, seed: int = 0) -> None:
+                 noise: str | None = None, seed: int = 0, wire_baud: int | None = None) -> None:
         self.plant = _Plant(Path(fmu))
         md = self.plant.md
         step = md.defaultExperiment.stepSize if md.defaultExperiment and md.defaultExperiment.stepSize else 1e-3
@@ -190,6 +195,11 @@ class Emulator:
         self.tick_n = 0
         self.overruns = 0
         self.tx_dropped = 0
+        # emulated line (a pty has no baud rate): 10 bits per byte at wire_baud, each direction
+        self.wire_s_per_byte = 10.0 / wire_baud if wire_baud else 0.0
+        self._tx: deque = deque()
+        self._rx: deque = deque()
+        self._tx_free = self._rx_free = 0.0
         os.set_blocking(fd, False)
         self.log_path = log_path
         self._noisy = [i for i, v in enumerate(self.inputs) if noise and v.kind == ENVIRONMENT and fnmatch.fnmatchcase(v.name, noise)]
@@ -201,10 +211,39 @@ class Emulator:
     def send(self, msg_type: int, payload: bytes = b"") -> None:
         data = frame(msg_type, self.seq, payload)
         self.seq = (self.seq + 1) & 0xFFFF
+        if self.wire_s_per_byte:  # the frame leaves when the line has carried it
+            if len(self._tx) >= TX_QUEUE_FRAMES:  # the line is slower than the data: the buffer overflows
+                self.tx_dropped += 1
+                return
+            start = max(time.monotonic(), self._tx_free)
+            self._tx_free = start + len(data) * self.wire_s_per_byte
+            self._tx.append((self._tx_free, data))
+        else:
+            self._write(data)
+
+    def _write(self, data: bytes) -> None:
         try:  # a full transmit buffer (nobody reading) drops the frame, as a UART driver would
             os.write(self.fd, data)
         except BlockingIOError:
             self.tx_dropped += 1
+
+    def _receive(self, data: bytes, now: float) -> None:
+        """Decode; with an emulated wire, a frame is handled once the line has carried it."""
+        for msg_type, seq, payload in self.decoder.feed(data):
+            if self.wire_s_per_byte:
+                self._rx_free = max(now, self._rx_free) + (len(payload) + 8) * self.wire_s_per_byte
+                self._rx.append((self._rx_free, msg_type, seq, payload))
+            else:
+                self.handle(msg_type, seq, payload, now)
+
+    def _flush_wire(self, now: float) -> float:
+        """Deliver what the emulated line has carried by ``now``; returns when the next item is due."""
+        while self._tx and self._tx[0][0] <= now:
+            self._write(self._tx.popleft()[1])
+        while self._rx and self._rx[0][0] <= now:
+            t, msg_type, seq, payload = self._rx.popleft()
+            self.handle(msg_type, seq, payload, t)
+        return min([q[0][0] for q in (self._tx, self._rx) if q], default=math.inf)
 
     def ack(self, msg_type: int, seq: int, code: int = E_OK) -> None:
         self.send(ACK, pack("BHB", msg_type, seq, code))
@@ -360,6 +399,7 @@ class Emulator:
         end = time.monotonic() + stop if stop else math.inf
         while time.monotonic() < end:
             now = time.monotonic()
+            wire_due = self._flush_wire(now) if self.wire_s_per_byte else math.inf
             if self.streaming:
                 due = self.t0 + self.tick_n * period
                 if now >= due:
@@ -373,7 +413,7 @@ class Emulator:
                     self.send(HEARTBEAT, pack("H", self._status()))
                     next_idle = now + IDLE_HEARTBEAT_S
                 wait = next_idle - now
-            ready, _, _ = select.select([self.fd], [], [], max(0.0, wait))
+            ready, _, _ = select.select([self.fd], [], [], max(0.0, min(wait, wire_due - now)))
             if ready:
                 try:
                     data = os.read(self.fd, 4096)
@@ -382,8 +422,7 @@ class Emulator:
                 if data == b"":
                     break
                 if data:
-                    for msg_type, seq, payload in self.decoder.feed(data):
-                        self.handle(msg_type, seq, payload, time.monotonic())
+                    self._receive(data, time.monotonic())
         self._stop_session()
 
 
@@ -408,7 +447,8 @@ def main(argv: list[str] | None = None) -> int:
     where = parser.add_mutually_exclusive_group(required=True)
     where.add_argument("--pty", action="store_true", help="serve on a new pseudo-terminal")
     where.add_argument("--port", help="serve on this serial device")
-    parser.add_argument("--baudrate", type=int, default=921600, help="with --port (a pty has no baud rate)")
+    parser.add_argument("--baudrate", type=int, default=None,
+                        help="with --port: the port's rate (default 921600); with --pty: emulate a line at this rate")
     parser.add_argument("--rate", type=float, default=None, help="tick rate in Hz (default: the FMU's step)")
     parser.add_argument("--actuator", type=_actuator, action="append", default=None, metavar="NAME=LO:HI",
                         help="a motor-command input and its limits (default u=-24:24)")
@@ -433,14 +473,15 @@ def main(argv: list[str] | None = None) -> int:
         import serial
 
         try:
-            ser = serial.Serial(args.port, args.baudrate, timeout=0)
+            ser = serial.Serial(args.port, args.baudrate or 921600, timeout=0)
         except serial.SerialException as exc:
             print(f"error: cannot open {args.port}: {exc}", file=sys.stderr)
             return 2
         fd, port = ser.fileno(), args.port
     try:
         emu = Emulator(args.fmu, fd, rate=args.rate, actuators=actuators, watchdog_ms=args.watchdog,
-                       device_id=args.id, log_path=args.log, noise=args.noise, seed=args.seed)
+                       device_id=args.id, log_path=args.log, noise=args.noise, seed=args.seed,
+                       wire_baud=args.baudrate if args.pty else None)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

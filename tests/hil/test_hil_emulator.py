@@ -161,3 +161,26 @@ def test_emulator_serves_a_serial_port(pitch_axis):
         wire.join(2)
         for fd in (dev_master, dev_slave, host_master, host_slave):
             os.close(fd)
+
+
+def test_emulated_line_confirms_the_link_budget(emulator):
+    """At 115200 baud the emulator's 14 + 9 channels need 10.07 ms per step (docs/hil-protocol.md):
+    at 50 Hz a command makes the next tick, at 100 Hz it cannot (one-tick limit: 99 Hz)."""
+    import cosim
+    from cosim.hil.budget import budget
+    from cosim.slaves.function import FunctionSlave
+
+    assert 50 < budget(14, 9, 115200).max_rate_one_tick < 100
+    p50 = {}
+    for rate in (50, 100):
+        emu = emulator("--rate", str(rate), "--baudrate", "115200", "--watchdog", "1000")
+        gen = FunctionSlave("gen", outputs={"u": lambda t, dt, v: 1.0}, direct_feedthrough=False)
+        r = cosim.simulate({"experiment": {"stop_time": 1.0, "step_size": 1 / rate},
+                            "slaves": {"gen": {"instance": gen}, "dev": {"serial": emu.port}},
+                            "connections": [{"from": "gen.u", "to": "dev.u"}]}, progress=False)
+        s = r.statistics.per_slave["dev"]
+        p50[rate] = s["latency_p50_ms"] * rate / 1e3  # in ticks
+        late = s["late_commands"] / r.statistics.steps
+        assert late < 0.3 if rate == 50 else late > 0.5
+    # the round trip: one tick by design at 50 Hz, two at 100 Hz (each command misses its tick)
+    assert 0.8 < p50[50] < 1.3 and 1.7 < p50[100] < 2.3
