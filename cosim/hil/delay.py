@@ -32,6 +32,7 @@ class DelayedInputs(Slave):
         self.inner = inner
         self._names = [n for n, v in inner.variables.items() if v.causality == "input" and v.type == "Real"]
         self._index = {n: i for i, n in enumerate(self._names)}
+        self._queued: list[float] | None = None  # inputs set for the next step, from initialize() on
 
     @property
     def variables(self) -> Mapping[str, Variable]:
@@ -62,10 +63,12 @@ class DelayedInputs(Slave):
         self.inner.terminate()
 
     def get(self, name: str) -> Any:
-        return self._queued[self._index[name]] if name in self._index and hasattr(self, "_queued") else self.inner.get(name)
+        if name in self._index and self._queued is not None:
+            return self._queued[self._index[name]]
+        return self.inner.get(name)
 
     def set(self, name: str, value: Any) -> None:
-        if name in self._index and hasattr(self, "_queued"):
+        if name in self._index and self._queued is not None:
             self._queued[self._index[name]] = float(value)
         else:
             self.inner.set(name, value)

@@ -70,12 +70,17 @@ class _Plant:
         from fmpy import extract, read_model_description
 
         self.path = path
-        self.md = read_model_description(str(path), validate=False)
+        try:
+            self.md = read_model_description(str(path), validate=False)
+        except Exception as exc:  # fmpy raises plain exceptions for files that are not FMUs
+            raise ValueError(f"cannot read {path}: {exc}") from None
+        if self.md.coSimulation is None:
+            raise ValueError(f"{path.name} has no Co-Simulation interface (the emulator steps the FMU itself)")
         self.fmi3 = self.md.fmiVersion.startswith("3")
         self.unzip = extract(str(path))
         self.fmu = None
 
-    def start(self, params: dict[int, float], inputs: dict[int, float], step: float) -> None:
+    def start(self, params: dict[int, float], inputs: dict[int, float]) -> None:
         from fmpy.fmi2 import FMU2Slave
         from fmpy.fmi3 import FMU3Slave
 
@@ -325,7 +330,7 @@ class Emulator:
         self.command = [x.value for x in self.inputs]
         self.cmd_seq, self.new_command, self._commanded = 0xFFFF, False, False
         try:
-            self.plant.start(params, {x.vr: x.value for x in self.inputs}, self.period_us / 1e6)
+            self.plant.start(params, {x.vr: x.value for x in self.inputs})
         except Exception as exc:  # the plant's failure is the device's error, reported on the link
             self.ack(MODE, seq, E_PLANT)
             self.error(E_PLANT, seq, f"plant failed to start: {exc}")

@@ -223,6 +223,7 @@ class SerialSlave(Slave):
         return {"port": self.port, "device": self.info.device_id, "device_period_s": self.info.period_us / 1e6,
                 "frames": c.frames, "corrupt_frames": self.link.reader.corrupt, "dropped_frames": c.dropped,
                 "duplicated_frames": c.duplicated, "late_frames": self.late_frames, "late_commands": self.late_commands,
+                "stale_frames": self.stale_frames,
                 "device_errors": c.device_errors, "skipped_bytes": self.link.reader.skipped_bytes, **pct,
                 "latency_max_ms": float(lat.max()) if lat.size else float("nan"), "latency_samples": int(lat.size)}
 

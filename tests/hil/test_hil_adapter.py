@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import random
 import subprocess
 import sys
@@ -183,3 +184,17 @@ def test_cli_device_gone_mid_run_saves_the_results(emulator, tmp_path):
     assert "results recorded up to t = " in err and (tmp_path / "pitch_levelling.csv").is_file()
     saved = cosim.load_result(tmp_path / "pitch_levelling.csv")
     assert 0.1 < saved.time[-1] < 5.0
+
+
+def test_a_port_where_nothing_answers_is_refused_before_the_run(tmp_path):
+    import pty
+
+    master, slave = pty.openpty()
+    try:
+        with pytest.raises(ScenarioError, match=r"handshake: no complete answer to HELLO within 2 s \(got nothing\)"):
+            cosim.simulate(_scenario(os.ttyname(slave)), progress=False)
+    finally:
+        os.close(master)
+        os.close(slave)
+    with pytest.raises(ScenarioError, match=r"cannot open the port"):
+        cosim.simulate(_scenario(str(tmp_path / "ttyUSB9")), progress=False)
