@@ -56,6 +56,12 @@ def open_serial_slave(spec: Any, scenario: Any) -> SerialSlave:
 
 def _check(slave: SerialSlave, spec: Any, scenario: Any) -> None:
     name = spec.name
+    if slave.like_md is not None:  # the same name must mean the same quantity
+        units = {v.name: v.unit or "" for v in slave.like_md.modelVariables}
+        for c in slave.info.channels:
+            if units.get(c.name) and c.unit and units[c.name] != c.unit:
+                raise ScenarioError(f"channel {c.name!r} of the device on {slave.port} is in {c.unit!r}, "
+                                    f"{slave.like.name} has it in {units[c.name]!r}", scenario.where("slaves", name, "like"))
     refs = []
     for c in scenario.connections:
         if c.source_slave == name:

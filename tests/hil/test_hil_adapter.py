@@ -147,6 +147,9 @@ def test_unknown_channel_is_refused_before_the_run(fake_device):
     with pytest.raises(ScenarioError, match=r"has no parameter 'phi0'"):
         cosim.simulate(sc, progress=False)
     assert 0x11 not in dev.received  # never started streaming
+    other = fake_device(inputs=(("u", 1), ("tau_d", 2)))  # the fake's command channels are in V
+    with pytest.raises(ScenarioError, match=r"channel 'tau_d' of the device on .* is in 'V', PitchAxis.fmu has it in 'N.m'"):
+        cosim.simulate(_scenario(other.port, like=PITCH_AXIS), progress=False)
 
 
 def test_parameters_reach_the_device(fake_device):
