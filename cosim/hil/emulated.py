@@ -12,6 +12,7 @@ import copy
 import select
 import subprocess
 import sys
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -40,7 +41,7 @@ class EmulatorProcess:
 
     def __init__(self, fmu: str | Path, *args: str, timeout: float = 20.0) -> None:
         cmd = [sys.executable, "-m", "cosim.hil.emulator", "--fmu", str(fmu), "--pty", *args]
-        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        self.proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         end = time.monotonic() + timeout
         line = ""
         while time.monotonic() < end and not line:
@@ -51,8 +52,11 @@ class EmulatorProcess:
                 break
         if not line.startswith("device: "):
             self.stop()
-            raise RuntimeError(f"the emulator did not start ({' '.join(cmd)}): {line!r} {self.proc.stderr.read()}")
+            raise RuntimeError(f"the emulator did not start ({' '.join(cmd)}): {line!r} {self.proc.stdout.read()}")
         self.port = line.split(" ", 1)[1].strip()
+        #: what the emulator printed after its first line; drained so that it never blocks on a full pipe
+        self.output: list[str] = []
+        threading.Thread(target=lambda: self.output.extend(self.proc.stdout), daemon=True).start()
 
     def stop(self) -> None:
         """Terminate the emulator (closing its pty)."""
@@ -151,11 +155,13 @@ def replay(fmu: str | Path, log_csv: str | Path, *, start_values: dict[str, Any]
 
 
 def compare_levelling(scenario: str | Path | Scenario, fmu_args: tuple[str, ...] = (), *, slave: str = "platform",
-                      stop_time: float | None = None, variable: str | None = None,
+                      stop_time: float | None = None, variable: str | None = None, link_timeout: float = 2.0,
                       workdir: str | Path | None = None) -> Comparison:
     """Run ``scenario`` with the FMU, with its inputs delayed one step, against the emulator, and replayed.
 
     The emulator is started here on a pty with ``--log`` (plus ``fmu_args``, e.g. ``("--rate", "200")``).
+    ``link_timeout`` is longer than a real link's default (0.5 s): on a shared machine the
+    emulator, a process like any other, can be starved of the CPU for that long.
     """
     import tempfile
 
@@ -175,6 +181,7 @@ def compare_levelling(scenario: str | Path | Scenario, fmu_args: tuple[str, ...]
         with EmulatorProcess(spec.fmu, "--log", str(log_csv), *fmu_args) as emu:
             hil = copy.deepcopy(base)
             use_serial(hil, {slave: emu.port})
+            hil.slaves[slave].serial["link_timeout"] = link_timeout
             if hil.outputs is not None:
                 hil.outputs = [*hil.outputs, f"{slave}.{LATE_FLAG}"]
             execution = prepare(hil, stop_time=stop_time, progress=False)

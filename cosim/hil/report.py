@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from cosim.errors import SlaveError
 from cosim.hil.emulated import Comparison, compare_levelling, retimed
 from cosim.scenario import load_scenario
 
@@ -90,21 +91,27 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
     out.mkdir(parents=True, exist_ok=True)
     base = load_scenario(scenario)
     by_rate: dict[float, list[dict]] = {}
+    failed: list[str] = []
     with tqdm(total=len(rates) * repeats, desc="hil-emulated", unit="run") as bar:
         for rate in rates:
             sc = retimed(base, 1.0 / rate)
             for i in range(repeats):
                 load0 = os.getloadavg()[0]
-                c = compare_levelling(sc, ("--rate", f"{rate:g}", "--watchdog", str(watchdog_ms)), stop_time=stop_time)
+                try:
+                    c = compare_levelling(sc, ("--rate", f"{rate:g}", "--watchdog", str(watchdog_ms)), stop_time=stop_time)
+                except SlaveError as exc:  # a run the link stopped is a result too: reported, not hidden
+                    failed.append(f"{rate:g} Hz, run {i + 1}: {exc} (load {load0:.1f}→{os.getloadavg()[0]:.1f})")
+                    bar.update(1)
+                    continue
                 row = _row(rate, c)
                 row["load_average"] = (load0, os.getloadavg()[0])  # 1-min load before and after: the machine is shared
-                if i == 0:
+                if rate not in by_rate:
                     row["plot"] = str(_plot(rate, c, out))
                 by_rate.setdefault(rate, []).append(row)
                 bar.update(1)
     lines = [f"# Levelling against the emulated platform (`{scenario}`)", "",
              f"Emulator on a pseudo-terminal (no baud-rate limit), scenario step = device tick, watchdog "
-             f"{watchdog_ms} ms; {repeats} runs per rate, median (min–max). Deadline misses: telemetry later than "
+             f"{watchdog_ms} ms, link timeout 2 s; {repeats} runs per rate, median (min–max). Deadline misses: telemetry later than "
              "half a step after its device time (outputs held, `link_late` = 1) and commands that reached the "
              "device after the tick they were meant for. Latency: command sent → first telemetry applying it "
              "(one tick by design, plus transit and scheduling; commands overtaken by a newer one before any "
@@ -139,7 +146,10 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
               "only when the host stalls for a long time.", "",
               f"On rows whose telemetry was on time, the HIL run equals the replay to within {worst:.2g} rad in every run "
               "(float32 on the link).", ""]
+    if failed:
+        lines += ["Runs stopped by the link (not in the table): " + "; ".join(failed), ""]
     lines += [f"![{rate:g} Hz]({Path(rows[0]['plot']).name})" for rate, rows in by_rate.items()]
     (out / "report.md").write_text("\n".join(lines) + "\n")
-    (out / "results.json").write_text(json.dumps({str(k): v for k, v in by_rate.items()}, indent=2))
-    return {"runs": by_rate, "report": str(out / "report.md"), "summary": summary}
+    (out / "results.json").write_text(json.dumps({"runs": {str(k): v for k, v in by_rate.items()}, "failed": failed}, indent=2))
+    summary += [f"stopped by the link: {f}" for f in failed]
+    return {"runs": by_rate, "failed": failed, "report": str(out / "report.md"), "summary": summary}
