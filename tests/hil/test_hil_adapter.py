@@ -201,3 +201,44 @@ def test_a_port_where_nothing_answers_is_refused_before_the_run(tmp_path):
         os.close(slave)
     with pytest.raises(ScenarioError, match=r"cannot open the port"):
         cosim.simulate(_scenario(str(tmp_path / "ttyUSB9")), progress=False)
+
+
+def test_toml_scenario_errors_name_the_line(fake_device, tmp_path):
+    dev = fake_device()
+    toml = tmp_path / "bench.toml"
+    toml.write_text(f"""[experiment]
+stop_time = 0.1
+step_size = 0.001
+
+[slaves.dev]
+serial = "{dev.port}"
+
+[slaves.gen]
+block = "cosim.blocks.noise.WhiteNoise"
+parameters = {{ sigma = 1.0, names = ["n"] }}
+
+[[connections]]
+from = "gen.n"
+to = "dev.dd"
+""")
+    with pytest.raises(ScenarioError, match=rf"^{toml}:13: connection to dev.dd: .* no channel 'dd'; did you mean 'd'"):
+        cosim.simulate(toml, progress=False)
+    toml.write_text(toml.read_text().replace('serial = "', 'like = "x.fmu"\nfmu_typo = "').replace("dev.dd", "dev.d"))
+    with pytest.raises(ScenarioError, match=r"unknown key 'fmu_typo'"):
+        cosim.simulate(toml, progress=False)
+
+
+def test_delayed_inputs_act_one_step_late():
+    from cosim.hil.delay import DelayedInputs
+
+    ramp = FunctionSlave("ramp", outputs={"r": lambda t, dt, v: round(t / STEP) + 1.0}, direct_feedthrough=False)
+    echo = DelayedInputs(FunctionSlave("echo", inputs={"x": -1.0}, outputs={"y": lambda t, dt, v: v["x"]}))
+    r = cosim.simulate({"experiment": {"stop_time": 0.01, "step_size": STEP},
+                        "slaves": {"ramp": {"instance": ramp}, "echo": {"instance": echo}},
+                        "connections": [{"from": "ramp.r", "to": "echo.x"}],
+                        "outputs": {"variables": ["ramp.r", "echo.y"]}}, progress=False)
+    r_k, y = np.asarray(r["ramp.r"]), np.asarray(r["echo.y"])
+    # without the delay the echo would repeat the ramp's row (Gauss-Seidel); with it, the row before,
+    # and its start value over the first step
+    assert y[1] == -1.0
+    assert np.array_equal(y[2:], r_k[1:-1])
