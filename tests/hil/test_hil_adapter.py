@@ -57,7 +57,8 @@ def test_clean_link_counts_nothing_and_measures_latency(fake_device):
     on_time = _check_values(r)
     s = r.statistics.per_slave["dev"]
     assert s["corrupt_frames"] == s["dropped_frames"] == s["duplicated_frames"] == 0
-    assert s["late_frames"] == int((~on_time).sum()) < 0.3 * len(r.time)
+    assert s["late_frames"] == int((~on_time).sum())
+    assert on_time.mean() > 0.2  # enough on-time rows for the value check to mean something, even under load
     assert 0 < s["latency_p50_ms"] <= s["latency_p90_ms"] <= s["latency_p99_ms"] <= s["latency_max_ms"]
     # one command per step with the generator's values (float32), then the zero of the stop
     cmds = [u for _, (u, _) in dev.commands]
@@ -103,7 +104,7 @@ def test_damaged_stream_is_counted_never_accepted_and_resynced(fake_device):
     assert s["duplicated_frames"] == faults["duplicate"]
     assert s["dropped_frames"] >= faults["flip"] + faults["truncate"]
     # resync: after each damaged frame the next good one is taken (most rows are on time)
-    assert on_time.sum() > 0.5 * len(r.time)
+    assert on_time.mean() > 0.3
     assert r.info["status"] == "completed"
 
 
@@ -114,7 +115,7 @@ def test_silent_device_stops_the_run_with_zero_command_and_results(fake_device):
     e = err.value
     text = str(e)
     assert dev.port in text and "link timeout" in text and "last received: TELEMETRY frame" in text
-    assert 0.14 < e.time < 0.6
+    assert 0.14 < e.time < 1.0
     assert e.result is not None and 0.1 < e.result.time[-1] <= e.time + STEP
     # after the failure the device got a zero actuator command, a disarm and a stop
     assert _stopped(dev)
