@@ -90,9 +90,12 @@ def retimed(scenario: Scenario, step_size: float) -> Scenario:
 class Comparison:
     """Runs of one scenario and how far apart they are (``variable``, RMS over common times).
 
-    ``results``: ``fmu`` (the FMU alone), ``delayed`` (its inputs one step late), ``hil``
-    (the emulated device) and ``replay`` (fmpy's ``simulate_fmu`` of the FMU driven by the
-    inputs the device logged as applied at each tick: what the HIL run must equal).
+    ``results``: ``fmu`` (the FMU alone), ``delayed`` (its inputs one step late: the link's
+    design latency), ``hil`` (the host's record of the emulated device) and ``replay``
+    (fmpy's ``simulate_fmu`` of the FMU driven by the inputs the device logged as applied at
+    each tick: the device's own trajectory). ``replay - fmu`` is the effect of the actual
+    latency; ``hil - replay`` is zero where the telemetry was on time and the staleness of
+    the held samples where it was late.
     """
 
     variable: str
@@ -105,30 +108,27 @@ class Comparison:
         r = self.results[run]
         return np.asarray(r.time, float), np.asarray(r[self.variable], float)
 
-    def difference(self, a: str, b: str, *, on_time: bool = False) -> np.ndarray:
+    def difference(self, a: str, b: str, *, rows: str = "all") -> np.ndarray:
         """``a - b`` at the times both recorded (matched to the microsecond).
 
-        ``on_time``: only rows where the HIL run's telemetry was not late (``link_late`` = 0).
+        ``rows``: ``"all"``, ``"on_time"`` (the HIL run's telemetry was on time, ``link_late``
+        = 0) or ``"late"`` (its outputs held a previous sample).
         """
         (ta, ya), (tb, yb) = self.series(a), self.series(b)
         _, ia, ib = np.intersect1d(np.round(ta * 1e6).astype(np.int64), np.round(tb * 1e6).astype(np.int64),
                                    return_indices=True)
         d = ya[ia] - yb[ib]
-        if on_time:
-            th = np.round(np.asarray(self.results["hil"].time) * 1e6).astype(np.int64)
-            late = dict(zip(th, np.asarray(self.results["hil"][self.late_flag]) > 0))
-            d = d[[not late.get(t, False) for t in np.round(ta[ia] * 1e6).astype(np.int64)]]
+        if rows != "all":
+            hil = self.results["hil"]
+            late = dict(zip(np.round(np.asarray(hil.time) * 1e6).astype(np.int64), np.asarray(hil[self.late_flag]) > 0))
+            flags = np.array([late.get(t, False) for t in np.round(ta[ia] * 1e6).astype(np.int64)], dtype=bool)
+            d = d[flags if rows == "late" else ~flags]
         return d
 
-    def rms(self, a: str, b: str, *, on_time: bool = False) -> float:
-        """RMS of :meth:`difference`."""
-        return float(np.sqrt(np.mean(self.difference(a, b, on_time=on_time) ** 2)))
-
-    @property
-    def explained(self) -> float:
-        """Share of the HIL–FMU difference explained by the inputs' timing: 1 − rms(hil−replay)/rms(hil−fmu)."""
-        d = self.rms("hil", "fmu")
-        return 1.0 - self.rms("hil", "replay") / d if d > 0 else float("nan")
+    def rms(self, a: str, b: str, *, rows: str = "all") -> float:
+        """RMS of :meth:`difference` (NaN when no row is selected)."""
+        d = self.difference(a, b, rows=rows)
+        return float(np.sqrt(np.mean(d ** 2))) if d.size else float("nan")
 
 
 class _Replay:

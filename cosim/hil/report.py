@@ -34,10 +34,9 @@ def _row(rate: float, c: Comparison) -> dict[str, Any]:
         "corrupt_frames": link["corrupt_frames"], "dropped_frames": link["dropped_frames"],
         "duplicated_frames": link["duplicated_frames"],
         "latency_ms": {f"p{p}": float(np.percentile(lat, p)) for p in (1, 50, 90, 99)} | {"max": float(lat.max())},
-        "rms_hil_fmu": c.rms("hil", "fmu"), "rms_delayed_fmu": c.rms("delayed", "fmu"),
-        "rms_hil_delayed": c.rms("hil", "delayed"), "rms_hil_replay": c.rms("hil", "replay"),
-        "max_on_time_hil_replay": float(np.abs(c.difference("hil", "replay", on_time=True)).max()),
-        "explained": c.explained,
+        "rms_hil_fmu": c.rms("hil", "fmu"), "rms_replay_fmu": c.rms("replay", "fmu"),
+        "rms_delayed_fmu": c.rms("delayed", "fmu"), "rms_late_hil_replay": c.rms("hil", "replay", rows="late"),
+        "max_on_time_hil_replay": float(np.abs(c.difference("hil", "replay", rows="on_time")).max()),
     }
 
 
@@ -54,10 +53,10 @@ def _plot(rate: float, c: Comparison, out: Path) -> Path:
     ax[0].set_ylabel("theta [deg]")
     ax[0].legend()
     ax[0].set_title(f"pitch levelling at {rate:g} Hz: FMU, FMU with inputs one tick late, emulated HIL")
-    for a, b in (("hil", "fmu"), ("delayed", "fmu"), ("hil", "replay")):
+    for a, b in (("hil", "fmu"), ("replay", "fmu"), ("delayed", "fmu"), ("hil", "replay")):
         t, _ = c.series("hil")
         d = c.difference(a, b)
-        ax[1].plot(t[: len(d)], np.degrees(d), label=f"{a} - {b}")
+        ax[1].plot(t[: len(d)], np.degrees(d), label=f"{a} - {b}".replace("replay", "device"))
     ax[1].set_ylabel("difference [deg]")
     ax[1].set_xlabel("time [s]")
     ax[1].legend()
@@ -71,12 +70,15 @@ def _plot(rate: float, c: Comparison, out: Path) -> Path:
 
 
 def _spread(rows: list[dict], key: str, sub: str | None = None) -> tuple[float, float, float]:
-    """Median, min and max of a row value over the repeats."""
+    """Median, min and max of a row value over the repeats (runs where it is NaN left out)."""
     v = np.array([r[key][sub] if sub else r[key] for r in rows], float)
-    return float(np.median(v)), float(v.min()), float(v.max())
+    v = v[~np.isnan(v)]
+    return (float(np.median(v)), float(v.min()), float(v.max())) if v.size else (np.nan,) * 3
 
 
 def _fmt(spread: tuple[float, float, float], f: str = ".3g", scale: float = 1.0) -> str:
+    if np.isnan(spread[0]):
+        return "none"
     m, lo, hi = (scale * x for x in spread)
     return f"{m:{f}} ({lo:{f}}–{hi:{f}})"
 
@@ -115,11 +117,13 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
              "half a step after its device time (outputs held, `link_late` = 1) and commands that reached the "
              "device after the tick they were meant for. Latency: command sent → first telemetry applying it "
              "(one tick by design, plus transit and scheduling; commands overtaken by a newer one before any "
-             "tick have none). RMS of θ over the run: HIL − FMU; the FMU with its inputs one tick late − FMU "
-             "(the cost of a link without late commands); HIL − fmpy's replay of the inputs the device applied "
-             "(what timing does not explain: rows held after late telemetry).", "",
+             "tick have none). RMS of θ over the run, in rad: the host's record of the HIL run − the FMU-only run; "
+             "the device's own trajectory (fmpy's replay of the inputs it applied) − the FMU-only run, the effect of "
+             "the latency it actually had; the FMU with its inputs one tick late − the FMU-only run, the latency "
+             "by design alone; and on the rows with late telemetry the host's record − the device's trajectory "
+             "(held samples; on the other rows the two are equal, see below; \"none\": no recorded row was late).", "",
              "| rate | steps | real-time factor | late telemetry % | late commands % | latency p50 ms | latency p99 ms "
-             "| latency max ms | RMS θ HIL − FMU (rad) | one tick late − FMU (rad) | HIL − replay (rad) | explained by input timing % |",
+             "| latency max ms | HIL − FMU | device − FMU | one tick late − FMU | HIL − device, late rows |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     summary = []
     for rate, rows in by_rate.items():
@@ -131,12 +135,13 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
         lines.append(
             f"| {rate:g} Hz | {steps} | {_fmt(rtf, '.4f')} | {_fmt(late, '.1f', 100 / steps)} | {_fmt(cmds, '.1f', 100 / steps)} "
             f"| {_fmt(p50, '.3f')} | {_fmt(p99, '.2f')} | {_fmt(_spread(rows, 'latency_ms', 'max'), '.1f')} "
-            f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_delayed_fmu'))} "
-            f"| {_fmt(_spread(rows, 'rms_hil_replay'))} | {_fmt(_spread(rows, 'explained'), '.1f', 100)} |")
+            f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_replay_fmu'))} "
+            f"| {_fmt(_spread(rows, 'rms_delayed_fmu'))} | {_fmt(_spread(rows, 'rms_late_hil_replay'))} |")
         summary.append(f"{rate:g} Hz: real-time factor {_fmt(rtf, '.4f')}, deadline misses {_fmt(late, '.1f', 100 / steps)} % "
                        f"late telemetry + {_fmt(cmds, '.1f', 100 / steps)} % late commands, latency p50 {_fmt(p50, '.3f')} ms, "
-                       f"p99 {_fmt(p99, '.2f')} ms; input timing explains {_fmt(_spread(rows, 'explained'), '.1f', 100)} % "
-                       "of the HIL − FMU difference")
+                       f"p99 {_fmt(p99, '.2f')} ms; RMS θ HIL − FMU {_fmt(_spread(rows, 'rms_hil_fmu'))} rad, of which "
+                       f"the device's trajectory {_fmt(_spread(rows, 'rms_replay_fmu'))} rad (its latency), the one-tick "
+                       f"design latency alone {_fmt(_spread(rows, 'rms_delayed_fmu'))} rad")
     errors = [f"{r['rate_hz']:g} Hz: corrupt {r['corrupt_frames']}, dropped {r['dropped_frames']}, "
               f"duplicated {r['duplicated_frames']} (load {r['load_average'][0]:.1f}→{r['load_average'][1]:.1f})"
               for rows in by_rate.values() for r in rows]
@@ -144,8 +149,9 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
     lines += ["", f"Link errors per run, with the 1-minute load average on {os.cpu_count()} cores before→after: "
               + "; ".join(errors) + ". Frames are dropped (by the emulator: its transmit buffer is full) "
               "only when the host stalls for a long time.", "",
-              f"On rows whose telemetry was on time, the HIL run equals the replay to within {worst:.2g} rad in every run "
-              "(float32 on the link).", ""]
+              f"On rows whose telemetry was on time, the host's record equals the device's trajectory (the replay) to "
+              f"within {worst:.2g} rad in every run (float32 on the link): all the difference from the FMU-only run is "
+              "the latency.", ""]
     if failed:
         lines += ["Runs stopped by the link (not in the table): " + "; ".join(failed), ""]
     lines += [f"![{rate:g} Hz]({Path(rows[0]['plot']).name})" for rate, rows in by_rate.items()]

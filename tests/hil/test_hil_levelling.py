@@ -18,17 +18,14 @@ def test_emulated_levelling_matches_the_fmu_within_what_the_link_timing_explains
     # frames are lost only when the host stalls so long that the device's transmit buffer fills
     assert link["corrupt_frames"] <= link["dropped_frames"] <= 0.02 * link["frames"]
     assert c.statistics["steps"] == 10_000 and 0.9 < c.statistics["real_time_factor"] < 1.02
-    # everything but timing is exact: where telemetry was on time, the HIL run equals fmpy's
-    # simulate_fmu driven by the inputs the device logged as applied (float32 on the link)
-    on_time = c.difference("hil", "replay", on_time=True)
+    # everything but timing is exact: where telemetry was on time, the host's record equals the
+    # device's trajectory, fmpy's simulate_fmu driven by the inputs the device logged as applied
+    # (float32 on the link); so the whole difference from the FMU-only run is the latency
+    on_time = c.difference("hil", "replay", rows="on_time")
     assert on_time.size > 0.5 * len(c.results["hil"].time)
     assert np.abs(on_time).max() < 1e-6
-    # so the HIL-FMU difference is the inputs' timing (one tick always, more on late commands);
-    # the rest is the rows whose telemetry was late and held (96-98 % explained at load 5, less
-    # when a loaded host holds many rows)
-    assert c.explained > 0.5
-    # a link without late commands would cost the one-tick delay alone, far less
-    assert c.rms("delayed", "fmu") < c.rms("hil", "fmu")
+    # the latency by design (one tick) costs less than the latency the run had (late commands add)
+    assert c.rms("delayed", "fmu") <= c.rms("replay", "fmu") * (1 + 1e-3)
     # it levels like the FMU-only run: below 0.1 deg at the same time (+-50 ms), about 0.5 s
     t, th_fmu = c.series("fmu")
     _, th_hil = c.series("hil")
