@@ -7,9 +7,9 @@
     python -m cosim.hil.emulator --fmu ... --port /dev/ttyUSB1 --baudrate 921600
 
 The first line on stdout is ``device: /dev/pts/N`` (the port to give the host). The
-emulator behaves like the platform's firmware: a fixed-rate tick at which it applies the
-newest command (actuators clamped to their limits and zero unless armed), samples the
-sensors and sends one TELEMETRY frame; between ticks it decodes what arrives byte by byte
+emulator behaves like the platform's firmware: a fixed-rate tick at which it samples the
+sensors, applies the newest command (actuators clamped to their limits and zero unless
+armed) and sends one TELEMETRY frame; between ticks it decodes what arrives byte by byte
 (:mod:`cosim.hil.firmware`). Its channel list is the FMU's outputs (sensors), inputs
 (actuators and environment: base motion and noise, which the master drives) and Real
 parameters. When armed and no COMMAND or HEARTBEAT arrives for the watchdog time, it
@@ -25,6 +25,7 @@ import logging
 import math
 import os
 import select
+import signal
 import sys
 import time
 import tty
@@ -35,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from cosim.hil.firmware import ByteDecoder, frame, pack, unpack
+from cosim.hil.plant import FmuPlant
 
 __all__ = ["Emulator", "main"]
 
@@ -61,69 +63,6 @@ class _Var:
     lo: float
     hi: float
     value: float
-
-
-class _Plant:
-    """The FMU through fmpy's Co-Simulation classes (FMI 2 or 3)."""
-
-    def __init__(self, path: Path) -> None:
-        from fmpy import extract, read_model_description
-
-        self.path = path
-        try:
-            self.md = read_model_description(str(path), validate=False)
-        except Exception as exc:  # fmpy raises plain exceptions for files that are not FMUs
-            raise ValueError(f"cannot read {path}: {exc}") from None
-        if self.md.coSimulation is None:
-            raise ValueError(f"{path.name} has no Co-Simulation interface (the emulator steps the FMU itself)")
-        self.fmi3 = self.md.fmiVersion.startswith("3")
-        self.unzip = extract(str(path))
-        self.fmu = None
-
-    def start(self, params: dict[int, float], inputs: dict[int, float]) -> None:
-        from fmpy.fmi2 import FMU2Slave
-        from fmpy.fmi3 import FMU3Slave
-
-        cls = FMU3Slave if self.fmi3 else FMU2Slave
-        self.fmu = cls(guid=self.md.guid, unzipDirectory=self.unzip,
-                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="device")
-        self.fmu.instantiate()
-        if self.fmi3:
-            self._set(params)
-            self._set(inputs)
-            self.fmu.enterInitializationMode(startTime=0.0)
-        else:
-            self.fmu.setupExperiment(startTime=0.0)
-            self._set(params)
-            self._set(inputs)
-            self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-        self._get = self.fmu.getFloat64 if self.fmi3 else self.fmu.getReal
-        self.t = 0.0
-
-    def _set(self, values: dict[int, float]) -> None:
-        if values:
-            (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(list(values), list(values.values()))
-
-    def set_inputs(self, vrs: list[int], values: list[float]) -> None:
-        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vrs, values)
-
-    def get(self, vrs: list[int]) -> list[float]:
-        return self._get(vrs)
-
-    def step(self, n: int, dt: float) -> None:
-        """Advance from tick ``n`` to ``n + 1`` (times as n * dt, so no rounding accumulates)."""
-        t0, t1 = n * dt, (n + 1) * dt
-        self.fmu.doStep(t0, t1 - t0)
-        self.t = t1
-
-    def stop(self) -> None:
-        fmu, self.fmu = self.fmu, None
-        if fmu is not None:
-            try:
-                fmu.terminate()
-            finally:
-                fmu.freeInstance()
 
 
 class Emulator:
@@ -158,7 +97,7 @@ class Emulator:
     def __init__(self, fmu: Path, fd: int, *, rate: float | None = None, actuators: dict | None = None,
                  watchdog_ms: int = 100, device_id: str | None = None, log_path: Path | None = None,
                  noise: str | None = None, seed: int = 0, wire_baud: int | None = None) -> None:
-        self.plant = _Plant(Path(fmu))
+        self.plant = FmuPlant(Path(fmu))
         md = self.plant.md
         step = md.defaultExperiment.stepSize if md.defaultExperiment and md.defaultExperiment.stepSize else 1e-3
         self.period_us = round(1e6 / rate) if rate else round(float(step) * 1e6)
@@ -493,12 +432,14 @@ def main(argv: list[str] | None = None) -> int:
     print(f"device: {port}", flush=True)
     print(f"  {len(emu.outputs)} telemetry, {len(emu.inputs)} command, {len(emu.params)} parameter channels; "
           f"tick {emu.period_us} us; watchdog {args.watchdog} ms", flush=True)
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))  # terminate like Ctrl-C: log written, FMU removed
     try:
         emu.run(args.duration)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, SystemExit):
         pass
     finally:
         emu.write_log()
+        emu.plant.close()
         if keep is not None:
             os.close(keep)
     if emu.overruns:

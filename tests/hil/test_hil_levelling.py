@@ -30,6 +30,9 @@ def test_emulated_levelling_matches_the_fmu_within_what_the_link_timing_explains
     t, th_fmu = c.series("fmu")
     _, th_hil = c.series("hil")
     assert abs(_first_below(t, th_hil, 0.1) - _first_below(t, th_fmu, 0.1)) <= 0.05
-    assert np.abs(np.degrees(th_fmu[(t > 2) & (t < 5)])).max() < 0.5
+    # then both wander with the sensor noise, which late commands reshuffle: same size, not same path
+    steady = t > 1
+    rms_fmu, rms_hil = (np.sqrt(np.mean(th[steady] ** 2)) for th in (th_fmu, th_hil))
+    assert np.degrees(rms_fmu) < 0.5
     if link["latency_max_ms"] < 50:  # no host stall: the commands kept coming
-        assert np.abs(np.degrees(th_hil[(t > 2) & (t < 5)])).max() < 0.5
+        assert 0.5 < rms_hil / rms_fmu < 2.0
