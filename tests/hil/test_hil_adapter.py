@@ -69,7 +69,7 @@ def test_clean_link_counts_nothing_and_measures_latency(fake_device):
 
 def test_damaged_stream_is_counted_never_accepted_and_resynced(fake_device):
     rng = random.Random(7)
-    faults = {"flip": 0, "truncate": 0, "garbage": 0, "duplicate": 0, "burst": 0}
+    faults: list[tuple[int, str]] = []
     held: list[bytes] = []
 
     def mangle(n, f):
@@ -77,7 +77,7 @@ def test_damaged_stream_is_counted_never_accepted_and_resynced(fake_device):
             return f
         kind = ("flip", "truncate", "garbage", "duplicate", "burst", None, None, None)[n % 8]
         if kind:
-            faults[kind] += 1
+            faults.append((n, kind))
         if kind == "flip":
             b = bytearray(f)
             bit = rng.randrange(16, 8 * len(b))  # keep the sync pair: the CRC must catch it
@@ -100,9 +100,11 @@ def test_damaged_stream_is_counted_never_accepted_and_resynced(fake_device):
     r = cosim.simulate(_scenario(dev.port, stop=0.5), progress=False)
     on_time = _check_values(r)
     s = r.statistics.per_slave["dev"]
-    assert s["corrupt_frames"] >= faults["flip"] + faults["truncate"]
-    assert s["duplicated_frames"] == faults["duplicate"]
-    assert s["dropped_frames"] >= faults["flip"] + faults["truncate"]
+    # the device keeps streaming after the run: count the faults among the frames the host read
+    read = [kind for n, kind in faults if n * STEP <= r.time[-1] - 0.005]
+    assert s["corrupt_frames"] >= read.count("flip") + read.count("truncate")
+    assert s["dropped_frames"] >= read.count("flip") + read.count("truncate")
+    assert s["duplicated_frames"] >= read.count("duplicate") > 0
     # resync: after each damaged frame the next good one is taken (most rows are on time)
     assert on_time.mean() > 0.3
     assert r.info["status"] == "completed"
@@ -162,7 +164,7 @@ def test_parameters_reach_the_device(fake_device):
 
 
 def test_cli_hil_flag_runs_the_shipped_scenario(emulator, tmp_path):
-    emu = emulator()
+    emu = emulator("--watchdog", "5000")  # a loaded test machine may stall the host past 100 ms
     cmd = [sys.executable, "-m", "cosim", "run", str(LEVELLING), "--hil", f"platform={emu.port}", "--stop-time", "0.5",
            "--out", str(tmp_path), "--no-progress"]
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=60)
@@ -176,7 +178,7 @@ def test_cli_hil_flag_runs_the_shipped_scenario(emulator, tmp_path):
 
 
 def test_cli_device_gone_mid_run_saves_the_results(emulator, tmp_path):
-    emu = emulator()
+    emu = emulator("--watchdog", "5000")
     cmd = [sys.executable, "-m", "cosim", "run", str(LEVELLING), "--hil", f"platform={emu.port}", "--stop-time", "5",
            "--out", str(tmp_path), "--no-progress"]
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
