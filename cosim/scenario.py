@@ -19,7 +19,7 @@ from cosim.connections import Connection, split_ref
 from cosim.errors import ScenarioError
 from cosim.manipulators import Event
 from cosim.slaves.base import Slave
-from cosim.slaves.factory import make_slave
+from cosim.slaves.factory import KINDS, make_slave
 from cosim.sourcemap import SourceMap
 from cosim.system import System, suggest
 from cosim.timebase import to_ns
@@ -30,8 +30,9 @@ log = logging.getLogger(__name__)
 
 _TOP = {"title", "description", "seed", "experiment", "slaves", "connections", "events", "outputs"}
 _EXPERIMENT = {"start_time", "stop_time", "step_size", "output_interval", "real_time"}
+_SERIAL = ("serial", "like", "baudrate", "link_timeout")   # a device instead of an FMU (cosim.hil)
 _SLAVE = {"fmu", "block", "interface", "parameters", "step_size", "step_multiple", "direct_feedthrough", "solver",
-          "tolerance", "debug_logging"}
+          "tolerance", "debug_logging", *_SERIAL}
 _CONNECTION = {"from", "to", "gain", "offset", "interpolation"}
 _EVENT = {"time", "variable", "value"}
 _OUTPUTS = {"variables", "plot", "interval"}
@@ -53,6 +54,7 @@ class SlaveSpec:
     solver: dict[str, Any] = field(default_factory=dict)
     tolerance: float | None = None
     debug_logging: bool = False
+    serial: dict[str, Any] | None = None   # serial, like, baudrate, link_timeout: see cosim.hil.scenario
 
 
 @dataclass
@@ -99,15 +101,22 @@ class Scenario:
             if not isinstance(t, Mapping):
                 raise ScenarioError(f"slaves.{name} must be a table", where)
             _keys(t, _SLAVE | {"instance"}, f"[slaves.{name}]", lambda k, name=name: w("slaves", name, k))
-            kinds = [k for k in ("fmu", "block", "instance") if k in t]
+            kinds = [k for k in KINDS if k in t]
             if len(kinds) != 1:
-                raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"' or 'block = \"package.module.Class\"'", where)
+                raise ScenarioError(f"slave {name!r} needs exactly one of 'fmu = \"path.fmu\"', 'block = \"package.module.Class\"' "
+                                    f"or 'serial = \"/dev/ttyUSB0\"'", where)
             fmu = t.get("fmu")
+            serial = {k: t[k] for k in _SERIAL if k in t} if "serial" in t else None
+            if serial is None and any(k in t for k in _SERIAL):
+                raise ScenarioError(f"{', '.join(k for k in _SERIAL if k in t)} of slave {name!r} need 'serial = \"PORT\"'", where)
+            if serial and "like" in serial:
+                serial["like"] = base / serial["like"]
             slaves[name] = SlaveSpec(
                 name, fmu=(base / fmu) if fmu else None, block=t.get("block"), instance=t.get("instance"),
                 interface=t.get("interface"), parameters=dict(t.get("parameters", {})), step_size=t.get("step_size"),
                 step_multiple=t.get("step_multiple"), direct_feedthrough=t.get("direct_feedthrough"),
-                solver=dict(t.get("solver", {})), tolerance=t.get("tolerance"), debug_logging=bool(t.get("debug_logging", False)))
+                solver=dict(t.get("solver", {})), tolerance=t.get("tolerance"), debug_logging=bool(t.get("debug_logging", False)),
+                serial=serial)
         conns = []
         for i, c in enumerate(data.get("connections", [])):
             where = w("connections", i, "from", value=c.get("from"))
@@ -182,7 +191,7 @@ def build(scenario: Scenario, *, stop_time: float | None = None, step_size: floa
         ``start_ns``, ``stop_ns``, ``output_interval_ns`` and the other
         :class:`~cosim.execution.Execution` keyword arguments taken from the scenario.
     """
-    slaves = [make_slave(spec, lambda *path, value=None: scenario.where(*path, value=value))
+    slaves = [make_slave(spec, lambda *path, value=None: scenario.where(*path, value=value), scenario)
               for spec in scenario.slaves.values()]
     de = next((d for d in (s.default_experiment() for s in slaves) if d), {}) or {}
     start = start_time if start_time is not None else scenario.start_time if scenario.start_time is not None else de.get("start", 0.0)

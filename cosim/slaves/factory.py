@@ -1,8 +1,8 @@
 """Creating slaves: the one place that knows every kind.
 
-A scenario's ``[slaves.<name>]`` table names its kind by one key — ``fmu``, ``block`` or (in
-Python) ``instance`` — and :func:`make_slave` turns it into a :class:`~cosim.slaves.base.Slave`.
-Adding a kind means adding its key to ``KINDS`` and one ``_make_<kind>`` function here. FMUs are
+A scenario's ``[slaves.<name>]`` table names its kind by one key — ``fmu``, ``block``, ``serial``
+(a device on a serial port, :mod:`cosim.hil`) or (in Python) ``instance`` — and
+:func:`make_slave` turns it into a :class:`~cosim.slaves.base.Slave`. Adding a kind means adding its key to ``KINDS`` and one ``_make_<kind>`` function here. FMUs are
 opened by :func:`open_fmu`, which chooses the Co-Simulation or the Model Exchange slave.
 """
 
@@ -24,7 +24,7 @@ from cosim.system import suggest
 __all__ = ["KINDS", "make_slave", "open_fmu"]
 
 #: The keys that name a slave's kind in a scenario, in the order they are looked for.
-KINDS = ("fmu", "block", "instance")
+KINDS = ("fmu", "block", "instance", "serial")
 
 Where = Callable[..., "str | None"]
 
@@ -55,11 +55,17 @@ def open_fmu(name: str, path: str | Path, interface: str | None = None, **kwargs
     raise ScenarioError(f"interface must be 'cs' or 'me', got {interface!r}")
 
 
-def make_slave(spec: Any, where: Where) -> Slave:
+def make_slave(spec: Any, where: Where, scenario: Any = None) -> Slave:
     """The slave of one ``[slaves.<name>]`` table (a :class:`cosim.scenario.SlaveSpec`).
 
-    ``where(*key_path, value=None)`` gives the ``file:line`` of a key for error messages.
+    ``where(*key_path, value=None)`` gives the ``file:line`` of a key for error messages. A serial
+    device also needs its ``scenario``: its channels are checked against the connections, events
+    and outputs before the run.
     """
+    if spec.serial is not None:
+        from cosim.hil.scenario import open_serial_slave
+
+        return open_serial_slave(spec, scenario)
     if spec.instance is not None:
         return _make_instance(spec, where)
     if spec.block is not None:
