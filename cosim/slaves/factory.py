@@ -2,8 +2,9 @@
 
 A scenario's ``[slaves.<name>]`` table names its kind by one key — ``fmu``, ``block``, ``serial``
 (a device on a serial port, :mod:`cosim.hil`) or (in Python) ``instance`` — and
-:func:`make_slave` turns it into a :class:`~cosim.slaves.base.Slave`. Adding a kind means adding its key to ``KINDS`` and one ``_make_<kind>`` function here. FMUs are
-opened by :func:`open_fmu`, which chooses the Co-Simulation or the Model Exchange slave.
+:func:`make_slave` turns it into a :class:`~cosim.slaves.base.Slave`. Adding a kind means adding
+its key to ``KINDS`` and one ``_make_<kind>`` function here. FMUs are opened by :func:`open_fmu`,
+which chooses the Co-Simulation or the Model Exchange slave.
 """
 
 from __future__ import annotations
