@@ -23,6 +23,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.errors import ModelError
 from fmus.source import Sources
+from fmus.validate import validate
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -191,6 +192,11 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         flat = flatten(sources.program, model)
     except FlattenError as exc:
         raise _located(sources, str(exc), model, model) from None
+    except RecursionError:  # a class that contains itself, directly or through its members
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
+                         f"own class, directly or through another class)", file, line) from None
+    validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
     if guard:
         equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))

@@ -29,16 +29,28 @@ class Sources:
     def locate(self, word: str, scope: str | None = None) -> tuple[str, int]:
         """``(file, line)`` of ``word`` as a whole token in code (not in strings or comments).
 
-        ``word`` may be a flat variable name (``frame.tau[2]``): its last part is searched.
+        ``word`` may be a flat variable name (``frame.flange.tau[2]``): its longest written
+        suffix is searched first (``flange.tau``, then ``tau``), so the line that wrote the
+        qualified reference wins over an unrelated declaration of the last part.
 
         With ``scope`` (a qualified class name) the class's own lines are searched first, so
         a name common in a library is found where the model at hand uses it.
         """
-        word = word.split(".")[-1].split("[")[0]  # a flat variable name: its own last part
-        pattern = re.compile(rf"(?<![\w.]){re.escape(word)}(?!\w)")
+        parts = [p.split("[")[0] for p in word.split(".")]
+        for k in range(len(parts)):
+            suffix = ".".join(parts[k:])
+            found = self._search(re.compile(rf"(?<![\w.]){re.escape(suffix)}(?!\w)"), scope)
+            if found is None and k == len(parts) - 1 and len(parts) > 1:
+                found = self._search(re.compile(rf"(?<!\w){re.escape(suffix)}(?!\w)"), scope)
+            if found is not None:
+                return found
+        return next(iter(self.texts), "<no source>"), 0
+
+    def _search(self, pattern: re.Pattern, scope: str | None) -> tuple[str, int] | None:
         if scope:
             short = scope.split(".")[-1]
-            start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record)\s+{re.escape(short)}\b")
+            start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record|function)\s+"
+                               rf"{re.escape(short)}\b")
             end = re.compile(rf"^\s*end\s+{re.escape(short)}\s*;")
             for file, text in self.texts.items():
                 inside = False
@@ -52,7 +64,7 @@ class Sources:
             for number, line in enumerate(text.splitlines(), 1):
                 if pattern.search(_code(line)):
                     return file, number
-        return next(iter(self.texts), "<no source>"), 0
+        return None
 
 
 def _code(line: str) -> str:

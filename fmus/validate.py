@@ -1,0 +1,202 @@
+"""Rules the front end does not enforce, checked on the flat model before anything uses it.
+
+``modelica`` 0.0.205 flattens some invalid models without a word: a reference to a member
+a connector does not have, a Boolean equated to a Real, an equation that only constrains
+parameters, a String where a number belongs. Each would become a wrong FMU or a Python
+traceback further down; here each is refused with ``file:line``.
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterator
+
+from modelica.ir import nodes as ir
+from modelica.ir.flat import FlatModel
+from modelica.lang import unparse_expr
+
+from fmus.errors import ModelError
+from fmus.source import Sources
+
+__all__ = ["validate"]
+
+_NUMERIC = frozenset({"Real", "Integer"})
+_ARITHMETIC = frozenset({"+", "-", "*", "/", "^", ".*", "./", ".^"})
+_RELATIONS = frozenset({"<", "<=", ">", ">=", "==", "<>"})
+_REAL_CALLS = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp",
+                         "log", "log10", "sqrt", "der", "floor", "ceil", "delay", "homotopy"})
+_BOOLEAN_CALLS = frozenset({"edge", "change", "initial", "terminal", "sample"})
+_PASS_CALLS = frozenset({"noEvent", "pre", "abs", "sign", "min", "max", "smooth"})
+_INTEGER_CALLS = frozenset({"integer", "div", "mod", "rem"})
+
+
+# Built-in operators and functions with a fixed number of arguments (min, max arguments).
+_ARITY = {name: (1, 1) for name in ("der", "pre", "edge", "change", "noEvent", "sin", "cos", "tan", "asin", "acos",
+                                     "atan", "sinh", "cosh", "tanh", "exp", "log", "log10", "sqrt", "abs", "sign",
+                                     "floor", "ceil", "integer")}
+_ARITY.update({"initial": (0, 0), "terminal": (0, 0), "atan2": (2, 2), "div": (2, 2), "mod": (2, 2), "rem": (2, 2),
+               "smooth": (2, 2), "homotopy": (2, 2), "sample": (2, 2), "delay": (2, 3), "min": (1, 2),
+               "max": (1, 2)})
+
+
+class _Located(Exception):
+    def __init__(self, message: str) -> None:
+        super().__init__(message)
+
+
+def _refs(node: ir.Expr) -> Iterator[ir.Ref]:
+    match node:
+        case ir.Ref():
+            yield node
+        case ir.Binary(lhs=a, rhs=b):
+            yield from _refs(a)
+            yield from _refs(b)
+        case ir.Unary(operand=a):
+            yield from _refs(a)
+        case ir.Call(args=args, named=named):
+            for a in args:
+                yield from _refs(a)
+            for _, a in named:
+                yield from _refs(a)
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            yield from _refs(c)
+            yield from _refs(a)
+            yield from _refs(b)
+        case ir.Array(elements=items):
+            for a in items:
+                yield from _refs(a)
+
+
+def _type(node: ir.Expr, types: dict[str, str]) -> str | None:
+    """Base type of an expression (Real, Integer, Boolean, String), None when we cannot tell.
+
+    Raises :class:`_Located` on a type error, with a sentence naming the sub-expression.
+    """
+    def numeric(part: ir.Expr, what: str) -> str | None:
+        kind = _type(part, types)
+        if kind is not None and kind not in _NUMERIC:
+            raise _Located(f"type error: {what} needs a number, but '{unparse_expr(part)[:80]}' is {kind}")
+        return kind
+
+    def boolean(part: ir.Expr, what: str) -> None:
+        kind = _type(part, types)
+        if kind is not None and kind != "Boolean":
+            raise _Located(f"type error: {what} needs a Boolean, but '{unparse_expr(part)[:80]}' is {kind}")
+
+    if isinstance(node, ir.Call) and node.name in _ARITY:
+        low, high = _ARITY[node.name]
+        if not low <= len(node.args) <= high:
+            wanted = str(low) if low == high else f"{low} to {high}"
+            raise _Located(f"{node.name}() takes {wanted} argument(s), not {len(node.args)}: "
+                           f"'{unparse_expr(node)[:80]}'")
+    match node:
+        case ir.Ref():
+            return "Real" if node.name == "time" else types.get(node.name)
+        case ir.RealLiteral():
+            return "Real"
+        case ir.IntLiteral():
+            return "Integer"
+        case ir.BoolLiteral():
+            return "Boolean"
+        case ir.StringLiteral():
+            return "String"
+        case ir.Binary(op=op, lhs=a, rhs=b) if op in _ARITHMETIC:
+            ka, kb = numeric(a, f"'{op}'"), numeric(b, f"'{op}'")
+            if ka == kb == "Integer" and op not in ("/", "./", "^", ".^"):
+                return "Integer"
+            return "Real"
+        case ir.Binary(op=op, lhs=a, rhs=b) if op in _RELATIONS:
+            ka, kb = _type(a, types), _type(b, types)
+            if ka and kb and (ka in _NUMERIC) != (kb in _NUMERIC):
+                raise _Located(f"type error: '{op}' compares {ka} '{unparse_expr(a)[:60]}' with {kb} "
+                               f"'{unparse_expr(b)[:60]}'")
+            return "Boolean"
+        case ir.Binary(op=op, lhs=a, rhs=b):  # and, or
+            boolean(a, f"'{op}'")
+            boolean(b, f"'{op}'")
+            return "Boolean"
+        case ir.Unary(op="not", operand=a):
+            boolean(a, "'not'")
+            return "Boolean"
+        case ir.Unary(operand=a):
+            return numeric(a, "a sign")
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            boolean(c, "the condition of an if-expression")
+            ka, kb = _type(a, types), _type(b, types)
+            if ka and kb and (ka in _NUMERIC) != (kb in _NUMERIC):
+                raise _Located(f"type error: the branches of an if-expression are {ka} and {kb}")
+            return "Real" if "Real" in (ka, kb) else ka or kb
+        case ir.Call(name=name, args=args) if name in _REAL_CALLS:
+            for a in args:
+                numeric(a, f"{name}()")
+            return "Real"
+        case ir.Call(name=name, args=args) if name in _INTEGER_CALLS:
+            kinds = [numeric(a, f"{name}()") for a in args]
+            return "Integer" if name == "integer" or all(k == "Integer" for k in kinds) else "Real"
+        case ir.Call(name=name) if name in _BOOLEAN_CALLS:
+            return "Boolean"
+        case ir.Call(name=name, args=args) if name in _PASS_CALLS and args:
+            kinds = [_type(a, types) for a in args]
+            return "Real" if "Real" in kinds else kinds[0]
+        case _:
+            return None
+
+
+def _compatible(a: str | None, b: str | None) -> bool:
+    return a is None or b is None or a == b or (a in _NUMERIC and b in _NUMERIC)
+
+
+def _nearest(name: str, known: list[str]) -> str:
+    close = difflib.get_close_matches(name, known, n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""
+
+
+def validate(flat: FlatModel, sources: Sources, model: str) -> None:
+    """Refuse what the front end let through: unknown names, type errors, equations on parameters.
+
+    Raises
+    ------
+    ModelError
+        With the ``file:line`` of the equation or declaration at fault.
+    """
+    types = {v.name: v.base_type for v in flat.variables}
+    constant = {v.name for v in flat.variables if v.is_constant}
+    known = sorted(types) + ["time"]
+
+    def where(node: object, word: str) -> tuple[str, int]:
+        span = getattr(node, "span", None)
+        return (span.file, span.line) if span is not None else sources.locate(word, model)
+
+    for v in flat.variables:
+        for attribute, expr in (("binding", v.binding), ("start", v.start)):
+            if expr is None:
+                continue
+            kind = _type(expr, types) if not isinstance(expr, ir.Array) else None
+            if not _compatible(v.base_type, kind):
+                file, line = sources.locate(v.name, model)
+                what = "is bound to" if attribute == "binding" else "has a start value"
+                raise ModelError(f"type error: {v.base_type} {v.name!r} {what} {kind} "
+                                 f"'{unparse_expr(expr)[:80]}'", file, line)
+
+    for eq in (*flat.equations, *flat.initial_equations):
+        for ref in (*_refs(eq.lhs), *_refs(eq.rhs)):
+            if ref.name not in types and ref.name != "time":
+                file, line = where(eq, ref.name)
+                raise ModelError(f"unknown name {ref.name!r} in an equation{_nearest(ref.name, known)}", file, line)
+        try:
+            ka, kb = _type(eq.lhs, types), _type(eq.rhs, types)
+        except _Located as exc:
+            file, line = where(eq, next((r.name for r in _refs(eq.lhs)), model))
+            raise ModelError(str(exc), file, line) from None
+        if not _compatible(ka, kb):
+            file, line = where(eq, next((r.name for r in _refs(eq.lhs)), model))
+            raise ModelError(f"type error: the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' "
+                             f"equates {ka} with {kb}", file, line)
+
+    for eq in flat.equations:
+        read = {r.name for r in (*_refs(eq.lhs), *_refs(eq.rhs))}
+        if read and read <= constant:
+            file, line = where(eq, sorted(read)[0])
+            raise ModelError(f"the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' has only "
+                             f"parameters and constants in it: a parameter cannot be given an equation "
+                             f"(set its value in the declaration)", file, line)
