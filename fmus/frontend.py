@@ -23,7 +23,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.errors import ModelError
 from fmus.source import Sources
-from fmus.validate import validate
+from fmus.validate import check_classes, validate
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -188,6 +188,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
+    check_classes(sources.program, sources, model)
     try:
         flat = flatten(sources.program, model)
     except FlattenError as exc:

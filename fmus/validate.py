@@ -172,7 +172,7 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
             if expr is None:
                 continue
             kind = _type(expr, types) if not isinstance(expr, ir.Array) else None
-            if not _compatible(v.base_type, kind):
+            if not _compatible(v.base_type, kind) or (v.base_type == "Integer" and kind == "Real"):
                 file, line = sources.locate(v.name, model)
                 what = "is bound to" if attribute == "binding" else "has a start value"
                 raise ModelError(f"type error: {v.base_type} {v.name!r} {what} {kind} "
@@ -188,7 +188,9 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
         except _Located as exc:
             file, line = where(eq, next((r.name for r in _refs(eq.lhs)), model))
             raise ModelError(str(exc), file, line) from None
-        if not _compatible(ka, kb):
+        # `k = 2.5` with an Integer k; `y = k` with a Real y is Integer-to-Real conversion, legal
+        integer_from_real = isinstance(eq.lhs, ir.Ref) and types.get(eq.lhs.name) == "Integer" and kb == "Real"
+        if not _compatible(ka, kb) or integer_from_real:
             file, line = where(eq, next((r.name for r in _refs(eq.lhs)), model))
             raise ModelError(f"type error: the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' "
                              f"equates {ka} with {kb}", file, line)
@@ -200,3 +202,79 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
             raise ModelError(f"the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' has only "
                              f"parameters and constants in it: a parameter cannot be given an equation "
                              f"(set its value in the declaration)", file, line)
+
+
+# Which restrictions a class may extend (specification 7.1.3).
+_MAY_EXTEND = {
+    "model": {"model", "block", "record"}, "block": {"block", "record"}, "record": {"record"},
+    "connector": {"connector", "record", "type"}, "type": {"type"}, "function": {"function"},
+    "package": {"package"},
+}
+
+
+def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
+    """Rules on the class definitions ``model`` uses: duplicate names, legal ``extends``, prefixes.
+
+    Walks the model, the classes of its components and its base classes, transitively.
+
+    Raises
+    ------
+    ModelError
+        With the ``file:line`` of the declaration at fault.
+    """
+    from modelica.ir.flatten import FlattenError, Found, Scope
+
+    def at(component: ir.Component, qualified: str) -> tuple[str, int]:
+        span = getattr(component, "span", None)
+        return (span.file, span.line) if span is not None else sources.locate(component.name, qualified)
+
+    def resolve(scope: Scope, name: str) -> Found | None:
+        try:
+            found = scope.resolve(name)
+        except (FlattenError, RecursionError):
+            return None  # the front end reports failed lookups with their own message
+        return found if isinstance(found, Found) else None
+
+    def check(found: Found, qualified: str) -> list[tuple[Found, str]]:
+        cls, scope = found.cls, Scope(program, found.chain)
+        seen: set[str] = set()
+        for component in cls.components:
+            if component.name in seen or any(c.name == component.name for c in cls.classes):
+                raise ModelError(f"{qualified} declares {component.name!r} twice", *at(component, qualified))
+            seen.add(component.name)
+            if component.connector != "none" and cls.restriction != "connector":
+                raise ModelError(f"'{component.connector}' is a prefix for connector members only, and "
+                                 f"{qualified} is a {cls.restriction}", *at(component, qualified))
+            if cls.restriction == "record" and (component.causality != "none" or component.scoping != "none"):
+                prefix = component.causality if component.causality != "none" else component.scoping
+                raise ModelError(f"a record component cannot be '{prefix}' ({qualified}.{component.name})",
+                                 *at(component, qualified))
+        if cls.restriction == "function" and (cls.equations or cls.initial_equations):
+            raise ModelError(f"function {qualified} has an equation section: a function's body is an algorithm",
+                             *sources.locate("equation", qualified))
+        reached = []
+        for base in cls.extends:
+            parent = resolve(scope, base.type_name)
+            if parent is None:
+                continue
+            allowed = _MAY_EXTEND.get(cls.restriction)
+            if allowed is not None and parent.cls.restriction not in allowed:
+                raise ModelError(f"a {cls.restriction} cannot extend the {parent.cls.restriction} "
+                                 f"{base.type_name!r} ({qualified})", *sources.locate(base.type_name, qualified))
+            reached.append((parent, base.type_name))
+        for component in cls.components:
+            used = resolve(scope, component.type_name)
+            if used is not None:
+                reached.append((used, component.type_name))
+        return reached
+
+    root = resolve(Scope(program), model)
+    if root is None:
+        return
+    todo, done = [(root, model)], set()
+    while todo:
+        found, qualified = todo.pop()
+        if id(found.cls) in done:
+            continue
+        done.add(id(found.cls))
+        todo += check(found, qualified)

@@ -1,0 +1,78 @@
+// Specification chapter 3: operators and expressions.
+package Ch03
+  model Builtins "Integer and real built-in functions on constants"
+    Real y;
+  equation
+    y = 2^3 + 7/2 - mod(7, 3) + rem(-7, 3) + div(-7, 2) + integer(2.7) + floor(-1.5) + ceil(1.2)
+      + abs(-2) + sign(-3) + sqrt(16) + max(1, 2) + min(1, 2) + exp(0) + log(1) + log10(100);
+  end Builtins;
+
+  model Trig "Elementary functions of time"
+    Real s;
+    Real c;
+    Real a;
+    Real h;
+  equation
+    s = sin(time) * cos(2 * time) + tan(0.1 * time);
+    c = asin(0.5 * sin(time)) + acos(0.5 * cos(time)) + atan(time);
+    a = atan2(sin(2 * time), cos(2 * time));
+    h = sinh(time) - cosh(time) + tanh(time);
+  end Trig;
+
+  model Decay "der() and precedence: der(x) = -2*x^2/2 + 1 - 1"
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -2 * x ^ 2 / 2 + 1 - 1;
+  end Decay;
+
+  model IfExpression "if-expression of time, noEvent and a relation"
+    Real x(start = 0, fixed = true);
+    Real y;
+  equation
+    der(x) = if time < 0.5 then 1 else -1;
+    y = noEvent(if time >= 0.25 and not time > 0.75 then 2 else 3);
+  end IfExpression;
+
+  model SmoothHomotopy "smooth() and homotopy() keep the actual expression"
+    Real y;
+  equation
+    y = smooth(1, time ^ 2) + homotopy(actual = 2 * time, simplified = time);
+  end SmoothHomotopy;
+
+  model BooleanArithmetic "Booleans are not numbers"
+    Real y;
+  equation
+    y = true + 1; // invalid: needs a number
+  end BooleanArithmetic;
+
+  model AndOfReals "and needs Booleans"
+    Boolean b;
+    Real x = time;
+  equation
+    b = x and x; // invalid: needs a Boolean
+  end AndOfReals;
+
+  model WrongArity "sin takes one argument"
+    Real y;
+  equation
+    y = sin(time, 2); // invalid: takes 1 argument
+  end WrongArity;
+
+  model UnknownFunction "a function nobody declared"
+    Real y;
+  equation
+    y = frobnicate(time); // invalid: frobnicate
+  end UnknownFunction;
+
+  model StringEquation "a String is not a Real"
+    Real y;
+  equation
+    y = "one"; // invalid: type error
+  end StringEquation;
+
+  model RealCondition "the condition of an if-expression is Boolean"
+    Real y;
+  equation
+    y = if time then 1 else 2; // invalid: needs a Boolean
+  end RealCondition;
+end Ch03;

@@ -1,0 +1,117 @@
+// Specification chapter 4: classes, predefined types and declarations.
+package Ch04
+  model IntegerBoolean "Integer and Boolean parameters"
+    parameter Integer n = 3;
+    parameter Boolean fast = true;
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = if fast then -n * x else -x;
+  end IntegerBoolean;
+
+  type Mode = enumeration(slow "k = 1", fast "k = 2");
+
+  model Enumeration "an enumeration parameter"
+    parameter Mode m = Mode.fast;
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = if m == Mode.fast then -2 * x else -x;
+  end Enumeration;
+
+  record Gains
+    Real a = 1;
+    Real b = 2;
+  end Gains;
+
+  model RecordParameter "a record parameter with a modifier"
+    parameter Gains g(b = 3);
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -g.a * g.b * x;
+  end RecordParameter;
+
+  model ConstantsAndDependent "constants, dependent parameters, attributes"
+    constant Real pi2 = 2 * 3.141592653589793;
+    parameter Real f(unit = "Hz", min = 0) = 0.5;
+    parameter Real w = pi2 * f;
+    Real y(unit = "1", nominal = 1);
+  equation
+    y = sin(w * time);
+  end ConstantsAndDependent;
+
+  model Protected "a protected variable is still computed"
+    Real y;
+  protected
+    Real x(start = 2, fixed = true);
+  equation
+    der(x) = -x;
+    y = 3 * x;
+  end Protected;
+
+  model BlockIO "a block with input and output"
+    input Real u(start = 0);
+    output Real y;
+  equation
+    y = 2 * u + 1;
+  end BlockIO;
+
+  model ParameterEquation "a parameter cannot be given an equation"
+    parameter Real k = 1;
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -k * x;
+    k = 2; // invalid: a parameter cannot be given an equation
+  end ParameterEquation;
+
+  model StringBinding "a Real parameter bound to a String"
+    parameter Real k = "two"; // invalid: type error
+    Real y = k * time;
+  end StringBinding;
+
+  model IntegerFromReal "an Integer parameter bound to a Real"
+    parameter Integer n = 2.5; // invalid: type error
+    Real y = n * time;
+  end IntegerFromReal;
+
+  model BooleanFromReal "a Boolean equated to a Real"
+    Real x(start = 1, fixed = true);
+    Boolean b;
+  equation
+    der(x) = -x;
+    b = x + 1; // invalid: type error
+  end BooleanFromReal;
+
+  model DuplicateDeclaration "the same name declared twice"
+    Real x;
+    Real x; // invalid: declares 'x' twice
+  equation
+    x = time;
+  end DuplicateDeclaration;
+
+  model UnknownAttribute "Real has no attribute 'speed'"
+    Real x(speed = 2); // invalid: unknown attribute
+  equation
+    x = time;
+  end UnknownAttribute;
+
+  model Unbalanced "one equation short"
+    Real x;
+    Real y; // invalid: unbalanced
+  equation
+    x = time;
+  end Unbalanced;
+
+  model DiscreteReal "a discrete Real, changed only at events"
+    discrete Real d(start = 1, fixed = true);
+    Real y;
+  equation
+    y = d * time;
+  end DiscreteReal;
+
+  model IntegerVariable "an Integer variable computed from a Real"
+    Integer k;
+    Real y;
+  equation
+    k = integer(2 * time);
+    y = k;
+  end IntegerVariable;
+end Ch04;
