@@ -22,6 +22,7 @@ from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.errors import ModelError
+from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
 
@@ -166,6 +167,22 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
                 f"({sets}): dynamic state selection is not supported", file, line)
 
 
+def _flatten(program: ir.Program, model: str) -> FlatModel:
+    """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
+    try:
+        return flatten(restate(program, if_equations=False), model)
+    except FlattenError as exc:
+        if "condition of an if-equation must be known" not in str(exc):
+            raise
+    try:
+        return flatten(restate(program, if_equations=True), model)
+    except FlattenError as exc:
+        if "condition of an if-equation must be known" in str(exc):
+            raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
+                               f"the same number of plain equations in every branch, else included") from None
+        raise
+
+
 def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     """Flatten and causalize ``model``, refusing what we cannot translate.
 
@@ -190,7 +207,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     check_classes(sources.program, sources, model)
     try:
-        flat = flatten(sources.program, model)
+        flat = _flatten(sources.program, model)
     except FlattenError as exc:
         raise _located(sources, str(exc), model, model) from None
     except RecursionError:  # a class that contains itself, directly or through its members

@@ -7,7 +7,7 @@ from collections.abc import Callable, Mapping
 import casadi as ca
 from modelica.ir import nodes as ir
 
-__all__ = ["UnsupportedExpression", "to_sx"]
+__all__ = ["SUPPORTED_CALLS", "UnsupportedExpression", "to_sx"]
 
 _BINARY: dict[str, Callable[[ca.SX, ca.SX], ca.SX]] = {
     "+": lambda a, b: a + b,
@@ -37,6 +37,10 @@ _CALLS: dict[str, Callable[..., ca.SX]] = {
     "rem": ca.fmod, "div": lambda x, y: ca.sign(x / y) * ca.floor(ca.fabs(x / y)),
     "noEvent": lambda x: x, "homotopy": lambda actual, simplified: actual,
 }
+
+
+SUPPORTED_CALLS = frozenset(_CALLS) | {"der", "smooth"}
+"""Names of the operators and functions :func:`to_sx` translates."""
 
 
 class UnsupportedExpression(ValueError):

@@ -17,6 +17,7 @@ from modelica.lang import unparse_expr
 
 from fmus.errors import ModelError
 from fmus.source import Sources
+from fmus.symbolic import SUPPORTED_CALLS
 
 __all__ = ["validate"]
 
@@ -37,6 +38,10 @@ _ARITY = {name: (1, 1) for name in ("der", "pre", "edge", "change", "noEvent", "
 _ARITY.update({"initial": (0, 0), "terminal": (0, 0), "atan2": (2, 2), "div": (2, 2), "mod": (2, 2), "rem": (2, 2),
                "smooth": (2, 2), "homotopy": (2, 2), "sample": (2, 2), "delay": (2, 3), "min": (1, 2),
                "max": (1, 2)})
+
+
+# What may be left of calls after flattening: operators we translate (symbolic.py) and event operators.
+_KNOWN_CALLS = SUPPORTED_CALLS | {"pre", "edge", "change", "initial", "terminal", "sample"}
 
 
 class _Located(Exception):
@@ -65,6 +70,23 @@ def _refs(node: ir.Expr) -> Iterator[ir.Ref]:
         case ir.Array(elements=items):
             for a in items:
                 yield from _refs(a)
+
+
+def _calls(node: ir.Expr) -> Iterator[ir.Call]:
+    match node:
+        case ir.Call(args=args):
+            yield node
+            for a in args:
+                yield from _calls(a)
+        case ir.Binary(lhs=a, rhs=b):
+            yield from _calls(a)
+            yield from _calls(b)
+        case ir.Unary(operand=a):
+            yield from _calls(a)
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            yield from _calls(c)
+            yield from _calls(a)
+            yield from _calls(b)
 
 
 def _type(node: ir.Expr, types: dict[str, str]) -> str | None:
@@ -179,6 +201,11 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
                                  f"'{unparse_expr(expr)[:80]}'", file, line)
 
     for eq in (*flat.equations, *flat.initial_equations):
+        for call in (*_calls(eq.lhs), *_calls(eq.rhs)):
+            if call.name not in _KNOWN_CALLS:
+                file, line = where(eq, call.name)
+                raise ModelError(f"function {call.name!r} is not supported (the front end neither knows nor "
+                                 f"inlines it)", file, line)
         for ref in (*_refs(eq.lhs), *_refs(eq.rhs)):
             if ref.name not in types and ref.name != "time":
                 file, line = where(eq, ref.name)
@@ -215,14 +242,28 @@ _MAY_EXTEND = {
 def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
     """Rules on the class definitions ``model`` uses: duplicate names, legal ``extends``, prefixes.
 
-    Walks the model, the classes of its components and its base classes, transitively.
+    Walks the model, the classes of its components and its base classes, transitively;
+    functions with an equation section are refused wherever they are in the sources.
 
     Raises
     ------
     ModelError
         With the ``file:line`` of the declaration at fault.
     """
-    from modelica.ir.flatten import FlattenError, Found, Scope
+    from modelica.ir.flatten import FlattenError, Found, Scope, effective
+
+    def modified(target: Found, scope: Scope, mod: ir.Modification, what: str, where: tuple[str, int]) -> None:
+        """Every name a modification sets must be an element of the class it modifies."""
+        if target.cls.restriction == "type" or not mod.entries:
+            return
+        try:
+            members = set(effective(target, scope).members)
+        except (FlattenError, RecursionError):
+            return
+        for name, entry in mod.entries.items():
+            if name not in members and not isinstance(entry.redeclare, ir.Class):
+                raise ModelError(f"{what} modifies {name!r}, which {target.cls.name} does not have"
+                                 f"{_nearest(name, sorted(members))}", *where)
 
     def at(component: ir.Component, qualified: str) -> tuple[str, int]:
         span = getattr(component, "span", None)
@@ -249,9 +290,6 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
                 prefix = component.causality if component.causality != "none" else component.scoping
                 raise ModelError(f"a record component cannot be '{prefix}' ({qualified}.{component.name})",
                                  *at(component, qualified))
-        if cls.restriction == "function" and (cls.equations or cls.initial_equations):
-            raise ModelError(f"function {qualified} has an equation section: a function's body is an algorithm",
-                             *sources.locate("equation", qualified))
         reached = []
         for base in cls.extends:
             parent = resolve(scope, base.type_name)
@@ -261,13 +299,30 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
             if allowed is not None and parent.cls.restriction not in allowed:
                 raise ModelError(f"a {cls.restriction} cannot extend the {parent.cls.restriction} "
                                  f"{base.type_name!r} ({qualified})", *sources.locate(base.type_name, qualified))
+            for name, entry in base.modification.entries.items():
+                if isinstance(entry.redeclare, ir.Class):  # the front end ignores it: the base class stays
+                    raise ModelError(f"'redeclare {entry.redeclare.restriction} {name}' in an extends modifier is not "
+                                     f"supported yet (the front end would keep the original class); redeclare it "
+                                     f"on a component instead", *sources.locate(base.type_name, qualified))
+            modified(parent, scope, base.modification, f"extends {base.type_name}",
+                     sources.locate(base.type_name, qualified))
             reached.append((parent, base.type_name))
         for component in cls.components:
             used = resolve(scope, component.type_name)
             if used is not None:
+                modified(used, scope, component.modification, f"{qualified}.{component.name}", at(component, qualified))
                 reached.append((used, component.type_name))
         return reached
 
+    def functions(classes: tuple[ir.Class, ...], prefix: str) -> None:
+        for cls in classes:
+            qualified = f"{prefix}{cls.name}"
+            if cls.restriction == "function" and (cls.equations or cls.initial_equations):
+                raise ModelError(f"function {qualified} has an equation section: a function's body is an "
+                                 f"algorithm", *sources.locate("equation", qualified))
+            functions(cls.classes, qualified + ".")
+
+    functions(program.classes, "")
     root = resolve(Scope(program), model)
     if root is None:
         return

@@ -93,22 +93,22 @@ package Ch04
     x = time;
   end UnknownAttribute;
 
-  model Unbalanced "one equation short"
+  model Unbalanced "one equation short" // invalid: unbalanced
     Real x;
-    Real y; // invalid: unbalanced
+    Real y;
   equation
     x = time;
   end Unbalanced;
 
   model DiscreteReal "a discrete Real, changed only at events"
-    discrete Real d(start = 1, fixed = true);
+    discrete Real d(start = 1, fixed = true); // unsupported: discrete variable
     Real y;
   equation
     y = d * time;
   end DiscreteReal;
 
   model IntegerVariable "an Integer variable computed from a Real"
-    Integer k;
+    Integer k; // unsupported: Integer (non-parameter)
     Real y;
   equation
     k = integer(2 * time);

@@ -1,0 +1,186 @@
+"""Our own passes on the parsed program, before the front end flattens it.
+
+``modelica`` 0.0.205 refuses two common constructs whose meaning can be stated with what
+it does accept, so we restate them:
+
+* an ``if``-equation whose condition varies with time (the front end evaluates every
+  condition when it flattens): when all branches hold the same number of plain
+  equations, it becomes one equation per position with an ``if``-expression, ``lhs = if c
+  then r1 else r2`` when the branches share the left-hand side, else the residual form
+  ``0 = if c then l1 - r1 else l2 - r2``. In every branch the set of equations that holds
+  is unchanged, so the system is the same; the self-check verifies the result against the
+  flat equations like everything else.
+* a ``for`` loop in a function body or an algorithm section (the front end turns both
+  into expressions by symbolic execution, which has no loops): a loop whose range is made
+  of integer literals is unrolled, the index replaced by each value in turn.
+* a matrix literal of numbers, ``[0, 1; -1, 0]``, which the front end cannot flatten:
+  written as the nested array ``{{0, 1}, {-1, 0}}`` it does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+
+from modelica.ir import nodes as ir
+
+__all__ = ["restate"]
+
+
+def _map(node: object, visit: Callable[[object], object | None]) -> object:
+    """Rebuild ``node`` bottom-up; ``visit`` returns a replacement or None to keep recursing."""
+    replaced = visit(node)
+    if replaced is not None:
+        return replaced
+    if isinstance(node, tuple):
+        new = tuple(_map(n, visit) for n in node)
+        return node if all(a is b for a, b in zip(new, node)) else new
+    if isinstance(node, ir.Modification):  # its entries are a dict
+        value = _map(node.value, visit)
+        entries = {k: _map(v, visit) for k, v in node.entries.items()}
+        if value is node.value and all(entries[k] is node.entries[k] for k in entries):
+            return node
+        return dataclasses.replace(node, value=value, entries=entries)
+    if dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
+        changes = {}
+        for f in dataclasses.fields(node):
+            value = getattr(node, f.name)
+            new = _map(value, visit)
+            if new is not value:
+                changes[f.name] = new
+        return dataclasses.replace(node, **changes) if changes else node
+    return node
+
+
+def _substitute(node: object, index: str, value: int) -> object:
+    literal = ir.IntLiteral(value)
+    return _map(node, lambda n: literal if isinstance(n, ir.Ref) and n.parts == (index,) else None)
+
+
+def _int(expr: ir.Expr | None) -> int | None:
+    match expr:
+        case ir.IntLiteral(value=v):
+            return int(v)
+        case ir.Unary(op="-", operand=ir.IntLiteral(value=v)):
+            return -int(v)
+        case _:
+            return None
+
+
+def _literal_range(over: ir.Expr) -> range | None:
+    if not isinstance(over, ir.Range):
+        return None
+    start, stop = _int(over.start), _int(over.stop)
+    step = 1 if over.step is None else _int(over.step)
+    if start is None or stop is None or not step:
+        return None
+    return range(start, stop + (1 if step > 0 else -1), step)
+
+
+def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
+    out: list[ir.Statement] = []
+    for s in statements:
+        match s:
+            case ir.ForStatement(index=index, over=over, body=body) if _literal_range(over) is not None:
+                for value in _literal_range(over):
+                    out.extend(_unroll(tuple(_substitute(b, index, value) for b in body)))
+            case ir.IfStatement(branches=branches, otherwise=otherwise):
+                out.append(ir.IfStatement(tuple(ir.StatementBranch(b.condition, _unroll(b.body)) for b in branches),
+                                          _unroll(otherwise)))
+            case _:
+                out.append(s)
+    return tuple(out)
+
+
+def _plain(body: tuple[ir.Equation, ...]) -> bool:
+    return all(isinstance(e, ir.Equal) for e in body)
+
+
+def _choose(conditions: list[ir.Expr], values: list[ir.Expr]) -> ir.Expr:
+    """``if c1 then v1 elseif c2 then v2 ... else vn`` (values has one more than conditions)."""
+    result = values[-1]
+    for condition, value in zip(reversed(conditions), reversed(values[:-1])):
+        result = ir.IfExpr(condition, value, result)
+    return result
+
+
+def _if_equation(eq: ir.IfEquation) -> tuple[ir.Equation, ...] | None:
+    """The if-equation as equations with if-expressions, or None to leave it to the front end."""
+    bodies = [b.body for b in eq.branches] + [eq.otherwise]
+    if not all(_plain(b) for b in bodies) or len({len(b) for b in bodies}) != 1 or not bodies[0]:
+        return None
+    conditions = [b.condition for b in eq.branches]
+    # pair the equations of the other branches with the first branch's by left-hand side where they match
+    first, rest = list(bodies[0]), [list(b) for b in bodies[1:]]
+    ordered = []
+    for body in rest:
+        pool, row = list(body), []
+        for e in first:
+            same = next((o for o in pool if o.lhs == e.lhs), None)
+            row.append(same)
+            if same is not None:
+                pool.remove(same)
+        row = [o if o is not None else pool.pop(0) for o in row]
+        ordered.append(row)
+    out = []
+    for k, e in enumerate(first):
+        column = [e] + [row[k] for row in ordered]
+        if all(c.lhs == e.lhs for c in column):
+            out.append(ir.Equal(e.lhs, _choose(conditions, [c.rhs for c in column]), e.span))
+        else:
+            residuals = [ir.Binary("-", c.lhs, c.rhs) for c in column]
+            out.append(ir.Equal(ir.IntLiteral(0), _choose(conditions, residuals), e.span))
+    return tuple(out)
+
+
+def _equations(equations: tuple[ir.Equation, ...]) -> tuple[ir.Equation, ...]:
+    out: list[ir.Equation] = []
+    for e in equations:
+        match e:
+            case ir.IfEquation():
+                nested = ir.IfEquation(tuple(ir.IfBranch(b.condition, _equations(b.body)) for b in e.branches),
+                                       _equations(e.otherwise))
+                out.extend(_if_equation(nested) or (nested,))
+            case ir.ForEquation():
+                out.append(dataclasses.replace(e, body=_equations(e.body)))
+            case _:
+                out.append(e)
+    return tuple(out)
+
+
+def _number(expr: ir.Expr) -> bool:
+    return isinstance(expr, ir.RealLiteral | ir.IntLiteral) or (
+        isinstance(expr, ir.Unary) and expr.op == "-" and isinstance(expr.operand, ir.RealLiteral | ir.IntLiteral))
+
+
+def _matrices(node: object) -> object:
+    """``[1, 2; 3, 4]`` of number literals → ``{{1, 2}, {3, 4}}`` (the front end has no Matrix).
+
+    Only literal entries: with a vector among them, ``[a, b]`` concatenates, which needs shapes.
+    """
+    def visit(n: object) -> object | None:
+        if isinstance(n, ir.Matrix) and all(_number(e) for row in n.rows for e in row):
+            return ir.Array(tuple(ir.Array(tuple(row)) for row in n.rows))
+        return None
+    return _map(node, visit)
+
+
+def _class(cls: ir.Class, if_equations: bool) -> ir.Class:
+    changes: dict[str, object] = {"classes": tuple(_class(c, if_equations) for c in cls.classes),
+                                  "algorithms": tuple(_unroll(section) for section in cls.algorithms),
+                                  "components": _matrices(cls.components),
+                                  "equations": _matrices(cls.equations)}
+    if cls.restriction != "function" and if_equations:
+        changes["equations"] = _equations(changes["equations"])
+        changes["initial_equations"] = _equations(cls.initial_equations)
+    return dataclasses.replace(cls, **changes)
+
+
+def restate(program: ir.Program, *, if_equations: bool) -> ir.Program:
+    """The program with literal-range function loops unrolled, and if-equations restated.
+
+    ``if_equations`` is False on the first attempt: the front end evaluates parameter
+    conditions itself (and may then drop a branch's variables from the structure); we
+    restate if-equations only when it refused a condition it could not evaluate.
+    """
+    return ir.Program(tuple(_class(c, if_equations) for c in program.classes))

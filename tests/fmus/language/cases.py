@@ -1,0 +1,160 @@
+"""The language suite: its models, their markers, and what each valid one must compute.
+
+A case is a model in ``chNN_*.mo`` (a package per chapter) or ``single/chNN_Name.mo`` (one
+model per file, for what would break a whole file: syntax the parser refuses). A marker
+comment on the line the compiler must name classifies a model:
+
+* ``// invalid: <words>``: not valid Modelica; refused at that line, the message containing <words>;
+* ``// unsupported: <words>``: valid Modelica we still refuse, at that line, with those words;
+* ``// invalid-accepted: <why>``: not valid Modelica, still accepted (a known gap, xfail strict).
+
+A model without a marker is valid and must appear in :data:`EXPECTED` with its analytic
+result. Models that are neither (helpers used by the cases) are listed in :data:`HELPERS`.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).parent
+_MARKER = re.compile(r"//\s*(invalid|unsupported|invalid-accepted):\s*(.*)$")
+_HEAD = re.compile(r"^(\s*)(?:encapsulated\s+)?(model|block)\s+(\w+)")
+
+
+@dataclass(frozen=True)
+class Case:
+    """One model of the suite."""
+
+    chapter: int
+    model: str       # qualified name
+    path: Path
+    first: int       # lines of the model, one-based
+    last: int
+    kind: str        # valid | invalid | unsupported | invalid-accepted
+    line: int = 0    # the marker's line
+    words: str = ""
+
+
+@dataclass(frozen=True)
+class Expect:
+    """What a valid model computes: output name -> f(t), checked at t = k/37 on [0, t_end]."""
+
+    outputs: dict
+    t_end: float = 1.0
+    start: dict = field(default_factory=dict)
+    tol: float = 1e-6
+
+
+def _models(path: Path, chapter: int, package: str | None) -> list[Case]:
+    lines = path.read_text().splitlines()
+    cases = []
+    for i, text in enumerate(lines, 1):
+        head = _HEAD.match(text)
+        if not head or len(head.group(1)) != (2 if package else 0):  # cases only, not their nested helpers
+            continue
+        name = head.group(3)
+        end = next(k for k in range(i, len(lines) + 1) if re.match(rf"^\s*end {name};", lines[k - 1]))
+        marks = [(k, _MARKER.search(lines[k - 1])) for k in range(i, end + 1)]
+        marks = [(k, m) for k, m in marks if m]
+        qualified = f"{package}.{name}" if package else name
+        if marks:
+            k, m = marks[0]
+            cases.append(Case(chapter, qualified, path, i, end, m.group(1), k, m.group(2).strip()))
+        else:
+            cases.append(Case(chapter, qualified, path, i, end, "valid"))
+    return cases
+
+
+def all_cases() -> list[Case]:
+    """Every case of the suite, chapter by chapter (helpers excluded)."""
+    cases = []
+    for path in sorted(HERE.glob("ch*.mo")):
+        package = re.search(r"^package (\w+)", path.read_text(), re.M).group(1)
+        cases += _models(path, int(path.name[2:4]), package)
+    for path in sorted((HERE / "single").glob("ch*.mo")):
+        cases += _models(path, int(path.name[2:4]), None)
+    return [c for c in cases if c.model not in HELPERS]
+
+
+HELPERS = {"Ch07.Filter", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
+           "Ch05.Nested.Gain"}
+
+exp = np.exp
+
+
+def _steps(t, *pieces):
+    """Piecewise constant: pieces = (value, until), ..., value."""
+    t = np.asarray(t, float)
+    out = np.full_like(t, pieces[-1], dtype=float)
+    for value, until in reversed(list(zip(pieces[:-1:2], pieces[1::2]))):
+        out = np.where(t < until, value, out)
+    return out
+
+
+def _clip(u, limit=1.0):
+    return np.clip(u, -limit, limit)
+
+
+_BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + int(2.7) + math.floor(-1.5)
+             + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
+             + math.log(1) + math.log10(100))
+
+EXPECTED: dict[str, Expect] = {
+    "Ch03.Builtins": Expect({"y": lambda t: _BUILTINS + 0 * t}),
+    "Ch03.Trig": Expect({"s": lambda t: np.sin(t) * np.cos(2 * t) + np.tan(0.1 * t),
+                         "c": lambda t: np.arcsin(0.5 * np.sin(t)) + np.arccos(0.5 * np.cos(t)) + np.arctan(t),
+                         "a": lambda t: np.arctan2(np.sin(2 * t), np.cos(2 * t)),
+                         "h": lambda t: np.sinh(t) - np.cosh(t) + np.tanh(t)}),
+    "Ch03.Decay": Expect({"x": lambda t: 1 / (1 + t)}),
+    "Ch03.IfExpression": Expect({"x": lambda t: np.where(t < 0.5, t, 1 - t),
+                                 "y": lambda t: np.where((t >= 0.25) & (t <= 0.75), 2.0, 3.0)}),
+    "Ch03.SmoothHomotopy": Expect({"y": lambda t: t ** 2 + 2 * t}),
+    "Ch04.IntegerBoolean": Expect({"x": lambda t: exp(-3 * t)}),
+    "Ch04.Enumeration": Expect({"x": lambda t: exp(-2 * t)}),
+    "Ch04.RecordParameter": Expect({"x": lambda t: exp(-3 * t)}),
+    "Ch04.ConstantsAndDependent": Expect({"y": lambda t: np.sin(np.pi * t)}),
+    "Ch04.Protected": Expect({"y": lambda t: 6 * exp(-t)}),
+    "Ch04.BlockIO": Expect({"y": lambda t: 2.0 + 0 * t}, start={"u": 0.5}),
+    "Ch05.QualifiedConstant": Expect({"y": lambda t: 9.81 * t + 2}),
+    "Ch05.ImportQualified": Expect({"y": lambda t: 2 * t}),
+    "Ch05.ImportRenaming": Expect({"y": lambda t: 9.81 + t}),
+    "Ch05.ImportWildcard": Expect({"y": lambda t: 19.62 + 0 * t}),
+    "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
+    "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),
+    "Ch05.ConditionalComponent": Expect({"y": lambda t: 2 * t}),
+    "Ch07.Extends": Expect({"x": lambda t: exp(-3 * t)}),
+    "Ch07.TwoBases": Expect({"x": lambda t: exp(-t), "y": lambda t: 2 + t}),
+    "Ch07.FinalModifier": Expect({"part.z": lambda t: 5 * t}),
+    "Ch07.Redeclare": Expect({"f.y": lambda t: 1 - exp(-t)}),
+    "Ch07.UseRedeclare": Expect({"f.y": lambda t: 1 - exp(-10 * t)}),
+    "Ch07.ReplaceableClass": Expect({"f.y": lambda t: 1 - exp(-t)}),
+    "Ch07.RedeclareClassOnComponent": Expect({"r.f.y": lambda t: 1 - exp(-10 * t)}),
+    "Ch08.ForOne": Expect({f"x[{i}]": (lambda i: lambda t: exp(-i * t))(i) for i in (1, 2, 3)}),
+    "Ch08.ForTwo": Expect({**{f"a[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j)
+                              for i in (1, 2) for j in (1, 2, 3)},
+                           **{f"b[{i},{j}]": (lambda i, j: lambda t: i - j + 0 * t)(i, j) for i in (1, 2) for j in (1, 2)}}),
+    "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
+    "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
+                           "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),
+    "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
+    "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
+    "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),
+    "Ch10.Slices": Expect({"x[1]": lambda t: exp(-t), "x[4]": lambda t: exp(-2 * t),
+                           "s": lambda t: 2 * exp(-t) + 2 * exp(-2 * t)}),
+    "Ch10.Reductions": Expect({"s": lambda t: 6 * exp(-t), "p": lambda t: 6 * exp(-t), "m": lambda t: 2 * exp(-t),
+                               "n": lambda t: exp(-t)}),
+    "Ch10.Constructors": Expect({"y": lambda t: 6 + 2 + 0.75 + t}),
+    "Ch10.MatrixVector": Expect({"x[1]": np.cos, "x[2]": lambda t: -np.sin(t)}),
+    "Ch10.MatrixParameter": Expect({"x[1]": lambda t: np.cos(2 * t), "x[2]": lambda t: -2 * np.sin(2 * t)}),
+    "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
+    "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
+    "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
+    "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
+    "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),
+    "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
+}

@@ -1,0 +1,100 @@
+// Specification chapter 5: scoping, name lookup and imports (and 13, packages).
+package Ch05
+  package Constants
+    constant Real g = 9.81;
+    package Deep
+      constant Real k = 2;
+    end Deep;
+  end Constants;
+
+  model QualifiedConstant "a constant read through its package path"
+    Real y;
+  equation
+    y = Constants.g * time + Constants.Deep.k;
+  end QualifiedConstant;
+
+  model ImportQualified "import A.B;"
+    import Ch05.Constants.Deep;
+    Real y;
+  equation
+    y = Deep.k * time;
+  end ImportQualified;
+
+  model ImportRenaming "import D = A.B;"
+    import C = Ch05.Constants;
+    Real y;
+  equation
+    y = C.g + time;
+  end ImportRenaming;
+
+  model ImportWildcard "import A.*;"
+    import Ch05.Constants.*;
+    Real y;
+  equation
+    y = g * 2;
+  end ImportWildcard;
+
+  model Nested "a nested class used by its short name"
+    model Gain
+      parameter Real k = 3;
+      input Real u;
+      output Real y;
+    equation
+      y = k * u;
+    end Gain;
+    Gain gain(k = 4);
+  equation
+    gain.u = time;
+  end Nested;
+
+  model InnerOuter "an outer component refers to the inner one"
+    model Environment
+      parameter Real T = 300;
+    end Environment;
+    model Probe
+      outer Environment env;
+      Real y;
+    equation
+      y = env.T * time;
+    end Probe;
+    inner Environment env(T = 250);
+    Probe probe;
+  end InnerOuter;
+
+  model ConditionalComponent "a component that exists only when its condition holds"
+    model Source
+      output Real y = 5;
+    end Source;
+    parameter Boolean use = false;
+    Source extra if use;
+    Real y;
+  equation
+    y = 2 * time;
+  end ConditionalComponent;
+
+  model UnknownClass "a component of a class nobody declared"
+    Nowhere.Thing thing; // invalid: Nowhere
+  end UnknownClass;
+
+  model UnknownVariable "a reference to a variable nobody declared"
+    Real x;
+  equation
+    x = y + time; // invalid: unknown name 'y'
+  end UnknownVariable;
+
+  model UnknownMember "a member a component does not have"
+    model Part
+      Real v = time;
+    end Part;
+    Part part;
+    Real y;
+  equation
+    y = part.w; // invalid: 'part.w'
+  end UnknownMember;
+
+  encapsulated model Sealed "an encapsulated class sees nothing outside" // invalid-accepted: the parser drops 'encapsulated'
+    Real y;
+  equation
+    y = Constants.g;
+  end Sealed;
+end Ch05;

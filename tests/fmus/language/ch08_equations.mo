@@ -1,0 +1,133 @@
+// Specification chapter 8: equations (for, if, when, initial equations, assert, reinit).
+package Ch08
+  model ForOne "for-equation, range from a parameter"
+    parameter Integer n = 3;
+    Real x[n](each start = 1, each fixed = true);
+  equation
+    for i in 1:n loop
+      der(x[i]) = -i * x[i];
+    end for;
+  end ForOne;
+
+  model ForTwo "nested for-equations and a two-iterator for"
+    Real a[2, 3];
+    Real b[2, 2];
+  equation
+    for i in 1:2 loop
+      for j in 1:3 loop
+        a[i, j] = i * 10 + j + time;
+      end for;
+    end for;
+    for i in 1:2 loop
+      for j in 1:2 loop
+        b[i, j] = i - j;
+      end for;
+    end for;
+  end ForTwo;
+
+  model IfParameter "if-equation with a parameter condition"
+    parameter Boolean fast = false;
+    Real x(start = 1, fixed = true);
+  equation
+    if fast then
+      der(x) = -2 * x;
+    else
+      der(x) = -x;
+    end if;
+  end IfParameter;
+
+  model IfTime "if-equation with a time-varying condition"
+    Real x(start = 0, fixed = true);
+    Real y;
+  equation
+    if time < 0.5 then
+      der(x) = 1;
+      y = 1;
+    elseif time < 0.8 then
+      der(x) = -1;
+      y = 2;
+    else
+      der(x) = 0;
+      y = 3;
+    end if;
+  end IfTime;
+
+  model InitialEquation "a steady state from an initial equation"
+    Real x;
+  equation
+    der(x) = 1 - x + 0 * time;
+  initial equation
+    der(x) = 0.5;
+  end InitialEquation;
+
+  model AssertOk "an assert that holds"
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -x;
+    assert(x > 0, "x stays positive"); // unsupported: not supported yet
+  end AssertOk;
+
+  model AssertFails "an error-level assert violated at t = ln 2"
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -x;
+    assert(x > 0.5, "x fell below one half"); // unsupported: not supported yet
+  end AssertFails;
+
+  model AssertWarning "a warning-level assert logs and goes on"
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -x;
+    assert(x > 0.5, "x below one half", AssertionLevel.warning); // unsupported: not supported yet
+  end AssertWarning;
+
+  model WhenCounter "when with pre(): count the crossings of x = 0.5"
+    Real x(start = 1, fixed = true);
+    discrete Integer n(start = 0, fixed = true);
+  equation
+    der(x) = -x;
+    when x < 0.5 then // unsupported: not supported yet
+      n = pre(n) + 1;
+    end when;
+  end WhenCounter;
+
+  model BouncingBall "when with reinit"
+    Real h(start = 1, fixed = true);
+    Real v(start = 0, fixed = true);
+  equation
+    der(h) = v;
+    der(v) = -9.81;
+    when h < 0 then // unsupported: not supported yet
+      reinit(v, -0.8 * pre(v));
+    end when;
+  end BouncingBall;
+
+  model Sampled "sample(): a zero-order hold of time"
+    discrete Real d(start = 0, fixed = true);
+  equation
+    when sample(0, 0.1) then // unsupported: not supported yet
+      d = time;
+    end when;
+  end Sampled;
+
+  model IfBranchCount "if-equation with a time-varying condition and unequal branches"
+    Real x;
+    Real y;
+  equation
+    x = time;
+    if time < 0.5 then // invalid: same number of plain equations
+      y = 1;
+      x = 2;
+    else
+      y = 2;
+    end if;
+  end IfBranchCount;
+
+  model ForUnknownRange "a for range that is not known when flattened"
+    Real x[3];
+  equation
+    for i in 1:integer(time) loop // invalid: must be known
+      x[i] = i;
+    end for;
+  end ForUnknownRange;
+end Ch08;

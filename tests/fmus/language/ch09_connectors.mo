@@ -1,0 +1,91 @@
+// Specification chapter 9: connectors and connections.
+package Ch09
+  connector Pin
+    Real v;
+    flow Real i;
+  end Pin;
+
+  model Resistor
+    parameter Real R = 1;
+    Pin p;
+    Pin n;
+  equation
+    p.v - n.v = R * p.i;
+    p.i + n.i = 0;
+  end Resistor;
+
+  model Capacitor
+    parameter Real C = 1;
+    Pin p;
+    Pin n;
+    Real v(start = 1, fixed = true);
+  equation
+    v = p.v - n.v;
+    C * der(v) = p.i;
+    p.i + n.i = 0;
+  end Capacitor;
+
+  model Ground
+    Pin p;
+  equation
+    p.v = 0;
+  end Ground;
+
+  model RC "connect(): potentials equal, flows sum to zero"
+    Resistor r(R = 2);
+    Capacitor c(C = 0.5);
+    Ground g;
+  equation
+    connect(c.p, r.p);
+    connect(r.n, c.n);
+    connect(c.n, g.p);
+  end RC;
+
+  connector RealInput = input Real;
+  connector RealOutput = output Real;
+
+  block Integrator
+    RealInput u;
+    RealOutput y(start = 0, fixed = true);
+  equation
+    der(y) = u;
+  end Integrator;
+
+  model Causal "causal connectors: output to input"
+    Integrator a;
+    Integrator b;
+  equation
+    a.u = 1;
+    connect(a.y, b.u);
+  end Causal;
+
+  model TwoSources "two outputs connected together" // invalid: connect
+    Integrator a;
+    Integrator b;
+  equation
+    a.u = 1;
+    b.u = 1;
+    connect(a.y, b.y);
+  end TwoSources;
+
+  model NotAConnector "connect() of a plain variable"
+    Real x; // invalid: not a connector
+    Real y;
+  equation
+    x = time;
+    connect(x, y);
+  end NotAConnector;
+
+  connector Flange
+    Real phi;
+    flow Real tau;
+  end Flange;
+
+  model Mismatch "a pin connected to a flange" // invalid: connect
+    Pin p;
+    Flange f;
+  equation
+    connect(p, f);
+    p.v = time;
+  end Mismatch;
+end Ch09;

@@ -1,0 +1,143 @@
+// Specification chapter 12: functions.
+package Ch12
+  function triple "for loop, default argument"
+    input Real a;
+    input Real b = 2;
+    output Real c;
+  algorithm
+    c := 0;
+    for i in 1:3 loop
+      c := c + a;
+    end for;
+    c := c * b;
+  end triple;
+
+  function polar "two outputs"
+    input Real x;
+    input Real y;
+    output Real r;
+    output Real phi;
+  algorithm
+    r := sqrt(x ^ 2 + y ^ 2);
+    phi := atan2(y, x);
+  end polar;
+
+  function clip "if statement"
+    input Real u;
+    input Real limit = 1;
+    output Real y;
+  algorithm
+    if u > limit then
+      y := limit;
+    elseif u < -limit then
+      y := -limit;
+    else
+      y := u;
+    end if;
+  end clip;
+
+  function nested "a function calling a function"
+    input Real u;
+    output Real y;
+  algorithm
+    y := clip(2 * u, limit = 0.5) + triple(u);
+  end nested;
+
+  function countUp "while loop"
+    input Real u;
+    output Real y;
+  protected
+    Real k;
+  algorithm
+    y := 0;
+    k := 0;
+    while k < 3 loop
+      k := k + 1;
+      y := y + k * u;
+    end while;
+  end countUp;
+
+  function early "return inside an if"
+    input Real u;
+    output Real y;
+  algorithm
+    y := u;
+    if u > 0 then
+      return;
+    end if;
+    y := -u;
+  end early;
+
+  model Defaults "default and named arguments, a for loop in a function"
+    Real y1;
+    Real y2;
+    Real y3;
+  equation
+    y1 = triple(time);
+    y2 = triple(b = 3, a = time);
+    y3 = triple(time, 1);
+  end Defaults;
+
+  model TwoOutputs "(r, phi) = polar(x, y)"
+    Real r;
+    Real phi;
+  equation
+    (r, phi) = polar(1 + time, 1);
+  end TwoOutputs;
+
+  model Branching "a function with if/elseif and a call to another function"
+    Real y;
+    Real z;
+  equation
+    y = clip(4 * time - 2);
+    z = nested(time);
+  end Branching;
+
+  model WhileLoop "a function with a while loop"
+    Real y;
+  equation
+    y = countUp(time); // unsupported: 'while' loop
+  end WhileLoop;
+
+  model EarlyReturn "return inside a function"
+    Real y;
+  equation
+    y = early(time - 0.5); // unsupported: 'return'
+  end EarlyReturn;
+
+  model TooManyArguments "three arguments for two inputs"
+    Real y;
+  equation
+    y = polar(1, 2, 3); // invalid: polar
+  end TooManyArguments;
+
+  model UnknownNamedArgument "a named argument the function does not have"
+    Real y;
+  equation
+    y = triple(a = 1, c = 2); // invalid: no input named 'c'
+  end UnknownNamedArgument;
+
+  function noOutput
+    input Real u;
+  algorithm
+  end noOutput;
+
+  model UseNoOutput "calling a function that declares no output"
+    Real y;
+  equation
+    y = noOutput(time); // invalid: declares no output
+  end UseNoOutput;
+
+  function recurse
+    input Real u;
+    output Real y;
+  algorithm
+    y := if u > 1 then recurse(u - 1) else u;
+  end recurse;
+
+  model Recursion "a recursive function"
+    Real y;
+  equation
+    y = recurse(time + 3); // unsupported: recursive
+  end Recursion;
+end Ch12;
