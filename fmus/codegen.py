@@ -59,12 +59,15 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("X_FREE", model.x_free),
         _int_array("PARAM_START", model.param_start_states),
         _int_array("JAC_ROWS", model.jac_rows),
+        f"static const char *const ASSERT_TEXT[] = {{{', '.join(_c_string(f'{a.file}:{a.line}: {a.message}') for a in model.asserts) or '0'}}};",
+        _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
         f"    {len(model.variables)}, START, NOMINAL_X, NAMES, Z_NAMES, SETTABLE,",
         f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
+        f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]
@@ -78,7 +81,7 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     """
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
-    for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac"):
+    for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac", "assert"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

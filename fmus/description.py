@@ -91,7 +91,9 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
         f'<fmiModelDescription fmiVersion="2.0" {_attrs([("modelName", model.name), ("guid", token), ("description", model.description)])}'
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
         ' variableNamingConvention="structured" numberOfEventIndicators="0">',
-        interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded="true" {caps}'),
+        # asserts are checked at completed integrator steps
+        interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded='
+                                   f'"{str(not model.asserts).lower()}" {caps}'),
         interface("CoSimulation", f'modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}'),
         *_header(model),
         "  <ModelVariables>",
@@ -128,7 +130,8 @@ def _fmi3(model: Model, token: str) -> str:
         f'<fmiModelDescription fmiVersion="3.0" {_attrs([("modelName", model.name), ("instantiationToken", token), ("description", model.description)])}'
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
         ' variableNamingConvention="structured">',
-        f'  <ModelExchange modelIdentifier={quoteattr(mid)} {caps}/>',
+        f'  <ModelExchange modelIdentifier={quoteattr(mid)} needsCompletedIntegratorStep='
+        f'"{str(bool(model.asserts)).lower()}" {caps}/>',
         f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
         *_header(model),
         "  <ModelVariables>",

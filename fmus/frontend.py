@@ -139,10 +139,6 @@ def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
     if flat.whens:
         file, line = sources.locate("when", model)
         raise ModelError("'when' clauses (events, reinit) are not supported yet", file, line)
-    if flat.asserts:
-        span = getattr(flat.asserts[0], "span", None)
-        file, line = (span.file, span.line) if span else sources.locate("assert", model)
-        raise ModelError("'assert' is not supported yet", file, line)
     for var in flat.variables:
         if var.variability == "discrete" or (var.base_type != "Real" and not var.is_constant):
             file, line = sources.locate(var.name, model)

@@ -40,7 +40,7 @@ from fmus.errors import ModelError
 from fmus.frontend import Frontend
 from fmus.symbolic import UnsupportedExpression, to_sx
 
-__all__ = ["Model", "Variable", "translate"]
+__all__ = ["Assertion", "Model", "Variable", "translate"]
 
 _LINEAR_SOLVE_MAX = 8  # larger linear loops go to Newton, which solves them in one step
 
@@ -64,6 +64,16 @@ class Variable:
     derivative_of: int | None = None
 
 
+@dataclass(frozen=True)
+class Assertion:
+    """One ``assert(condition, message, level)``: ``gm_assert`` returns its condition (1 holds)."""
+
+    message: str
+    level: str        # "error" or "warning"
+    file: str
+    line: int
+
+
 @dataclass
 class Model:
     """What code generation and packaging need."""
@@ -85,6 +95,8 @@ class Model:
     """vr of each output and derivative → vrs of the states and inputs it reads."""
     jac_rows: list[int] = field(default_factory=list)
     """vrs of the rows of ``gm_jac`` (derivatives, then outputs)."""
+    asserts: list[Assertion] = field(default_factory=list)
+    """The model's ``assert``s, in the order of ``gm_assert``'s outputs."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w"]
@@ -368,7 +380,9 @@ def translate(fe: Frontend) -> Model:
 
     args = [t, x, u, p, z]
     names = ["t", "x", "u", "p", "z"]
+    asserts, conditions = _asserts(fe, env)
     functions = {
+        "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
         "eval": ca.Function("gm_eval", args, [dx, w, dv], names, ["dx", "w", "dv"]),
         # derivatives alone: what the integrator's stages need, without the readable locals
@@ -395,7 +409,34 @@ def translate(fe: Frontend) -> Model:
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
-                 dependencies, jac_rows)
+                 dependencies, jac_rows, asserts)
+
+
+def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:
+    """The asserts as (message, level, where) and their conditions as one SX column.
+
+    The front end keeps no position on a flattened assert: its line is where its message is written.
+    """
+    out, conditions = [], []
+    for a in fe.flat.asserts:
+        message = a.message.value if isinstance(a.message, ir.StringLiteral) else unparse_expr(a.message)
+        level = "warning" if isinstance(a.level, ir.Ref) and a.level.parts[-1] == "warning" else "error"
+        if a.level is not None and not isinstance(a.level, ir.Ref):
+            file, line = fe.sources.locate("assert", fe.model)
+            raise ModelError(f"assert level {unparse_expr(a.level)!r}: only AssertionLevel.error or .warning", file, line)
+        file, line = _message_line(fe, message)
+        conditions.append(_sx(fe, a.condition, env, a))
+        out.append(Assertion(message, level, file, line))
+    return out, _column(conditions)
+
+
+def _message_line(fe: Frontend, message: str) -> tuple[str, int]:
+    quoted = '"' + message.replace('"', '\\"')
+    for file, text in fe.sources.texts.items():
+        for number, line in enumerate(text.splitlines(), 1):
+            if quoted in line:
+                return file, number
+    return fe.sources.locate("assert", fe.model)
 
 
 def _jacobian(variables: list[Variable], rows: list[int], args, names, dx, w, x, u, z, r) -> ca.Function:

@@ -196,7 +196,7 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean noSetFMUStat
     GUARD("fmi2CompletedIntegratorStep", ST_CONT)
     *enterEventMode = fmi2False;
     *terminate = fmi2False;
-    return fmi2OK;
+    return (fmi2Status)rt_completed_step(RT(c));
 }
 
 fmi2Status fmi2SetTime(fmi2Component c, fmi2Real time) {

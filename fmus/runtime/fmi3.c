@@ -296,7 +296,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean noSetPrior, f
     GUARD("fmi3CompletedIntegratorStep", ST_CONT)
     *enterEventMode = fmi3False;
     *terminate = fmi3False;
-    return fmi3OK;
+    return (fmi3Status)rt_completed_step(RT(c));
 }
 
 fmi3Status fmi3SetTime(fmi3Instance c, fmi3Float64 t) {

@@ -35,6 +35,8 @@ struct Instance {
     double *k[7], *xs, *xe, *x0, *err; /* x0: Newton's state copy; err: embedded error estimate */
     double *jac, *W;      /* Rosenbrock: full Jacobian of gm_jac, iteration matrix */
     int *pivx, stiff;     /* stiff: Co-Simulation switched to the Rosenbrock method */
+    double *ok;           /* assert conditions */
+    char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
 };
 
 /* Segment offsets in v. */
@@ -109,6 +111,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     max_work(gm_bind_work, &sa, &sr, &si, &sw);
     max_work(gm_start_work, &sa, &sr, &si, &sw);
     max_work(gm_jac_work, &sa, &sr, &si, &sw);
+    max_work(gm_assert_work, &sa, &sr, &si, &sw);
     c->arg = zalloc(sa, sizeof *c->arg);
     c->res = zalloc(sr, sizeof *c->res);
     c->iw = zalloc(si, sizeof *c->iw);
@@ -131,6 +134,8 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->jac = zalloc((size_t)MODEL.njac * (MODEL.nx + MODEL.nu), sizeof(double));
     c->W = zalloc((size_t)MODEL.nx * MODEL.nx, sizeof(double));
     c->pivx = zalloc(MODEL.nx, sizeof(int));
+    c->ok = zalloc(MODEL.nassert, sizeof(double));
+    c->warned = zalloc(MODEL.nassert, 1);
     rt_reset(c);
     return c;
 }
@@ -143,6 +148,7 @@ void rt_free(Instance *c) {
     free(c->piv);
     for (i = 0; i < 7; i++) free(c->k[i]);
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
+    free(c->ok); free(c->warned);
     free(c);
 }
 
@@ -150,6 +156,7 @@ int rt_reset(Instance *c) {
     int i;
     for (i = 0; i < MODEL.nvars; i++) c->v[i] = MODEL.start[i];
     memset(c->user_set, 0, MODEL.nvars);
+    memset(c->warned, 0, MODEL.nassert ? MODEL.nassert : 1);
     memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
     c->time = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
@@ -292,6 +299,32 @@ static int update(Instance *c) {
     return status;
 }
 
+/* Asserts at (t, x) with the loops already solved there (c->z): a violated error-level assert
+ * is an error naming its file:line; a warning-level one is logged once per violation. */
+static int check_asserts(Instance *c, double t, const double *x) {
+    int i;
+    if (MODEL.nassert == 0) return RT_OK;
+    c->arg[0] = &t;
+    c->arg[1] = x;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->res[0] = c->ok;
+    if (gm_assert(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "assert evaluation failed");
+    for (i = 0; i < MODEL.nassert; i++) {
+        if (c->ok[i] != 0) { c->warned[i] = 0; continue; }
+        if (!MODEL.assert_warning[i]) return fail(c, RT_ERROR, "assert failed at t=%.10g: %s", t, MODEL.assert_text[i]);
+        if (!c->warned[i]) rt_log(c, RT_WARNING, "logStatusWarning", "assert (warning) at t=%.10g: %s", t, MODEL.assert_text[i]);
+        c->warned[i] = 1;
+    }
+    return RT_OK;
+}
+
+int rt_completed_step(Instance *c) {
+    int status = update(c);
+    return status == RT_OK ? check_asserts(c, c->time, c->v + OFF_X) : status;
+}
+
 /* ---- initialization ------------------------------------------------------------------ */
 
 static int initialize(Instance *c) {
@@ -329,7 +362,7 @@ static int initialize(Instance *c) {
         memcpy(c->z, c->y + nf, sizeof(double) * MODEL.nz);
     }
     c->dirty = 1;
-    return update(c);
+    return rt_completed_step(c);
 }
 
 int rt_enter_init(Instance *c) {
@@ -504,6 +537,8 @@ static int dopri(Instance *c, double *t_io, double t_end) {
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(c->k[0], c->k[6], sizeof(double) * n);
+            status = check_asserts(c, t, c->xs);  /* the loops were last solved at this point (FSAL) */
+            if (status != RT_OK) { *t_io = t; return status; }
             factor = fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5)));
             err_prev = fmax(err, 1e-4);
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
@@ -575,6 +610,8 @@ static int rosenbrock(Instance *c, double *t_io, double t_end) {
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(F0, F2, sizeof(double) * n);
+            status = check_asserts(c, t, c->xs);
+            if (status != RT_OK) { *t_io = t; return status; }
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
             h *= factor;
         } else {
@@ -595,7 +632,7 @@ int rt_do_step(Instance *c, double t, double H) {
         rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
     if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
     c->time = t;
-    if (MODEL.nx == 0 || H == 0) { c->time = t_end; c->dirty = 1; return update(c); }
+    if (MODEL.nx == 0 || H == 0) { c->time = t_end; c->dirty = 1; return rt_completed_step(c); }
     memcpy(c->xs, c->v + OFF_X, sizeof(double) * MODEL.nx);
     status = evaluate(c, t, c->xs, c->k[0], 0);
     if (status != RT_OK) return status;

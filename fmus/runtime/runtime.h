@@ -44,6 +44,8 @@ typedef struct {
     const int *x_free; int nfree;
     const int *param_start; int nparam_start;
     const int *jac_rows; int njac;   /* vrs of gm_jac's rows: derivatives, outputs */
+    const char *const *assert_text;  /* "file:line: message" of each assert */
+    const int *assert_warning; int nassert;  /* 1: AssertionLevel.warning, 0: error */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 
@@ -80,6 +82,9 @@ int rt_get_nominals(Instance *c, double *x, size_t n);
 /* d unknowns / d knowns along seed (unknowns: derivatives, outputs; knowns: states, inputs) */
 int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const unsigned int *knowns, size_t nk,
                    const double *seed, double *sensitivity);
+
+/* Asserts at an accepted point (ME: completed integrator step, event mode). */
+int rt_completed_step(Instance *c);
 
 /* Co-Simulation */
 int rt_do_step(Instance *c, double t, double h);

@@ -141,6 +141,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
     "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
                            "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),
+    "Ch08.AssertOk": Expect({"x": lambda t: exp(-t)}),
+    "Ch08.AssertFails": Expect({"x": lambda t: exp(-t)}, t_end=0.6),  # fails after ln 2: test_asserts.py
+    "Ch08.AssertWarning": Expect({"x": lambda t: exp(-t)}),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),

@@ -64,21 +64,21 @@ package Ch08
     Real x(start = 1, fixed = true);
   equation
     der(x) = -x;
-    assert(x > 0, "x stays positive"); // unsupported: not supported yet
+    assert(x > 0, "x stays positive");
   end AssertOk;
 
   model AssertFails "an error-level assert violated at t = ln 2"
     Real x(start = 1, fixed = true);
   equation
     der(x) = -x;
-    assert(x > 0.5, "x fell below one half"); // unsupported: not supported yet
+    assert(x > 0.5, "x fell below one half");
   end AssertFails;
 
   model AssertWarning "a warning-level assert logs and goes on"
     Real x(start = 1, fixed = true);
   equation
     der(x) = -x;
-    assert(x > 0.5, "x below one half", AssertionLevel.warning); // unsupported: not supported yet
+    assert(x > 0.5, "x below one half", AssertionLevel.warning);
   end AssertWarning;
 
   model WhenCounter "when with pre(): count the crossings of x = 0.5"
