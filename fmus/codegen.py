@@ -68,6 +68,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
+        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]
@@ -81,7 +82,8 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     """
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
-    for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac", "assert"):
+    for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac", "assert", "d_start", "event", "ind",
+                "sample"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

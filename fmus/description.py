@@ -41,6 +41,14 @@ def _has_start(v: Variable) -> bool:
     return v.causality in ("parameter", "input") or v.initial in ("exact", "approx")
 
 
+def _typed_start(v: Variable) -> str:
+    """start="..." of an Integer or Boolean variable (FMI writes Booleans as true/false)."""
+    if v.start is None:
+        return ""
+    value = str(bool(v.start)).lower() if v.type == "Boolean" else str(int(v.start))
+    return f" start={quoteattr(value)}"
+
+
 def _initial(v: Variable) -> str | None:
     return None if v.causality == "input" or (v.causality == "parameter") else v.initial
 
@@ -90,7 +98,7 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<fmiModelDescription fmiVersion="2.0" {_attrs([("modelName", model.name), ("guid", token), ("description", model.description)])}'
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
-        ' variableNamingConvention="structured" numberOfEventIndicators="0">',
+        f' variableNamingConvention="structured" numberOfEventIndicators="{model.sizes["g"]}">',
         # asserts are checked at completed integrator steps
         interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded='
                                    f'"{str(not model.asserts).lower()}" {caps}'),
@@ -103,7 +111,10 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
                         ("causality", v.causality), ("variability", v.variability), ("initial", _initial(v))])
         real = _attrs(_real_attrs(v, with_start=_has_start(v), vr_of_index=True))
         lines.append(f"    <ScalarVariable {attrs}>")
-        lines.append(f"      <Real {real}/>" if real else "      <Real/>")
+        if v.type != "Real":
+            lines.append(f"      <{v.type}{_typed_start(v)}/>")
+        else:
+            lines.append(f"      <Real {real}/>" if real else "      <Real/>")
         lines.append("    </ScalarVariable>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
@@ -141,7 +152,11 @@ def _fmi3(model: Model, token: str) -> str:
         attrs = _attrs([("name", v.name), ("valueReference", v.vr), ("description", v.description),
                         ("causality", v.causality), ("variability", v.variability), ("initial", _initial(v))])
         real = _attrs(_real_attrs(v, with_start=_has_start(v), vr_of_index=False))
-        lines.append(f"    <Float64 {attrs} {real}/>" if real else f"    <Float64 {attrs}/>")
+        if v.type != "Real":
+            tag = "Int32" if v.type == "Integer" else "Boolean"
+            lines.append(f"    <{tag} {attrs}{_typed_start(v)}/>")
+        else:
+            lines.append(f"    <Float64 {attrs} {real}/>" if real else f"    <Float64 {attrs}/>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     def deps(v: Variable) -> str:

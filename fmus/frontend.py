@@ -4,8 +4,11 @@
   expressions of unknowns (``if v > 0 then a else b``, ``sign(v)``) into constants. Wrapping
   the *whole* expression in ``noEvent(...)`` keeps it intact (measured: wrapping only the
   condition does not), so :func:`guard_discontinuities` does that before causalization. We
-  generate no events, so ``noEvent`` semantics is what the FMU computes anyway. The
+  evaluate relations as written between events (:mod:`fmus.events`), so ``noEvent``
+  semantics is what the FMU computes there anyway. The
   self-check (:mod:`fmus.selfcheck`) still verifies the result against the flat equations.
+* The discrete part (``when``, discrete variables) is split off before causalization
+  (:mod:`fmus.events`).
 * Constructs we cannot translate are refused here, with file and line.
 """
 
@@ -22,6 +25,7 @@ from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.errors import ModelError
+from fmus.events import Discrete, split
 from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
@@ -53,6 +57,7 @@ class Frontend:
     experiment: Experiment
     description: str
     sources: Sources
+    discrete: Discrete
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -136,14 +141,7 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
 
 
 def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
-    if flat.whens:
-        file, line = sources.locate("when", model)
-        raise ModelError("'when' clauses (events, reinit) are not supported yet", file, line)
     for var in flat.variables:
-        if var.variability == "discrete" or (var.base_type != "Real" and not var.is_constant):
-            file, line = sources.locate(var.name, model)
-            kind = "discrete" if var.variability == "discrete" else f"{var.base_type} (non-parameter)"
-            raise ModelError(f"{kind} variable {var.name!r} is not supported yet (no events)", file, line)
         if var.base_type == "String":
             file, line = sources.locate(var.name, model)
             raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
@@ -212,6 +210,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
                          f"own class, directly or through another class)", file, line) from None
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
+    flat, discrete = split(flat, sources, model)
     if guard:
         equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
                           for e in flat.equations)
@@ -226,4 +225,4 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     except CausalizationError as exc:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
-    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete)

@@ -31,7 +31,7 @@ def _array(n: int) -> ctypes.Array:
     return (ctypes.c_double * max(n, 1))()
 
 
-def _random_point(model: Model, rng: np.random.Generator) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+def _random_point(model: Model, rng: np.random.Generator) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     s = model.sizes
     p = np.array([v.start if v.start is not None else 0.0 for v in model.variables[: s["p"]]], float)
     free = np.array([v.causality == "parameter" for v in model.variables[: s["p"]]])
@@ -44,7 +44,11 @@ def _random_point(model: Model, rng: np.random.Generator) -> tuple[float, np.nda
     u = rng.standard_normal(s["u"])
     exp = model.experiment
     t = float(rng.uniform(exp.start_time, exp.stop_time))
-    return t, p, x, u
+    # discrete variables: Reals about their starts, Integers and Booleans among their possible values
+    discrete = [v for v in model.variables if v.segment == "d"]
+    d = np.array([rng.integers(0, 2) if v.type == "Boolean" else rng.integers(-3, 4) if v.type == "Integer"
+                  else (v.start or 0.0) + rng.standard_normal() for v in discrete], float)
+    return t, p, x, u, d
 
 
 def self_check(model: Model, library: Path, seed: int = 20261213) -> int:
@@ -77,16 +81,16 @@ def self_check(model: Model, library: Path, seed: int = 20261213) -> int:
     rng = np.random.default_rng(seed)
     verified, failures = 0, []
     for _ in range(_POINTS):
-        t, p, x, u = _random_point(model, rng)
-        cp, cx, cu = _array(s["p"]), _array(s["x"]), _array(s["u"])
-        cp[: s["p"]], cx[: s["x"]], cu[: s["u"]] = list(p), list(x), list(u)
+        t, p, x, u, d = _random_point(model, rng)
+        cp, cx, cu, cd = _array(s["p"]), _array(s["x"]), _array(s["u"]), _array(s["d"])
+        cp[: s["p"]], cx[: s["x"]], cu[: s["u"]], cd[: s["d"]] = list(p), list(x), list(u), list(d)
         dx, w, dv = _array(s["x"]), _array(s["w"]), _array(s["dv"])
-        status = lib.fmus_evaluate(ctypes.c_double(t), cp, cx, cu, dx, w, dv)
+        status = lib.fmus_evaluate(ctypes.c_double(t), cp, cx, cu, cd, dx, w, dv)
         if status != 0:
             failures.append(lib.fmus_message().decode(errors="replace"))
             continue
         values = [np.array(a[:n], float) for a, n in ((cp, s["p"]), (cx, s["x"]), (dx, s["x"]), (cu, s["u"]),
-                                                       (w, s["w"]), (dv, s["dv"]))]
+                                                       (w, s["w"]), (dv, s["dv"]), (cd, s["d"]))]
         if not all(np.all(np.isfinite(v)) for v in values):
             failures.append("non-finite values")
             continue

@@ -9,10 +9,11 @@ variable's value reference is its index in ``v``:
 ``dx`` their derivatives, ``der(x)``
 ``u``  inputs
 ``w``  everything else a user may plot: outputs, locals, aliases
+``d``  discrete variables (Real, Integer, Boolean): constant between events
 =====  =====================================================================
 
-The CasADi functions, all with inputs ``(t, x, u, p, z)`` where ``z`` are the unknowns of
-the nonlinear algebraic loops (solved by Newton in the C runtime):
+The CasADi functions, all with inputs ``(t, x, u, p, z, d)`` where ``z`` are the unknowns
+of the nonlinear algebraic loops (solved by Newton in the C runtime):
 
 * ``resid  → (r, dr/dz)``: loop residuals and their Jacobian;
 * ``eval   → (dx, w, dv)``: derivatives, every other variable, and the derivatives of
@@ -23,7 +24,8 @@ the nonlinear algebraic loops (solved by Newton in the C runtime):
 * ``bind(p) → p`` computes dependent parameters; ``start(p) → (x0, z0)`` state starts
   and loop guesses, from parameters.
 
-Linear loops are solved symbolically (exact); nonlinear ones are left to Newton.
+Linear loops are solved symbolically (exact); nonlinear ones are left to Newton. The
+event functions ``gm_event``, ``gm_ind``, ``gm_sample`` are in :mod:`fmus.eventcode`.
 """
 
 from __future__ import annotations
@@ -37,6 +39,7 @@ from modelica.ir.flat import FlatVariable
 from modelica.lang import unparse_equation, unparse_expr
 
 from fmus.errors import ModelError
+from fmus.eventcode import event_functions
 from fmus.frontend import Frontend
 from fmus.symbolic import UnsupportedExpression, to_sx
 
@@ -62,6 +65,8 @@ class Variable:
     maximum: float | None = None
     nominal: float | None = None
     derivative_of: int | None = None
+    type: str = "Real"
+    """Real, Integer or Boolean (the last two only for discrete variables)."""
 
 
 @dataclass(frozen=True)
@@ -99,7 +104,7 @@ class Model:
     """The model's ``assert``s, in the order of ``gm_assert``'s outputs."""
 
     def offset(self, segment: str) -> int:
-        order = ["p", "x", "dx", "u", "w"]
+        order = ["p", "x", "dx", "u", "w", "d"]
         return sum(self.sizes[s] for s in order[: order.index(segment)])
 
 
@@ -294,8 +299,8 @@ def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX) -> tup
 
 
 def _variable_table(fe: Frontend, params, independent, states, inputs, local_vars, p_default, x_default,
-                    x_free) -> list[Variable]:
-    """The FMU's variables in value-reference order: p | x | dx | u | w."""
+                    x_free, discrete, d_default) -> list[Variable]:
+    """The FMU's variables in value-reference order: p | x | dx | u | w | d."""
     by_name = {v.name: v for v in fe.flat.variables}
     variables: list[Variable] = []
 
@@ -326,6 +331,9 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
         add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
     for v in local_vars:
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
+    for v, start in zip(discrete, d_default):
+        add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
+        variables[-1].type = v.base_type
     return variables
 
 
@@ -341,7 +349,9 @@ def translate(fe: Frontend) -> Model:
     flat, system = fe.flat, fe.system
     params = [v for v in flat.variables if v.is_constant]
     states = list(system.states)
-    inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant]
+    discrete = list(fe.discrete.variables)
+    d_names = {v.name for v in discrete}
+    inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant and v.name not in d_names]
     if any(v.fixed is False for v in params):
         v = next(v for v in params if v.fixed is False)
         file, line = fe.sources.locate(v.name, fe.model)
@@ -351,7 +361,9 @@ def translate(fe: Frontend) -> Model:
     p, p_bound, independent = _parameters(fe, params)
     x = ca.SX.sym("x", len(states))
     u = ca.SX.sym("u", len(inputs))
+    d = ca.SX.sym("d", len(discrete))
     env = _Env(system.aliases)
+    env.values.update({v.name: d[i] for i, v in enumerate(discrete)})
     env.values["time"] = t
     env.values.update({v.name: p[i] for i, v in enumerate(params)})
     env.values.update({s: x[i] for i, s in enumerate(states)})
@@ -378,9 +390,15 @@ def translate(fe: Frontend) -> Model:
     y = ca.vertcat(*[x[i] for i in x_free], z)
     R = ca.vertcat(*ie, r) if ie else r
 
-    args = [t, x, u, p, z]
-    names = ["t", "x", "u", "p", "z"]
+    args = [t, x, u, p, z, d]
+    names = ["t", "x", "u", "p", "z", "d"]
     asserts, conditions = _asserts(fe, env)
+    try:
+        events, n_conditions = event_functions(fe.discrete, env, args, names, states,
+                                               lambda e, scope, origin: _sx(fe, e, scope, origin), p,
+                                               [v.name for v in params])
+    except ValueError as exc:
+        raise ModelError(str(exc), *fe.sources.locate("reinit", fe.model)) from None
     functions = {
         "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
@@ -390,6 +408,8 @@ def translate(fe: Frontend) -> Model:
         "init": ca.Function("gm_init", args, [R, ca.densify(ca.jacobian(R, y))], names, ["R", "J"]),
         "bind": ca.Function("gm_bind", [p], [p_bound], ["p"], ["pb"]),
         "start": ca.Function("gm_start", [p], [x0, z0], ["p"], ["x0", "z0"]),
+        "d_start": ca.Function("gm_dstart", [p], [_starts(fe, params, [v.name for v in discrete], p)], ["p"], ["d0"]),
+        **events,
     }
     for fn in functions.values():
         if fn.has_free():
@@ -399,14 +419,17 @@ def translate(fe: Frontend) -> Model:
     p_default = [(_literal(v.binding) if v.binding is not None else (_literal(v.start) or 0.0)) for v in params]
     p_default = _number(functions["bind"], [0.0 if d is None else d for d in p_default])
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
-    variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default, x_free)
+    d_default = _number(functions["d_start"], p_default)
+    variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default,
+                                x_free, discrete, d_default)
 
-    check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names)
+    check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete)
     dependencies = _dependencies(variables, dx, w, x, u, z, r)
     jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars),
-             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel()}
+             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel(),
+             "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts)
@@ -535,22 +558,24 @@ def _der_targets(eq: ir.Equal) -> Iterator[str]:
     yield from walk(eq.rhs)
 
 
-def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names) -> tuple[ca.Function, list[str]]:
+def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,
+                discrete) -> tuple[ca.Function, list[str]]:
     """The flat (pre-causalization) equations as a function of *values*.
 
     Independent of the causalized graph: every flat variable is its own symbol, so the
     self-check feeds it numbers computed by the generated C code.
-    Returns ``check(t, p, x, dx, u, w, dv) → (lhs, rhs)`` and one label per equation.
+    Returns ``check(t, p, x, dx, u, w, dv, d) → (lhs, rhs)`` and one label per equation.
     """
     t = ca.SX.sym("t")
     groups = {k: ca.SX.sym(k, n) for k, n in
               (("p", len(params)), ("x", len(states)), ("dx", len(states)), ("u", len(inputs)),
-               ("w", len(local_vars)), ("dv", len(der_names)))}
+               ("w", len(local_vars)), ("dv", len(der_names)), ("d", len(discrete)))}
     env: dict[str, ca.SX] = {"time": t}
     env.update({v.name: groups["p"][i] for i, v in enumerate(params)})
     env.update({s: groups["x"][i] for i, s in enumerate(states)})
     env.update({v.name: groups["u"][i] for i, v in enumerate(inputs)})
     env.update({v.name: groups["w"][i] for i, v in enumerate(local_vars)})
+    env.update({v.name: groups["d"][i] for i, v in enumerate(discrete)})
     ders = {s: groups["dx"][i] for i, s in enumerate(states)}
     ders.update({n: groups["dv"][i] for i, n in enumerate(der_names)})
     lhs, rhs, labels = [], [], []
@@ -561,7 +586,7 @@ def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names) -> 
         span = getattr(eq, "span", None)
         where = f"{span.file}:{span.line}" if span else "(connect)"
         labels.append(f"{where}: {" ".join(unparse_equation(eq)).strip()}")
-    order = ["p", "x", "dx", "u", "w", "dv"]
+    order = ["p", "x", "dx", "u", "w", "dv", "d"]
     fn = ca.Function("check", [t] + [groups[k] for k in order], [ca.vertcat(*lhs), ca.vertcat(*rhs)],
                      ["t"] + order, ["lhs", "rhs"])
     return fn, labels

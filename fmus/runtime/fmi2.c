@@ -105,17 +105,33 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     return (fmi2Status)rt_set(RT(c), vr, n, value);
 }
 
-/* The models have Real variables only. */
+/* Integer and Boolean variables are discrete, computed by the model: readable, not settable. */
+#define GET_AS(fn, T, convert)                                                                 \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value[]) {     \
+        double buf[64];                                                                        \
+        size_t i, k;                                                                           \
+        int status = fmi2OK;                                                                   \
+        GUARD(#fn, ST_ANY & ~ST_ERROR)                                                         \
+        for (k = 0; k < n && status == fmi2OK; k += 64) {                                      \
+            size_t m = n - k < 64 ? n - k : 64;                                                \
+            status = rt_get(RT(c), vr + k, m, buf);                                            \
+            for (i = 0; i < m; i++) value[k + i] = convert(buf[i]);                            \
+        }                                                                                      \
+        return (fmi2Status)status;                                                             \
+    }
+#define AS_INT(x) ((fmi2Integer)(x))
+#define AS_BOOL(x) ((x) != 0 ? fmi2True : fmi2False)
+GET_AS(fmi2GetInteger, fmi2Integer, AS_INT)
+GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
+
 #define NO_VARIABLES(fn, T)                                                                     \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value) {        \
         (void)vr; (void)value;                                                                  \
         if (!c) return fmi2Error;                                                               \
         if (n == 0) return fmi2OK;                                                              \
-        rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": the model has no such variables");   \
+        rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": no such variables can be set or read");  \
         return fmi2Error;                                                                       \
     }
-NO_VARIABLES(fmi2GetInteger, fmi2Integer *)
-NO_VARIABLES(fmi2GetBoolean, fmi2Boolean *)
 NO_VARIABLES(fmi2GetString, fmi2String *)
 NO_VARIABLES(fmi2SetInteger, const fmi2Integer *)
 NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean *)
@@ -173,15 +189,19 @@ fmi2Status fmi2EnterEventMode(fmi2Component c) {
     return fmi2OK;
 }
 
+/* The whole event iteration runs here, so one call always converges the discrete states. */
 fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
+    int changed, defined, status;
+    double next;
     GUARD("fmi2NewDiscreteStates", ST_EVENT)
+    status = rt_event_update(RT(c), &changed, &defined, &next);
     info->newDiscreteStatesNeeded = fmi2False;
     info->terminateSimulation = fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
-    info->valuesOfContinuousStatesChanged = fmi2False;
-    info->nextEventTimeDefined = fmi2False;
-    info->nextEventTime = 0;
-    return fmi2OK;
+    info->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
+    info->nextEventTimeDefined = defined ? fmi2True : fmi2False;
+    info->nextEventTime = next;
+    return (fmi2Status)status;
 }
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
@@ -215,9 +235,8 @@ fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[], size_t nx) {
 }
 
 fmi2Status fmi2GetEventIndicators(fmi2Component c, fmi2Real ind[], size_t ni) {
-    (void)ind;
     GUARD("fmi2GetEventIndicators", ST_INIT | ST_EVENT | ST_CONT | ST_TERMINATED)
-    return ni == 0 ? fmi2OK : fmi2Error;
+    return (fmi2Status)rt_event_indicators(RT(c), ind, ni);
 }
 
 fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t nx) {

@@ -141,11 +141,30 @@ NO_TYPE(Int8, fmi3Int8)
 NO_TYPE(UInt8, fmi3UInt8)
 NO_TYPE(Int16, fmi3Int16)
 NO_TYPE(UInt16, fmi3UInt16)
-NO_TYPE(Int32, fmi3Int32)
+/* Integer and Boolean variables are discrete, computed by the model: readable, not settable. */
+#define GET_AS(T, CT, convert)                                                                                 \
+    fmi3Status fmi3Get##T(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CT values[], size_t n) { \
+        double buf[64];                                                                                        \
+        size_t i, k;                                                                                           \
+        int status = fmi3OK;                                                                                   \
+        GUARD("fmi3Get" #T, ST_ANY & ~ST_ERROR)                                                                \
+        if (n != nvr) { REFUSE("fmi3Get" #T, "nValues must equal nValueReferences (scalar variables only)") } \
+        for (k = 0; k < nvr && status == fmi3OK; k += 64) {                                                    \
+            size_t m = nvr - k < 64 ? nvr - k : 64;                                                            \
+            status = rt_get(RT(c), vr + k, m, buf);                                                            \
+            for (i = 0; i < m; i++) values[k + i] = convert(buf[i]);                                           \
+        }                                                                                                      \
+        return (fmi3Status)status;                                                                             \
+    }
+#define AS_INT(x) ((fmi3Int32)(x))
+#define AS_BOOL(x) ((x) != 0 ? fmi3True : fmi3False)
+GET_AS(Int32, fmi3Int32, AS_INT)
+GET_AS(Boolean, fmi3Boolean, AS_BOOL)
+NO_SET(Int32, fmi3Int32)
+NO_SET(Boolean, fmi3Boolean)
 NO_TYPE(UInt32, fmi3UInt32)
 NO_TYPE(Int64, fmi3Int64)
 NO_TYPE(UInt64, fmi3UInt64)
-NO_TYPE(Boolean, fmi3Boolean)
 NO_TYPE(String, fmi3String)
 
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[], fmi3Binary values[], size_t n) {
@@ -271,16 +290,20 @@ fmi3Status fmi3EvaluateDiscreteStates(fmi3Instance c) {
     return fmi3OK;
 }
 
+/* The whole event iteration runs here, so one call always converges the discrete states. */
 fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi3Boolean *terminate, fmi3Boolean *nominalsChanged,
                                     fmi3Boolean *valuesChanged, fmi3Boolean *nextDefined, fmi3Float64 *next) {
+    int changed = 0, defined = 0, status = fmi3OK;
+    double t_next = 0;
     GUARD("fmi3UpdateDiscreteStates", ST_EVENT | ST_STEP)
+    if (rt_state(RT(c)) == ST_EVENT) status = rt_event_update(RT(c), &changed, &defined, &t_next);
     *needUpdate = fmi3False;
     *terminate = fmi3False;
     *nominalsChanged = fmi3False;
-    *valuesChanged = fmi3False;
-    *nextDefined = fmi3False;
-    *next = 0;
-    return fmi3OK;
+    *valuesChanged = changed ? fmi3True : fmi3False;
+    *nextDefined = defined ? fmi3True : fmi3False;
+    *next = t_next;
+    return (fmi3Status)status;
 }
 
 /* ---- Model Exchange ---- */
@@ -315,9 +338,8 @@ fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c, fmi3Float64 dx[], s
 }
 
 fmi3Status fmi3GetEventIndicators(fmi3Instance c, fmi3Float64 ind[], size_t n) {
-    (void)ind;
     GUARD("fmi3GetEventIndicators", ST_INIT | ST_EVENT | ST_CONT | ST_TERMINATED)
-    return n == 0 ? fmi3OK : fmi3Error;
+    return (fmi3Status)rt_event_indicators(RT(c), ind, n);
 }
 
 fmi3Status fmi3GetContinuousStates(fmi3Instance c, fmi3Float64 x[], size_t n) {
@@ -332,7 +354,7 @@ fmi3Status fmi3GetNominalsOfContinuousStates(fmi3Instance c, fmi3Float64 x[], si
 
 fmi3Status fmi3GetNumberOfEventIndicators(fmi3Instance c, size_t *n) {
     if (!c) return fmi3Error;
-    *n = 0;
+    *n = (size_t)MODEL.ng;
     return fmi3OK;
 }
 

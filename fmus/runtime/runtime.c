@@ -36,6 +36,11 @@ struct Instance {
     double *jac, *W;      /* Rosenbrock: full Jacobian of gm_jac, iteration matrix */
     int *pivx, stiff;     /* stiff: Co-Simulation switched to the Rosenbrock method */
     double *ok;           /* assert conditions */
+    /* events */
+    double *cpre, *cnew, *dnew, *xnew, *flags;  /* when conditions (previous iteration), gm_event results */
+    double *ga, *gb, *gt, *xa, *k0a, *xhi;     /* indicators at step start / end / trial; step start */
+    double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
+    int reinit;           /* an event changed the continuous states */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
 };
 
@@ -45,6 +50,7 @@ struct Instance {
 #define OFF_DX (MODEL.np + MODEL.nx)
 #define OFF_U (MODEL.np + 2 * MODEL.nx)
 #define OFF_W (MODEL.np + 2 * MODEL.nx + MODEL.nu)
+#define OFF_D (OFF_W + MODEL.nw)
 
 static const char *status_category(int status) {
     return status >= RT_ERROR ? "logStatusError" : status == RT_WARNING ? "logStatusWarning" : "logAll";
@@ -112,6 +118,10 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     max_work(gm_start_work, &sa, &sr, &si, &sw);
     max_work(gm_jac_work, &sa, &sr, &si, &sw);
     max_work(gm_assert_work, &sa, &sr, &si, &sw);
+    max_work(gm_event_work, &sa, &sr, &si, &sw);
+    max_work(gm_ind_work, &sa, &sr, &si, &sw);
+    max_work(gm_sample_work, &sa, &sr, &si, &sw);
+    max_work(gm_dstart_work, &sa, &sr, &si, &sw);
     c->arg = zalloc(sa, sizeof *c->arg);
     c->res = zalloc(sr, sizeof *c->res);
     c->iw = zalloc(si, sizeof *c->iw);
@@ -136,6 +146,20 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->pivx = zalloc(MODEL.nx, sizeof(int));
     c->ok = zalloc(MODEL.nassert, sizeof(double));
     c->warned = zalloc(MODEL.nassert, 1);
+    c->cpre = zalloc(MODEL.ncond, sizeof(double));
+    c->cnew = zalloc(MODEL.ncond, sizeof(double));
+    c->dnew = zalloc(MODEL.nd, sizeof(double));
+    c->xnew = zalloc(MODEL.nx, sizeof(double));
+    c->flags = zalloc(2 + MODEL.nsample, sizeof(double));
+    c->ga = zalloc(MODEL.ng, sizeof(double));
+    c->gb = zalloc(MODEL.ng, sizeof(double));
+    c->gt = zalloc(MODEL.ng, sizeof(double));
+    c->xa = zalloc(MODEL.nx, sizeof(double));
+    c->k0a = zalloc(MODEL.nx, sizeof(double));
+    c->xhi = zalloc(MODEL.nx, sizeof(double));
+    c->s_start = zalloc(MODEL.nsample, sizeof(double));
+    c->s_interval = zalloc(MODEL.nsample, sizeof(double));
+    c->s_count = zalloc(MODEL.nsample, sizeof(double));
     rt_reset(c);
     return c;
 }
@@ -149,6 +173,8 @@ void rt_free(Instance *c) {
     for (i = 0; i < 7; i++) free(c->k[i]);
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
     free(c->ok); free(c->warned);
+    free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
+    free(c->gt); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c);
 }
 
@@ -157,6 +183,8 @@ int rt_reset(Instance *c) {
     for (i = 0; i < MODEL.nvars; i++) c->v[i] = MODEL.start[i];
     memset(c->user_set, 0, MODEL.nvars);
     memset(c->warned, 0, MODEL.nassert ? MODEL.nassert : 1);
+    memset(c->cpre, 0, sizeof(double) * (MODEL.ncond ? MODEL.ncond : 1));
+    memset(c->s_count, 0, sizeof(double) * (MODEL.nsample ? MODEL.nsample : 1));
     memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
     c->time = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
@@ -232,6 +260,7 @@ static int residual(Instance *c, int init, double t, const double *x, const doub
     c->arg[2] = c->v + OFF_U;
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
     c->res[0] = R;
     c->res[1] = J;
     return (init ? gm_init : gm_resid)(c->arg, c->res, c->iw, c->w, 0);
@@ -284,6 +313,7 @@ static int evaluate(Instance *c, double t, const double *x, double *dx, int all)
     c->arg[2] = c->v + OFF_U;
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
     c->res[0] = dx;
     c->res[1] = c->v + OFF_W;
     c->res[2] = c->dv;
@@ -309,6 +339,7 @@ static int check_asserts(Instance *c, double t, const double *x) {
     c->arg[2] = c->v + OFF_U;
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
     c->res[0] = c->ok;
     if (gm_assert(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "assert evaluation failed");
     for (i = 0; i < MODEL.nassert; i++) {
@@ -323,6 +354,135 @@ static int check_asserts(Instance *c, double t, const double *x) {
 int rt_completed_step(Instance *c) {
     int status = update(c);
     return status == RT_OK ? check_asserts(c, c->time, c->v + OFF_X) : status;
+}
+
+/* ---- events ------------------------------------------------------------------------ */
+
+/* Event indicators at (t, x) with the loops solved there, into g. */
+static int indicators(Instance *c, double t, const double *x, double *g) {
+    if (MODEL.ng == 0) return RT_OK;
+    c->arg[0] = &t;
+    c->arg[1] = x;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
+    c->res[0] = g;
+    return gm_ind(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event indicator evaluation failed") : RT_OK;
+}
+
+/* The first indicator whose relation changed between ga and gb (a relation holds where g > 0), or -1. */
+static int crossed(const double *ga, const double *gb) {
+    int i;
+    for (i = 0; i < MODEL.ng; i++) if ((ga[i] > 0) != (gb[i] > 0)) return i;
+    return -1;
+}
+
+static double sample_time(Instance *c, int k) { return c->s_start[k] + c->s_count[k] * c->s_interval[k]; }
+
+static double eps_time(double t) { return 1e-10 * (1.0 + fabs(t)); }
+
+/* The earliest sample() instant still to come (INFINITY if none). */
+static double next_sample(Instance *c) {
+    double next = INFINITY;
+    int k;
+    for (k = 0; k < MODEL.nsample; k++) if (sample_time(c, k) < next) next = sample_time(c, k);
+    return next;
+}
+
+/* Raise the flags of the samples due at c->time and move their counters past it. */
+static int due_samples(Instance *c) {
+    int k, due = 0;
+    for (k = 0; k < MODEL.nsample; k++) {
+        c->flags[2 + k] = 0;
+        while (sample_time(c, k) <= c->time + eps_time(c->time)) {
+            if (fabs(sample_time(c, k) - c->time) <= eps_time(c->time)) { c->flags[2 + k] = 1; due = 1; }
+            c->s_count[k] += 1;
+        }
+    }
+    return due;
+}
+
+static int event_call(Instance *c) {
+    c->arg[0] = &c->time;
+    c->arg[1] = c->v + OFF_X;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
+    c->arg[6] = c->cpre;
+    c->arg[7] = c->flags;
+    c->res[0] = c->dnew;
+    c->res[1] = c->xnew;
+    c->res[2] = c->cnew;
+    return gm_event(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event evaluation failed") : RT_OK;
+}
+
+/* One event at c->time: iterate the discrete part until discrete values, when-conditions and
+ * states (reinit) stop changing. The sample flags are set by the caller; init = initialization. */
+static int event_iteration(Instance *c, int init) {
+    const int nd = MODEL.nd, nc = MODEL.ncond, nx = MODEL.nx;
+    double *d = c->v + OFF_D, *x = c->v + OFF_X;
+    int it, i, changed = 1, status;
+    c->flags[0] = init;
+    c->flags[1] = init;
+    for (it = 0; it < 100 && changed; it++) {
+        if ((status = update(c)) != RT_OK) return status;
+        if ((status = event_call(c)) != RT_OK) return status;
+        changed = 0;
+        for (i = 0; i < nd; i++) if (c->dnew[i] != d[i]) changed = 1;
+        for (i = 0; i < nc; i++) if (c->cnew[i] != c->cpre[i]) changed = 1;
+        for (i = 0; i < nx; i++) if (c->xnew[i] != x[i]) { changed = 1; c->reinit = 1; }
+        memcpy(d, c->dnew, sizeof(double) * nd);
+        memcpy(x, c->xnew, sizeof(double) * nx);
+        memcpy(c->cpre, c->cnew, sizeof(double) * nc);
+        c->flags[1] = 0;
+        c->dirty = 1;
+    }
+    if (changed) return fail(c, RT_ERROR, "event iteration at t=%g did not converge in 100 iterations", c->time);
+    /* after the event initial() and sample() are false: the conditions read again without them */
+    memset(c->flags, 0, sizeof(double) * (2 + MODEL.nsample));
+    if ((status = update(c)) != RT_OK) return status;
+    if ((status = event_call(c)) != RT_OK) return status;
+    memcpy(c->cpre, c->cnew, sizeof(double) * nc);
+    return check_asserts(c, c->time, x);
+}
+
+int rt_event_indicators(Instance *c, double *g, size_t n) {
+    int status;
+    if (n != (size_t)MODEL.ng) return fail(c, RT_ERROR, "expected %d event indicators, got %zu", MODEL.ng, n);
+    if ((status = update(c)) != RT_OK) return status;
+    return indicators(c, c->time, c->v + OFF_X, g);
+}
+
+int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time) {
+    int status;
+    c->reinit = 0;
+    due_samples(c);
+    status = event_iteration(c, 0);
+    *states_changed = c->reinit;
+    *next_time = next_sample(c);
+    *next_defined = isfinite(*next_time);
+    if (!*next_defined) *next_time = 0;
+    return status;
+}
+
+/* Samples from the parameters, and the initialization event at the start time. */
+static int initial_event(Instance *c) {
+    int k;
+    if (MODEL.nsample) {
+        c->arg[0] = c->v + OFF_P;
+        c->res[0] = c->s_start;
+        c->res[1] = c->s_interval;
+        if (gm_sample(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "sample() evaluation failed");
+        for (k = 0; k < MODEL.nsample; k++) {
+            if (!(c->s_interval[k] > 0)) return fail(c, RT_ERROR, "sample(%g, %g): the interval must be positive", c->s_start[k], c->s_interval[k]);
+            c->s_count[k] = c->s_start[k] < c->time ? ceil((c->time - c->s_start[k]) / c->s_interval[k] - 1e-9) : 0;
+        }
+        due_samples(c);
+    }
+    c->reinit = 0;
+    return event_iteration(c, 1);
 }
 
 /* ---- initialization ------------------------------------------------------------------ */
@@ -351,6 +511,10 @@ static int initialize(Instance *c) {
         }
         free(xs);
     }
+    /* discrete variables start from their (parameter-bound) start values */
+    c->arg[0] = c->v + OFF_P;
+    c->res[0] = c->v + OFF_D;
+    if (gm_dstart(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "discrete start values failed");
     c->initialized = 1;
     /* initial equations: Newton over (free states, loop unknowns) */
     if (nf > 0) {
@@ -373,6 +537,7 @@ int rt_enter_init(Instance *c) {
 
 int rt_exit_init(Instance *c) {
     int status = initialize(c);
+    if (status == RT_OK) status = initial_event(c);
     if (status != RT_OK) return status;
     c->state = c->is_cs ? ST_STEP : ST_EVENT;
     return RT_OK;
@@ -465,6 +630,7 @@ int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const u
     c->arg[2] = c->v + OFF_U;
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
     c->res[0] = J;
     if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) { free(J); free(col); return fail(c, RT_ERROR, "Jacobian evaluation failed"); }
     for (i = 0; i < nu; i++) {
@@ -507,26 +673,58 @@ static double error_norm(Instance *c, const double *e, const double *x_old, cons
     return isfinite(err) ? err : 1e10;
 }
 
-/* Dormand-Prince 5(4) with a PI controller, from *t to t_end on c->xs (k[0] = f at start). */
-static int dopri(Instance *c, double *t_io, double t_end) {
+/* The six stages of one Dormand-Prince step of size h from (t, x) with c->k[0] = f(t, x):
+ * c->xe is the 5th-order solution and the loops are solved at (t + h, xe) (FSAL). */
+static int dp_stages(Instance *c, double t, const double *x, double h) {
+    const int n = MODEL.nx;
+    int i, j, s, status;
+    for (s = 1; s < 7; s++) {
+        for (i = 0; i < n; i++) {
+            double acc = x[i];
+            for (j = 0; j < s; j++) acc += h * DP_A[s][j] * c->k[j][i];
+            c->xe[i] = acc;
+        }
+        status = evaluate(c, t + DP_C[s] * h, c->xe, c->k[s], 0);
+        if (status != RT_OK) return status;
+    }
+    return RT_OK;
+}
+
+/* A step [ta, ta + h] from c->xa changed a relation (ga -> gb): bisect with Dormand-Prince steps from
+ * (ta, xa) for the earliest instant after which one has changed. Leaves the state there in c->xs. */
+static int locate_event(Instance *c, double ta, double h, double *t_event) {
+    const int n = MODEL.nx;
+    double lo = 0, hi = h;
+    int it, status;
+    memcpy(c->xhi, c->xs, sizeof(double) * n);
+    for (it = 0; it < 100 && hi - lo > 1e-13 * (1.0 + fabs(ta)); it++) {
+        double mid = 0.5 * (lo + hi);
+        memcpy(c->k[0], c->k0a, sizeof(double) * n);
+        if ((status = dp_stages(c, ta, c->xa, mid)) != RT_OK) return status;
+        if ((status = indicators(c, ta + mid, c->xe, c->gt)) != RT_OK) return status;
+        if (crossed(c->ga, c->gt) >= 0) { hi = mid; memcpy(c->xhi, c->xe, sizeof(double) * n); }
+        else lo = mid;
+    }
+    memcpy(c->xs, c->xhi, sizeof(double) * n);
+    *t_event = ta + hi;
+    return RT_OK;
+}
+
+/* Dormand-Prince 5(4) with a PI controller, from *t to t_end on c->xs (k[0] = f at start, c->ga the
+ * indicators there). Stops early, with *event = 1, right after a relation changes. */
+static int dopri(Instance *c, double *t_io, double t_end, int *event) {
     const int n = MODEL.nx;
     double t = *t_io, h = c->h_next > 0 ? c->h_next : t_end - t, err_prev = 1e-4;
     long steps = 0;
-    int i, j, s, status;
+    int i, s, status;
     while (t < t_end) {
         double err, factor;
         int last = 0;
         if (++steps > STIFF_STEPS) { *t_io = t; return NOT_DONE; }
         if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
-        for (s = 1; s < 7; s++) {
-            for (i = 0; i < n; i++) {
-                double acc = c->xs[i];
-                for (j = 0; j < s; j++) acc += h * DP_A[s][j] * c->k[j][i];
-                c->xe[i] = acc;
-            }
-            status = evaluate(c, t + DP_C[s] * h, c->xe, c->k[s], 0);
-            if (status != RT_OK) return status;
-        }
+        memcpy(c->xa, c->xs, sizeof(double) * n);
+        memcpy(c->k0a, c->k[0], sizeof(double) * n);
+        if ((status = dp_stages(c, t, c->xs, h)) != RT_OK) return status;
         for (i = 0; i < n; i++) {  /* xe holds the 5th-order solution (FSAL stage 7) */
             double e = 0;
             for (s = 0; s < 7; s++) e += DP_E[s] * c->k[s][i];
@@ -534,9 +732,19 @@ static int dopri(Instance *c, double *t_io, double t_end) {
         }
         err = error_norm(c, c->err, c->xs, c->xe);
         if (err <= 1.0) {
+            double ta = t;
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(c->k[0], c->k[6], sizeof(double) * n);
+            if (MODEL.ng) {
+                if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
+                if (crossed(c->ga, c->gb) >= 0) {
+                    status = locate_event(c, ta, t - ta, t_io);
+                    *event = 1;
+                    return status;
+                }
+                memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
+            }
             status = check_asserts(c, t, c->xs);  /* the loops were last solved at this point (FSAL) */
             if (status != RT_OK) { *t_io = t; return status; }
             factor = fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5)));
@@ -561,6 +769,7 @@ static int state_jacobian(Instance *c, double t, const double *x) {
     c->arg[2] = c->v + OFF_U;
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
     c->res[0] = c->jac;
     if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "Jacobian evaluation failed");
     for (j = 0; j < n; j++)      /* rows 0..n-1 of gm_jac are the derivatives, in state order */
@@ -623,41 +832,78 @@ static int rosenbrock(Instance *c, double *t_io, double t_end) {
     return RT_OK;
 }
 
-/* Co-Simulation step: inputs held over [t, t + H]; Dormand-Prince 5(4), switching for good to
- * the Rosenbrock method when one communication step takes more than STIFF_STEPS steps. */
-int rt_do_step(Instance *c, double t, double H) {
-    const double t_end = t + H;
+/* From c->time towards t_stop: Dormand-Prince 5(4), switching for good to the Rosenbrock method
+ * when one call takes more than STIFF_STEPS steps; stops early (*event = 1) where a relation changes. */
+static int integrate(Instance *c, double t_stop, int *event) {
+    double t = c->time;
     int status;
-    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(t)))
-        rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
-    if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
-    c->time = t;
-    if (MODEL.nx == 0 || H == 0) { c->time = t_end; c->dirty = 1; return rt_completed_step(c); }
+    *event = 0;
+    if (MODEL.nx == 0) {  /* indicators depend on time alone: bisect on time */
+        double lo = t, hi = t_stop;
+        if ((status = rt_event_indicators(c, c->ga, MODEL.ng)) != RT_OK) return status;
+        c->time = t_stop; c->dirty = 1;
+        if ((status = rt_event_indicators(c, c->gb, MODEL.ng)) != RT_OK) return status;
+        if (MODEL.ng == 0 || crossed(c->ga, c->gb) < 0) return RT_OK;
+        while (hi - lo > 1e-13 * (1.0 + fabs(lo))) {
+            c->time = 0.5 * (lo + hi); c->dirty = 1;
+            if ((status = rt_event_indicators(c, c->gt, MODEL.ng)) != RT_OK) return status;
+            if (crossed(c->ga, c->gt) >= 0) hi = c->time; else lo = c->time;
+        }
+        c->time = hi; c->dirty = 1;
+        *event = 1;
+        return RT_OK;
+    }
     memcpy(c->xs, c->v + OFF_X, sizeof(double) * MODEL.nx);
     status = evaluate(c, t, c->xs, c->k[0], 0);
+    if (status == RT_OK) status = indicators(c, t, c->xs, c->ga);
     if (status != RT_OK) return status;
     if (!c->stiff) {
-        status = dopri(c, &t, t_end);
+        status = dopri(c, &t, t_stop, event);
         if (status == NOT_DONE) {
+            if (MODEL.ng) return fail(c, RT_ERROR, "t=%g: the model is stiff, and stiff models with events are not "
+                                      "supported yet (more than %d Dormand-Prince steps in one doStep)", t, STIFF_STEPS);
             c->stiff = 1;
             rt_log(c, RT_OK, "logAll", "t=%g: more than %d Dormand-Prince steps in one doStep, the model is stiff: "
                    "switching to the Rosenbrock method", t, STIFF_STEPS);
             status = evaluate(c, t, c->xs, c->k[0], 0);
         }
     }
-    if (status == RT_OK && c->stiff) status = rosenbrock(c, &t, t_end);
+    if (status == RT_OK && c->stiff) status = rosenbrock(c, &t, t_stop);
     if (status != RT_OK) return status;
     memcpy(c->v + OFF_X, c->xs, sizeof(double) * MODEL.nx);
+    c->time = t;
+    c->dirty = 1;
+    return RT_OK;
+}
+
+/* Co-Simulation step: inputs held over [t, t + H]; events (relations, sample()) are located inside
+ * and handled by event iteration before integration goes on. */
+int rt_do_step(Instance *c, double t, double H) {
+    const double t_end = t + H;
+    int status, event;
+    if (fabs(t - c->time) > 1e-9 * (1.0 + fabs(t)))
+        rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
+    if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
+    c->time = t;
+    while (c->time < t_end - eps_time(t_end)) {
+        double tn = next_sample(c), t_stop = tn < t_end - eps_time(t_end) ? tn : t_end;
+        if ((status = integrate(c, t_stop, &event)) != RT_OK) return status;
+        if (!event && fabs(c->time - tn) <= eps_time(tn)) { c->time = tn; event = due_samples(c); }
+        if (event) {
+            c->dirty = 1;
+            if ((status = event_iteration(c, 0)) != RT_OK) return status;
+        }
+    }
     c->time = t_end;
     c->dirty = 1;
-    return update(c);
+    return rt_completed_step(c);
 }
 
 /* ---- FMU state ----------------------------------------------------------------------- */
 
 typedef struct { double time, h_next; int initialized, state; double data[]; } Snapshot;
 
-static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz; }
+static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample; }
 
 void *rt_get_fmu_state(Instance *c) {
     Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
@@ -665,6 +911,8 @@ void *rt_get_fmu_state(Instance *c) {
     s->time = c->time; s->h_next = c->h_next; s->initialized = c->initialized; s->state = c->state;
     memcpy(s->data, c->v, sizeof(double) * MODEL.nvars);
     memcpy(s->data + MODEL.nvars, c->z, sizeof(double) * MODEL.nz);
+    memcpy(s->data + MODEL.nvars + MODEL.nz, c->cpre, sizeof(double) * MODEL.ncond);
+    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, c->s_count, sizeof(double) * MODEL.nsample);
     return s;
 }
 
@@ -674,6 +922,8 @@ int rt_set_fmu_state(Instance *c, const void *state) {
     c->time = s->time; c->h_next = s->h_next; c->initialized = s->initialized; c->state = s->state;
     memcpy(c->v, s->data, sizeof(double) * MODEL.nvars);
     memcpy(c->z, s->data + MODEL.nvars, sizeof(double) * MODEL.nz);
+    memcpy(c->cpre, s->data + MODEL.nvars + MODEL.nz, sizeof(double) * MODEL.ncond);
+    memcpy(c->s_count, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, sizeof(double) * MODEL.nsample);
     c->dirty = 1;
     return RT_OK;
 }
@@ -706,8 +956,9 @@ static void check_logger(void *env, int status, const char *category, const char
 }
 
 /* Evaluate the model at one point exactly as the FMU does: p (in: independent values,
- * out: bound), x, u, t in; dx, w, dv out. Returns an RT_ status; message() says why. */
-__attribute__((visibility("default"))) int fmus_evaluate(double t, double *p, const double *x, const double *u, double *dx, double *w, double *dv) {
+ * out: bound), x, u, d, t in; dx, w, dv out. Returns an RT_ status; message() says why. */
+__attribute__((visibility("default"))) int fmus_evaluate(double t, double *p, const double *x, const double *u, const double *d,
+                                                         double *dx, double *w, double *dv) {
     Instance *c = rt_instantiate("selfcheck", 0, check_logger, NULL, 0);
     int status, i;
     if (!c) return RT_FATAL;
@@ -715,6 +966,7 @@ __attribute__((visibility("default"))) int fmus_evaluate(double t, double *p, co
     memcpy(c->v + OFF_P, p, sizeof(double) * MODEL.np);
     memcpy(c->v + OFF_X, x, sizeof(double) * MODEL.nx);
     memcpy(c->v + OFF_U, u, sizeof(double) * MODEL.nu);
+    memcpy(c->v + OFF_D, d, sizeof(double) * MODEL.nd);
     for (i = 0; i < MODEL.nx; i++) c->user_set[OFF_X + i] = 1;
     c->time = t;
     c->state = ST_INIT;

@@ -1,7 +1,8 @@
 /* Shared FMI runtime of every FMU built by `fmus`: the model-independent core.
  *
  * The generated part of an FMU is `model_gen.c` (CasADi functions gm_resid, gm_eval,
- * gm_init, gm_bind, gm_start) and `model_data.c` (the ModelInfo below). This core keeps
+ * gm_init, gm_bind, gm_start, gm_jac, gm_assert and the event functions gm_event, gm_ind,
+ * gm_sample, gm_dstart) and `model_data.c` (the ModelInfo below). This core keeps
  * the value array, runs Newton on algebraic loops and initial equations, and integrates
  * in Co-Simulation with an error-controlled Dormand-Prince 5(4). fmi2.c and fmi3.c map
  * the two FMI versions onto it.
@@ -46,6 +47,7 @@ typedef struct {
     const int *jac_rows; int njac;   /* vrs of gm_jac's rows: derivatives, outputs */
     const char *const *assert_text;  /* "file:line: message" of each assert */
     const int *assert_warning; int nassert;  /* 1: AssertionLevel.warning, 0: error */
+    int nd, ncond, ng, nsample; /* discrete variables, when-condition slots, event indicators, sample()s */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 
@@ -82,6 +84,10 @@ int rt_get_nominals(Instance *c, double *x, size_t n);
 /* d unknowns / d knowns along seed (unknowns: derivatives, outputs; knowns: states, inputs) */
 int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const unsigned int *knowns, size_t nk,
                    const double *seed, double *sensitivity);
+
+/* Events (Model Exchange): indicators, and an event at the current time (due samples, state events). */
+int rt_event_indicators(Instance *c, double *g, size_t n);
+int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time);
 
 /* Asserts at an accepted point (ME: completed integrator step, event mode). */
 int rt_completed_step(Instance *c);

@@ -100,6 +100,17 @@ def _clip(u, limit=1.0):
     return np.clip(u, -limit, limit)
 
 
+def _ball(t, g=9.81, e=0.8):
+    """Height and velocity of a ball dropped from 1 m, one bounce (restitution e) before t = 1."""
+    t = np.asarray(t, float)
+    t1 = math.sqrt(2 / g)
+    v1 = e * g * t1
+    after = t >= t1
+    h = np.where(after, v1 * (t - t1) - g / 2 * (t - t1) ** 2, 1 - g / 2 * t ** 2)
+    v = np.where(after, v1 - g * (t - t1), -g * t)
+    return h, v
+
+
 _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + int(2.7) + math.floor(-1.5)
              + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
              + math.log(1) + math.log10(100))
@@ -120,6 +131,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch04.ConstantsAndDependent": Expect({"y": lambda t: np.sin(np.pi * t)}),
     "Ch04.Protected": Expect({"y": lambda t: 6 * exp(-t)}),
     "Ch04.BlockIO": Expect({"y": lambda t: 2.0 + 0 * t}, start={"u": 0.5}),
+    "Ch04.DiscreteReal": Expect({"y": lambda t: t}),
+    "Ch04.BooleanVariable": Expect({"late": lambda t: (t > 0.5) * 1.0, "k": lambda t: np.where(t > 0.5, 2.0, 1.0),
+                                    "y": lambda t: np.where(t > 0.5, 2 * t, t)}),
     "Ch05.QualifiedConstant": Expect({"y": lambda t: 9.81 * t + 2}),
     "Ch05.ImportQualified": Expect({"y": lambda t: 2 * t}),
     "Ch05.ImportRenaming": Expect({"y": lambda t: 9.81 + t}),
@@ -144,6 +158,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.AssertOk": Expect({"x": lambda t: exp(-t)}),
     "Ch08.AssertFails": Expect({"x": lambda t: exp(-t)}, t_end=0.6),  # fails after ln 2: test_asserts.py
     "Ch08.AssertWarning": Expect({"x": lambda t: exp(-t)}),
+    "Ch08.WhenCounter": Expect({"x": lambda t: exp(-t), "n": lambda t: (t > math.log(2)) * 1.0}),
+    "Ch08.BouncingBall": Expect({"h": lambda t: _ball(t)[0], "v": lambda t: _ball(t)[1]}),
+    "Ch08.Sampled": Expect({"d": lambda t: np.floor(10 * t + 1e-9) / 10}),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),

@@ -101,17 +101,27 @@ package Ch04
   end Unbalanced;
 
   model DiscreteReal "a discrete Real, changed only at events"
-    discrete Real d(start = 1, fixed = true); // unsupported: discrete variable
+    discrete Real d(start = 1, fixed = true);
     Real y;
   equation
     y = d * time;
   end DiscreteReal;
 
-  model IntegerVariable "an Integer variable computed from a Real"
-    Integer k; // unsupported: Integer (non-parameter)
+  model BooleanVariable "a Boolean variable from a relation, an Integer from the Boolean"
+    Boolean late;
+    Integer k;
     Real y;
   equation
-    k = integer(2 * time);
+    late = time > 0.5;
+    k = if late then 2 else 1;
+    y = k * time;
+  end BooleanVariable;
+
+  model IntegerVariable "an Integer variable computed from a Real"
+    Integer k;
+    Real y;
+  equation
+    k = integer(2 * time); // unsupported: the events integer() generates
     y = k;
   end IntegerVariable;
 end Ch04;

@@ -86,7 +86,7 @@ package Ch08
     discrete Integer n(start = 0, fixed = true);
   equation
     der(x) = -x;
-    when x < 0.5 then // unsupported: not supported yet
+    when x < 0.5 then
       n = pre(n) + 1;
     end when;
   end WhenCounter;
@@ -97,7 +97,7 @@ package Ch08
   equation
     der(h) = v;
     der(v) = -9.81;
-    when h < 0 then // unsupported: not supported yet
+    when h < 0 then
       reinit(v, -0.8 * pre(v));
     end when;
   end BouncingBall;
@@ -105,7 +105,7 @@ package Ch08
   model Sampled "sample(): a zero-order hold of time"
     discrete Real d(start = 0, fixed = true);
   equation
-    when sample(0, 0.1) then // unsupported: not supported yet
+    when sample(0, 0.1) then
       d = time;
     end when;
   end Sampled;

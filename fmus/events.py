@@ -1,0 +1,228 @@
+"""The discrete part of a model: discrete variables, ``when``, event-generating relations.
+
+The front end flattens ``when`` clauses and discrete variables but does not causalize
+them. We split the flat model in two:
+
+* the **continuous part**, handed to ``causalize``: the discrete variables are knowns in
+  it (like inputs: they change only at events), ``pre(v)`` is ``v``, and ``edge``,
+  ``change``, ``initial()``, ``sample()`` are false (their values between events);
+* the **discrete part**, evaluated by the FMU at events (event iteration): equations that
+  define a discrete variable (``k = integer(2*time)``), the ``when`` clauses, and the
+  relations whose sign changes are events (the event indicators).
+
+Between events, relations in continuous equations are evaluated as written; the event
+indicators make the integrator stop where they change, so no step crosses a
+discontinuity (``noEvent(...)`` relations have no indicator).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass, replace
+
+from modelica.ir import nodes as ir
+from modelica.ir.flat import FlatModel, FlatVariable
+from modelica.lang import unparse_expr
+
+from fmus.errors import ModelError
+from fmus.source import Sources
+
+__all__ = ["Discrete", "split", "event_operators"]
+
+_RELATIONS = frozenset({"<", "<=", ">", ">="})
+_STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})  # event-generating, not yet as events
+INITIAL = "initial()"
+FIRST = "$first"  # true in the first iteration of the initialization event only
+
+
+def pre_name(name: str) -> str:
+    return f"pre({name})"
+
+
+def sample_name(k: int) -> str:
+    return f"sample#{k}"
+
+
+@dataclass(frozen=True)
+class Discrete:
+    """The discrete part of a model (see the module docstring)."""
+
+    variables: tuple[FlatVariable, ...]
+    equations: tuple[ir.Equal, ...]
+    """``v = expr`` for a discrete ``v``, evaluated at every event iteration."""
+    whens: tuple[ir.When, ...]
+    relations: tuple[ir.Binary, ...]
+    """Relations whose sign change is an event, in continuous equations, discrete equations
+    and ``when`` conditions (``noEvent`` excluded)."""
+    samples: tuple[ir.Call, ...]
+    """Every distinct ``sample(start, interval)``; the k-th reads ``sample#k`` at events."""
+
+    def __bool__(self) -> bool:
+        return bool(self.variables or self.whens or self.relations)
+
+
+def _walk(node: ir.Expr, skip_no_event: bool = True) -> Iterator[ir.Expr]:
+    yield node
+    match node:
+        case ir.Call(name="noEvent") if skip_no_event:
+            return
+        case ir.Call(args=args):
+            for a in args:
+                yield from _walk(a, skip_no_event)
+        case ir.Binary(lhs=a, rhs=b):
+            yield from _walk(a, skip_no_event)
+            yield from _walk(b, skip_no_event)
+        case ir.Unary(operand=a):
+            yield from _walk(a, skip_no_event)
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            yield from _walk(c, skip_no_event)
+            yield from _walk(a, skip_no_event)
+            yield from _walk(b, skip_no_event)
+        case ir.Array(elements=items):
+            for a in items:
+                yield from _walk(a, skip_no_event)
+
+
+def _statements(body: tuple[ir.Statement, ...]) -> Iterator[ir.Statement]:
+    for s in body:
+        yield s
+        if isinstance(s, ir.IfStatement):
+            for b in s.branches:
+                yield from _statements(b.body)
+            yield from _statements(s.otherwise)
+
+
+def _rewrite(node: ir.Expr, fn) -> ir.Expr:
+    """Bottom-up rewrite of an expression: ``fn(node)`` returns a replacement or None."""
+    match node:
+        case ir.Call(args=args):
+            node = replace(node, args=tuple(_rewrite(a, fn) for a in args))
+        case ir.Binary(lhs=a, rhs=b):
+            node = replace(node, lhs=_rewrite(a, fn), rhs=_rewrite(b, fn))
+        case ir.Unary(operand=a):
+            node = replace(node, operand=_rewrite(a, fn))
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            node = ir.IfExpr(_rewrite(c, fn), _rewrite(a, fn), _rewrite(b, fn))
+        case ir.Array(elements=items):
+            node = ir.Array(tuple(_rewrite(a, fn) for a in items))
+    new = fn(node)
+    return node if new is None else new
+
+
+def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Expr:
+    """``pre``, ``edge``, ``change``, ``initial()``, ``sample()`` made plain expressions.
+
+    With ``samples`` None: their values between events (``pre(v)`` is ``v``, the others
+    false). Otherwise their values during event iteration, reading the names
+    ``pre(v)``, ``initial()`` and ``sample#k`` the event function provides.
+    """
+    def fn(n: ir.Expr) -> ir.Expr | None:
+        if not isinstance(n, ir.Call):
+            return None
+        arg = n.args[0] if n.args else None
+        at_event = samples is not None
+        match n.name:
+            case "pre":
+                return ir.Ref((pre_name(arg.name),)) if at_event else arg
+            case "edge":
+                return ir.Binary("and", arg, ir.Unary("not", ir.Ref((pre_name(arg.name),)))) if at_event \
+                    else ir.BoolLiteral(False)
+            case "change":
+                return ir.Binary("<>", arg, ir.Ref((pre_name(arg.name),))) if at_event else ir.BoolLiteral(False)
+            case "initial":
+                return ir.Ref((INITIAL,)) if at_event else ir.BoolLiteral(False)
+            case "sample":
+                return ir.Ref((sample_name(samples.index(n)),)) if at_event else ir.BoolLiteral(False)
+        return None
+    return _rewrite(node, fn)
+
+
+def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Discrete]:
+    """The continuous part (for ``causalize``) and the discrete part of ``flat``.
+
+    Raises
+    ------
+    ModelError
+        For what the event machinery does not translate (``terminal()``, loops or nested
+        ``when`` in a ``when``, a discrete variable not defined by ``v = expr``), at file:line.
+    """
+    def refuse(message: str, word: str) -> ModelError:
+        return ModelError(message, *sources.locate(word, model))
+
+    assigned = {s.target.name for w in flat.whens for b in w.branches for s in _statements(b.body)
+                if isinstance(s, ir.Assign) and isinstance(s.target, ir.Ref)}
+    for w in flat.whens:
+        for b in w.branches:
+            for s in _statements(b.body):
+                if not isinstance(s, ir.Assign | ir.Reinit | ir.IfStatement):
+                    raise refuse(f"{type(s).__name__} inside a 'when' is not supported yet", "when")
+                if isinstance(s, ir.Assign) and not isinstance(s.target, ir.Ref):
+                    raise refuse("a subscripted target in a 'when' is not supported yet", "when")
+    discrete_names = []
+    for v in flat.variables:
+        if v.is_constant:
+            continue
+        if v.causality == "input" and v.base_type != "Real":
+            raise refuse(f"{v.base_type} input {v.name!r} is not supported yet", v.name)
+        if v.causality != "input" and (v.variability == "discrete" or v.base_type != "Real" or v.name in assigned):
+            if v.base_type == "String":
+                raise refuse(f"String variable {v.name!r} is not supported", v.name)
+            discrete_names.append(v.name)
+    names = set(discrete_names)
+
+    continuous, defining = [], []
+    for eq in flat.equations:
+        lhs, rhs = eq.lhs, eq.rhs
+        if isinstance(rhs, ir.Ref) and rhs.name in names and not (isinstance(lhs, ir.Ref) and lhs.name in names):
+            lhs, rhs = rhs, lhs
+        if isinstance(lhs, ir.Ref) and lhs.name in names:
+            if lhs.name in assigned:
+                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
+                raise ModelError(f"{lhs.name!r} is given by a 'when' and by an equation", file, line)
+            defining.append(ir.Equal(lhs, rhs, eq.span))
+        else:
+            continuous.append(eq)
+    constant = {v.name for v in flat.variables if v.is_constant}
+    for eq in defining:
+        for node in _walk(eq.rhs, skip_no_event=False):
+            if isinstance(node, ir.Call) and node.name in _STEPPING:
+                varying = {n.name for a in node.args for n in _walk(a) if isinstance(n, ir.Ref)} - names - constant
+                if varying:
+                    file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(eq.lhs.name, model)
+                    raise ModelError(f"{node.name}() of the time-varying {sorted(varying)[0]!r} defines the discrete "
+                                     f"{eq.lhs.name!r}: the events {node.name}() generates are not supported yet "
+                                     f"(use a when-clause on a relation)", file, line)
+    undefined = names - assigned - {e.lhs.name for e in defining}
+    for v in flat.variables:
+        if v.name in undefined and v.variability != "discrete":
+            raise refuse(f"discrete variable {v.name!r} must be defined by an equation 'v = expression' or in a "
+                         f"'when' clause", v.name)
+
+    samples: list[ir.Call] = []
+    relations: list[ir.Binary] = []
+    conditions = [b.condition for w in flat.whens for b in w.branches]
+    sources_of_events = ([e.lhs for e in continuous] + [e.rhs for e in continuous] + [e.rhs for e in defining]
+                         + conditions)
+    for expr in sources_of_events:
+        for node in _walk(expr):
+            if isinstance(node, ir.Call) and node.name == "terminal":
+                raise refuse("terminal() is not supported yet", "terminal")
+            if isinstance(node, ir.Call) and node.name == "sample" and node not in samples:
+                samples.append(node)
+            if isinstance(node, ir.Binary) and node.op in _RELATIONS and node not in relations:
+                relations.append(node)
+    for w in flat.whens:  # relations inside when bodies are evaluated at events only: no indicator
+        for b in w.branches:
+            for s in _statements(b.body):
+                for node in _walk(s.value) if isinstance(s, ir.Assign | ir.Reinit) else ():
+                    if isinstance(node, ir.Call) and node.name == "sample":
+                        raise refuse(f"sample() in a 'when' body ({unparse_expr(node)})", "sample")
+
+    variables = tuple(replace(v, causality="input", variability="continuous", base_type="Real", binding=None)
+                      if v.name in names else v for v in flat.variables)
+    continuous_eqs = tuple(replace(e, lhs=event_operators(e.lhs, None), rhs=event_operators(e.rhs, None))
+                           for e in continuous)
+    part = replace(flat, variables=variables, equations=continuous_eqs, whens=())
+    discrete = Discrete(tuple(v for v in flat.variables if v.name in names), tuple(defining), flat.whens,
+                        tuple(relations), tuple(samples))
+    return part, discrete
