@@ -61,6 +61,7 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("JAC_ROWS", model.jac_rows),
         f"static const char *const ASSERT_TEXT[] = {{{', '.join(_c_string(f'{a.file}:{a.line}: {a.message}') for a in model.asserts) or '0'}}};",
         _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
+        _int_array("RELATION_WEAK", model.weak_relations),
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
@@ -68,7 +69,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
-        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']},",
+        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK,",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]

@@ -166,6 +166,8 @@ def _fmi3(model: Model, token: str) -> str:
     lines += [f'    <ContinuousStateDerivative valueReference="{v.vr}"{deps(v)}/>'
               for v in model.variables if v.segment == "dx"]
     lines += [f'    <InitialUnknown valueReference="{v.vr}"/>' for v in _initial_unknowns(model)]
+    lines += [f'    <EventIndicator valueReference="{v.vr}"/>' for v in model.variables
+              if v.name.startswith("_eventIndicator[")]
     lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)
 

@@ -1,8 +1,10 @@
 """CasADi functions of a model's discrete part (see :mod:`fmus.events`), run by the C runtime.
 
-* ``gm_event(t, x, u, p, z, d, cpre, flags) → (d', x', c)``: one event iteration. ``cpre``
+* ``gm_event(t, x, u, p, z, d, cpre, flags, m) → (d', x', c)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
-  iteration of initialization, sample#0, sample#1, ...). A ``when`` branch fires on a
+  iteration of initialization, sample#0, sample#1, ...), ``m`` the values of the relations
+  that have indicators: the runtime takes them from the indicators' signs, and for an
+  indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to. A ``when`` branch fires on a
   rising condition (any element of a vector condition); at initialization only branches
   whose condition uses ``initial()`` or ``sample()`` fire, in the first iteration. Its
   statements run in order: assignments give ``d'``, ``reinit`` gives ``x'``; ``elsewhen``
@@ -20,7 +22,7 @@ from collections.abc import Callable, Iterator, Mapping
 import casadi as ca
 from modelica.ir import nodes as ir
 
-from fmus.events import FIRST, INITIAL, Discrete, event_operators, pre_name, sample_name
+from fmus.events import FIRST, INITIAL, Discrete, event_operators, pre_name, rewrite, sample_name
 
 __all__ = ["event_functions"]
 
@@ -58,16 +60,19 @@ def _uses(node: ir.Expr, names: tuple[str, ...]) -> bool:
 
 def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.SX], names: list[str],
                     states: list[str], sx: Callable[[ir.Expr, Mapping[str, ca.SX], object], ca.SX],
-                    p: ca.SX, params: list[str]) -> tuple[dict[str, ca.Function], int]:
-    """``gm_event``, ``gm_ind`` and ``gm_sample``; also the number of condition slots."""
+                    p: ca.SX, params: list[str]) -> tuple[dict[str, ca.Function], int, ca.SX]:
+    """``gm_event``, ``gm_ind`` and ``gm_sample``; the number of condition slots; the indicators."""
     t, x, u, _, z, d = args
     samples = discrete.samples
     flags = ca.SX.sym("flags", 2 + len(samples))
+    modes = ca.SX.sym("m", len(discrete.relations))
+    mode_names = {rel: f"$relation#{k}" for k, rel in enumerate(discrete.relations)}
     d_names = [v.name for v in discrete.variables]
     top: dict[str, ca.SX] = {INITIAL: flags[0], FIRST: flags[1]}
     top.update({sample_name(k): flags[2 + k] for k in range(len(samples))})
     top.update({pre_name(n): d[i] for i, n in enumerate(d_names)})
     top.update({pre_name(s): x[i] for i, s in enumerate(states)})
+    top.update({mode_names[rel]: modes[k] for k, rel in enumerate(discrete.relations)})
     current = _Overlay(env, top)
 
     class Pre(Mapping[str, ca.SX]):  # pre(v) of a continuous variable is its value (left limit)
@@ -85,7 +90,8 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     scope = Pre()
 
     def value(expr: ir.Expr, origin: object) -> ca.SX:
-        return sx(event_operators(expr, samples), scope, origin)
+        with_modes = rewrite(expr, lambda n: ir.Ref((mode_names[n],)) if n in mode_names else None)
+        return sx(event_operators(with_modes, samples), scope, origin)
 
     for eq in discrete.equations:  # defined discrete variables: from the values at the iteration's start
         top[eq.lhs.name] = value(eq.rhs, eq)
@@ -133,14 +139,15 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     d_new = ca.vertcat(*[top.get(n, d[i]) for i, n in enumerate(d_names)]) if d_names else ca.SX(0, 1)
     x_out = ca.vertcat(*[x_new[s] for s in states]) if states else ca.SX(0, 1)
     c_out = ca.vertcat(*c_parts) if c_parts else ca.SX(0, 1)
-    event = ca.Function("gm_event", [*args, cpre, flags], [d_new, x_out, c_out], [*names, "cpre", "flags"],
+    event = ca.Function("gm_event", [*args, cpre, flags, modes], [d_new, x_out, c_out], [*names, "cpre", "flags", "m"],
                         ["d_next", "x_next", "c"])
 
     g = []
     for rel in discrete.relations:
         a, b = (sx(event_operators(side, None), env, rel) for side in (rel.lhs, rel.rhs))
         g.append(a - b if rel.op in (">", ">=") else b - a)
-    ind = ca.Function("gm_ind", args, [ca.vertcat(*g) if g else ca.SX(0, 1)], names, ["g"])
+    g = ca.vertcat(*g) if g else ca.SX(0, 1)
+    ind = ca.Function("gm_ind", args, [g], names, ["g"])
 
     penv = {n: p[i] for i, n in enumerate(params)}
     starts = [sx(s.args[0], penv, s) for s in samples]
@@ -148,4 +155,4 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     sample = ca.Function("gm_sample", [p], [ca.vertcat(*starts) if starts else ca.SX(0, 1),
                                             ca.vertcat(*intervals) if intervals else ca.SX(0, 1)],
                          ["p"], ["start", "interval"])
-    return {"event": event, "ind": ind, "sample": sample}, len(c_parts)
+    return {"event": event, "ind": ind, "sample": sample}, len(c_parts), g

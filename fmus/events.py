@@ -92,19 +92,19 @@ def _statements(body: tuple[ir.Statement, ...]) -> Iterator[ir.Statement]:
             yield from _statements(s.otherwise)
 
 
-def _rewrite(node: ir.Expr, fn) -> ir.Expr:
+def rewrite(node: ir.Expr, fn) -> ir.Expr:
     """Bottom-up rewrite of an expression: ``fn(node)`` returns a replacement or None."""
     match node:
         case ir.Call(args=args):
-            node = replace(node, args=tuple(_rewrite(a, fn) for a in args))
+            node = replace(node, args=tuple(rewrite(a, fn) for a in args))
         case ir.Binary(lhs=a, rhs=b):
-            node = replace(node, lhs=_rewrite(a, fn), rhs=_rewrite(b, fn))
+            node = replace(node, lhs=rewrite(a, fn), rhs=rewrite(b, fn))
         case ir.Unary(operand=a):
-            node = replace(node, operand=_rewrite(a, fn))
+            node = replace(node, operand=rewrite(a, fn))
         case ir.IfExpr(condition=c, then=a, otherwise=b):
-            node = ir.IfExpr(_rewrite(c, fn), _rewrite(a, fn), _rewrite(b, fn))
+            node = ir.IfExpr(rewrite(c, fn), rewrite(a, fn), rewrite(b, fn))
         case ir.Array(elements=items):
-            node = ir.Array(tuple(_rewrite(a, fn) for a in items))
+            node = ir.Array(tuple(rewrite(a, fn) for a in items))
     new = fn(node)
     return node if new is None else new
 
@@ -134,7 +134,7 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
             case "sample":
                 return ir.Ref((sample_name(samples.index(n)),)) if at_event else ir.BoolLiteral(False)
         return None
-    return _rewrite(node, fn)
+    return rewrite(node, fn)
 
 
 def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Discrete]:

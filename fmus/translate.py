@@ -102,6 +102,8 @@ class Model:
     """vrs of the rows of ``gm_jac`` (derivatives, then outputs)."""
     asserts: list[Assertion] = field(default_factory=list)
     """The model's ``assert``s, in the order of ``gm_assert``'s outputs."""
+    weak_relations: list[int] = field(default_factory=list)
+    """Per event indicator: 1 for ``>=``/``<=`` (true at zero), 0 for ``>``/``<``."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -299,7 +301,7 @@ def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX) -> tup
 
 
 def _variable_table(fe: Frontend, params, independent, states, inputs, local_vars, p_default, x_default,
-                    x_free, discrete, d_default) -> list[Variable]:
+                    x_free, discrete, d_default, n_indicators) -> list[Variable]:
     """The FMU's variables in value-reference order: p | x | dx | u | w | d."""
     by_name = {v.name: v for v in fe.flat.variables}
     variables: list[Variable] = []
@@ -331,6 +333,8 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
         add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
     for v in local_vars:
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
+    for k in range(n_indicators):
+        add(None, f"_eventIndicator[{k + 1}]", "w", "local", "continuous", "calculated", None)
     for v, start in zip(discrete, d_default):
         add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
         variables[-1].type = v.base_type
@@ -394,11 +398,12 @@ def translate(fe: Frontend) -> Model:
     names = ["t", "x", "u", "p", "z", "d"]
     asserts, conditions = _asserts(fe, env)
     try:
-        events, n_conditions = event_functions(fe.discrete, env, args, names, states,
+        events, n_conditions, indicators = event_functions(fe.discrete, env, args, names, states,
                                                lambda e, scope, origin: _sx(fe, e, scope, origin), p,
                                                [v.name for v in params])
     except ValueError as exc:
         raise ModelError(str(exc), *fe.sources.locate("reinit", fe.model)) from None
+    w = ca.vertcat(w, indicators)  # readable too: FMI 3 declares event indicators as variables
     functions = {
         "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
@@ -421,18 +426,18 @@ def translate(fe: Frontend) -> Model:
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
     d_default = _number(functions["d_start"], p_default)
     variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default,
-                                x_free, discrete, d_default)
+                                x_free, discrete, d_default, indicators.numel())
 
-    check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete)
+    check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete, indicators.numel())
     dependencies = _dependencies(variables, dx, w, x, u, z, r)
     jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
-    sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars),
+    sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars) + indicators.numel(),
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel(),
              "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
-                 dependencies, jac_rows, asserts)
+                 dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations])
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:
@@ -559,7 +564,7 @@ def _der_targets(eq: ir.Equal) -> Iterator[str]:
 
 
 def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,
-                discrete) -> tuple[ca.Function, list[str]]:
+                discrete, n_indicators: int) -> tuple[ca.Function, list[str]]:
     """The flat (pre-causalization) equations as a function of *values*.
 
     Independent of the causalized graph: every flat variable is its own symbol, so the
@@ -569,7 +574,7 @@ def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,
     t = ca.SX.sym("t")
     groups = {k: ca.SX.sym(k, n) for k, n in
               (("p", len(params)), ("x", len(states)), ("dx", len(states)), ("u", len(inputs)),
-               ("w", len(local_vars)), ("dv", len(der_names)), ("d", len(discrete)))}
+               ("w", len(local_vars) + n_indicators), ("dv", len(der_names)), ("d", len(discrete)))}
     env: dict[str, ca.SX] = {"time": t}
     env.update({v.name: groups["p"][i] for i, v in enumerate(params)})
     env.update({s: groups["x"][i] for i, s in enumerate(states)})

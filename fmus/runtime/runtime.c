@@ -39,6 +39,7 @@ struct Instance {
     /* events */
     double *cpre, *cnew, *dnew, *xnew, *flags;  /* when conditions (previous iteration), gm_event results */
     double *ga, *gb, *gt, *xa, *k0a, *xhi;     /* indicators at step start / end / trial; step start */
+    double *m, *mprev;                         /* relation values at this event, after the last one */
     double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
     int reinit;           /* an event changed the continuous states */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
@@ -155,6 +156,8 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->gb = zalloc(MODEL.ng, sizeof(double));
     c->gt = zalloc(MODEL.ng, sizeof(double));
     c->xa = zalloc(MODEL.nx, sizeof(double));
+    c->m = zalloc(MODEL.ng, sizeof(double));
+    c->mprev = zalloc(MODEL.ng, sizeof(double));
     c->k0a = zalloc(MODEL.nx, sizeof(double));
     c->xhi = zalloc(MODEL.nx, sizeof(double));
     c->s_start = zalloc(MODEL.nsample, sizeof(double));
@@ -174,7 +177,7 @@ void rt_free(Instance *c) {
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
     free(c->ok); free(c->warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
-    free(c->gt); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
+    free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c);
 }
 
@@ -403,6 +406,21 @@ static int due_samples(Instance *c) {
     return due;
 }
 
+/* Relation values for the event iteration from the indicators at the current point; an indicator
+ * at zero is a relation being crossed: it takes the value opposite to the one after the last event
+ * (at initialization: its value at zero). */
+static int relation_modes(Instance *c, int init) {
+    int i, status = indicators(c, c->time, c->v + OFF_X, c->gt);
+    for (i = 0; i < MODEL.ng && status == RT_OK; i++) {
+        double g = c->gt[i];
+        if (fabs(g) <= 1e-9 * (1.0 + fabs(c->time)))
+            c->m[i] = init ? (MODEL.relation_weak[i] || g > 0) : !(c->mprev[i] != 0);
+        else
+            c->m[i] = g > 0;
+    }
+    return status;
+}
+
 static int event_call(Instance *c) {
     c->arg[0] = &c->time;
     c->arg[1] = c->v + OFF_X;
@@ -412,6 +430,7 @@ static int event_call(Instance *c) {
     c->arg[5] = c->v + OFF_D;
     c->arg[6] = c->cpre;
     c->arg[7] = c->flags;
+    c->arg[8] = c->m;
     c->res[0] = c->dnew;
     c->res[1] = c->xnew;
     c->res[2] = c->cnew;
@@ -428,6 +447,7 @@ static int event_iteration(Instance *c, int init) {
     c->flags[1] = init;
     for (it = 0; it < 100 && changed; it++) {
         if ((status = update(c)) != RT_OK) return status;
+        if ((status = relation_modes(c, init)) != RT_OK) return status;
         if ((status = event_call(c)) != RT_OK) return status;
         changed = 0;
         for (i = 0; i < nd; i++) if (c->dnew[i] != d[i]) changed = 1;
@@ -445,6 +465,7 @@ static int event_iteration(Instance *c, int init) {
     if ((status = update(c)) != RT_OK) return status;
     if ((status = event_call(c)) != RT_OK) return status;
     memcpy(c->cpre, c->cnew, sizeof(double) * nc);
+    memcpy(c->mprev, c->m, sizeof(double) * MODEL.ng);
     return check_asserts(c, c->time, x);
 }
 
@@ -903,7 +924,7 @@ int rt_do_step(Instance *c, double t, double H) {
 
 typedef struct { double time, h_next; int initialized, state; double data[]; } Snapshot;
 
-static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample; }
+static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng; }
 
 void *rt_get_fmu_state(Instance *c) {
     Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
@@ -913,6 +934,7 @@ void *rt_get_fmu_state(Instance *c) {
     memcpy(s->data + MODEL.nvars, c->z, sizeof(double) * MODEL.nz);
     memcpy(s->data + MODEL.nvars + MODEL.nz, c->cpre, sizeof(double) * MODEL.ncond);
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, c->s_count, sizeof(double) * MODEL.nsample);
+    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, c->mprev, sizeof(double) * MODEL.ng);
     return s;
 }
 
@@ -924,6 +946,7 @@ int rt_set_fmu_state(Instance *c, const void *state) {
     memcpy(c->z, s->data + MODEL.nvars, sizeof(double) * MODEL.nz);
     memcpy(c->cpre, s->data + MODEL.nvars + MODEL.nz, sizeof(double) * MODEL.ncond);
     memcpy(c->s_count, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, sizeof(double) * MODEL.nsample);
+    memcpy(c->mprev, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, sizeof(double) * MODEL.ng);
     c->dirty = 1;
     return RT_OK;
 }

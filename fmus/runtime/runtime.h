@@ -48,6 +48,7 @@ typedef struct {
     const char *const *assert_text;  /* "file:line: message" of each assert */
     const int *assert_warning; int nassert;  /* 1: AssertionLevel.warning, 0: error */
     int nd, ncond, ng, nsample; /* discrete variables, when-condition slots, event indicators, sample()s */
+    const int *relation_weak;   /* per indicator: its relation holds at zero (>=, <=) */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 

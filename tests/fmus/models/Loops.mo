@@ -139,7 +139,16 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
     der(vy) = -F*y - 9.81;
     x^2 + y^2 = L^2;
   end Pendulum;
-  model Bouncing "when/reinit: refused"
+  model Terminal "terminal(): refused"
+    Real x(start=1, fixed=true);
+    discrete Real last(start=0, fixed=true);
+  equation
+    der(x) = -x;
+    when terminal() then
+      last = x;
+    end when;
+  end Terminal;
+  model Bouncing "when/reinit"
     Real h(start=1, fixed=true);
     Real v(start=0, fixed=true);
   equation

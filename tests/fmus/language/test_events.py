@@ -1,0 +1,73 @@
+"""Events seen by an independent importer: fmpy's own Model Exchange loop (CVode with event
+indicators, newDiscreteStates, nextEventTime) and Co-Simulation, against analytic solutions."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import read_model_description, simulate_fmu
+
+from fmus import build
+from tests.fmus.language.cases import EXPECTED, all_cases
+
+CASES = {c.model: c for c in all_cases()}
+EVENTS = ["Ch08.BouncingBall", "Ch08.WhenCounter", "Ch08.Sampled", "Ch04.BooleanVariable", "Ch08.IfTime"]
+
+
+@pytest.fixture(scope="module")
+def fmus(tmp_path_factory):
+    root = tmp_path_factory.mktemp("events")
+    cache = {}
+
+    def get(model, fmi):
+        if (model, fmi) not in cache:
+            case = CASES[model]
+            cache[model, fmi] = build([case.path], model, root / f"fmi{fmi}", fmi_version=fmi)
+        return cache[model, fmi]
+    return get
+
+
+def _compare(result, model, tol):
+    t = result["time"]
+    for name, f in EXPECTED[model].outputs.items():
+        want = np.broadcast_to(f(t), t.shape)
+        # right after an event an importer reports both sides at the same instant; compare away from them
+        away = np.ones_like(t, bool)
+        for te in _event_times(model):
+            away &= np.abs(t - te) > 1e-6
+        err = np.abs(np.asarray(result[name], float) - want)[away]
+        assert err.max() <= tol, f"{model} {name}: max error {err.max():.3g}"
+
+
+def _event_times(model):
+    return {"Ch08.BouncingBall": [np.sqrt(2 / 9.81)], "Ch08.WhenCounter": [np.log(2)],
+            "Ch08.Sampled": list(np.arange(0, 1.01, 0.1)), "Ch04.BooleanVariable": [0.5],
+            "Ch08.IfTime": [0.5, 0.8]}[model]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("model", EVENTS)
+def test_model_exchange_events_through_fmpy(fmus, model, fmi):
+    path = fmus(model, fmi)
+    md = read_model_description(str(path))
+    if model != "Ch08.Sampled":
+        assert md.numberOfEventIndicators >= 1
+    result = simulate_fmu(path, fmi_type="ModelExchange", stop_time=1.0, output_interval=1 / 37,
+                          relative_tolerance=1e-8, output=list(EXPECTED[model].outputs))
+    _compare(result, model, 1e-5)
+
+
+@pytest.mark.parametrize("model", EVENTS)
+def test_co_simulation_events_through_fmpy(fmus, model):
+    result = simulate_fmu(fmus(model, 2), fmi_type="CoSimulation", stop_time=1.0, output_interval=1 / 37,
+                          relative_tolerance=1e-10, output=list(EXPECTED[model].outputs))
+    _compare(result, model, 1e-7)
+
+
+def test_bouncing_ball_bounces_where_the_analytic_solution_does(fmus):
+    """The CS integrator locates the bounce to round-off: v jumps inside one communication step."""
+    result = simulate_fmu(fmus("Ch08.BouncingBall", 2), fmi_type="CoSimulation", stop_time=1.0,
+                          output_interval=1e-3, relative_tolerance=1e-10, output=["h", "v"])
+    outputs = EXPECTED["Ch08.BouncingBall"].outputs
+    assert np.max(np.abs(result["h"] - outputs["h"](result["time"]))) < 1e-8
+    assert np.max(np.abs(result["v"] - outputs["v"](result["time"]))) < 1e-7
