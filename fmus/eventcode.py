@@ -1,10 +1,11 @@
 """CasADi functions of a model's discrete part (see :mod:`fmus.events`), run by the C runtime.
 
-* ``gm_event(t, x, u, p, z, d, cpre, flags, m) → (d', x', c)``: one event iteration. ``cpre``
+* ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre) → (d', x', c)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
   iteration of initialization, sample#0, sample#1, ...), ``m`` the values of the relations
   that have indicators: the runtime takes them from the indicators' signs, and for an
-  indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to. A ``when`` branch fires on a
+  indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to;
+  ``mpre`` their values after the previous event (``pre`` of a relation). A ``when`` branch fires on a
   rising condition (any element of a vector condition); at initialization only branches
   whose condition uses ``initial()`` or ``sample()`` fire, in the first iteration. Its
   statements run in order: assignments give ``d'``, ``reinit`` gives ``x'``; ``elsewhen``
@@ -66,6 +67,7 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     samples = discrete.samples
     flags = ca.SX.sym("flags", 2 + len(samples))
     modes = ca.SX.sym("m", len(discrete.relations))
+    modes_before = ca.SX.sym("mpre", len(discrete.relations))
     mode_names = {rel: f"$relation#{k}" for k, rel in enumerate(discrete.relations)}
     d_names = [v.name for v in discrete.variables]
     top: dict[str, ca.SX] = {INITIAL: flags[0], FIRST: flags[1]}
@@ -73,6 +75,7 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     top.update({pre_name(n): d[i] for i, n in enumerate(d_names)})
     top.update({pre_name(s): x[i] for i, s in enumerate(states)})
     top.update({mode_names[rel]: modes[k] for k, rel in enumerate(discrete.relations)})
+    top.update({pre_name(mode_names[rel]): modes_before[k] for k, rel in enumerate(discrete.relations)})
     current = _Overlay(env, top)
 
     class Pre(Mapping[str, ca.SX]):  # pre(v) of a continuous variable is its value (left limit)
@@ -139,7 +142,8 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     d_new = ca.vertcat(*[top.get(n, d[i]) for i, n in enumerate(d_names)]) if d_names else ca.SX(0, 1)
     x_out = ca.vertcat(*[x_new[s] for s in states]) if states else ca.SX(0, 1)
     c_out = ca.vertcat(*c_parts) if c_parts else ca.SX(0, 1)
-    event = ca.Function("gm_event", [*args, cpre, flags, modes], [d_new, x_out, c_out], [*names, "cpre", "flags", "m"],
+    event = ca.Function("gm_event", [*args, cpre, flags, modes, modes_before], [d_new, x_out, c_out],
+                        [*names, "cpre", "flags", "m", "mpre"],
                         ["d_next", "x_next", "c"])
 
     g = []

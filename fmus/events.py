@@ -116,6 +116,9 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
     false). Otherwise their values during event iteration, reading the names
     ``pre(v)``, ``initial()`` and ``sample#k`` the event function provides.
     """
+    def before(e: ir.Expr) -> ir.Expr:  # pre(f(a, b)) = f(pre(a), pre(b))
+        return rewrite(e, lambda r: ir.Ref((pre_name(r.name),)) if isinstance(r, ir.Ref) else None)
+
     def fn(n: ir.Expr) -> ir.Expr | None:
         if not isinstance(n, ir.Call):
             return None
@@ -123,12 +126,11 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
         at_event = samples is not None
         match n.name:
             case "pre":
-                return ir.Ref((pre_name(arg.name),)) if at_event else arg
+                return before(arg) if at_event else arg
             case "edge":
-                return ir.Binary("and", arg, ir.Unary("not", ir.Ref((pre_name(arg.name),)))) if at_event \
-                    else ir.BoolLiteral(False)
+                return ir.Binary("and", arg, ir.Unary("not", before(arg))) if at_event else ir.BoolLiteral(False)
             case "change":
-                return ir.Binary("<>", arg, ir.Ref((pre_name(arg.name),))) if at_event else ir.BoolLiteral(False)
+                return ir.Binary("<>", arg, before(arg)) if at_event else ir.BoolLiteral(False)
             case "initial":
                 return ir.Ref((INITIAL,)) if at_event else ir.BoolLiteral(False)
             case "sample":

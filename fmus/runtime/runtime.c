@@ -431,6 +431,7 @@ static int event_call(Instance *c) {
     c->arg[6] = c->cpre;
     c->arg[7] = c->flags;
     c->arg[8] = c->m;
+    c->arg[9] = c->mprev;
     c->res[0] = c->dnew;
     c->res[1] = c->xnew;
     c->res[2] = c->cnew;

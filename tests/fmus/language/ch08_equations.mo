@@ -110,6 +110,53 @@ package Ch08
     end when;
   end Sampled;
 
+  model IfResidual "if-equation whose branches define different variables first" // unsupported: self-check
+    Real a;
+    Real b;
+  equation
+    if time < 0.5 then
+      a = 1;
+      b = a + time;
+    else
+      b = 2;
+      a = b - time;
+    end if;
+  end IfResidual;
+
+  model WhenElsewhen "elsewhen fires only when the earlier branch does not"
+    Real x(start = 0, fixed = true);
+    discrete Integer mode(start = 0, fixed = true);
+  equation
+    der(x) = 1;
+    when x > 0.3 then
+      mode = 1;
+    elsewhen x > 0.6 then
+      mode = 2;
+    end when;
+  end WhenElsewhen;
+
+  model EdgeChangeInitial "edge(), change(), initial() and a when on a Boolean"
+    Boolean late;
+    discrete Integer rising(start = 0, fixed = true);
+    discrete Integer changes(start = 0, fixed = true);
+    discrete Real t0(start = -1, fixed = true);
+    discrete Real tLate(start = -1, fixed = true);
+  equation
+    late = time > 0.5;
+    when edge(late) then
+      rising = pre(rising) + 1;
+    end when;
+    when change(late) then
+      changes = pre(changes) + 1;
+    end when;
+    when initial() then
+      t0 = time;
+    end when;
+    when late then
+      tLate = time;
+    end when;
+  end EdgeChangeInitial;
+
   model IfBranchCount "if-equation with a time-varying condition and unequal branches"
     Real x;
     Real y;
