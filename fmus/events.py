@@ -25,6 +25,7 @@ from modelica.ir.flat import FlatModel, FlatVariable
 from modelica.lang import unparse_expr
 
 from fmus.errors import ModelError
+from fmus.exprs import subexpressions
 from fmus.source import Sources
 
 __all__ = ["Discrete", "split", "event_operators"]
@@ -62,25 +63,7 @@ class Discrete:
 
 
 def _walk(node: ir.Expr, skip_no_event: bool = True) -> Iterator[ir.Expr]:
-    yield node
-    match node:
-        case ir.Call(name="noEvent") if skip_no_event:
-            return
-        case ir.Call(args=args):
-            for a in args:
-                yield from _walk(a, skip_no_event)
-        case ir.Binary(lhs=a, rhs=b):
-            yield from _walk(a, skip_no_event)
-            yield from _walk(b, skip_no_event)
-        case ir.Unary(operand=a):
-            yield from _walk(a, skip_no_event)
-        case ir.IfExpr(condition=c, then=a, otherwise=b):
-            yield from _walk(c, skip_no_event)
-            yield from _walk(a, skip_no_event)
-            yield from _walk(b, skip_no_event)
-        case ir.Array(elements=items):
-            for a in items:
-                yield from _walk(a, skip_no_event)
+    return subexpressions(node, into_no_event=not skip_no_event)
 
 
 def _statements(body: tuple[ir.Statement, ...]) -> Iterator[ir.Statement]:

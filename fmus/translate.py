@@ -40,6 +40,7 @@ from modelica.lang import unparse_equation, unparse_expr
 
 from fmus.errors import ModelError
 from fmus.eventcode import event_functions
+from fmus.exprs import subexpressions
 from fmus.frontend import Frontend
 from fmus.symbolic import UnsupportedExpression, to_sx
 
@@ -543,24 +544,10 @@ def _der_unit(unit: str) -> str:
 
 
 def _der_targets(eq: ir.Equal) -> Iterator[str]:
-    def walk(node: ir.Expr) -> Iterator[str]:
-        match node:
-            case ir.Call(name="der", args=(ir.Ref() as ref,)):
-                yield ref.name
-            case ir.Call(args=args):
-                for a in args:
-                    yield from walk(a)
-            case ir.Binary(lhs=a, rhs=b):
-                yield from walk(a)
-                yield from walk(b)
-            case ir.Unary(operand=a):
-                yield from walk(a)
-            case ir.IfExpr(condition=c, then=a, otherwise=b):
-                yield from walk(c)
-                yield from walk(a)
-                yield from walk(b)
-    yield from walk(eq.lhs)
-    yield from walk(eq.rhs)
+    for side in (eq.lhs, eq.rhs):
+        for node in subexpressions(side):
+            if isinstance(node, ir.Call) and node.name == "der" and node.args and isinstance(node.args[0], ir.Ref):
+                yield node.args[0].name
 
 
 def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,

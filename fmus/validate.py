@@ -16,6 +16,7 @@ from modelica.ir.flat import FlatModel
 from modelica.lang import unparse_expr
 
 from fmus.errors import ModelError
+from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.symbolic import SUPPORTED_CALLS
 
@@ -50,43 +51,11 @@ class _Located(Exception):
 
 
 def _refs(node: ir.Expr) -> Iterator[ir.Ref]:
-    match node:
-        case ir.Ref():
-            yield node
-        case ir.Binary(lhs=a, rhs=b):
-            yield from _refs(a)
-            yield from _refs(b)
-        case ir.Unary(operand=a):
-            yield from _refs(a)
-        case ir.Call(args=args, named=named):
-            for a in args:
-                yield from _refs(a)
-            for _, a in named:
-                yield from _refs(a)
-        case ir.IfExpr(condition=c, then=a, otherwise=b):
-            yield from _refs(c)
-            yield from _refs(a)
-            yield from _refs(b)
-        case ir.Array(elements=items):
-            for a in items:
-                yield from _refs(a)
+    return (n for n in subexpressions(node) if isinstance(n, ir.Ref))
 
 
 def _calls(node: ir.Expr) -> Iterator[ir.Call]:
-    match node:
-        case ir.Call(args=args):
-            yield node
-            for a in args:
-                yield from _calls(a)
-        case ir.Binary(lhs=a, rhs=b):
-            yield from _calls(a)
-            yield from _calls(b)
-        case ir.Unary(operand=a):
-            yield from _calls(a)
-        case ir.IfExpr(condition=c, then=a, otherwise=b):
-            yield from _calls(c)
-            yield from _calls(a)
-            yield from _calls(b)
+    return (n for n in subexpressions(node) if isinstance(n, ir.Call))
 
 
 def _type(node: ir.Expr, types: dict[str, str]) -> str | None:

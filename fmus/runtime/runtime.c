@@ -53,6 +53,16 @@ struct Instance {
 #define OFF_W (MODEL.np + 2 * MODEL.nx + MODEL.nu)
 #define OFF_D (OFF_W + MODEL.nw)
 
+/* The arguments (t, x, u, p, z, d) every generated model function starts with. */
+static void point_args(Instance *c, const double *t, const double *x) {
+    c->arg[0] = t;
+    c->arg[1] = x;
+    c->arg[2] = c->v + OFF_U;
+    c->arg[3] = c->v + OFF_P;
+    c->arg[4] = c->z;
+    c->arg[5] = c->v + OFF_D;
+}
+
 static const char *status_category(int status) {
     return status >= RT_ERROR ? "logStatusError" : status == RT_WARNING ? "logStatusWarning" : "logAll";
 }
@@ -258,12 +268,7 @@ static int residual(Instance *c, int init, double t, const double *x, const doub
     memcpy(xs, x, sizeof(double) * MODEL.nx);
     for (i = 0; i < nf; i++) xs[MODEL.x_free[i]] = y[i];
     memcpy(c->z, y + nf, sizeof(double) * MODEL.nz);
-    c->arg[0] = &t;
-    c->arg[1] = xs;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &t, xs);
     c->res[0] = R;
     c->res[1] = J;
     return (init ? gm_init : gm_resid)(c->arg, c->res, c->iw, c->w, 0);
@@ -311,12 +316,7 @@ static int evaluate(Instance *c, double t, const double *x, double *dx, int all)
     status = newton(c, 0, t, (double *)x, c->y, MODEL.nz, MODEL.nz);
     if (status != RT_OK) return status;
     memcpy(c->z, c->y, sizeof(double) * MODEL.nz);
-    c->arg[0] = &t;
-    c->arg[1] = x;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &t, x);
     c->res[0] = dx;
     c->res[1] = c->v + OFF_W;
     c->res[2] = c->dv;
@@ -337,12 +337,7 @@ static int update(Instance *c) {
 static int check_asserts(Instance *c, double t, const double *x) {
     int i;
     if (MODEL.nassert == 0) return RT_OK;
-    c->arg[0] = &t;
-    c->arg[1] = x;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &t, x);
     c->res[0] = c->ok;
     if (gm_assert(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "assert evaluation failed");
     for (i = 0; i < MODEL.nassert; i++) {
@@ -364,12 +359,7 @@ int rt_completed_step(Instance *c) {
 /* Event indicators at (t, x) with the loops solved there, into g. */
 static int indicators(Instance *c, double t, const double *x, double *g) {
     if (MODEL.ng == 0) return RT_OK;
-    c->arg[0] = &t;
-    c->arg[1] = x;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &t, x);
     c->res[0] = g;
     return gm_ind(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event indicator evaluation failed") : RT_OK;
 }
@@ -422,12 +412,7 @@ static int relation_modes(Instance *c, int init) {
 }
 
 static int event_call(Instance *c) {
-    c->arg[0] = &c->time;
-    c->arg[1] = c->v + OFF_X;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &c->time, c->v + OFF_X);
     c->arg[6] = c->cpre;
     c->arg[7] = c->flags;
     c->arg[8] = c->m;
@@ -647,12 +632,7 @@ int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const u
         else if (k >= (unsigned)OFF_U && k < (unsigned)OFF_W) col[j] = MODEL.nx + k - OFF_U;
         else { free(J); free(col); return fail(c, RT_ERROR, "directional derivative: %s is not a state or input", k < (unsigned)MODEL.nvars ? MODEL.names[k] : "?"); }
     }
-    c->arg[0] = &c->time;
-    c->arg[1] = c->v + OFF_X;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &c->time, c->v + OFF_X);
     c->res[0] = J;
     if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) { free(J); free(col); return fail(c, RT_ERROR, "Jacobian evaluation failed"); }
     for (i = 0; i < nu; i++) {
@@ -786,12 +766,7 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
 static int state_jacobian(Instance *c, double t, const double *x) {
     const int n = MODEL.nx;
     int i, j;
-    c->arg[0] = &t;
-    c->arg[1] = x;
-    c->arg[2] = c->v + OFF_U;
-    c->arg[3] = c->v + OFF_P;
-    c->arg[4] = c->z;
-    c->arg[5] = c->v + OFF_D;
+    point_args(c, &t, x);
     c->res[0] = c->jac;
     if (gm_jac(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "Jacobian evaluation failed");
     for (j = 0; j < n; j++)      /* rows 0..n-1 of gm_jac are the derivatives, in state order */

@@ -1,0 +1,31 @@
+"""Walking front-end expressions (``modelica.ir`` nodes)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from modelica.ir import nodes as ir
+
+__all__ = ["subexpressions"]
+
+
+def subexpressions(node: ir.Expr, *, into_no_event: bool = True) -> Iterator[ir.Expr]:
+    """``node`` and every expression inside it, depth first (not inside ``noEvent`` if asked)."""
+    yield node
+    match node:
+        case ir.Call(name="noEvent") if not into_no_event:
+            return
+        case ir.Call(args=args, named=named):
+            for a in (*args, *(v for _, v in named)):
+                yield from subexpressions(a, into_no_event=into_no_event)
+        case ir.Binary(lhs=a, rhs=b):
+            yield from subexpressions(a, into_no_event=into_no_event)
+            yield from subexpressions(b, into_no_event=into_no_event)
+        case ir.Unary(operand=a):
+            yield from subexpressions(a, into_no_event=into_no_event)
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            for part in (c, a, b):
+                yield from subexpressions(part, into_no_event=into_no_event)
+        case ir.Array(elements=items):
+            for a in items:
+                yield from subexpressions(a, into_no_event=into_no_event)
