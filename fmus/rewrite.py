@@ -13,6 +13,8 @@ it does accept, so we restate them:
 * a ``for`` loop in a function body or an algorithm section (the front end turns both
   into expressions by symbolic execution, which has no loops): a loop whose range is made
   of integer literals is unrolled, the index replaced by each value in turn.
+* ``return`` in a function: the statements after an ``if`` that may return move into its
+  branches (``if c then return; end if; rest`` becomes ``if c then else rest end if``).
 * a matrix literal of numbers, ``[0, 1; -1, 0]``, which the front end cannot flatten:
   written as the nested array ``{{0, 1}, {-1, 0}}`` it does.
 """
@@ -92,6 +94,30 @@ def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
     return tuple(out)
 
 
+def _has_return(s: ir.Statement) -> bool:
+    match s:
+        case ir.Return():
+            return True
+        case ir.IfStatement(branches=branches, otherwise=otherwise):
+            return any(_has_return(x) for b in branches for x in b.body) or any(_has_return(x) for x in otherwise)
+    return False
+
+
+def _returns(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
+    """The statements without ``return``: what follows an ``if`` that may return moves into its branches."""
+    out: list[ir.Statement] = []
+    for i, s in enumerate(statements):
+        if isinstance(s, ir.Return):
+            return tuple(out)
+        if isinstance(s, ir.IfStatement) and _has_return(s):
+            rest = statements[i + 1:]
+            branches = tuple(ir.StatementBranch(b.condition, _returns(b.body + rest)) for b in s.branches)
+            out.append(ir.IfStatement(branches, _returns(s.otherwise + rest)))
+            return tuple(out)
+        out.append(s)
+    return tuple(out)
+
+
 def _plain(body: tuple[ir.Equation, ...]) -> bool:
     return all(isinstance(e, ir.Equal) for e in body)
 
@@ -167,7 +193,8 @@ def _matrices(node: object) -> object:
 
 def _class(cls: ir.Class, if_equations: bool) -> ir.Class:
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations) for c in cls.classes),
-                                  "algorithms": tuple(_unroll(section) for section in cls.algorithms),
+                                  "algorithms": tuple(_returns(_unroll(section)) if cls.restriction == "function"
+                                                      else _unroll(section) for section in cls.algorithms),
                                   "components": _matrices(cls.components),
                                   "equations": _matrices(cls.equations)}
     if cls.restriction != "function" and if_equations:

@@ -9,6 +9,7 @@ traceback further down; here each is refused with ``file:line``.
 from __future__ import annotations
 
 import difflib
+import re
 from collections.abc import Iterator
 
 from modelica.ir import nodes as ir
@@ -226,13 +227,26 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
         if target.cls.restriction == "type" or not mod.entries:
             return
         try:
-            members = set(effective(target, scope).members)
+            declared = effective(target, scope).members
         except (FlattenError, RecursionError):
             return
+        members = set(declared)
         for name, entry in mod.entries.items():
+            if name in declared and final(declared[name].component):
+                raise ModelError(f"{what} modifies {name!r}, which {target.cls.name} declares final", *where)
             if name not in members and not isinstance(entry.redeclare, ir.Class):
                 raise ModelError(f"{what} modifies {name!r}, which {target.cls.name} does not have"
                                  f"{_nearest(name, sorted(members))}", *where)
+
+    def final(component: ir.Component) -> bool:
+        """Whether the declaration is written ``final`` (the parser drops the prefix: read the line)."""
+        span = component.span
+        text = sources.texts.get(span.file, "") if span is not None else ""
+        lines = text.splitlines()
+        if span is None or not 0 < span.line <= len(lines):
+            return False
+        head = lines[span.line - 1][: max(span.column - 1, 0)]
+        return bool(re.search(r"\bfinal\b", head))
 
     def at(component: ir.Component, qualified: str) -> tuple[str, int]:
         span = getattr(component, "span", None)

@@ -179,5 +179,6 @@ EXPECTED: dict[str, Expect] = {
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
     "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
     "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),
+    "Ch12.EarlyReturn": Expect({"y": lambda t: np.abs(t - 0.5)}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -83,12 +83,12 @@ package Ch07
     BadRecord r;
   end UseBadRecord;
 
-  model ModifyFinal "a final parameter cannot be modified again" // invalid-accepted: the parser drops 'final'
+  model ModifyFinal "a final parameter cannot be modified again"
     model Inner
       final parameter Real a = 1;
       Real z = a * time;
     end Inner;
-    Inner part(a = 5);
+    Inner part(a = 5); // invalid: declares final
   end ModifyFinal;
 
   model RedeclareNotReplaceable "redeclare of a component not declared replaceable"

@@ -102,7 +102,7 @@ package Ch12
   model EarlyReturn "return inside a function"
     Real y;
   equation
-    y = early(time - 0.5); // unsupported: 'return'
+    y = early(time - 0.5);
   end EarlyReturn;
 
   model TooManyArguments "three arguments for two inputs"
