@@ -3,6 +3,7 @@
 The front end parses one text at a time and drops ``within`` clauses, so a library laid
 out like the MSL (one class per file, sub-packages as folders with ``package.mo``) is
 re-nested here: each file's class is put inside the class of its folder's ``package.mo``.
+Its parser takes one iterator per ``for``: several are rewritten as nested loops first.
 """
 
 from __future__ import annotations
@@ -72,6 +73,60 @@ def _code(line: str) -> str:
     return re.sub(r'"(?:[^"\\]|\\.)*"', '""', line.split("//", 1)[0])
 
 
+_FOR_HEADER = re.compile(r"\bfor\b([^;]*?)\bloop\b")
+_END_FOR = re.compile(r"\bend\s+for\s*;")
+_ITERATOR = re.compile(r"^\s*\w+\s+in\b")
+
+
+def _masked(text: str) -> str:
+    """``text`` with comments and string literals blanked (same length, newlines kept)."""
+    def blank(m: re.Match) -> str:
+        return re.sub(r"[^\n]", " ", m.group())
+    return re.sub(r'//[^\n]*|/\*.*?\*/|"(?:[^"\\]|\\.)*"', blank, text, flags=re.S)
+
+
+def _split_for_iterators(text: str) -> str:
+    """``for i in A, j in B loop ... end for;`` as nested loops (the parser takes one iterator).
+
+    Edits stay on their lines, so line numbers in messages are those of the file.
+    """
+    code = _masked(text)
+    edits: list[tuple[int, int, str]] = []
+    for header in _FOR_HEADER.finditer(code):
+        parts = _iterators(header.group(1))
+        if len(parts) < 2:
+            continue
+        edits.append((header.start(), header.end(), " ".join(f"for {p} loop" for p in parts)))
+        depth, position = 1, header.end()
+        while depth:
+            opening, closing = _FOR_HEADER.search(code, position), _END_FOR.search(code, position)
+            if closing is None:
+                return text  # unbalanced: let the parser report it
+            if opening is not None and opening.start() < closing.start():
+                depth, position = depth + 1, opening.end()
+            else:
+                depth, position = depth - 1, closing.end()
+        edits.append((position, position, " end for;" * (len(parts) - 1)))
+    for start, end, new in sorted(edits, reverse=True):
+        text = text[:start] + new + text[end:]
+    return text
+
+
+def _iterators(header: str) -> list[str]:
+    """The ``name in range`` parts of a for header, split at top-level commas."""
+    parts, depth, current = [], 0, ""
+    for ch in header:
+        depth += ch in "([{"
+        depth -= ch in ")]}"
+        if ch == "," and depth == 0:
+            parts.append(current.strip())
+            current = ""
+        else:
+            current += ch
+    parts.append(current.strip())
+    return parts if all(_ITERATOR.match(p) for p in parts) else [header]
+
+
 def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
     try:
         text = path.read_text()
@@ -81,7 +136,7 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
         raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
     texts[str(path)] = text
     try:
-        return parse(text, str(path)).classes
+        return parse(_split_for_iterators(text), str(path)).classes
     except ModelicaSyntaxError as exc:
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
 

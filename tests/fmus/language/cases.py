@@ -152,6 +152,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.ForTwo": Expect({**{f"a[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j)
                               for i in (1, 2) for j in (1, 2, 3)},
                            **{f"b[{i},{j}]": (lambda i, j: lambda t: i - j + 0 * t)(i, j) for i in (1, 2) for j in (1, 2)}}),
+    "ForIterators": Expect({f"b[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j) for i in (1, 2) for j in (1, 2, 3)}),
     "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
     "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
                            "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),
