@@ -81,6 +81,11 @@ def _type(node: ir.Expr, types: dict[str, str]) -> str | None:
             wanted = str(low) if low == high else f"{low} to {high}"
             raise _Located(f"{node.name}() takes {wanted} argument(s), not {len(node.args)}: "
                            f"'{unparse_expr(node)[:80]}'")
+    if isinstance(node, ir.Call) and node.name == "der" and node.args:
+        kind = _type(node.args[0], types)
+        if kind in ("Integer", "Boolean", "String"):
+            raise _Located(f"type error: der() of the {kind} '{unparse_expr(node.args[0])[:60]}'; only a Real has a "
+                           f"derivative")
     match node:
         case ir.Ref():
             return "Real" if node.name == "time" else types.get(node.name)
@@ -192,13 +197,19 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
             raise ModelError(f"type error: the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' "
                              f"equates {ka} with {kb}", file, line)
 
+    given = {v.name for v in flat.variables if v.causality == "input" and not v.is_constant}
     for eq in flat.equations:
-        read = {r.name for r in (*_refs(eq.lhs), *_refs(eq.rhs))}
+        read = {r.name for r in (*_refs(eq.lhs), *_refs(eq.rhs))} - {"time"}
         if read and read <= constant:
             file, line = where(eq, sorted(read)[0])
             raise ModelError(f"the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' has only "
                              f"parameters and constants in it: a parameter cannot be given an equation "
                              f"(set its value in the declaration)", file, line)
+        if read and read <= constant | given and read & given:
+            file, line = where(eq, sorted(read & given)[0])
+            raise ModelError(f"the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' has no "
+                             f"unknown: {sorted(read & given)[0]!r} is an input, given from outside, not computed",
+                             file, line)
 
 
 # Which restrictions a class may extend (specification 7.1.3).

@@ -80,6 +80,23 @@ package Ch04
     b = x + 1; // invalid: type error
   end BooleanFromReal;
 
+  model InputEquation "an equation for an input"
+    input Real u;
+    Real y;
+  equation
+    u = time; // invalid: is an input
+    y = 2 * u;
+  end InputEquation;
+
+  model DerOfInteger "der() of an Integer"
+    parameter Integer n = 1;
+    Integer k(start = 0);
+    Real y;
+  equation
+    der(k) = n; // invalid: only a Real has a derivative
+    y = k;
+  end DerOfInteger;
+
   model DuplicateDeclaration "the same name declared twice"
     Real x;
     Real x; // invalid: declares 'x' twice
