@@ -2,7 +2,7 @@
 
 * ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre) → (d', x', c)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
-  iteration of initialization, sample#0, sample#1, ...), ``m`` the values of the relations
+  iteration of initialization, terminal(), sample#0, sample#1, ...), ``m`` the values of the relations
   that have indicators: the runtime takes them from the indicators' signs, and for an
   indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to;
   ``mpre`` their values after the previous event (``pre`` of a relation). A ``when`` branch fires on a
@@ -23,7 +23,7 @@ from collections.abc import Callable, Iterator, Mapping
 import casadi as ca
 from modelica.ir import nodes as ir
 
-from fmus.events import FIRST, INITIAL, Discrete, event_operators, pre_name, rewrite, sample_name
+from fmus.events import FIRST, INITIAL, TERMINAL, Discrete, event_operators, pre_name, rewrite, sample_name
 
 __all__ = ["event_functions"]
 
@@ -65,13 +65,13 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     """``gm_event``, ``gm_ind`` and ``gm_sample``; the number of condition slots; the indicators."""
     t, x, u, _, z, d = args
     samples = discrete.samples
-    flags = ca.SX.sym("flags", 2 + len(samples))
+    flags = ca.SX.sym("flags", 3 + len(samples))
     modes = ca.SX.sym("m", len(discrete.relations))
     modes_before = ca.SX.sym("mpre", len(discrete.relations))
     mode_names = {rel: f"$relation#{k}" for k, rel in enumerate(discrete.relations)}
     d_names = [v.name for v in discrete.variables]
-    top: dict[str, ca.SX] = {INITIAL: flags[0], FIRST: flags[1]}
-    top.update({sample_name(k): flags[2 + k] for k in range(len(samples))})
+    top: dict[str, ca.SX] = {INITIAL: flags[0], FIRST: flags[1], TERMINAL: flags[2]}
+    top.update({sample_name(k): flags[3 + k] for k in range(len(samples))})
     top.update({pre_name(n): d[i] for i, n in enumerate(d_names)})
     top.update({pre_name(s): x[i] for i, s in enumerate(states)})
     top.update({mode_names[rel]: modes[k] for k, rel in enumerate(discrete.relations)})

@@ -5,7 +5,7 @@ them. We split the flat model in two:
 
 * the **continuous part**, handed to ``causalize``: the discrete variables are knowns in
   it (like inputs: they change only at events), ``pre(v)`` is ``v``, and ``edge``,
-  ``change``, ``initial()``, ``sample()`` are false (their values between events);
+  ``change``, ``initial()``, ``terminal()``, ``sample()`` are false (their values between events);
 * the **discrete part**, evaluated by the FMU at events (event iteration): equations that
   define a discrete variable (``k = integer(2*time)``), the ``when`` clauses, and the
   relations whose sign changes are events (the event indicators).
@@ -33,6 +33,7 @@ __all__ = ["Discrete", "split", "event_operators"]
 _RELATIONS = frozenset({"<", "<=", ">", ">="})
 _STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})  # event-generating, not yet as events
 INITIAL = "initial()"
+TERMINAL = "terminal()"
 FIRST = "$first"  # true in the first iteration of the initialization event only
 
 
@@ -116,6 +117,8 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
                 return ir.Binary("<>", arg, before(arg)) if at_event else ir.BoolLiteral(False)
             case "initial":
                 return ir.Ref((INITIAL,)) if at_event else ir.BoolLiteral(False)
+            case "terminal":
+                return ir.Ref((TERMINAL,)) if at_event else ir.BoolLiteral(False)
             case "sample":
                 return ir.Ref((sample_name(samples.index(n)),)) if at_event else ir.BoolLiteral(False)
         return None
@@ -128,8 +131,9 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     Raises
     ------
     ModelError
-        For what the event machinery does not translate (``terminal()``, loops or nested
-        ``when`` in a ``when``, a discrete variable not defined by ``v = expr``), at file:line.
+        For what the event machinery does not translate (loops or nested
+        ``when`` in a ``when``, a discrete variable not defined by ``v = expr``, ``integer()``
+        of a time-varying expression defining a discrete variable), at file:line.
     """
     def refuse(message: str, word: str) -> ModelError:
         return ModelError(message, *sources.locate(word, model))
@@ -190,8 +194,6 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                          + conditions)
     for expr in sources_of_events:
         for node in _walk(expr):
-            if isinstance(node, ir.Call) and node.name == "terminal":
-                raise refuse("terminal() is not supported yet", "terminal")
             if isinstance(node, ir.Call) and node.name == "sample" and node not in samples:
                 samples.append(node)
             if isinstance(node, ir.Binary) and node.op in _RELATIONS and node not in relations:

@@ -86,8 +86,8 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component c) {
 
 fmi2Status fmi2Terminate(fmi2Component c) {
     GUARD("fmi2Terminate", ST_EVENT | ST_CONT | ST_STEP | ST_ERROR)
-    rt_set_state(RT(c), ST_TERMINATED);
-    return fmi2OK;
+    if (rt_state(RT(c)) == ST_ERROR) { rt_set_state(RT(c), ST_TERMINATED); return fmi2OK; }
+    return (fmi2Status)rt_terminate(RT(c));
 }
 
 fmi2Status fmi2Reset(fmi2Component c) {

@@ -101,8 +101,8 @@ fmi3Status fmi3EnterEventMode(fmi3Instance c) {
 
 fmi3Status fmi3Terminate(fmi3Instance c) {
     GUARD("fmi3Terminate", ST_EVENT | ST_CONT | ST_STEP | ST_ERROR)
-    rt_set_state(RT(c), ST_TERMINATED);
-    return fmi3OK;
+    if (rt_state(RT(c)) == ST_ERROR) { rt_set_state(RT(c), ST_TERMINATED); return fmi3OK; }
+    return (fmi3Status)rt_terminate(RT(c));
 }
 
 fmi3Status fmi3Reset(fmi3Instance c) {

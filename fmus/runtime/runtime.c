@@ -161,7 +161,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->cnew = zalloc(MODEL.ncond, sizeof(double));
     c->dnew = zalloc(MODEL.nd, sizeof(double));
     c->xnew = zalloc(MODEL.nx, sizeof(double));
-    c->flags = zalloc(2 + MODEL.nsample, sizeof(double));
+    c->flags = zalloc(3 + MODEL.nsample, sizeof(double));
     c->ga = zalloc(MODEL.ng, sizeof(double));
     c->gb = zalloc(MODEL.ng, sizeof(double));
     c->gt = zalloc(MODEL.ng, sizeof(double));
@@ -387,9 +387,9 @@ static double next_sample(Instance *c) {
 static int due_samples(Instance *c) {
     int k, due = 0;
     for (k = 0; k < MODEL.nsample; k++) {
-        c->flags[2 + k] = 0;
+        c->flags[3 + k] = 0;
         while (sample_time(c, k) <= c->time + eps_time(c->time)) {
-            if (fabs(sample_time(c, k) - c->time) <= eps_time(c->time)) { c->flags[2 + k] = 1; due = 1; }
+            if (fabs(sample_time(c, k) - c->time) <= eps_time(c->time)) { c->flags[3 + k] = 1; due = 1; }
             c->s_count[k] += 1;
         }
     }
@@ -424,7 +424,8 @@ static int event_call(Instance *c) {
 }
 
 /* One event at c->time: iterate the discrete part until discrete values, when-conditions and
- * states (reinit) stop changing. The sample flags are set by the caller; init = initialization. */
+ * states (reinit) stop changing. The sample and terminal flags are set by the caller;
+ * init = initialization. */
 static int event_iteration(Instance *c, int init) {
     const int nd = MODEL.nd, nc = MODEL.ncond, nx = MODEL.nx;
     double *d = c->v + OFF_D, *x = c->v + OFF_X;
@@ -447,12 +448,23 @@ static int event_iteration(Instance *c, int init) {
     }
     if (changed) return fail(c, RT_ERROR, "event iteration at t=%g did not converge in 100 iterations", c->time);
     /* after the event initial() and sample() are false: the conditions read again without them */
-    memset(c->flags, 0, sizeof(double) * (2 + MODEL.nsample));
+    memset(c->flags, 0, sizeof(double) * (3 + MODEL.nsample));
     if ((status = update(c)) != RT_OK) return status;
     if ((status = event_call(c)) != RT_OK) return status;
     memcpy(c->cpre, c->cnew, sizeof(double) * nc);
     memcpy(c->mprev, c->m, sizeof(double) * MODEL.ng);
     return check_asserts(c, c->time, x);
+}
+
+/* terminal(): the last event, when the importer terminates the simulation. */
+int rt_terminate(Instance *c) {
+    int status = RT_OK;
+    if (MODEL.nd || MODEL.ncond) {
+        c->flags[2] = 1;
+        status = event_iteration(c, 0);
+    }
+    c->state = ST_TERMINATED;
+    return status;
 }
 
 int rt_event_indicators(Instance *c, double *g, size_t n) {

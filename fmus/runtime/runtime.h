@@ -88,6 +88,7 @@ int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const u
 
 /* Events (Model Exchange): indicators, and an event at the current time (due samples, state events). */
 int rt_event_indicators(Instance *c, double *g, size_t n);
+int rt_terminate(Instance *c);  /* the terminal() event, then state Terminated */
 int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time);
 
 /* Asserts at an accepted point (ME: completed integrator step, event mode). */

@@ -92,7 +92,7 @@ def run_cli(*args):
 
 
 @pytest.mark.parametrize(("source", "model", "expect"), [
-    ("when terminal()", "Loops.Terminal", "terminal() is not supported yet"),
+    ("k = integer(2*time)", "Loops.IntegerEvents", "the events integer() generates are not supported yet"),
     ("model Pendulum", "Loops.Pendulum", "dynamic state selection"),
     ("model Unbalanced", "Loops.Unbalanced", "unbalanced"),
     ("NoSuchClass thing;", "Loops.UnknownClass", "NoSuchClass"),

@@ -165,6 +165,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.WhenElsewhen": Expect({"mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 2)}),
     "Ch08.EdgeChangeInitial": Expect({"rising": lambda t: (t > 0.5) * 1.0, "changes": lambda t: (t > 0.5) * 1.0,
                                       "t0": lambda t: 0 * t, "tLate": lambda t: np.where(t > 0.5, 0.5, -1.0)}),
+    "Ch08.WhenTerminal": Expect({"x": lambda t: exp(-t), "last": lambda t: 0 * t}),  # after terminate: test_events
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),

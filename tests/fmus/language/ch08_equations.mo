@@ -157,6 +157,16 @@ package Ch08
     end when;
   end EdgeChangeInitial;
 
+  model WhenTerminal "terminal(): the last value of x, when the simulation ends"
+    Real x(start = 1, fixed = true);
+    discrete Real last(start = 0, fixed = true);
+  equation
+    der(x) = -x;
+    when terminal() then
+      last = x;
+    end when;
+  end WhenTerminal;
+
   model IfBranchCount "if-equation with a time-varying condition and unequal branches"
     Real x;
     Real y;

@@ -71,3 +71,15 @@ def test_bouncing_ball_bounces_where_the_analytic_solution_does(fmus):
     outputs = EXPECTED["Ch08.BouncingBall"].outputs
     assert np.max(np.abs(result["h"] - outputs["h"](result["time"]))) < 1e-8
     assert np.max(np.abs(result["v"] - outputs["v"](result["time"]))) < 1e-7
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_terminal_fires_when_the_importer_terminates(fmus, fmi):
+    from tests.fmus.drive import Driven
+    d = Driven(fmus("Ch08.WhenTerminal", fmi), "cs", tolerance=1e-10)
+    for k in range(37):
+        d.fmu.doStep(k / 37, 1 / 37)
+    assert d.get(["last"])[0] == 0.0
+    d.fmu.terminate()
+    assert d.get(["last"])[0] == pytest.approx(np.exp(-1.0), rel=1e-9)
+    d.fmu.freeInstance()

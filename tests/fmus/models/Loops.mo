@@ -139,15 +139,13 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
     der(vy) = -F*y - 9.81;
     x^2 + y^2 = L^2;
   end Pendulum;
-  model Terminal "terminal(): refused"
-    Real x(start=1, fixed=true);
-    discrete Real last(start=0, fixed=true);
+  model IntegerEvents "integer() of a time-varying expression defining a discrete variable: refused"
+    Integer k;
+    Real y;
   equation
-    der(x) = -x;
-    when terminal() then
-      last = x;
-    end when;
-  end Terminal;
+    k = integer(2*time);
+    y = k;
+  end IntegerEvents;
   model Bouncing "when/reinit"
     Real h(start=1, fixed=true);
     Real v(start=0, fixed=true);
