@@ -4,8 +4,11 @@
   expressions of unknowns (``if v > 0 then a else b``, ``sign(v)``) into constants. Wrapping
   the *whole* expression in ``noEvent(...)`` keeps it intact (measured: wrapping only the
   condition does not), so :func:`guard_discontinuities` does that before causalization. We
-  generate no events, so ``noEvent`` semantics is what the FMU computes anyway. The
+  evaluate relations as written between events (:mod:`fmus.events`), so ``noEvent``
+  semantics is what the FMU computes there anyway. The
   self-check (:mod:`fmus.selfcheck`) still verifies the result against the flat equations.
+* The discrete part (``when``, discrete variables) is split off before causalization
+  (:mod:`fmus.events`).
 * Constructs we cannot translate are refused here, with file and line.
 """
 
@@ -22,7 +25,10 @@ from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.errors import ModelError
+from fmus.events import Discrete, split
+from fmus.rewrite import restate
 from fmus.source import Sources
+from fmus.validate import check_classes, validate
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -51,6 +57,7 @@ class Frontend:
     experiment: Experiment
     description: str
     sources: Sources
+    discrete: Discrete
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -134,18 +141,7 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
 
 
 def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
-    if flat.whens:
-        file, line = sources.locate("when", model)
-        raise ModelError("'when' clauses (events, reinit) are not supported yet", file, line)
-    if flat.asserts:
-        span = getattr(flat.asserts[0], "span", None)
-        file, line = (span.file, span.line) if span else sources.locate("assert", model)
-        raise ModelError("'assert' is not supported yet", file, line)
     for var in flat.variables:
-        if var.variability == "discrete" or (var.base_type != "Real" and not var.is_constant):
-            file, line = sources.locate(var.name, model)
-            kind = "discrete" if var.variability == "discrete" else f"{var.base_type} (non-parameter)"
-            raise ModelError(f"{kind} variable {var.name!r} is not supported yet (no events)", file, line)
         if var.base_type == "String":
             file, line = sources.locate(var.name, model)
             raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
@@ -163,6 +159,22 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
             raise ModelError(
                 f"{model}: several state sets with a pivot that changes along the trajectory "
                 f"({sets}): dynamic state selection is not supported", file, line)
+
+
+def _flatten(program: ir.Program, model: str) -> FlatModel:
+    """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
+    try:
+        return flatten(restate(program, if_equations=False), model)
+    except FlattenError as exc:
+        if "condition of an if-equation must be known" not in str(exc):
+            raise
+    try:
+        return flatten(restate(program, if_equations=True), model)
+    except FlattenError as exc:
+        if "condition of an if-equation must be known" in str(exc):
+            raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
+                               f"the same number of plain equations in every branch, else included") from None
+        raise
 
 
 def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
@@ -187,11 +199,18 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
+    check_classes(sources.program, sources, model)
     try:
-        flat = flatten(sources.program, model)
+        flat = _flatten(sources.program, model)
     except FlattenError as exc:
         raise _located(sources, str(exc), model, model) from None
+    except RecursionError:  # a class that contains itself, directly or through its members
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
+                         f"own class, directly or through another class)", file, line) from None
+    validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
+    flat, discrete = split(flat, sources, model)
     if guard:
         equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
                           for e in flat.equations)
@@ -206,4 +225,4 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     except CausalizationError as exc:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
-    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete)

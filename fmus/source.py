@@ -3,6 +3,7 @@
 The front end parses one text at a time and drops ``within`` clauses, so a library laid
 out like the MSL (one class per file, sub-packages as folders with ``package.mo``) is
 re-nested here: each file's class is put inside the class of its folder's ``package.mo``.
+Its parser takes one iterator per ``for``: several are rewritten as nested loops first.
 """
 
 from __future__ import annotations
@@ -29,16 +30,28 @@ class Sources:
     def locate(self, word: str, scope: str | None = None) -> tuple[str, int]:
         """``(file, line)`` of ``word`` as a whole token in code (not in strings or comments).
 
-        ``word`` may be a flat variable name (``frame.tau[2]``): its last part is searched.
+        ``word`` may be a flat variable name (``frame.flange.tau[2]``): its longest written
+        suffix is searched first (``flange.tau``, then ``tau``), so the line that wrote the
+        qualified reference wins over an unrelated declaration of the last part.
 
         With ``scope`` (a qualified class name) the class's own lines are searched first, so
         a name common in a library is found where the model at hand uses it.
         """
-        word = word.split(".")[-1].split("[")[0]  # a flat variable name: its own last part
-        pattern = re.compile(rf"(?<![\w.]){re.escape(word)}(?!\w)")
+        parts = [p.split("[")[0] for p in word.split(".")]
+        for k in range(len(parts)):
+            suffix = ".".join(parts[k:])
+            found = self._search(re.compile(rf"(?<![\w.]){re.escape(suffix)}(?!\w)"), scope)
+            if found is None and k == len(parts) - 1 and len(parts) > 1:
+                found = self._search(re.compile(rf"(?<!\w){re.escape(suffix)}(?!\w)"), scope)
+            if found is not None:
+                return found
+        return next(iter(self.texts), "<no source>"), 0
+
+    def _search(self, pattern: re.Pattern, scope: str | None) -> tuple[str, int] | None:
         if scope:
             short = scope.split(".")[-1]
-            start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record)\s+{re.escape(short)}\b")
+            start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record|function)\s+"
+                               rf"{re.escape(short)}\b")
             end = re.compile(rf"^\s*end\s+{re.escape(short)}\s*;")
             for file, text in self.texts.items():
                 inside = False
@@ -52,12 +65,66 @@ class Sources:
             for number, line in enumerate(text.splitlines(), 1):
                 if pattern.search(_code(line)):
                     return file, number
-        return next(iter(self.texts), "<no source>"), 0
+        return None
 
 
 def _code(line: str) -> str:
     """The line without comments and string literals."""
     return re.sub(r'"(?:[^"\\]|\\.)*"', '""', line.split("//", 1)[0])
+
+
+_FOR_HEADER = re.compile(r"\bfor\b([^;]*?)\bloop\b")
+_END_FOR = re.compile(r"\bend\s+for\s*;")
+_ITERATOR = re.compile(r"^\s*\w+\s+in\b")
+
+
+def _masked(text: str) -> str:
+    """``text`` with comments and string literals blanked (same length, newlines kept)."""
+    def blank(m: re.Match) -> str:
+        return re.sub(r"[^\n]", " ", m.group())
+    return re.sub(r'//[^\n]*|/\*.*?\*/|"(?:[^"\\]|\\.)*"', blank, text, flags=re.S)
+
+
+def _split_for_iterators(text: str) -> str:
+    """``for i in A, j in B loop ... end for;`` as nested loops (the parser takes one iterator).
+
+    Edits stay on their lines, so line numbers in messages are those of the file.
+    """
+    code = _masked(text)
+    edits: list[tuple[int, int, str]] = []
+    for header in _FOR_HEADER.finditer(code):
+        parts = _iterators(header.group(1))
+        if len(parts) < 2:
+            continue
+        edits.append((header.start(), header.end(), " ".join(f"for {p} loop" for p in parts)))
+        depth, position = 1, header.end()
+        while depth:
+            opening, closing = _FOR_HEADER.search(code, position), _END_FOR.search(code, position)
+            if closing is None:
+                return text  # unbalanced: let the parser report it
+            if opening is not None and opening.start() < closing.start():
+                depth, position = depth + 1, opening.end()
+            else:
+                depth, position = depth - 1, closing.end()
+        edits.append((position, position, " end for;" * (len(parts) - 1)))
+    for start, end, new in sorted(edits, reverse=True):
+        text = text[:start] + new + text[end:]
+    return text
+
+
+def _iterators(header: str) -> list[str]:
+    """The ``name in range`` parts of a for header, split at top-level commas."""
+    parts, depth, current = [], 0, ""
+    for ch in header:
+        depth += ch in "([{"
+        depth -= ch in ")]}"
+        if ch == "," and depth == 0:
+            parts.append(current.strip())
+            current = ""
+        else:
+            current += ch
+    parts.append(current.strip())
+    return parts if all(_ITERATOR.match(p) for p in parts) else [header]
 
 
 def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
@@ -69,7 +136,7 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
         raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
     texts[str(path)] = text
     try:
-        return parse(text, str(path)).classes
+        return parse(_split_for_iterators(text), str(path)).classes
     except ModelicaSyntaxError as exc:
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
 
