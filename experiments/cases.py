@@ -40,7 +40,7 @@ import numpy as np
 from estimator import AdaptiveKalmanFilter, KalmanFilter, SageHusaFilter, Series, block_average, fit_arima, identify
 from estimator.adaptive import R_MAX_RELATIVE
 from estimator.identify import ArimaModel
-from experiments import configs, run_metrics
+from experiments import configs, design, run_metrics
 from experiments.configs import FULL, SAMPLE_RATE, Config
 from experiments.errors import StudyError
 from experiments.runner import simulate
@@ -173,6 +173,8 @@ def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: floa
                      pos_failure_at: float | None = None):
     """One closed-loop run of ``params["arm"]`` from ``phi0_deg``; the 50 Hz record (degrees).
 
+    The controller has the arm's designed gains (:func:`experiments.design.arm_gains`: a filtered
+    arm's position loop is designed with the filter's steady lag), overridden by ``params["controller"]``.
     With ``pos_failure_at`` the run starts in POS mode and switches to levelling then.
     """
     config, arm = params.get("config", "bench"), params.get("arm", "raw")
@@ -182,8 +184,9 @@ def levelling_record(params: dict, seed: int, *, phi0_deg: float, duration: floa
             raise StudyError(f"arm {arm!r} needs params['model'] (the ARIMA model of a static record, experiments.cases.static_record)")
         m = ArimaModel.from_dict(params["model"])
         model, options = filter_model(m), _filter_options(params, m)
-    sc = configs.scenario(config, duration=duration, phi0_deg=phi0_deg, arm=arm, model=model,
-                          filter_options=options, controller=params.get("controller"), pos_failure_at=pos_failure_at)
+    gains = design.arm_gains(arm, params.get("model"))  # the arm's own loop design
+    sc = configs.scenario(config, duration=duration, phi0_deg=phi0_deg, arm=arm, model=model, filter_options=options,
+                          controller={**gains, **(params.get("controller") or {})}, pos_failure_at=pos_failure_at)
     return simulate(sc, stop_time=duration, seed=seed, label=f"{config} {arm} from {phi0_deg:+g}°, seed {seed}")
 
 

@@ -16,9 +16,15 @@ Run as ``python -m experiments.design --out DIR`` or call :func:`design`. Steps:
    (average and hold: ``sinc²``, a delay of 20 ms), around the closed rate loop. Gains for the
    crossover ``crossover_hz`` and the phase margin ``phase_margin_deg``: the PI zero takes the
    phase the plant leaves above the target, the gain puts the crossover where asked.
-4. **Report** crossover, gain and phase margins of both loops, the same margins with each
-   filter's steady-state lag in the position loop (the linear Kalman filter of the identified
-   model at 50 Hz), Bode and step plots.
+4. **Filtered arms** (:func:`arm_designs`): a filter in the position loop adds its lag. The
+   steady-state Kalman filter of the identified model (:func:`steady_filter`, a discrete system at
+   50 Hz) goes in series with the converter, and the position loop gets the same phase margin at
+   the highest crossover, up to the asked one, that leaves the PI at least the phase of a zero at
+   a fifth of the crossover (the rate loop's rule; :data:`MIN_PI_LAG_DEG`). Sage–Husa and ours run
+   on the same model, so they share that design.
+5. **Report** crossover, gain and phase margins of every loop, the raw design's margins with the
+   filter's lag added (what a loop designed for the raw converter alone would keep), Bode and step
+   plots.
 """
 
 from __future__ import annotations
@@ -40,7 +46,7 @@ import numpy as np
 from experiments.errors import StudyError
 
 __all__ = ["PITCH_AXIS", "Targets", "Design", "linearize", "design", "designed", "controller_gains", "main",
-           "DESIGN_PARAMETERS"]
+           "DESIGN_PARAMETERS", "steady_filter", "arm_designs", "arm_gains", "MIN_PI_LAG_DEG", "FILTERED_ARMS"]
 
 log = logging.getLogger(__name__)
 
@@ -52,7 +58,11 @@ _OUTPUTS = ("w_gyro", "theta_acc", "theta")
 #: Control step (the controller's slave step) and the converter period, s.
 CONTROL_STEP, ADC_PERIOD = 1e-3, 0.02
 #: Frequencies of the loop analysis, rad/s (up to the converter's Nyquist frequency).
-_W = np.logspace(-2, math.log10(math.pi / ADC_PERIOD), 2000)
+_W = np.logspace(-4, math.log10(math.pi / ADC_PERIOD), 3000)
+#: Least phase lag left to the position PI: its zero at a fifth of the crossover, as the rate loop's.
+MIN_PI_LAG_DEG = math.degrees(math.atan(1.0 / 5.0))
+#: The arms whose position loop closes through a filter of the identified model (they share its design).
+FILTERED_ARMS = ("sage_husa", "adaptive")
 
 
 @dataclass(frozen=True)
@@ -94,6 +104,7 @@ class Design:
     gain_margin_db: float
     settling_time_s: float
     targets: dict
+    filtered: bool = False
 
     def gains(self) -> dict:
         """Parameters of :class:`cosim.blocks.nested.NestedLoopController`."""
@@ -175,17 +186,37 @@ def converter_response(w: np.ndarray, period: float = ADC_PERIOD) -> np.ndarray:
     return ((1.0 - np.exp(-s)) / s) ** 2
 
 
-def filter_response(model, w: np.ndarray) -> np.ndarray:
-    """Frequency response from measurement to estimate of the steady-state Kalman filter of ``model`` (50 Hz)."""
+def steady_filter(model) -> control.StateSpace:
+    """The steady-state Kalman filter of ``model`` as a discrete system, measurement → estimate.
+
+    Parameters
+    ----------
+    model : estimator state space
+        ``A``, ``C``, ``Q``, ``R`` and ``dt`` of the filter model (:func:`experiments.cases.filter_model`).
+
+    Returns
+    -------
+    control.StateSpace
+        Sample time ``model.dt``: :math:`\\hat x_k = F \\hat x_{k-1} + K z_k`, :math:`F = (I - KC)A`,
+        output :math:`C \\hat x_k = CF \\hat x_{k-1} + CK z_k`.
+    """
     import scipy.linalg
 
     A, C, Q, R = model.A, model.C.reshape(1, -1), model.Q, float(model.R)
     P = scipy.linalg.solve_discrete_are(A.T, C.T, Q, np.array([[R]]))
     K = P @ C.T / (C @ P @ C.T + R).item()
-    F = (np.eye(A.shape[0]) - K @ C) @ A  # x_k = F x_{k-1} + K z_k, estimate C x_k
-    z = np.exp(1j * w * model.dt)
-    n = A.shape[0]
-    return np.array([(C @ np.linalg.solve(zi * np.eye(n) - F, K * zi)).item() for zi in z])
+    F = (np.eye(A.shape[0]) - K @ C) @ A
+    return control.ss(F, K, C @ F, C @ K, model.dt)
+
+
+def filter_response(model, w: np.ndarray) -> np.ndarray:
+    """Frequency response of :func:`steady_filter` at ``w`` rad/s."""
+    import warnings
+
+    f = steady_filter(model)
+    with warnings.catch_warnings():  # the grid ends at the Nyquist frequency, which rounding may pass
+        warnings.filterwarnings("ignore", "__call__: evaluation above Nyquist frequency")
+        return np.atleast_1d(np.squeeze(f(np.exp(1j * np.asarray(w) * f.dt))))
 
 
 def _pi(kp: float, wi: float) -> control.TransferFunction:
@@ -224,14 +255,56 @@ def position_loop(design: Design, to_acc, w: np.ndarray = _W, extra: np.ndarray 
     return L if extra is None else L * extra
 
 
-def closed_position_loop(design: Design, to_acc, to_theta):
-    """Reference → true attitude with the converter as a 20 ms delay (Padé), for the step response."""
+def closed_position_loop(design: Design, to_acc, to_theta, sensor: control.StateSpace | None = None):
+    """Reference → true attitude, for the step response.
+
+    Without ``sensor`` continuous, the converter as a 20 ms delay (Padé). With a discrete ``sensor``
+    (:func:`steady_filter`) in the feedback, sampled at its rate: the loop is then hundreds of times
+    slower than the closed rate loop, which is taken as ideal (rate command → θ an integrator), and
+    the converter as one sample of delay; the PI by Tustin.
+    """
     c_pos = _pi(design.kp_pos, design.ki_pos / design.kp_pos)
-    return control.minreal(c_pos * to_theta / (1 + c_pos * to_acc * _delay(ADC_PERIOD, 3)), verbose=False)
+    if sensor is None:
+        return control.minreal(c_pos * to_theta / (1 + c_pos * to_acc * _delay(ADC_PERIOD, 3)), verbose=False)
+    dt = sensor.dt
+    forward = control.c2d(c_pos, dt, "tustin") * control.tf([dt], [1.0, -1.0], dt)
+    return control.feedback(forward, control.tf([1.0], [1.0, 0.0], dt) * control.tf(sensor))
 
 
-def design(targets: Targets = Targets(), *, plant: control.StateSpace | None = None) -> tuple[Design, dict]:
-    """Choose the gains for ``targets`` on the linearized plant; return them and the systems for plotting."""
+def _highest_crossover(g: np.ndarray, w: np.ndarray, w_max: float, needed_deg: float) -> float:
+    """The highest frequency up to ``w_max`` at which the phase of ``g`` (on ``w``) stays above −180° + ``needed_deg``
+    from low frequency on (linear interpolation between grid points)."""
+    leaves = 180.0 + np.degrees(np.unwrap(np.angle(g)))
+    ok = leaves >= needed_deg
+    if not ok[0]:
+        raise StudyError(f"the position loop leaves less than {needed_deg:.1f}° at {w[0] / (2 * math.pi):.2g} Hz")
+    k = int(np.argmin(ok)) if not ok.all() else w.size - 1  # first grid point that fails
+    if ok.all() or w[k - 1] >= w_max:
+        return w_max
+    w_k = float(np.interp(needed_deg, [leaves[k], leaves[k - 1]], [w[k], w[k - 1]]))
+    return min(w_k, w_max)
+
+
+def design(targets: Targets = Targets(), *, plant: control.StateSpace | None = None,
+           filter_model=None) -> tuple[Design, dict]:
+    """Choose the gains for ``targets`` on the linearized plant; return them and the systems for plotting.
+
+    Parameters
+    ----------
+    targets : Targets
+    plant : control.StateSpace, optional
+        From :func:`linearize` (linearized when not given).
+    filter_model : optional
+        A filter model (:func:`experiments.cases.filter_model`): its steady Kalman filter
+        (:func:`steady_filter`) goes in the position loop, whose crossover is then the highest up to
+        ``targets.crossover_hz`` at which the phase margin is reached (:data:`MIN_PI_LAG_DEG`).
+
+    Returns
+    -------
+    Design, dict
+        The design, and ``plant``, ``l_rate``, ``to_acc``, ``to_theta``, ``closed`` (reference → θ),
+        ``w_rate`` and, with a filter, ``sensor`` (the steady filter).
+    """
     plant = linearize() if plant is None else plant
     # rate loop: PI zero a fifth of the crossover; gain for |L| = 1 there
     wr = 2 * math.pi * targets.rate_crossover_hz
@@ -241,17 +314,30 @@ def design(targets: Targets = Targets(), *, plant: control.StateSpace | None = N
     l_rate, to_acc, to_theta = rate_loop(plant, kp_rate, ki_rate)
     w_rate = np.logspace(-1, math.log10(math.pi / CONTROL_STEP), 2000)
     fr, pmr, gmr = _margins(l_rate(1j * w_rate), w_rate)
-    # position loop through the converter
+    # position loop through the converter (and the filter's steady lag)
+    sensor = None if filter_model is None else steady_filter(filter_model)
+    extra = None if sensor is None else filter_response(filter_model, _W)
+
+    def g(w):
+        resp = to_acc(1j * w) * converter_response(w)
+        return resp if sensor is None else resp * filter_response(filter_model, w)
+
     wp = 2 * math.pi * targets.crossover_hz
-    kp_pos, ki_pos = _position_gains(to_acc(1j * wp) * converter_response(np.array([wp]))[0], wp,
-                                     targets.phase_margin_deg)
+    if sensor is not None:
+        wp = _highest_crossover(g(_W), _W, wp, targets.phase_margin_deg + MIN_PI_LAG_DEG)
+    kp_pos, ki_pos = _position_gains(g(np.array([wp]))[0], wp, targets.phase_margin_deg)
     d = Design(kp_rate, ki_rate, kp_pos, ki_pos, targets.rate_limit, fr, pmr, gmr, math.nan, math.nan, math.nan,
-               math.nan, asdict(targets))
-    d.crossover_hz, d.phase_margin_deg, d.gain_margin_db = _margins(position_loop(d, to_acc), _W)
-    closed = closed_position_loop(d, to_acc, to_theta)
-    d.settling_time_s = float(control.step_info(closed, SettlingTimeThreshold=0.02)["SettlingTime"])
-    return d, {"plant": plant, "l_rate": l_rate, "to_acc": to_acc, "to_theta": to_theta, "closed": closed,
+               math.nan, asdict(targets), sensor is not None)
+    d.crossover_hz, d.phase_margin_deg, d.gain_margin_db = _margins(position_loop(d, to_acc, extra=extra), _W)
+    closed = closed_position_loop(d, to_acc, to_theta, sensor)
+    t_end = None if sensor is None else 40.0 / (2 * math.pi * d.crossover_hz)
+    d.settling_time_s = float(control.step_info(closed, T=None if t_end is None else np.arange(0.0, t_end, sensor.dt),
+                                                SettlingTimeThreshold=0.02)["SettlingTime"])
+    systems = {"plant": plant, "l_rate": l_rate, "to_acc": to_acc, "to_theta": to_theta, "closed": closed,
                "w_rate": w_rate}
+    if sensor is not None:
+        systems["sensor"] = sensor
+    return d, systems
 
 
 @functools.lru_cache(maxsize=4)
@@ -263,6 +349,29 @@ def designed(targets: Targets = Targets()) -> Design:
 def controller_gains(targets: Targets = Targets()) -> dict:
     """The controller parameters of :func:`designed`, as plain floats."""
     return {k: float(v) for k, v in designed(targets).gains().items()}
+
+
+@functools.lru_cache(maxsize=8)
+def _filtered_design(model_json: str, targets: Targets) -> Design:
+    from estimator.identify import ArimaModel
+    from experiments.cases import filter_model
+
+    return design(targets, filter_model=filter_model(ArimaModel.from_dict(json.loads(model_json))))[0]
+
+
+def arm_designs(model: dict, targets: Targets = Targets()) -> dict[str, Design]:
+    """The design of each arm: ``raw`` through the converter; the filtered arms (:data:`FILTERED_ARMS`) with the
+    steady Kalman filter of ``model`` (an :meth:`ArimaModel.to_dict`) in series, one design they share.
+    Computed once per process and model."""
+    shared = _filtered_design(json.dumps(model, sort_keys=True), targets)
+    return {"raw": designed(targets), **{arm: shared for arm in FILTERED_ARMS}}
+
+
+def arm_gains(arm: str, model: dict | None, targets: Targets = Targets()) -> dict:
+    """The controller parameters of ``arm`` (:func:`arm_designs`; ``model`` unused for ``raw``), as plain floats."""
+    if arm == "raw":
+        return controller_gains(targets)
+    return {k: float(v) for k, v in arm_designs(model, targets)[arm].gains().items()}
 
 
 def filter_margins(d: Design, systems: dict, models: dict) -> dict:

@@ -79,8 +79,11 @@ def _experiment_summary(long: pd.DataFrame, metric: str, paper: dict) -> dict:
     for arm in ARMS:
         rows = long[long["arm"] == arm]
         out[arm] = {**interval(rows[metric]), "paper": paper[arm]}
-        if "diverged" in rows:
-            out[arm]["diverged"] = int(rows["diverged"].sum())
+        for flag in ("diverged", "levelled"):  # counts of runs (levelled: levelling runs only)
+            if flag in rows:
+                out[arm][flag] = int(rows[flag].sum())
+        if "final_mean" in rows:
+            out[arm]["final_mean"] = interval(rows["final_mean"])
     out["paired"] = {f"{a}-{b}": paired(long, metric, a, b) for a, b in PAIRS}
     return out
 
@@ -122,18 +125,27 @@ def summarise_sensitivity(table: pd.DataFrame) -> dict:
     return out
 
 
+def _loop_numbers(d) -> dict:
+    return {"crossover_hz": d.crossover_hz, "phase_margin_deg": d.phase_margin_deg, "gain_margin_db": d.gain_margin_db,
+            "settling_time_s": d.settling_time_s, "gains": {k: float(v) for k, v in d.gains().items()}}
+
+
 def design_summary(model: dict) -> dict:
-    """The loop design's numbers, and the position loop's margins with the filter model's steady-state lag."""
+    """The loop design's numbers: the raw loop's (top-level keys), the raw loop's margins with the filter model's
+    steady-state lag added (``with_filter_lag``), and each arm's own design (``arms``; the filtered arms share one)."""
     from experiments import design
 
     d, systems = design.design()
     lag = design.filter_margins(d, systems, {"kalman": cases.filter_model(model)})["kalman"]
+    arms = design.arm_designs(model)
     return {"phase_margin_deg": d.phase_margin_deg, "gain_margin_db": d.gain_margin_db,
             "crossover_hz": d.crossover_hz, "settling_time_s": d.settling_time_s,
             "rate_loop": {"phase_margin_deg": d.rate_phase_margin_deg, "gain_margin_db": d.rate_gain_margin_db,
                           "crossover_hz": d.rate_crossover_hz},
             "gains": {k: float(v) for k, v in d.gains().items()}, "targets": d.targets,
-            "with_filter_lag": lag}
+            "with_filter_lag": lag, "min_pi_lag_deg": design.MIN_PI_LAG_DEG,
+            "arms": {arm: {**_loop_numbers(a), "filter_lag": a.filtered,
+                           "shared_with": [b for b in arms if b != arm and arms[b] is a]} for arm, a in arms.items()}}
 
 
 def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str = "bench",

@@ -137,6 +137,8 @@ def _table(summary: dict) -> str:
             cell = _ci(s[arm])
             if s[arm].get("diverged"):
                 cell += f", **{s[arm]['diverged']} of {s[arm]['n']} diverged**"
+            elif "levelled" in s[arm] and s[arm]["levelled"] < s[arm]["n"]:
+                cell += f", **levelled in {s[arm]['levelled']} of {s[arm]['n']}**"
             cells.append(cell)
         paper = [f"{s[arm]['paper']:.4f}°" for arm in ARMS]
         lines.append(f"| {title} | " + " | ".join(cells) + " | " + " | ".join(paper) + " |")
@@ -170,8 +172,10 @@ def _design(d: dict) -> str:
         f"{r['phase_margin_deg']:.1f}° | {_db(r['gain_margin_db'])} |",
         f"| position (accelerometer via the 50 Hz converter) | {t['crossover_hz']:g} Hz, PM {t['phase_margin_deg']:g}° | "
         f"{d['crossover_hz']:.3g} Hz | {d['phase_margin_deg']:.1f}° | {_db(d['gain_margin_db'])} |",
-        f"| position, with the identified model's steady Kalman lag | — | {f['crossover_hz']:.3g} Hz | "
+        f"| position, raw design with the identified model's steady Kalman lag added | — | {f['crossover_hz']:.3g} Hz | "
         f"{f['phase_margin_deg']:.1f}° | {_db(f['gain_margin_db'])} |",
+        "",
+        _arm_designs(d),
         "",
         f"Gains (the scenario's): kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
         f"{g['kp_rate']:.4g} V/(rad/s), ki_rate {g['ki_rate']:.4g} V/rad, rate limit {g['rate_limit']:g} rad/s; "
@@ -180,6 +184,24 @@ def _design(d: dict) -> str:
         "sits 0.1 m above the axis and reads the frame's angular acceleration: θ_acc ≈ θ − 0.0102 s² θ, whose "
         "gain rises above 1.6 Hz and would give a faster loop a second crossover below the converter's Nyquist "
         "frequency (design_bode.png)."])
+
+
+def _arm_designs(d: dict) -> str:
+    """Each arm's own position-loop design (the filtered arms' with the steady Kalman filter in series)."""
+    t = d["targets"]
+    lines = ["Each arm's own position loop (the gains its closed-loop runs use; a filtered arm's loop includes the "
+             f"steady Kalman filter of the identified model in series with the converter, PM {t['phase_margin_deg']:g}° "
+             f"at the highest crossover up to {t['crossover_hz']:g} Hz that leaves the PI at least "
+             f"{d['min_pi_lag_deg']:.1f}° of lag, its zero at a fifth of the crossover):", "",
+             "| arm | loop | crossover | phase margin | gain margin | kp_pos [1/s] | ki_pos [1/s²] | linear 2 % settling |",
+             "|---|---|---|---|---|---|---|---|"]
+    for arm, a in d["arms"].items():
+        loop = "converter + steady Kalman filter" if a["filter_lag"] else "converter"
+        shared = f" (shared with {', '.join(LABELS[b] for b in a['shared_with'])})" if a["shared_with"] else ""
+        lines.append(f"| {LABELS[arm]} | {loop}{shared} | {a['crossover_hz']:.3g} Hz | {a['phase_margin_deg']:.1f}° | "
+                     f"{_db(a['gain_margin_db'])} | {a['gains']['kp_pos']:.4g} | {a['gains']['ki_pos']:.4g} | "
+                     f"{a['settling_time_s']:.3g} s |")
+    return "\n".join(lines)
 
 
 def _sensitivity(sens: dict, parameter: str) -> str:
@@ -242,28 +264,7 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                  + f" and fades on "
                  f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
                  "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
-    lag = summary["design"]["with_filter_lag"]
-    for arm in ("sage_husa", "adaptive"):
-        lost = [k for k in ("dynamic_minus5", "dynamic_plus5", "steady") if summary[k][arm].get("diverged")]
-        if not lost:
-            continue
-        r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in lost]).median()
-        at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
-        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
-        unstable = lag["phase_margin_deg"] < 0
-        text = (f"- **{LABELS[arm]} loses the loop** in " + ", ".join(
-            f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost) + ". "
-            f"The identified model says the signal is slow under white noise, so its steady Kalman gain is small and "
-            f"the estimate lags: the designed position loop with that lag added has a phase margin of "
-            f"{lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above)"
-            + (", i.e. it is unstable. " if unstable else ", stable as a linear loop; what loses it is the adaptation. ")
-            + f"The innovations of the lagging estimate raise R̂ at once (median of the largest R̂: {r_hat:.3g} deg², "
-            f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²), the gain falls "
-            f"and the estimate freezes near its first samples (Figure 7, adaptation.png right). With R̂ held within "
-            f"2 R, nearly a fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge")
-        text += (": the ceiling is not the cause, the model's lag is" if tight["diverged"] == tight["n"] else
-                 ": the growth of R̂ is what loses the loop" if tight["diverged"] == 0 else "")
-        lines.append(text + "; the b of 0.95–0.99 change little (sensitivity tables).")
+    lines += [_filtered_loop(summary, closed, arm) for arm in ("sage_husa", "adaptive")]
     for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
         s, runs = summary[key], closed[key]
         metric = "mse" if key != "steady" else "encoder_sigma"
@@ -271,10 +272,13 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
         raw, ours, sh = (_mean(runs, a, metric) for a in ("raw", "adaptive", "sage_husa"))
         text = (f"- **{what.capitalize()}**: raw {raw:.4f}°, Sage–Husa {sh:.4g}°, ours {ours:.4f}° "
                 f"({_pct(ours, raw)} of raw; paper {_pct(s['adaptive']['paper'], s['raw']['paper'])}).")
+        if "levelled" in s["raw"]:
+            text += " Levelled within the run: " + ", ".join(
+                f"{LABELS[a]} {s[a]['levelled']} of {s[a]['n']} (final θ {s[a]['final_mean']['mean']:+.2f}°)"
+                for a in ARMS) + "."
         if "faded_share" in runs and not s["adaptive"].get("diverged"):
             faded = 100 * runs.loc[runs["arm"] == "adaptive", "faded_share"].mean()
-            text += (f" Ours keeps the loop because its fading factor acts (λ_k > 1 on {faded:.1f} % of the samples "
-                     "here): the correlated innovations of the lag raise the gain instead of R̂.")
+            text += f" Our fading factor acts (λ_k > 1) on {faded:.1f} % of the samples here."
             pr = s["paired"]["adaptive-raw"]
             if not pr["real"]:
                 text += " Against raw the paired difference is within chance."
@@ -302,6 +306,42 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                  "friction, motor, lever arm) are assumptions (docs/modelica/UsersGuide.md). The raw steady encoder "
                  f"error is {steady_raw:.4f}° against the paper's 0.1297°: {why}")
     return "\n".join(lines)
+
+
+def _filtered_loop(summary: dict, closed: dict[str, pd.DataFrame], arm: str) -> str:
+    """What the filter ``arm`` does to the loop, with the raw design and with its own (numbers from the runs)."""
+    lag, own, raw = summary["design"]["with_filter_lag"], summary["design"]["arms"][arm], summary["design"]
+    keys = ("dynamic_minus5", "dynamic_plus5", "steady")
+    lost = [k for k in keys if summary[k][arm].get("diverged")]
+    slow = [k for k in keys[:2] if summary[k][arm].get("levelled", 1) < summary[k][arm]["n"] and k not in lost]
+    r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in keys]).median()
+    at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
+    text = (f"- **{LABELS[arm]} in the loop.** The identified model says the signal is slow under white noise, so "
+            f"its steady Kalman gain is small and the estimate lags: the raw converter's design "
+            f"({raw['crossover_hz']:.2g} Hz) with that lag added has a phase margin of {lag['phase_margin_deg']:.0f}° "
+            f"at {lag['crossover_hz']:.2g} Hz" + (", i.e. it is unstable. " if lag["phase_margin_deg"] < 0 else ". ")
+            + f"Designed with the lag, the loop reaches PM {own['phase_margin_deg']:.0f}° only at "
+            f"{own['crossover_hz']:.2g} Hz (GM {_db(own['gain_margin_db'])}), "
+            f"{raw['crossover_hz'] / own['crossover_hz']:.0f}× slower, with a linear 2 % settling time of "
+            f"{own['settling_time_s']:.0f} s. ")
+    if lost:
+        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
+        text += ("Even so it loses the loop in " + ", ".join(
+            f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost)
+            + ": stable as a linear loop, so what loses it is the adaptation. With R̂ held within 2 R, nearly a "
+            f"fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge. ")
+    else:
+        text += "With these gains it keeps the loop in every run (no run diverged). "
+    if slow:
+        text += ("It does not level within the run: " + ", ".join(
+            f"{TITLES[k][2:]} levelled in {summary[k][arm]['levelled']} of {summary[k][arm]['n']}, final θ "
+            f"{summary[k][arm]['final_mean']['mean']:+.2f}°" for k in slow)
+            + "; the paper's RMS (feedback − θ) is then small because the frame moves slowly, not because the "
+            "feedback is precise. ")
+    text += (f"Its R̂ grows with the lag's innovations (median of the largest R̂ per run: {r_hat:.3g} deg², "
+             f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²), which lowers "
+             "its gain further (adaptation.png right).")
+    return text
 
 
 def _setup(summary: dict) -> str:
@@ -335,7 +375,8 @@ tables `runs_*.csv` next to this file; the paper's are from its text. Cells: mea
 95 % Student-t interval of the mean.
 
 {_setup(summary)} The closed-loop runs use the filter model of seed 0's static record for both filters,
-and the nested-loop controller with the designed gains (section Loop design).
+and the nested-loop controller with each arm's designed gains (section Loop design: the filtered arms'
+position loop is designed with the filter's steady lag, so it is slower).
 
 ## The table
 

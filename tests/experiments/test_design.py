@@ -69,3 +69,40 @@ def test_fmu_step_matches_the_linear_prediction_at_small_amplitude():
         scale = np.max(np.abs(expected))
         assert scale > 0
         assert np.max(np.abs(res[name] - expected)) < 0.01 * scale, name
+
+
+#: A filter model like seed 0's of the full bench run (ARIMA(3,1,1) + white noise, degrees).
+_MODEL = {"order": [3, 1, 1], "ar": [-0.47, -0.38, -0.24], "ma": [-0.60], "sigma2": 1.1e-8, "r": 3.6e-4,
+          "mean": 0.0, "rate": 50.0, "bse": {"r": 5e-6}}
+
+
+def test_filtered_arm_design_has_the_designed_margins_with_the_steady_filter(designed):
+    from experiments import cases
+
+    raw, _ = designed
+    arms = design.arm_designs(_MODEL)
+    assert arms["sage_husa"] is arms["adaptive"] and arms["raw"].gains() == raw.gains()
+    d, t = arms["sage_husa"], design.Targets()
+    ss = cases.filter_model(_MODEL)
+    # independent realization: Padé converter, control's own frequency response of the discrete filter
+    w = np.logspace(-4, math.log10(math.pi / design.ADC_PERIOD), 6000)
+    num, den = control.pade(design.ADC_PERIOD, 6)
+    continuous = control.tf([d.kp_pos, d.ki_pos], [1, 0]) * design.design()[1]["to_acc"] * control.tf(num, den)
+    kf = design.steady_filter(ss)
+    assert kf.isdtime() and kf.dt == pytest.approx(1.0 / 50.0)
+    filt = kf.frequency_response(w[w < math.pi / kf.dt])
+    w = w[w < math.pi / kf.dt]
+    L = np.squeeze(continuous.frequency_response(w).complex) * np.squeeze(filt.complex)
+    gm, pm, _, _, wgc, _ = control.stability_margins(control.frd(L, w))
+    assert wgc / (2 * math.pi) == pytest.approx(d.crossover_hz, rel=0.02)
+    assert pm == pytest.approx(t.phase_margin_deg, abs=2.0)
+    assert 20 * math.log10(gm) > 6.0
+    # the highest such crossover: the PI zero sits at the least lag allowed (a fifth of the crossover) ...
+    assert d.ki_pos / d.kp_pos == pytest.approx(2 * math.pi * d.crossover_hz / 5, rel=0.02)
+    # ... and the raw design with this filter has no phase margin left (why the filtered arms need their own)
+    _, pm_raw, _ = design._margins(design.position_loop(raw, design.design()[1]["to_acc"], w, filt.complex.squeeze()), w)
+    assert pm_raw < 0 < pm and d.crossover_hz < raw.crossover_hz / 10
+    # the sampled closed loop is stable, and far slower than the raw one
+    closed = design.closed_position_loop(d, None, None, kf)
+    assert np.max(np.abs(control.poles(closed))) < 1.0
+    assert d.settling_time_s > 10 * raw.settling_time_s

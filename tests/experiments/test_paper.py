@@ -104,9 +104,30 @@ def test_paper_study_smoke(tmp_path, monkeypatch):
         assert set(on_disk[key]["paired"]) == {"adaptive-sage_husa", "adaptive-raw"}
     assert on_disk["design"]["phase_margin_deg"] == pytest.approx(60.0, abs=0.1)
     assert on_disk["design"]["with_filter_lag"]["phase_margin_deg"] < on_disk["design"]["phase_margin_deg"]
+    arms = on_disk["design"]["arms"]
+    assert set(arms) == set(configs.ARMS) and arms["raw"]["gains"] == on_disk["design"]["gains"]
+    for arm in ("sage_husa", "adaptive"):
+        assert arms[arm]["filter_lag"] and arms[arm]["phase_margin_deg"] == pytest.approx(60.0, abs=0.1)
+        assert arms[arm]["crossover_hz"] < arms["raw"]["crossover_hz"]
+    assert arms["sage_husa"]["shared_with"] == ["adaptive"]
     text = (tmp_path / "report.md").read_text()
     assert "| experiment | raw |" in text and "paper raw" in text and "Paired differences" in text
+    assert "Each arm's own position loop" in text and "in the loop.**" in text
     for name in summary["figures"]:
         assert (tmp_path / name).stat().st_size > 10_000
     assert {"fig4_static_record.png", "fig7_levelling.png", "fig8_steady.png"} <= set(summary["figures"])
     assert on_disk["pos_failure"]["raw"]["error_after"]["n"] == 2
+
+
+def test_sage_husa_levelling_with_its_own_design_stays_bounded_and_is_slow():
+    # the filtered arms' position loop is designed with the filter's steady lag: a loop some 100 times slower
+    params = {"config": "bench", "arm": "sage_husa", "model": _MODEL}
+    own = design.arm_designs(_MODEL)["sage_husa"]
+    df = cases.levelling_record(params, 3, phi0_deg=-5.0, duration=10.0)
+    theta = df["platform.theta"].to_numpy()
+    assert np.max(np.abs(theta)) <= 5.0 + 1e-6  # bounded: never beyond where it started
+    assert 1.0 < abs(theta[-1]) < 5.0  # moving towards level, far from levelled after 10 s ...
+    assert own.settling_time_s > 10.0  # ... as its designed settling time says
+    # with the raw converter's gains (PM -57° with the filter's lag) the same run is lost
+    raw = cases.levelling_record({**params, "controller": design.controller_gains()}, 3, phi0_deg=-5.0, duration=10.0)
+    assert np.max(np.abs(raw["platform.theta"].to_numpy())) > cases.run_metrics.DIVERGED
