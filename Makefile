@@ -34,9 +34,9 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 demo: fmus
 	$(PY) -m experiments.paper --quick --out experiments/out/paper-quick
 
-# The full study: 20 seeds, one-hour static records.
+# The full study: 20 seeds, one-hour static records; rewrites the generated numbers of docs/paper.md.
 paper: fmus
-	$(PY) -m experiments.paper --out experiments/out/paper
+	$(PY) -m experiments.paper --out experiments/out/paper --docs docs/paper.md
 
 # The loop design alone: margins, Bode and step plots.
 design: fmus

@@ -433,26 +433,50 @@ def plot(out: Path, d: Design, systems: dict, filters: dict | None = None) -> li
     return paths
 
 
+def _model_file(path: Path) -> dict:
+    """The filter model (:meth:`ArimaModel.to_dict`) in ``path``: a paper study's ``summary.json`` or the model itself."""
+    data = json.loads(Path(path).read_text())
+    return data["model"] if "model" in data else data
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Command line: ``python -m experiments.design --out DIR [--crossover-hz F] [--phase-margin DEG] [--rate-crossover-hz F]``."""
+    """Command line: ``python -m experiments.design --out DIR [--crossover-hz F] [--phase-margin DEG] [--rate-crossover-hz F]
+    [--model FILE]`` (FILE: a paper study's ``summary.json`` or a model JSON; adds the filtered arms' design)."""
     parser = argparse.ArgumentParser(prog="python -m experiments.design", description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--crossover-hz", type=float, default=Targets.crossover_hz)
     parser.add_argument("--phase-margin", type=float, default=Targets.phase_margin_deg)
     parser.add_argument("--rate-crossover-hz", type=float, default=Targets.rate_crossover_hz)
+    parser.add_argument("--model", type=Path, default=None,
+                        help="filter model (a paper study's summary.json): also design the filtered arms")
     args = parser.parse_args(argv)
+    targets = Targets(args.crossover_hz, args.phase_margin, args.rate_crossover_hz)
     try:
-        d, systems = design(Targets(args.crossover_hz, args.phase_margin, args.rate_crossover_hz))
-    except StudyError as exc:
+        d, systems = design(targets)
+        model = None if args.model is None else _model_file(args.model)
+        arms = {"raw": d} if model is None else arm_designs(model, targets)
+    except (StudyError, OSError, KeyError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
-    plot(args.out, d, systems)
-    (args.out / "design.json").write_text(json.dumps(asdict(d), indent=2))
+    lag = None
+    if model is not None:
+        from experiments.cases import filter_model
+
+        lag = {"the identified model": filter_response(filter_model(model), _W)}
+    plot(args.out, d, systems, lag)
+    (args.out / "design.json").write_text(json.dumps({**asdict(d), "arms": {a: asdict(x) for a, x in arms.items()}},
+                                                     indent=2, default=float))
     print(f"rate loop: crossover {d.rate_crossover_hz:.3g} Hz, PM {d.rate_phase_margin_deg:.1f}°, GM {d.rate_gain_margin_db:.1f} dB")
-    print(f"position loop: crossover {d.crossover_hz:.3g} Hz, PM {d.phase_margin_deg:.1f}°, GM {d.gain_margin_db:.1f} dB, "
-          f"2 % settling {d.settling_time_s:.2f} s")
-    print(f"gains: {json.dumps(d.gains())}\nwrote {args.out / 'design.json'}, design_bode.png, design_step.png")
+    for arm, a in arms.items():
+        shared = [b for b in arms if b != arm and arms[b] is a]
+        print(f"position loop, {arm}{' (converter + steady filter)' if a.filtered else ''}"
+              f"{f', shared with {shared[0]}' if shared else ''}: crossover {a.crossover_hz:.3g} Hz, "
+              f"PM {a.phase_margin_deg:.1f}°, GM {a.gain_margin_db:.1f} dB, 2 % settling {a.settling_time_s:.3g} s, "
+              f"gains {json.dumps({k: round(float(v), 6) for k, v in a.gains().items()})}")
+    if model is None:
+        print("(the filtered arms' design needs the filter model: --model OUT/summary.json)")
+    print(f"wrote {args.out / 'design.json'}, design_bode.png, design_step.png")
     return 0
 
 

@@ -1,7 +1,7 @@
 """The paper's four experiments on the paper's bench, raw vs Sage–Husa vs ours, over many seeds.
 
-Run as ``python -m experiments.paper [--quick] [--seeds N] [--workers N] [--config bench|flight] --out DIR``
-or call :func:`run`. Nothing runs at import. Per seed (the arms of a seed share its noise):
+Run as ``python -m experiments.paper [--quick] [--seeds N] [--workers N] [--config bench|flight] --out DIR
+[--docs DOC]`` or call :func:`run` (``--docs`` rewrites the run's section of DOC, :mod:`experiments.paper_docs`). Nothing runs at import. Per seed (the arms of a seed share its noise):
 
 1. **Static** (:func:`experiments.cases.static_case`): the frame level and uncontrolled, the 50 Hz
    accelerometer angle recorded (1 h; quick 10 min), averaged per 10 s, runs test and ARIMA
@@ -79,11 +79,13 @@ def _experiment_summary(long: pd.DataFrame, metric: str, paper: dict) -> dict:
     for arm in ARMS:
         rows = long[long["arm"] == arm]
         out[arm] = {**interval(rows[metric]), "paper": paper[arm]}
+        has = [c for c in rows if rows[c].notna().all()]  # one runs table holds every experiment's columns
         for flag in ("diverged", "levelled"):  # counts of runs (levelled: levelling runs only)
-            if flag in rows:
+            if flag in has:
                 out[arm][flag] = int(rows[flag].sum())
-        if "final_mean" in rows:
-            out[arm]["final_mean"] = interval(rows["final_mean"])
+        for name in ("final_mean", "final_max_abs"):
+            if name in has:
+                out[arm][name] = interval(rows[name])
     out["paired"] = {f"{a}-{b}": paired(long, metric, a, b) for a, b in PAIRS}
     return out
 
@@ -245,8 +247,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=None, help="parallel workers (sweep engine)")
     parser.add_argument("--config", default="bench", choices=configs.CONFIGS,
                         help="bench (the paper's set-up, default) or flight (the simulated aircraft)")
+    parser.add_argument("--docs", type=Path, default=None,
+                        help="also rewrite this document's <!-- paper:CONFIG --> section (experiments.paper_docs)")
     args = parser.parse_args(argv)
-    return run_cli(lambda: run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers), args.out)
+
+    def study() -> dict:
+        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers)
+        if args.docs is not None:
+            from experiments import paper_docs
+
+            paper_docs.update(args.out, args.docs)
+        return summary
+
+    return run_cli(study, args.out)
 
 
 if __name__ == "__main__":

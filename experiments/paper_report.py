@@ -19,7 +19,7 @@ from experiments.configs import ARMS, NOISE_SEGMENT, noise_scale  # noqa: E402
 from experiments.plotting import adaptation, save, static_pair  # noqa: E402
 from experiments.run_metrics import encoder_attitude  # noqa: E402
 
-__all__ = ["figures", "write_markdown", "LABELS", "COLORS"]
+__all__ = ["figures", "write_markdown", "tables", "LABELS", "COLORS"]
 
 log = logging.getLogger(__name__)
 
@@ -177,7 +177,7 @@ def _design(d: dict) -> str:
         "",
         _arm_designs(d),
         "",
-        f"Gains (the scenario's): kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
+        f"Raw arm's gains: kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
         f"{g['kp_rate']:.4g} V/(rad/s), ki_rate {g['ki_rate']:.4g} V/rad, rate limit {g['rate_limit']:g} rad/s; "
         f"linear 2 % settling time {d['settling_time_s']:.2f} s. From `python -m experiments.design` (linearized "
         "PitchAxis FMU, Coulomb friction off in the design model). The crossover is low because the accelerometer "
@@ -272,7 +272,7 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
         raw, ours, sh = (_mean(runs, a, metric) for a in ("raw", "adaptive", "sage_husa"))
         text = (f"- **{what.capitalize()}**: raw {raw:.4f}°, Sage–Husa {sh:.4g}°, ours {ours:.4f}° "
                 f"({_pct(ours, raw)} of raw; paper {_pct(s['adaptive']['paper'], s['raw']['paper'])}).")
-        if "levelled" in s["raw"]:
+        if "levelled" in s["raw"] and any(s[a]["levelled"] < s[a]["n"] for a in ARMS):
             text += " Levelled within the run: " + ", ".join(
                 f"{LABELS[a]} {s[a]['levelled']} of {s[a]['n']} (final θ {s[a]['final_mean']['mean']:+.2f}°)"
                 for a in ARMS) + "."
@@ -320,10 +320,11 @@ def _filtered_loop(summary: dict, closed: dict[str, pd.DataFrame], arm: str) -> 
             f"its steady Kalman gain is small and the estimate lags: the raw converter's design "
             f"({raw['crossover_hz']:.2g} Hz) with that lag added has a phase margin of {lag['phase_margin_deg']:.0f}° "
             f"at {lag['crossover_hz']:.2g} Hz" + (", i.e. it is unstable. " if lag["phase_margin_deg"] < 0 else ". ")
-            + f"Designed with the lag, the loop reaches PM {own['phase_margin_deg']:.0f}° only at "
+            + f"Designed with the lag, the loop reaches PM {own['phase_margin_deg']:.0f}° at "
             f"{own['crossover_hz']:.2g} Hz (GM {_db(own['gain_margin_db'])}), "
-            f"{raw['crossover_hz'] / own['crossover_hz']:.0f}× slower, with a linear 2 % settling time of "
-            f"{own['settling_time_s']:.0f} s. ")
+            + (f"{raw['crossover_hz'] / own['crossover_hz']:.0f}× slower than raw" if own["crossover_hz"] < 0.9 * raw["crossover_hz"]
+               else "about as fast as raw")
+            + f", with a linear 2 % settling time of {own['settling_time_s']:.3g} s. ")
     if lost:
         tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
         text += ("Even so it loses the loop in " + ", ".join(
@@ -331,16 +332,25 @@ def _filtered_loop(summary: dict, closed: dict[str, pd.DataFrame], arm: str) -> 
             + ": stable as a linear loop, so what loses it is the adaptation. With R̂ held within 2 R, nearly a "
             f"fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge. ")
     else:
-        text += "With these gains it keeps the loop in every run (no run diverged). "
-    if slow:
-        text += ("It does not level within the run: " + ", ".join(
-            f"{TITLES[k][2:]} levelled in {summary[k][arm]['levelled']} of {summary[k][arm]['n']}, final θ "
-            f"{summary[k][arm]['final_mean']['mean']:+.2f}°" for k in slow)
-            + "; the paper's RMS (feedback − θ) is then small because the frame moves slowly, not because the "
-            "feedback is precise. ")
-    text += (f"Its R̂ grows with the lag's innovations (median of the largest R̂ per run: {r_hat:.3g} deg², "
-             f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²), which lowers "
-             "its gain further (adaptation.png right).")
+        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
+        text += ("With these gains it keeps the loop in every run (no run diverged); with R̂ held within 2 R"
+                 + (", nearly the fixed-R Kalman filter the design assumed," if arm == "sage_husa" else "")
+                 + f" its RMS from −5° is {_ci(tight, 4)} "
+                 f"({tight['n']} seeds, sensitivity table). ")
+    for k in slow:
+        s = summary[k][arm]
+        head = (f"{TITLES[k][2:].split(',')[0].capitalize()}: levelled in {s['levelled']} of {s['n']}, mean θ over the last 5 s "
+                f"{s['final_mean']['mean']:+.2f}°, largest |θ| there {s['final_max_abs']['mean']:.2f}°")
+        if abs(s["final_mean"]["mean"]) >= run_metrics.LEVELLED:
+            text += (head + ": still on its way to level, as its settling time says"
+                     + ("; the paper's RMS (feedback − θ) is smaller than raw's because the frame moves slowly, not "
+                        "because the feedback is more precise. " if s["mean"] < summary[k]["raw"]["mean"] else ". "))
+        else:
+            text += head + ": it hunts around level instead of settling. "
+    text += (f"Its R̂ grows with the innovations of the moving frame (median of the largest R̂ per run: {r_hat:.3g} "
+             f"deg², {'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²)"
+             + (", so its gain falls below the steady filter's that the design assumed and its lag exceeds the "
+                "designed one" if at_cap else "") + " (adaptation.png right).")
     return text
 
 
@@ -357,12 +367,25 @@ def _setup(summary: dict) -> str:
             f"square 1) by scheduled events on the master's noise block.")
 
 
+def tables(summary: dict) -> dict[str, str]:
+    """The report's tables (Markdown) from ``summary.json`` alone, by name.
+
+    ``table`` (the experiments beside the paper's), ``pairs`` (paired differences), ``design`` (the
+    loop design, per arm), ``sensitivity_b`` and ``sensitivity_r_max`` (both filters), ``pos_failure``.
+    """
+    return {"table": _table(summary), "pairs": _pairs(summary), "design": _design(summary["design"]),
+            "sensitivity_b": _sensitivity(summary["sensitivity"], "b"),
+            "sensitivity_r_max": _sensitivity(summary["sensitivity"], "r_max_relative"),
+            "pos_failure": _pos_failure(summary["pos_failure"])}
+
+
 def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> Path:
     """Write ``report.md``: the table with intervals beside the paper's, paired differences, the why, the figures."""
     cfg = summary["durations"]
     defs = "\n".join(f"- **{k}**: {v}" for k, v in run_metrics.DEFINITIONS.items())
     figs = "\n".join(f"![{p}]({p})" for p in summary["figures"])
     summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
+    tab = tables(summary)
     title = "on the paper's bench" if summary["config"] == "bench" else "in flight"
     text = f"""# The paper's experiments {title}: raw vs Sage–Husa vs ours
 
@@ -380,26 +403,26 @@ position loop is designed with the filter's steady lag, so it is slower).
 
 ## The table
 
-{_table(summary)}
+{tab['table']}
 
 ## Paired differences (the arms of a seed share its noise)
 
-{_pairs(summary)}
+{tab['pairs']}
 
 ## Loop design
 
-{_design(summary['design'])}
+{tab['design']}
 
 ## A fair baseline: sensitivity to b and to the R̂ ceiling (both filters, same model)
 
 Forgetting factor b (R̂ ceiling 100 R; the static rows filter every seed's record again, the levelling
 rows are the first {summary['sensitivity']['b']['dynamic_minus5']['adaptive']['0.97']['n']} seeds):
 
-{_sensitivity(summary['sensitivity'], 'b')}
+{tab['sensitivity_b']}
 
 R̂ ceiling R_max / R (b = 0.97); at 2 the Sage–Husa filter is nearly the fixed-R Kalman filter of the model:
 
-{_sensitivity(summary['sensitivity'], 'r_max_relative')}
+{tab['sensitivity_r_max']}
 
 ## POS failure (beyond the paper)
 
@@ -407,7 +430,7 @@ POS mode (the POS attitude closes the position loop) until the POS fails at {sum
 event switches the controller to levelling through each arm, with bumpless transfer (the position
 integrator keeps the rate command):
 
-{_pos_failure(summary['pos_failure'])}
+{tab['pos_failure']}
 
 ## Where and why
 
