@@ -1,7 +1,7 @@
 """The paper's four experiments on the paper's bench, raw vs Sage–Husa vs ours, over many seeds.
 
-Run as ``python -m experiments.paper [--quick] [--seeds N] [--workers N] [--config bench|flight] --out DIR``
-or call :func:`run`. Nothing runs at import. Per seed (the arms of a seed share its noise):
+Run as ``python -m experiments.paper [--quick] [--seeds N] [--workers N] [--config bench|flight] --out DIR
+[--docs DOC]`` or call :func:`run` (``--docs`` rewrites the run's section of DOC, :mod:`experiments.paper_docs`). Nothing runs at import. Per seed (the arms of a seed share its noise):
 
 1. **Static** (:func:`experiments.cases.static_case`): the frame level and uncontrolled, the 50 Hz
    accelerometer angle recorded (1 h; quick 10 min), averaged per 10 s, runs test and ARIMA
@@ -79,8 +79,13 @@ def _experiment_summary(long: pd.DataFrame, metric: str, paper: dict) -> dict:
     for arm in ARMS:
         rows = long[long["arm"] == arm]
         out[arm] = {**interval(rows[metric]), "paper": paper[arm]}
-        if "diverged" in rows:
-            out[arm]["diverged"] = int(rows["diverged"].sum())
+        has = [c for c in rows if rows[c].notna().all()]  # one runs table holds every experiment's columns
+        for flag in ("diverged", "levelled"):  # counts of runs (levelled: levelling runs only)
+            if flag in has:
+                out[arm][flag] = int(rows[flag].sum())
+        for name in ("final_mean", "final_max_abs"):
+            if name in has:
+                out[arm][name] = interval(rows[name])
     out["paired"] = {f"{a}-{b}": paired(long, metric, a, b) for a, b in PAIRS}
     return out
 
@@ -122,18 +127,27 @@ def summarise_sensitivity(table: pd.DataFrame) -> dict:
     return out
 
 
+def _loop_numbers(d) -> dict:
+    return {"crossover_hz": d.crossover_hz, "phase_margin_deg": d.phase_margin_deg, "gain_margin_db": d.gain_margin_db,
+            "settling_time_s": d.settling_time_s, "gains": {k: float(v) for k, v in d.gains().items()}}
+
+
 def design_summary(model: dict) -> dict:
-    """The loop design's numbers, and the position loop's margins with the filter model's steady-state lag."""
+    """The loop design's numbers: the raw loop's (top-level keys), the raw loop's margins with the filter model's
+    steady-state lag added (``with_filter_lag``), and each arm's own design (``arms``; the filtered arms share one)."""
     from experiments import design
 
     d, systems = design.design()
     lag = design.filter_margins(d, systems, {"kalman": cases.filter_model(model)})["kalman"]
+    arms = design.arm_designs(model)
     return {"phase_margin_deg": d.phase_margin_deg, "gain_margin_db": d.gain_margin_db,
             "crossover_hz": d.crossover_hz, "settling_time_s": d.settling_time_s,
             "rate_loop": {"phase_margin_deg": d.rate_phase_margin_deg, "gain_margin_db": d.rate_gain_margin_db,
                           "crossover_hz": d.rate_crossover_hz},
             "gains": {k: float(v) for k, v in d.gains().items()}, "targets": d.targets,
-            "with_filter_lag": lag}
+            "with_filter_lag": lag, "min_pi_lag_deg": design.MIN_PI_LAG_DEG,
+            "arms": {arm: {**_loop_numbers(a), "filter_lag": a.filtered,
+                           "shared_with": [b for b in arms if b != arm and arms[b] is a]} for arm, a in arms.items()}}
 
 
 def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str = "bench",
@@ -233,8 +247,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=None, help="parallel workers (sweep engine)")
     parser.add_argument("--config", default="bench", choices=configs.CONFIGS,
                         help="bench (the paper's set-up, default) or flight (the simulated aircraft)")
+    parser.add_argument("--docs", type=Path, default=None,
+                        help="also rewrite this document's <!-- paper:CONFIG --> section (experiments.paper_docs)")
     args = parser.parse_args(argv)
-    return run_cli(lambda: run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers), args.out)
+
+    def study() -> dict:
+        summary = run(args.out, quick=args.quick, seeds=args.seeds, config=args.config, workers=args.workers)
+        if args.docs is not None:
+            from experiments import paper_docs
+
+            paper_docs.update(args.out, args.docs)
+        return summary
+
+    return run_cli(study, args.out)
 
 
 if __name__ == "__main__":

@@ -19,7 +19,7 @@ from experiments.configs import ARMS, NOISE_SEGMENT, noise_scale  # noqa: E402
 from experiments.plotting import adaptation, save, static_pair  # noqa: E402
 from experiments.run_metrics import encoder_attitude  # noqa: E402
 
-__all__ = ["figures", "write_markdown", "LABELS", "COLORS"]
+__all__ = ["figures", "write_markdown", "tables", "LABELS", "COLORS"]
 
 log = logging.getLogger(__name__)
 
@@ -137,6 +137,8 @@ def _table(summary: dict) -> str:
             cell = _ci(s[arm])
             if s[arm].get("diverged"):
                 cell += f", **{s[arm]['diverged']} of {s[arm]['n']} diverged**"
+            elif "levelled" in s[arm] and s[arm]["levelled"] < s[arm]["n"]:
+                cell += f", **levelled in {s[arm]['levelled']} of {s[arm]['n']}**"
             cells.append(cell)
         paper = [f"{s[arm]['paper']:.4f}°" for arm in ARMS]
         lines.append(f"| {title} | " + " | ".join(cells) + " | " + " | ".join(paper) + " |")
@@ -170,16 +172,36 @@ def _design(d: dict) -> str:
         f"{r['phase_margin_deg']:.1f}° | {_db(r['gain_margin_db'])} |",
         f"| position (accelerometer via the 50 Hz converter) | {t['crossover_hz']:g} Hz, PM {t['phase_margin_deg']:g}° | "
         f"{d['crossover_hz']:.3g} Hz | {d['phase_margin_deg']:.1f}° | {_db(d['gain_margin_db'])} |",
-        f"| position, with the identified model's steady Kalman lag | — | {f['crossover_hz']:.3g} Hz | "
+        f"| position, raw design with the identified model's steady Kalman lag added | — | {f['crossover_hz']:.3g} Hz | "
         f"{f['phase_margin_deg']:.1f}° | {_db(f['gain_margin_db'])} |",
         "",
-        f"Gains (the scenario's): kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
+        _arm_designs(d),
+        "",
+        f"Raw arm's gains: kp_pos {g['kp_pos']:.4g} 1/s, ki_pos {g['ki_pos']:.4g} 1/s², kp_rate "
         f"{g['kp_rate']:.4g} V/(rad/s), ki_rate {g['ki_rate']:.4g} V/rad, rate limit {g['rate_limit']:g} rad/s; "
         f"linear 2 % settling time {d['settling_time_s']:.2f} s. From `python -m experiments.design` (linearized "
         "PitchAxis FMU, Coulomb friction off in the design model). The crossover is low because the accelerometer "
         "sits 0.1 m above the axis and reads the frame's angular acceleration: θ_acc ≈ θ − 0.0102 s² θ, whose "
         "gain rises above 1.6 Hz and would give a faster loop a second crossover below the converter's Nyquist "
         "frequency (design_bode.png)."])
+
+
+def _arm_designs(d: dict) -> str:
+    """Each arm's own position-loop design (the filtered arms' with the steady Kalman filter in series)."""
+    t = d["targets"]
+    lines = ["Each arm's own position loop (the gains its closed-loop runs use; a filtered arm's loop includes the "
+             f"steady Kalman filter of the identified model in series with the converter, PM {t['phase_margin_deg']:g}° "
+             f"at the highest crossover up to {t['crossover_hz']:g} Hz that leaves the PI at least "
+             f"{d['min_pi_lag_deg']:.1f}° of lag, its zero at a fifth of the crossover):", "",
+             "| arm | loop | crossover | phase margin | gain margin | kp_pos [1/s] | ki_pos [1/s²] | linear 2 % settling |",
+             "|---|---|---|---|---|---|---|---|"]
+    for arm, a in d["arms"].items():
+        loop = "converter + steady Kalman filter" if a["filter_lag"] else "converter"
+        shared = f" (shared with {', '.join(LABELS[b] for b in a['shared_with'])})" if a["shared_with"] else ""
+        lines.append(f"| {LABELS[arm]} | {loop}{shared} | {a['crossover_hz']:.3g} Hz | {a['phase_margin_deg']:.1f}° | "
+                     f"{_db(a['gain_margin_db'])} | {a['gains']['kp_pos']:.4g} | {a['gains']['ki_pos']:.4g} | "
+                     f"{a['settling_time_s']:.3g} s |")
+    return "\n".join(lines)
 
 
 def _sensitivity(sens: dict, parameter: str) -> str:
@@ -242,28 +264,7 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
                  + f" and fades on "
                  f"{100 * static['faded_share'].mean():.2f} %; a shorter memory follows the new noise level sooner "
                  "but also makes R̂ noisier, so on a static record the two nearly coincide (Figure 6, adaptation.png).")
-    lag = summary["design"]["with_filter_lag"]
-    for arm in ("sage_husa", "adaptive"):
-        lost = [k for k in ("dynamic_minus5", "dynamic_plus5", "steady") if summary[k][arm].get("diverged")]
-        if not lost:
-            continue
-        r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in lost]).median()
-        at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
-        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
-        unstable = lag["phase_margin_deg"] < 0
-        text = (f"- **{LABELS[arm]} loses the loop** in " + ", ".join(
-            f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost) + ". "
-            f"The identified model says the signal is slow under white noise, so its steady Kalman gain is small and "
-            f"the estimate lags: the designed position loop with that lag added has a phase margin of "
-            f"{lag['phase_margin_deg']:.0f}° at {lag['crossover_hz']:.2g} Hz (loop design above)"
-            + (", i.e. it is unstable. " if unstable else ", stable as a linear loop; what loses it is the adaptation. ")
-            + f"The innovations of the lagging estimate raise R̂ at once (median of the largest R̂: {r_hat:.3g} deg², "
-            f"{'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²), the gain falls "
-            f"and the estimate freezes near its first samples (Figure 7, adaptation.png right). With R̂ held within "
-            f"2 R, nearly a fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge")
-        text += (": the ceiling is not the cause, the model's lag is" if tight["diverged"] == tight["n"] else
-                 ": the growth of R̂ is what loses the loop" if tight["diverged"] == 0 else "")
-        lines.append(text + "; the b of 0.95–0.99 change little (sensitivity tables).")
+    lines += [_filtered_loop(summary, closed, arm) for arm in ("sage_husa", "adaptive")]
     for key in ("dynamic_minus5", "dynamic_plus5", "steady"):
         s, runs = summary[key], closed[key]
         metric = "mse" if key != "steady" else "encoder_sigma"
@@ -271,10 +272,13 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
         raw, ours, sh = (_mean(runs, a, metric) for a in ("raw", "adaptive", "sage_husa"))
         text = (f"- **{what.capitalize()}**: raw {raw:.4f}°, Sage–Husa {sh:.4g}°, ours {ours:.4f}° "
                 f"({_pct(ours, raw)} of raw; paper {_pct(s['adaptive']['paper'], s['raw']['paper'])}).")
+        if "levelled" in s["raw"] and any(s[a]["levelled"] < s[a]["n"] for a in ARMS):
+            text += " Levelled within the run: " + ", ".join(
+                f"{LABELS[a]} {s[a]['levelled']} of {s[a]['n']} (final θ {s[a]['final_mean']['mean']:+.2f}°)"
+                for a in ARMS) + "."
         if "faded_share" in runs and not s["adaptive"].get("diverged"):
             faded = 100 * runs.loc[runs["arm"] == "adaptive", "faded_share"].mean()
-            text += (f" Ours keeps the loop because its fading factor acts (λ_k > 1 on {faded:.1f} % of the samples "
-                     "here): the correlated innovations of the lag raise the gain instead of R̂.")
+            text += f" Our fading factor acts (λ_k > 1) on {faded:.1f} % of the samples here."
             pr = s["paired"]["adaptive-raw"]
             if not pr["real"]:
                 text += " Against raw the paired difference is within chance."
@@ -304,6 +308,52 @@ def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -
     return "\n".join(lines)
 
 
+def _filtered_loop(summary: dict, closed: dict[str, pd.DataFrame], arm: str) -> str:
+    """What the filter ``arm`` does to the loop, with the raw design and with its own (numbers from the runs)."""
+    lag, own, raw = summary["design"]["with_filter_lag"], summary["design"]["arms"][arm], summary["design"]
+    keys = ("dynamic_minus5", "dynamic_plus5", "steady")
+    lost = [k for k in keys if summary[k][arm].get("diverged")]
+    slow = [k for k in keys[:2] if summary[k][arm].get("levelled", 1) < summary[k][arm]["n"] and k not in lost]
+    r_hat = pd.concat([closed[k].loc[closed[k]["arm"] == arm, "r_hat_max"] for k in keys]).median()
+    at_cap = np.isclose(r_hat, 100 * summary["model_r"], rtol=1e-6)
+    text = (f"- **{LABELS[arm]} in the loop.** The identified model says the signal is slow under white noise, so "
+            f"its steady Kalman gain is small and the estimate lags: the raw converter's design "
+            f"({raw['crossover_hz']:.2g} Hz) with that lag added has a phase margin of {lag['phase_margin_deg']:.0f}° "
+            f"at {lag['crossover_hz']:.2g} Hz" + (", i.e. it is unstable. " if lag["phase_margin_deg"] < 0 else ". ")
+            + f"Designed with the lag, the loop reaches PM {own['phase_margin_deg']:.0f}° at "
+            f"{own['crossover_hz']:.2g} Hz (GM {_db(own['gain_margin_db'])}), "
+            + (f"{raw['crossover_hz'] / own['crossover_hz']:.0f}× slower than raw" if own["crossover_hz"] < 0.9 * raw["crossover_hz"]
+               else "about as fast as raw")
+            + f", with a linear 2 % settling time of {own['settling_time_s']:.3g} s. ")
+    if lost:
+        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
+        text += ("Even so it loses the loop in " + ", ".join(
+            f"{TITLES[k][2:]} ({summary[k][arm]['diverged']} of {summary[k][arm]['n']})" for k in lost)
+            + ": stable as a linear loop, so what loses it is the adaptation. With R̂ held within 2 R, nearly a "
+            f"fixed-R Kalman filter, {tight['diverged']} of {tight['n']} levelling runs diverge. ")
+    else:
+        tight = summary["sensitivity"]["r_max_relative"]["dynamic_minus5"][arm]["2"]
+        text += ("With these gains it keeps the loop in every run (no run diverged); with R̂ held within 2 R"
+                 + (", nearly the fixed-R Kalman filter the design assumed," if arm == "sage_husa" else "")
+                 + f" its RMS from −5° is {_ci(tight, 4)} "
+                 f"({tight['n']} seeds, sensitivity table). ")
+    for k in slow:
+        s = summary[k][arm]
+        head = (f"{TITLES[k][2:].split(',')[0].capitalize()}: levelled in {s['levelled']} of {s['n']}, mean θ over the last 5 s "
+                f"{s['final_mean']['mean']:+.2f}°, largest |θ| there {s['final_max_abs']['mean']:.2f}°")
+        if abs(s["final_mean"]["mean"]) >= run_metrics.LEVELLED:
+            text += (head + ": still on its way to level, as its settling time says"
+                     + ("; the paper's RMS (feedback − θ) is smaller than raw's because the frame moves slowly, not "
+                        "because the feedback is more precise. " if s["mean"] < summary[k]["raw"]["mean"] else ". "))
+        else:
+            text += head + ": it hunts around level instead of settling. "
+    text += (f"Its R̂ grows with the innovations of the moving frame (median of the largest R̂ per run: {r_hat:.3g} "
+             f"deg², {'at' if at_cap else 'below'} the ceiling 100 R = {100 * summary['model_r']:.3g} deg²)"
+             + (", so its gain falls below the steady filter's that the design assumed and its lag exceeds the "
+                "designed one" if at_cap else "") + " (adaptation.png right).")
+    return text
+
+
 def _setup(summary: dict) -> str:
     if summary["config"] != "bench":
         return ("**In flight.** PitchAxis and AircraftDisturbance FMUs at 1 kHz (Dryden turbulence, W20 = 7.7 m/s, "
@@ -317,12 +367,25 @@ def _setup(summary: dict) -> str:
             f"square 1) by scheduled events on the master's noise block.")
 
 
+def tables(summary: dict) -> dict[str, str]:
+    """The report's tables (Markdown) from ``summary.json`` alone, by name.
+
+    ``table`` (the experiments beside the paper's), ``pairs`` (paired differences), ``design`` (the
+    loop design, per arm), ``sensitivity_b`` and ``sensitivity_r_max`` (both filters), ``pos_failure``.
+    """
+    return {"table": _table(summary), "pairs": _pairs(summary), "design": _design(summary["design"]),
+            "sensitivity_b": _sensitivity(summary["sensitivity"], "b"),
+            "sensitivity_r_max": _sensitivity(summary["sensitivity"], "r_max_relative"),
+            "pos_failure": _pos_failure(summary["pos_failure"])}
+
+
 def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> Path:
     """Write ``report.md``: the table with intervals beside the paper's, paired differences, the why, the figures."""
     cfg = summary["durations"]
     defs = "\n".join(f"- **{k}**: {v}" for k, v in run_metrics.DEFINITIONS.items())
     figs = "\n".join(f"![{p}]({p})" for p in summary["figures"])
     summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
+    tab = tables(summary)
     title = "on the paper's bench" if summary["config"] == "bench" else "in flight"
     text = f"""# The paper's experiments {title}: raw vs Sage–Husa vs ours
 
@@ -335,30 +398,31 @@ tables `runs_*.csv` next to this file; the paper's are from its text. Cells: mea
 95 % Student-t interval of the mean.
 
 {_setup(summary)} The closed-loop runs use the filter model of seed 0's static record for both filters,
-and the nested-loop controller with the designed gains (section Loop design).
+and the nested-loop controller with each arm's designed gains (section Loop design: the filtered arms'
+position loop is designed with the filter's steady lag, so it is slower).
 
 ## The table
 
-{_table(summary)}
+{tab['table']}
 
 ## Paired differences (the arms of a seed share its noise)
 
-{_pairs(summary)}
+{tab['pairs']}
 
 ## Loop design
 
-{_design(summary['design'])}
+{tab['design']}
 
 ## A fair baseline: sensitivity to b and to the R̂ ceiling (both filters, same model)
 
 Forgetting factor b (R̂ ceiling 100 R; the static rows filter every seed's record again, the levelling
 rows are the first {summary['sensitivity']['b']['dynamic_minus5']['adaptive']['0.97']['n']} seeds):
 
-{_sensitivity(summary['sensitivity'], 'b')}
+{tab['sensitivity_b']}
 
 R̂ ceiling R_max / R (b = 0.97); at 2 the Sage–Husa filter is nearly the fixed-R Kalman filter of the model:
 
-{_sensitivity(summary['sensitivity'], 'r_max_relative')}
+{tab['sensitivity_r_max']}
 
 ## POS failure (beyond the paper)
 
@@ -366,7 +430,7 @@ POS mode (the POS attitude closes the position loop) until the POS fails at {sum
 event switches the controller to levelling through each arm, with bumpless transfer (the position
 integrator keeps the rate command):
 
-{_pos_failure(summary['pos_failure'])}
+{tab['pos_failure']}
 
 ## Where and why
 
