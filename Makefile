@@ -34,9 +34,12 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 demo: fmus
 	$(PY) -m experiments.paper --quick --out experiments/out/paper-quick
 
-# The full study: 20 seeds, one-hour static records; rewrites the generated numbers of docs/paper.md.
+# The full study (20 seeds, one-hour static records), the flight study (quick) and the three-axis
+# study; each rewrites its generated section of docs/paper.md.
 paper: fmus
 	$(PY) -m experiments.paper --out experiments/out/paper --docs docs/paper.md
+	$(PY) -m experiments.paper --quick --config flight --out experiments/out/paper-flight-quick --docs docs/paper.md
+	$(PY) -m experiments.three_axis --out experiments/out/three-axis --docs docs/paper.md
 
 # The loop design alone: margins, Bode and step plots.
 design: fmus

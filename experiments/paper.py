@@ -229,9 +229,10 @@ def run(out: Path, *, quick: bool = False, seeds: int | None = None, config: str
         summary["noise_profile"] = {"levels": list(configs.NOISE_PROFILE), "segment_s": configs.NOISE_SEGMENT}
     figures = paper_report.figures(out, base, model, static_traces, seed_list[0], show=show_plot, progress=progress)
     summary["figures"] = [p.name for p in figures]
+    summary["why"] = paper_report.why(summary, static, closed)
     summary["wall_time"] = time.perf_counter() - started
     write_json(out / "summary.json", summary)
-    paper_report.write_markdown(out / "report.md", summary, static, closed)
+    paper_report.write_markdown(out / "report.md", summary)
     log.info("study done in %.1f s: %s", summary["wall_time"], out / "report.md")
     return summary
 

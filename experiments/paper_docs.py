@@ -2,8 +2,8 @@
 
 Run as ``python -m experiments.paper_docs OUT DOC`` (or ``python -m experiments.paper ... --docs DOC``):
 the text between ``<!-- paper:NAME -->`` and ``<!-- /paper:NAME -->`` in ``DOC`` is replaced by
-the tables of ``OUT/summary.json`` (:func:`experiments.paper_report.tables`) and a line saying which
-run they come from. ``NAME`` is the run's configuration (``bench`` or ``flight``) unless given.
+the tables of ``OUT/summary.json`` (:func:`experiments.paper_report.tables`), its reading computed
+from the runs (:func:`experiments.paper_report.why`) and a line saying which run they come from. ``NAME`` is the run's configuration (``bench`` or ``flight``) unless given.
 Text outside the markers is left as it is.
 """
 
@@ -49,7 +49,10 @@ def section(summary: dict, out: str) -> str:
             f"{summary['wall_time']:.0f} s of the pass that wrote it (runs already in `{out}/sweeps/` from an earlier "
             f"pass are not repeated). `{out}/report.md` has the sensitivity tables and the explanations "
             "computed from the runs.")
+    if "why" not in summary:
+        raise StudyError(f"{out}/summary.json has no 'why' (written by an older version): run the study again")
     parts = [head] + [f"{intro}\n\n{tables[key]}" if intro else tables[key] for key, intro in _PARTS]
+    parts.append(f"Where and why (computed from the runs, as in `{out}/report.md`):\n\n{summary['why']}")
     return "\n\n".join(parts)
 
 

@@ -236,8 +236,17 @@ def _mean(runs: pd.DataFrame, arm: str, metric: str) -> float:
     return float(runs.loc[runs["arm"] == arm, metric].mean())
 
 
-def _why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> str:
-    """Where and why the numbers differ from the paper's; every number is computed from the runs."""
+def why(summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> str:
+    """Where and why the numbers differ from the paper's (Markdown bullets); every number is computed from the runs.
+
+    Parameters
+    ----------
+    summary : dict
+        The study's summary (:func:`experiments.paper.run`), with its ``model``.
+    static, closed : DataFrame, dict of DataFrame
+        The static runs table and the closed-loop runs tables by experiment.
+    """
+    summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
     st = summary["static"]
     bench = summary["config"] == "bench"
     opening = ("The bench is calibrated to the paper's raw 0.0195°" if bench else
@@ -379,12 +388,11 @@ def tables(summary: dict) -> dict[str, str]:
             "pos_failure": _pos_failure(summary["pos_failure"])}
 
 
-def write_markdown(path: Path, summary: dict, static: pd.DataFrame, closed: dict[str, pd.DataFrame]) -> Path:
-    """Write ``report.md``: the table with intervals beside the paper's, paired differences, the why, the figures."""
+def write_markdown(path: Path, summary: dict) -> Path:
+    """Write ``report.md`` from ``summary`` (with its ``why``, :func:`why`): tables, the why, the figures."""
     cfg = summary["durations"]
     defs = "\n".join(f"- **{k}**: {v}" for k, v in run_metrics.DEFINITIONS.items())
     figs = "\n".join(f"![{p}]({p})" for p in summary["figures"])
-    summary = {**summary, "model_r": cases.filter_model(summary["model"]).R}
     tab = tables(summary)
     title = "on the paper's bench" if summary["config"] == "bench" else "in flight"
     text = f"""# The paper's experiments {title}: raw vs Sage–Husa vs ours
@@ -434,7 +442,7 @@ integrator keeps the rate command):
 
 ## Where and why
 
-{_why(summary, static, closed)}
+{summary['why']}
 
 ## Definitions
 
