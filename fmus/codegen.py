@@ -36,6 +36,17 @@ def _int_array(name: str, values: list[int]) -> str:
     return f"static const int {name}[] = {{{body}}};"
 
 
+def _input_companions(model: Model) -> list[int]:
+    """Per input, the index among the inputs of the companion input ``der(u)`` that is its derivative, or -1."""
+    inputs = [v for v in model.variables if v.segment == "u"]
+    index = {v.vr: k for k, v in enumerate(inputs)}
+    out = [-1] * len(inputs)
+    for k, v in enumerate(inputs):
+        if v.derivative_of is not None:
+            out[index[v.derivative_of]] = k
+    return out
+
+
 def _data_c(model: Model, token: str) -> str:
     s = model.sizes
     start = [v.start if v.start is not None else None for v in model.variables]
@@ -62,6 +73,7 @@ def _data_c(model: Model, token: str) -> str:
         f"static const char *const ASSERT_TEXT[] = {{{', '.join(_c_string(f'{a.file}:{a.line}: {a.message}') for a in model.asserts) or '0'}}};",
         _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
         _int_array("RELATION_WEAK", model.weak_relations),
+        _int_array("INPUT_COMPANION", _input_companions(model)),
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
@@ -69,7 +81,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
-        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK,",
+        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION,",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]

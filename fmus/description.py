@@ -102,7 +102,8 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
         # asserts are checked at completed integrator steps
         interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded='
                                    f'"{str(not model.asserts).lower()}" {caps}'),
-        interface("CoSimulation", f'modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}'),
+        interface("CoSimulation", f'modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" '
+                                  f'canInterpolateInputs="true" {caps}'),
         *_header(model),
         "  <ModelVariables>",
     ]

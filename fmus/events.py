@@ -8,7 +8,9 @@ them. We split the flat model in two:
   ``change``, ``initial()``, ``terminal()``, ``sample()`` are false (their values between events);
 * the **discrete part**, evaluated by the FMU at events (event iteration): equations that
   define a discrete variable (``k = integer(2*time)``), the ``when`` clauses, and the
-  relations whose sign changes are events (the event indicators).
+  relations whose sign changes are events (the event indicators). ``floor()`` and the other
+  event-generating built-ins become relations and hidden discrete variables first
+  (:mod:`fmus.stepping`).
 
 Between events, relations in continuous equations are evaluated as written; the event
 indicators make the integrator stop where they change, so no step crosses a
@@ -27,11 +29,12 @@ from modelica.lang import unparse_expr
 from fmus.errors import ModelError
 from fmus.exprs import subexpressions
 from fmus.source import Sources
+from fmus.stepping import discretize
 
 __all__ = ["Discrete", "split", "event_operators"]
 
 _RELATIONS = frozenset({"<", "<=", ">", ">="})
-_STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})  # event-generating, not yet as events
+_STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})
 INITIAL = "initial()"
 TERMINAL = "terminal()"
 FIRST = "$first"  # true in the first iteration of the initialization event only
@@ -132,7 +135,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     ------
     ModelError
         For what the event machinery does not translate (loops or nested
-        ``when`` in a ``when``, a discrete variable not defined by ``v = expr``, ``integer()``
+        ``when`` in a ``when``, a discrete variable not defined by ``v = expr``, ``noEvent(integer())``
         of a time-varying expression defining a discrete variable), at file:line.
     """
     def refuse(message: str, word: str) -> ModelError:
@@ -157,30 +160,36 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
             if v.base_type == "String":
                 raise refuse(f"String variable {v.name!r} is not supported", v.name)
             discrete_names.append(v.name)
-    names = set(discrete_names)
+    flat, floors, bounds = discretize(flat, set(discrete_names))
+    hidden = {e.lhs.name for e in floors}
+    names = set(discrete_names) | hidden
 
     continuous, defining = [], []
+    user = set(discrete_names)  # the hidden floors are defined by their own equations only
+    written = {e.lhs.name for e in flat.equations if isinstance(e.lhs, ir.Ref) and e.lhs.name in user}
     for eq in flat.equations:
         lhs, rhs = eq.lhs, eq.rhs
-        if isinstance(rhs, ir.Ref) and rhs.name in names and not (isinstance(lhs, ir.Ref) and lhs.name in names):
+        if (isinstance(rhs, ir.Ref) and rhs.name in user - written
+                and not (isinstance(lhs, ir.Ref) and lhs.name in user)):  # `expr = k` defines k
             lhs, rhs = rhs, lhs
-        if isinstance(lhs, ir.Ref) and lhs.name in names:
+        if isinstance(lhs, ir.Ref) and lhs.name in user:
             if lhs.name in assigned:
                 file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
                 raise ModelError(f"{lhs.name!r} is given by a 'when' and by an equation", file, line)
             defining.append(ir.Equal(lhs, rhs, eq.span))
         else:
             continuous.append(eq)
+    defining += floors
     constant = {v.name for v in flat.variables if v.is_constant}
-    for eq in defining:
+    for eq in (e for e in defining if e.lhs.name not in hidden):  # what noEvent kept from being an event
         for node in _walk(eq.rhs, skip_no_event=False):
             if isinstance(node, ir.Call) and node.name in _STEPPING:
                 varying = {n.name for a in node.args for n in _walk(a) if isinstance(n, ir.Ref)} - names - constant
                 if varying:
                     file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(eq.lhs.name, model)
-                    raise ModelError(f"{node.name}() of the time-varying {sorted(varying)[0]!r} defines the discrete "
-                                     f"{eq.lhs.name!r}: the events {node.name}() generates are not supported yet "
-                                     f"(use a when-clause on a relation)", file, line)
+                    raise ModelError(f"noEvent({node.name}()) of the time-varying {sorted(varying)[0]!r} defines the "
+                                     f"discrete {eq.lhs.name!r}, which would then never change: drop the noEvent",
+                                     file, line)
     undefined = names - assigned - {e.lhs.name for e in defining}
     for v in flat.variables:
         if v.name in undefined and v.variability != "discrete":
@@ -188,7 +197,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                          f"'when' clause", v.name)
 
     samples: list[ir.Call] = []
-    relations: list[ir.Binary] = []
+    relations: list[ir.Binary] = list(bounds)
     conditions = [b.condition for w in flat.whens for b in w.branches]
     sources_of_events = ([e.lhs for e in continuous] + [e.rhs for e in continuous] + [e.rhs for e in defining]
                          + conditions)

@@ -8,7 +8,8 @@
   semantics is what the FMU computes there anyway. The
   self-check (:mod:`fmus.selfcheck`) still verifies the result against the flat equations.
 * The discrete part (``when``, discrete variables) is split off before causalization
-  (:mod:`fmus.events`).
+  (:mod:`fmus.events`); ``der(u)`` of an input becomes a companion input first
+  (:mod:`fmus.input_derivatives`).
 * Constructs we cannot translate are refused here, with file and line.
 """
 
@@ -24,8 +25,11 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
 from fmus.events import Discrete, split
+from fmus.exprs import subexpressions
+from fmus.input_derivatives import companion_inputs
 from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
@@ -58,6 +62,8 @@ class Frontend:
     description: str
     sources: Sources
     discrete: Discrete
+    input_derivatives: dict[str, str]
+    """Companion input ``der(u)`` → the input ``u`` it is the derivative of."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -161,6 +167,31 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
                 f"({sets}): dynamic state selection is not supported", file, line)
 
 
+def _zero_branch(node: ir.Expr) -> bool:
+    """An if-expression with a branch that is the number 0."""
+    return any(isinstance(n, ir.IfExpr) and any(isinstance(b, ir.RealLiteral | ir.IntLiteral) and b.value == 0
+                                                 for b in (n.then, n.otherwise)) for n in subexpressions(node))
+
+
+def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> None:
+    """The front end solving for a variable whose coefficient is zero in one branch of an ``if``.
+
+    Its tearing isolates a variable from an equation where it appears in one branch only
+    (``0 = if c then a - 1 else a - b + t`` solved for ``b``) by dividing by
+    ``if c then 0 else 1``: not finite in that branch. Refused at the condition's line.
+    """
+    for block in system.blocks:
+        solved = ([(block.unknowns[0], block.assignment)] if block.assignment is not None else []) + list(block.torn)
+        for name, expr in solved:
+            for node in subexpressions(expr):
+                if isinstance(node, ir.Binary) and node.op == "/" and _zero_branch(node.rhs):
+                    spans = [n.span for n in subexpressions(node.rhs) if isinstance(n, ir.Ref) and n.span]
+                    file, line = (spans[0].file, spans[0].line) if spans else sources.locate(name, model)
+                    raise ModelError(f"{name!r} would be solved from an equation whose coefficient of it is zero in one "
+                                     f"branch of an if (an if-equation whose branches determine different variables): "
+                                     f"write each branch as 'v = expression' for the same variables", file, line)
+
+
 def _flatten(program: ir.Program, model: str) -> FlatModel:
     """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
     try:
@@ -199,7 +230,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
-    check_classes(sources.program, sources, model)
+    check_encapsulated(sources, check_classes(sources.program, sources, model))
     try:
         flat = _flatten(sources.program, model)
     except FlattenError as exc:
@@ -210,6 +241,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
                          f"own class, directly or through another class)", file, line) from None
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
+    flat, input_derivatives = companion_inputs(flat)
     flat, discrete = split(flat, sources, model)
     if guard:
         equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
@@ -225,4 +257,5 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     except CausalizationError as exc:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
-    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete)
+    _refuse_piecewise_division(system, sources, model)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives)

@@ -7,9 +7,11 @@ it does accept, so we restate them:
   condition when it flattens): when all branches hold the same number of plain
   equations, it becomes one equation per position with an ``if``-expression, ``lhs = if c
   then r1 else r2`` when the branches share the left-hand side, else the residual form
-  ``0 = if c then l1 - r1 else l2 - r2``. In every branch the set of equations that holds
-  is unchanged, so the system is the same; the self-check verifies the result against the
-  flat equations like everything else.
+  ``0 = if c then l1 - r1 else l2 - r2``. Branches that solve the same variables in
+  different orders become one explicit ``v = if c then e1 else e2`` per variable, the
+  branch's other variables substituted in each ``e``. In every branch the set of equations
+  that holds is unchanged (or equivalent by substitution), so the system is the same; the
+  self-check verifies the result against the flat equations like everything else.
 * a ``for`` loop in a function body or an algorithm section (the front end turns both
   into expressions by symbolic execution, which has no loops): a loop whose range is made
   of integer literals is unrolled, the index replaced by each value in turn.
@@ -25,6 +27,7 @@ import dataclasses
 from collections.abc import Callable
 
 from modelica.ir import nodes as ir
+from modelica.lang import unparse_expr
 
 __all__ = ["restate"]
 
@@ -130,12 +133,53 @@ def _choose(conditions: list[ir.Expr], values: list[ir.Expr]) -> ir.Expr:
     return result
 
 
+def _mentions(node: object, target: ir.Expr) -> bool:
+    found = []
+    _map(node, lambda n: found.append(n) if n == target else None)
+    return bool(found)
+
+
+def _solved(body: tuple[ir.Equal, ...]) -> dict[str, ir.Expr] | None:
+    """``lhs → rhs`` (keyed by the written lhs) of a branch whose equations are ``v = expr`` in an order
+    where each reads only earlier ones' ``v``, each rhs with the earlier ones substituted; None if
+    there is no such order."""
+    pending, out, done = list(body), {}, []
+    while pending:
+        ready = next((e for e in pending if not any(_mentions(e.rhs, o.lhs) for o in pending)), None)
+        if ready is None:
+            return None
+        out[unparse_expr(ready.lhs)] = _map(ready.rhs, lambda n: next((v for k, v in done if k == n), None))
+        done.append((ready.lhs, out[unparse_expr(ready.lhs)]))
+        pending.remove(ready)
+    return out
+
+
+def _solved_branches(conditions: list[ir.Expr], bodies: list[tuple[ir.Equal, ...]]) -> tuple[ir.Equal, ...] | None:
+    """Branches that solve the same variables, each in its own order (``a = 1; b = a + t`` against
+    ``b = 2; a = b - t``): one ``v = if c then e1 else e2`` per variable, each ``e`` with the branch's
+    other variables substituted, so that no equation reads another's variable (pairing them by
+    position would make a loop the front end tears by dividing by a coefficient that is zero in
+    one branch). None unless every branch is such a sequence over the same variables."""
+    solutions = [_solved(b) for b in bodies]
+    if any(s is None for s in solutions) or len({frozenset(s) for s in solutions}) != 1 \
+            or len(solutions[0]) != len(bodies[0]):
+        return None
+    targets = [e.lhs for e in bodies[0]]
+    if not any(_mentions(e.rhs, t) for body in bodies for e in body for t in targets):
+        return None  # nothing to substitute: the pairing below keeps the equations as written
+    return tuple(ir.Equal(e.lhs, _choose(conditions, [s[unparse_expr(e.lhs)] for s in solutions]), e.span)
+                 for e in bodies[0])
+
+
 def _if_equation(eq: ir.IfEquation) -> tuple[ir.Equation, ...] | None:
     """The if-equation as equations with if-expressions, or None to leave it to the front end."""
     bodies = [b.body for b in eq.branches] + [eq.otherwise]
     if not all(_plain(b) for b in bodies) or len({len(b) for b in bodies}) != 1 or not bodies[0]:
         return None
     conditions = [b.condition for b in eq.branches]
+    solved = _solved_branches(conditions, bodies)
+    if solved is not None:
+        return solved
     # pair the equations of the other branches with the first branch's by left-hand side where they match
     first, rest = list(bodies[0]), [list(b) for b in bodies[1:]]
     ordered = []

@@ -245,22 +245,31 @@ def _nonstate_derivatives(fe: Frontend, names: list[str], value, inputs: list[Fl
                           t: ca.SX, x: ca.SX, u: ca.SX, z: ca.SX, r: ca.SX, dx: ca.SX) -> ca.SX:
     """der(v) of the non-states the flat equations differentiate, by the chain rule.
 
-    Never from the front end's own der_ aliases: it silently drops der(input) terms there, so a
-    variable that depends on an input is refused. Loop unknowns move with the states
-    implicitly: dz/dt = -(dr/dz)^-1 (dr/dx dx/dt + dr/dt).
+    Never from the front end's own der_ aliases: it silently drops der(input) terms there. An
+    input's derivative is its companion input ``der(u)`` where the model has one; a variable
+    that depends on an input without one is refused. Loop unknowns move with the states and
+    inputs implicitly: dz/dt = -(dr/dz)^-1 (dr/dx dx/dt + dr/du du/dt + dr/dt).
     """
-    dz = ca.solve(ca.jacobian(r, z), -(ca.mtimes(ca.jacobian(r, x), dx) + ca.jacobian(r, t))) if z.numel() else z
+    position = {v.name: i for i, v in enumerate(inputs)}
+    companion = {source: name for name, source in fe.input_derivatives.items()}
+    du = _column([u[position[companion[v.name]]] if v.name in companion else ca.SX(0) for v in inputs])
+    moving = ca.vertcat(x, u)
+    rate = ca.vertcat(dx, du)
+
+    def total(expr: ca.SX) -> ca.SX:
+        return ca.mtimes(ca.jacobian(expr, moving), rate) + ca.jacobian(expr, t)
+
+    dz = ca.solve(ca.jacobian(r, z), -total(r)) if z.numel() else z
     out = []
     for name in names:
         expr = value(name, None)
-        if u.numel() and ca.depends_on(expr, u):
-            used = [v.name for i, v in enumerate(inputs) if ca.depends_on(expr, u[i])]
+        used = [v.name for i, v in enumerate(inputs) if v.name not in companion and ca.depends_on(expr, u[i])]
+        if used:
             file, line = fe.sources.locate(name, fe.model)
             raise ModelError(f"der({name}) needs the time derivative of input(s) {', '.join(used)}, which an FMU "
-                             f"does not receive: make that derivative an input too, or restate the equations",
-                             file, line)
-        out.append(ca.mtimes(ca.jacobian(expr, x), dx) + ca.jacobian(expr, t)
-                   + (ca.mtimes(ca.jacobian(expr, z), dz) if z.numel() else 0))
+                             f"does not receive: write der() of the input itself in the equations (it becomes the "
+                             f"input der(...)), or restate them", file, line)
+        out.append(total(expr) + (ca.mtimes(ca.jacobian(expr, z), dz) if z.numel() else 0))
     return _column(out)
 
 
@@ -331,7 +340,9 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
         add(None, f"der({s})", "dx", "local", "continuous", "calculated", None, derivative_of=x_vr0 + i,
             unit=_der_unit(by_name[s].unit))
     for v in inputs:
-        add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0)
+        source = fe.input_derivatives.get(v.name)
+        add(v, v.name, "u", "input", "continuous", None, _literal(v.start) or 0.0,
+            derivative_of=next(w.vr for w in variables if w.name == source) if source else None)
     for v in local_vars:
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
     for k in range(n_indicators):

@@ -220,11 +220,12 @@ _MAY_EXTEND = {
 }
 
 
-def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
+def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]:
     """Rules on the class definitions ``model`` uses: duplicate names, legal ``extends``, prefixes.
 
     Walks the model, the classes of its components and its base classes, transitively;
     functions with an equation section are refused wherever they are in the sources.
+    Returns the ``id()`` of every class walked.
 
     Raises
     ------
@@ -319,7 +320,7 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
     functions(program.classes, "")
     root = resolve(Scope(program), model)
     if root is None:
-        return
+        return set()
     todo, done = [(root, model)], set()
     while todo:
         found, qualified = todo.pop()
@@ -327,3 +328,4 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
             continue
         done.add(id(found.cls))
         todo += check(found, qualified)
+    return done

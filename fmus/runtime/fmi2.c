@@ -251,12 +251,12 @@ fmi2Status fmi2GetNominalsOfContinuousStates(fmi2Component c, fmi2Real x[], size
 
 /* ---- Co-Simulation ---- */
 
+/* Inside the next doSteps an input is extrapolated linearly with its first derivative (canInterpolateInputs);
+ * the derivative holds until it is set again. */
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,
                                        const fmi2Integer order[], const fmi2Real value[]) {
-    (void)vr; (void)n; (void)order; (void)value;
-    if (!c) return fmi2Error;
-    rt_log(RT(c), RT_ERROR, "logStatusError", "canInterpolateInputs is false");
-    return fmi2Error;
+    GUARD("fmi2SetRealInputDerivatives", ST_INSTANTIATED | ST_INIT | ST_STEP)
+    return (fmi2Status)rt_set_input_derivatives(RT(c), vr, n, order, value);
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReference vr[], size_t n,

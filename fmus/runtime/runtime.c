@@ -43,6 +43,9 @@ struct Instance {
     double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
     int reinit;           /* an event changed the continuous states */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
+    /* Co-Simulation input extrapolation: u(t) = v[u] + du (t - t_u) inside a step */
+    double *du, *ut, t_u;
+    int slopes;           /* some du is nonzero */
 };
 
 /* Segment offsets in v. */
@@ -53,11 +56,19 @@ struct Instance {
 #define OFF_W (MODEL.np + 2 * MODEL.nx + MODEL.nu)
 #define OFF_D (OFF_W + MODEL.nw)
 
+/* The inputs at time t: as set, or in Co-Simulation extrapolated with their derivatives. */
+static const double *inputs_at(Instance *c, double t) {
+    int i;
+    if (!c->slopes) return c->v + OFF_U;
+    for (i = 0; i < MODEL.nu; i++) c->ut[i] = c->v[OFF_U + i] + c->du[i] * (t - c->t_u);
+    return c->ut;
+}
+
 /* The arguments (t, x, u, p, z, d) every generated model function starts with. */
 static void point_args(Instance *c, const double *t, const double *x) {
     c->arg[0] = t;
     c->arg[1] = x;
-    c->arg[2] = c->v + OFF_U;
+    c->arg[2] = inputs_at(c, *t);
     c->arg[3] = c->v + OFF_P;
     c->arg[4] = c->z;
     c->arg[5] = c->v + OFF_D;
@@ -173,6 +184,8 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->s_start = zalloc(MODEL.nsample, sizeof(double));
     c->s_interval = zalloc(MODEL.nsample, sizeof(double));
     c->s_count = zalloc(MODEL.nsample, sizeof(double));
+    c->du = zalloc(MODEL.nu, sizeof(double));
+    c->ut = zalloc(MODEL.nu, sizeof(double));
     rt_reset(c);
     return c;
 }
@@ -188,6 +201,7 @@ void rt_free(Instance *c) {
     free(c->ok); free(c->warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
+    free(c->du); free(c->ut);
     free(c);
 }
 
@@ -199,7 +213,9 @@ int rt_reset(Instance *c) {
     memset(c->cpre, 0, sizeof(double) * (MODEL.ncond ? MODEL.ncond : 1));
     memset(c->s_count, 0, sizeof(double) * (MODEL.nsample ? MODEL.nsample : 1));
     memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
-    c->time = MODEL.start_time;
+    memset(c->du, 0, sizeof(double) * (MODEL.nu ? MODEL.nu : 1));
+    c->slopes = 0;
+    c->time = c->t_u = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
     c->h_next = 0.0;
     c->stiff = 0;
@@ -214,6 +230,7 @@ int rt_setup(Instance *c, int tolerance_defined, double tolerance, double start_
     (void)stop_defined; (void)stop_time;
     if (tolerance_defined && tolerance > 0) c->tolerance = tolerance;
     c->time = start_time;
+    c->t_u = start_time;
     return RT_OK;
 }
 
@@ -356,12 +373,18 @@ int rt_completed_step(Instance *c) {
 
 /* ---- events ------------------------------------------------------------------------ */
 
-/* Event indicators at (t, x) with the loops solved there, into g. */
+/* Event indicators at (t, x) with the loops solved there, into g. An indicator exactly at zero is
+ * moved to the side of its relation's value there (true for >=, <=), by a margin no tolerance sees:
+ * root finders such as CVODE's ignore an indicator that is zero where they start (floor(4*time) at
+ * t = 0), and would miss its first crossing. */
 static int indicators(Instance *c, double t, const double *x, double *g) {
+    int i;
     if (MODEL.ng == 0) return RT_OK;
     point_args(c, &t, x);
     c->res[0] = g;
-    return gm_ind(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event indicator evaluation failed") : RT_OK;
+    if (gm_ind(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "event indicator evaluation failed");
+    for (i = 0; i < MODEL.ng; i++) if (g[i] == 0) g[i] = MODEL.relation_weak[i] ? 1e-300 : -1e-300;
+    return RT_OK;
 }
 
 /* The first indicator whose relation changed between ga and gb (a relation holds where g > 0), or -1. */
@@ -564,6 +587,16 @@ int rt_exit_init(Instance *c) {
 
 /* ---- get / set ----------------------------------------------------------------------- */
 
+/* Co-Simulation: the value of a companion input der(u) is u's slope inside the step. */
+static void set_slope_of_companion(Instance *c, int j, double value) {
+    int i;
+    for (i = 0; i < MODEL.nu; i++)
+        if (MODEL.input_companion[i] == j) {
+            c->du[i] = value;
+            c->slopes = c->slopes || value != 0;
+        }
+}
+
 int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value) {
     size_t i;
     int status = RT_OK;
@@ -591,6 +624,24 @@ int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value) {
                         kind == 1 ? "parameter" : "state start", MODEL.names[r]);
         c->v[r] = value[i];
         c->user_set[r] = 1;
+        if (c->is_cs && kind == 3) set_slope_of_companion(c, (int)r - OFF_U, value[i]);
+    }
+    c->dirty = 1;
+    return RT_OK;
+}
+
+int rt_set_input_derivatives(Instance *c, const unsigned int *vr, size_t n, const int *order, const double *value) {
+    size_t k;
+    for (k = 0; k < n; k++) {
+        int i = (int)vr[k] - OFF_U;
+        if (vr[k] >= (unsigned)MODEL.nvars || MODEL.settable[vr[k]] != 3)
+            return fail(c, RT_ERROR, "setRealInputDerivatives: value reference %u is not an input", vr[k]);
+        if (order[k] != 1)
+            return fail(c, RT_ERROR, "setRealInputDerivatives: order %d of %s: inputs are extrapolated linearly, "
+                        "only order 1 is supported", order[k], MODEL.names[vr[k]]);
+        c->du[i] = value[k];
+        if (MODEL.input_companion[i] >= 0) c->v[OFF_U + MODEL.input_companion[i]] = value[k];
+        c->slopes = c->slopes || value[k] != 0;
     }
     c->dirty = 1;
     return RT_OK;
@@ -894,6 +945,7 @@ int rt_do_step(Instance *c, double t, double H) {
         rt_log(c, RT_WARNING, "logStatusWarning", "doStep at t=%.17g but the FMU is at t=%.17g", t, c->time);
     if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
     c->time = t;
+    c->t_u = t;  /* the inputs as set are their values at the communication point */
     while (c->time < t_end - eps_time(t_end)) {
         double tn = next_sample(c), t_stop = tn < t_end - eps_time(t_end) ? tn : t_end;
         if ((status = integrate(c, t_stop, &event)) != RT_OK) return status;
@@ -905,6 +957,11 @@ int rt_do_step(Instance *c, double t, double H) {
     }
     c->time = t_end;
     c->dirty = 1;
+    if (c->slopes) {  /* the inputs are now their extrapolated values at t_end, until set again */
+        int i;
+        for (i = 0; i < MODEL.nu; i++) c->v[OFF_U + i] += c->du[i] * (t_end - c->t_u);
+        c->t_u = t_end;
+    }
     return rt_completed_step(c);
 }
 
@@ -912,7 +969,9 @@ int rt_do_step(Instance *c, double t, double H) {
 
 typedef struct { double time, h_next; int initialized, state; double data[]; } Snapshot;
 
-static size_t snapshot_doubles(void) { return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng; }
+static size_t snapshot_doubles(void) {
+    return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu;
+}
 
 void *rt_get_fmu_state(Instance *c) {
     Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
@@ -923,11 +982,13 @@ void *rt_get_fmu_state(Instance *c) {
     memcpy(s->data + MODEL.nvars + MODEL.nz, c->cpre, sizeof(double) * MODEL.ncond);
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, c->s_count, sizeof(double) * MODEL.nsample);
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, c->mprev, sizeof(double) * MODEL.ng);
+    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, c->du, sizeof(double) * MODEL.nu);
     return s;
 }
 
 int rt_set_fmu_state(Instance *c, const void *state) {
     const Snapshot *s = state;
+    int i;
     if (!s) return fail(c, RT_ERROR, "setFMUstate: null state");
     c->time = s->time; c->h_next = s->h_next; c->initialized = s->initialized; c->state = s->state;
     memcpy(c->v, s->data, sizeof(double) * MODEL.nvars);
@@ -935,6 +996,9 @@ int rt_set_fmu_state(Instance *c, const void *state) {
     memcpy(c->cpre, s->data + MODEL.nvars + MODEL.nz, sizeof(double) * MODEL.ncond);
     memcpy(c->s_count, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, sizeof(double) * MODEL.nsample);
     memcpy(c->mprev, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, sizeof(double) * MODEL.ng);
+    memcpy(c->du, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, sizeof(double) * MODEL.nu);
+    for (i = 0, c->slopes = 0; i < MODEL.nu; i++) c->slopes = c->slopes || c->du[i] != 0;
+    c->t_u = c->time;
     c->dirty = 1;
     return RT_OK;
 }

@@ -49,6 +49,7 @@ typedef struct {
     const int *assert_warning; int nassert;  /* 1: AssertionLevel.warning, 0: error */
     int nd, ncond, ng, nsample; /* discrete variables, when-condition slots, event indicators, sample()s */
     const int *relation_weak;   /* per indicator: its relation holds at zero (>=, <=) */
+    const int *input_companion; /* per input: index (among the inputs) of its companion der(u), or -1 */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 
@@ -74,6 +75,8 @@ int rt_exit_init(Instance *c);
 
 int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value);
 int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value);
+/* Co-Simulation: first derivatives of inputs, which extrapolate them inside doStep (FMI 2). */
+int rt_set_input_derivatives(Instance *c, const unsigned int *vr, size_t n, const int *order, const double *value);
 
 /* Model Exchange */
 int rt_set_time(Instance *c, double t);

@@ -48,7 +48,7 @@ class Driven:
             self.fmu.exitInitializationMode()
             if kind == "me":
                 self.fmu.enterContinuousTimeMode()
-        self.nx = sum(1 for v in self.md.modelVariables if v.derivative is not None)
+        self.nx = len(self.md.derivatives)
 
     def get(self, names: list[str]) -> np.ndarray:
         vrs = [self.vr[n] for n in names]

@@ -92,7 +92,7 @@ def run_cli(*args):
 
 
 @pytest.mark.parametrize(("source", "model", "expect"), [
-    ("k = integer(2*time)", "Loops.IntegerEvents", "the events integer() generates are not supported yet"),
+    ("k = noEvent(integer(2*time))", "Loops.IntegerEvents", "which would then never change"),
     ("model Pendulum", "Loops.Pendulum", "dynamic state selection"),
     ("model Unbalanced", "Loops.Unbalanced", "unbalanced"),
     ("NoSuchClass thing;", "Loops.UnknownClass", "NoSuchClass"),

@@ -100,6 +100,12 @@ def _clip(u, limit=1.0):
     return np.clip(u, -limit, limit)
 
 
+def _staircase_integral(t, rate=4):
+    """Integral of floor(rate * s) over [0, t]."""
+    n = np.floor(rate * np.asarray(t, float))
+    return n * (n - 1) / 2 / rate + n * (t - n / rate)
+
+
 def _ball(t, g=9.81, e=0.8):
     """Height and velocity of a ball dropped from 1 m, one bounce (restitution e) before t = 1."""
     t = np.asarray(t, float)
@@ -117,6 +123,16 @@ _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + in
 
 EXPECTED: dict[str, Expect] = {
     "Ch03.Builtins": Expect({"y": lambda t: _BUILTINS + 0 * t}),
+    "Ch03.SteppingBuiltins": Expect({"x": _staircase_integral,
+                                     "y1": lambda t: np.floor(3 * t - 0.5) + np.ceil(2.5 * t),
+                                     "k": lambda t: np.floor(-2.2 * t),
+                                     "y2": lambda t: np.trunc((7 * t - 3.5) / 2),
+                                     "y3": lambda t: np.mod(5 * t, 1.3),
+                                     "y4": lambda t: np.fmod(4 * t - 2, 0.7),
+                                     "y5": lambda t: np.sign(t - 0.4), "y6": lambda t: np.abs(t - 0.6),
+                                     "y7": lambda t: np.floor(4 * t) + np.floor(-2.2 * t)}, t_end=1.5, tol=1e-9),
+    "Ch03.DerInput": Expect({"x": lambda t: 2 * t, "y": lambda t: 0.5 + 2 * t, "v": lambda t: 6 + 0 * t},
+                            start={"der(u)": 2.0}, tol=1e-12),
     "Ch03.Trig": Expect({"s": lambda t: np.sin(t) * np.cos(2 * t) + np.tan(0.1 * t),
                          "c": lambda t: np.arcsin(0.5 * np.sin(t)) + np.arccos(0.5 * np.cos(t)) + np.arctan(t),
                          "a": lambda t: np.arctan2(np.sin(2 * t), np.cos(2 * t)),
@@ -132,12 +148,14 @@ EXPECTED: dict[str, Expect] = {
     "Ch04.Protected": Expect({"y": lambda t: 6 * exp(-t)}),
     "Ch04.BlockIO": Expect({"y": lambda t: 2.0 + 0 * t}, start={"u": 0.5}),
     "Ch04.DiscreteReal": Expect({"y": lambda t: t}),
+    "Ch04.IntegerVariable": Expect({"k": lambda t: np.floor(2.5 * t), "y": lambda t: np.floor(2.5 * t)}),
     "Ch04.BooleanVariable": Expect({"late": lambda t: (t > 0.5) * 1.0, "k": lambda t: np.where(t > 0.5, 2.0, 1.0),
                                     "y": lambda t: np.where(t > 0.5, 2 * t, t)}),
     "Ch05.QualifiedConstant": Expect({"y": lambda t: 9.81 * t + 2}),
     "Ch05.ImportQualified": Expect({"y": lambda t: 2 * t}),
     "Ch05.ImportRenaming": Expect({"y": lambda t: 9.81 + t}),
     "Ch05.ImportWildcard": Expect({"y": lambda t: 19.62 + 0 * t}),
+    "Ch05.SealedImport": Expect({"y": lambda t: 9.81 * 2 * t + 6 * t, "s": np.sin}),
     "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),
     "Ch05.ConditionalComponent": Expect({"y": lambda t: 2 * t}),
@@ -154,6 +172,7 @@ EXPECTED: dict[str, Expect] = {
                            **{f"b[{i},{j}]": (lambda i, j: lambda t: i - j + 0 * t)(i, j) for i in (1, 2) for j in (1, 2)}}),
     "ForIterators": Expect({f"b[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j) for i in (1, 2) for j in (1, 2, 3)}),
     "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
+    "Ch08.IfResidual": Expect({"a": lambda t: np.where(t < 0.5, 1, 2 - t), "b": lambda t: np.where(t < 0.5, 1 + t, 2)}),
     "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
                            "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),
     "Ch08.AssertOk": Expect({"x": lambda t: exp(-t)}),

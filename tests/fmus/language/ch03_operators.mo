@@ -39,6 +39,39 @@ package Ch03
     y = smooth(1, time ^ 2) + homotopy(actual = 2 * time, simplified = time);
   end SmoothHomotopy;
 
+  model SteppingBuiltins "floor, integer, ceil, div, mod, rem, sign, abs of time: events where they jump"
+    Real x(start = 0, fixed = true) "integral of a staircase: exact only with events at the steps";
+    Real y1;
+    Real y2;
+    Real y3;
+    Real y4;
+    Real y5;
+    Real y6;
+    Real y7;
+    Integer k;
+  equation
+    der(x) = floor(4 * time);
+    y1 = floor(3 * time - 0.5) + ceil(2.5 * time);
+    k = integer(-2.2 * time);
+    y2 = div(7 * time - 3.5, 2);
+    y3 = mod(5 * time, 1.3);
+    y4 = rem(4 * time - 2, 0.7);
+    y5 = sign(time - 0.4);
+    y6 = abs(time - 0.6);
+    y7 = noEvent(floor(4 * time)) + k;
+  end SteppingBuiltins;
+
+  model DerInput "der() of an input: the companion input der(u); Co-Simulation extrapolates u with it"
+    input Real u(start = 0.5);
+    Real x(start = 0, fixed = true);
+    output Real y;
+    output Real v;
+  equation
+    der(x) = der(u);
+    y = u;
+    v = 3 * der(u) + der(der(u));
+  end DerInput;
+
   model BooleanArithmetic "Booleans are not numbers"
     Real y;
   equation

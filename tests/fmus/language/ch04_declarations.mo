@@ -138,7 +138,7 @@ package Ch04
     Integer k;
     Real y;
   equation
-    k = integer(2 * time); // unsupported: the events integer() generates
+    k = integer(2.5 * time);
     y = k;
   end IntegerVariable;
 end Ch04;

@@ -92,9 +92,30 @@ package Ch05
     y = part.w; // invalid: 'part.w'
   end UnknownMember;
 
-  encapsulated model Sealed "an encapsulated class sees nothing outside" // invalid-accepted: the parser drops 'encapsulated'
+  encapsulated model Sealed "an encapsulated class sees nothing outside"
     Real y;
   equation
-    y = Constants.g;
+    y = Constants.g; // invalid: 'Constants' is not visible in the encapsulated class
   end Sealed;
+
+  encapsulated model SealedImport "an encapsulated class sees what it imports, its own classes and the predefined"
+    import Ch05.Constants;
+    model Twice
+      input Real u;
+      output Real y = 2 * u;
+    end Twice;
+    Twice twice;
+    Real y;
+    Real s;
+  equation
+    twice.u = time;
+    y = Constants.g * twice.y + sum({i * time for i in 1:3});
+    s = sin(time);
+  end SealedImport;
+
+  encapsulated model SealedType "an encapsulated class cannot use a sibling class as a type"
+    Nested.Gain gain; // invalid: 'Nested' is not visible in the encapsulated class
+  equation
+    gain.u = time;
+  end SealedType;
 end Ch05;

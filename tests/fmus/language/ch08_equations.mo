@@ -110,7 +110,7 @@ package Ch08
     end when;
   end Sampled;
 
-  model IfResidual "if-equation whose branches define different variables first" // unsupported: self-check
+  model IfResidual "if-equation whose branches define different variables first"
     Real a;
     Real b;
   equation
@@ -122,6 +122,19 @@ package Ch08
       a = b - time;
     end if;
   end IfResidual;
+
+  model IfResidualForm "if-equation whose branches have different left-hand sides: the residual form, which the front end tears by dividing by zero"
+    Real a;
+    Real b;
+  equation
+    if time < 0.5 then // unsupported: zero in one branch
+      a = 1;
+      b = a + time;
+    else
+      b = 2;
+      0 = a - b + time;
+    end if;
+  end IfResidualForm;
 
   model WhenElsewhen "elsewhen fires only when the earlier branch does not"
     Real x(start = 0, fixed = true);

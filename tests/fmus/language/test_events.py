@@ -11,7 +11,8 @@ from fmus import build
 from tests.fmus.language.cases import EXPECTED, all_cases
 
 CASES = {c.model: c for c in all_cases()}
-EVENTS = ["Ch08.BouncingBall", "Ch08.WhenCounter", "Ch08.Sampled", "Ch04.BooleanVariable", "Ch08.IfTime"]
+EVENTS = ["Ch08.BouncingBall", "Ch08.WhenCounter", "Ch08.Sampled", "Ch04.BooleanVariable", "Ch08.IfTime",
+          "Ch03.SteppingBuiltins"]
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +43,16 @@ def _compare(result, model, tol):
 def _event_times(model):
     return {"Ch08.BouncingBall": [np.sqrt(2 / 9.81)], "Ch08.WhenCounter": [np.log(2)],
             "Ch08.Sampled": list(np.arange(0, 1.01, 0.1)), "Ch04.BooleanVariable": [0.5],
-            "Ch08.IfTime": [0.5, 0.8]}[model]
+            "Ch08.IfTime": [0.5, 0.8], "Ch03.SteppingBuiltins": _stepping_jumps()}[model]
+
+
+def _stepping_jumps():
+    """Where Ch03.SteppingBuiltins jumps on [0, 1]: its arguments' integer crossings, sign()'s switch."""
+    n = np.arange(-40, 41)
+    arguments = [(4, 0), (3, -0.5), (2.5, 0), (-2.2, 0), (3.5, -1.75), (5 / 1.3, 0), (4 / 0.7, -2 / 0.7)]
+    times = [(n - b) / a for a, b in arguments] + [np.array([0.4])]
+    times = np.concatenate(times)
+    return list(times[(times >= 0) & (times <= 1)])
 
 
 @pytest.mark.parametrize("fmi", [2, 3])
@@ -83,3 +93,12 @@ def test_terminal_fires_when_the_importer_terminates(fmus, fmi):
     d.fmu.terminate()
     assert d.get(["last"])[0] == pytest.approx(np.exp(-1.0), rel=1e-9)
     d.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("wrapped, indicators", [(False, 2), (True, 0)])
+def test_floor_generates_events_unless_in_no_event(tmp_path, wrapped, indicators):
+    """floor() of time: two indicators (the bounds of its interval); noEvent(floor()): none."""
+    expr = "noEvent(floor(4 * time))" if wrapped else "floor(4 * time)"
+    (tmp_path / "F.mo").write_text(f"model F\n  Real y;\nequation\n  y = {expr};\nend F;\n")
+    md = read_model_description(str(build([tmp_path / "F.mo"], "F", tmp_path / "out")))
+    assert md.numberOfEventIndicators == indicators

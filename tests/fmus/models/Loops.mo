@@ -139,11 +139,11 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
     der(vy) = -F*y - 9.81;
     x^2 + y^2 = L^2;
   end Pendulum;
-  model IntegerEvents "integer() of a time-varying expression defining a discrete variable: refused"
+  model IntegerEvents "noEvent(integer()) of a time-varying expression defining a discrete variable: refused"
     Integer k;
     Real y;
   equation
-    k = integer(2*time);
+    k = noEvent(integer(2*time));
     y = k;
   end IntegerEvents;
   model Bouncing "when/reinit"

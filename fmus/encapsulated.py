@@ -1,0 +1,150 @@
+"""``encapsulated`` classes (MLS 5.3.1): lookup from inside one stops at its boundary.
+
+The front end's parser drops the prefix, so a name an encapsulated class takes from outside
+(``y = Constants.g`` with ``Constants`` a sibling package) would be flattened as if it were
+not encapsulated. The prefix is read from the source text here, and every name the class
+uses is checked: it must be declared in the class (components, nested classes, imports,
+iterators) or be predefined; a name that only an enclosing class declares is refused at the
+line that uses it. Nested classes of an encapsulated class are not checked (a known limit).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from collections.abc import Iterator
+
+from modelica.ir import nodes as ir
+
+from fmus.errors import ModelError
+from fmus.source import Sources, _masked
+
+__all__ = ["check_encapsulated"]
+
+_HEAD = re.compile(r"^\s*(?:(?:encapsulated|partial|replaceable|final|redeclare|expandable|operator|pure|impure)\s+)*"
+                   r"(?:model|block|class|connector|package|record|function|type)\s+(\w+)")
+_ENCAPSULATED = re.compile(r"^\s*(?:\w+\s+)*?encapsulated\b")
+_END = re.compile(r"^\s*end\s+(\w+)\s*;")
+_WITHIN = re.compile(r"^\s*within\s+([\w.]+)\s*;")
+
+
+def _encapsulated(sources: Sources) -> Iterator[tuple[str, str, int]]:
+    """``(qualified name, file, line)`` of every class declared ``encapsulated`` in the sources."""
+    for file, text in sources.texts.items():
+        stack: list[str] = []
+        for number, line in enumerate(_masked(text).splitlines(), 1):
+            within = _WITHIN.match(line)
+            if within:
+                stack = within.group(1).split(".")
+                continue
+            head = _HEAD.match(line)
+            if head and not re.search(rf"\b{head.group(1)}\s*=", line):  # not a short class definition
+                stack.append(head.group(1))
+                if _ENCAPSULATED.match(line):
+                    yield ".".join(stack), file, number
+            end = _END.match(line)
+            if end and stack and stack[-1] == end.group(1):
+                stack.pop()
+
+
+def _chain(program: ir.Program, qualified: str) -> list[ir.Class] | None:
+    """The classes from the top level down to ``qualified``."""
+    chain, classes = [], program.classes
+    for part in qualified.split("."):
+        found = next((c for c in classes if c.name == part), None)
+        if found is None:
+            return None
+        chain.append(found)
+        classes = found.classes
+    return chain
+
+
+def _nodes(node: object) -> Iterator[object]:
+    """Every node under ``node`` (not into nested classes)."""
+    yield node
+    if isinstance(node, tuple):
+        for item in node:
+            yield from _nodes(item)
+    elif isinstance(node, ir.Modification):
+        yield from _nodes(node.value)
+        for entry in node.entries.values():
+            yield from _nodes(entry)
+    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
+        for f in dataclasses.fields(node):
+            yield from _nodes(getattr(node, f.name))
+
+
+def _declared(cls: ir.Class, program: ir.Program) -> set[str]:
+    """Names a class declares itself: components, nested classes, imports, iterators."""
+    names = {c.name for c in cls.components} | {c.name for c in cls.classes}
+    for imp in cls.imports:
+        if imp.wildcard:
+            chain = _chain(program, imp.path)
+            if chain:
+                names |= {c.name for c in chain[-1].classes} | {c.name for c in chain[-1].components}
+        else:
+            names.add(imp.alias or imp.path.split(".")[-1])
+    for node in _nodes((cls.equations, cls.initial_equations, cls.algorithms, cls.initial_algorithms,
+                        tuple(c.modification for c in cls.components))):
+        if isinstance(node, ir.ForEquation | ir.ForStatement):
+            names.add(node.index)
+        elif isinstance(node, ir.Comprehension):
+            names |= {name for name, _ in node.iterators}
+    return names
+
+
+def _used(cls: ir.Class) -> Iterator[str]:
+    """The first part of every name the class's body looks up."""
+    for component in cls.components:
+        yield component.type_name.split(".")[0]
+    for base in cls.extends:
+        yield base.type_name.split(".")[0]
+    body = (tuple(c.modification for c in cls.components), tuple(c.condition for c in cls.components),
+            tuple(e.modification for e in cls.extends), cls.equations, cls.initial_equations, cls.algorithms,
+            cls.initial_algorithms)
+    for node in _nodes(body):
+        if isinstance(node, ir.Ref):
+            yield node.parts[0]
+        elif isinstance(node, ir.Call):
+            yield node.name.split(".")[0]
+
+
+def _use_line(sources: Sources, file: str, line: int, cls: str, name: str) -> int:
+    """The first line of the class (declared at ``line``) that uses ``name`` (else ``line``)."""
+    token = re.compile(rf"(?<![\w.]){re.escape(name)}\b")
+    for number, text in enumerate(_masked(sources.texts[file]).splitlines()[line - 1:], line):
+        if number > line and token.search(text):
+            return number
+        if re.match(rf"^\s*end\s+{cls}\s*;", text):
+            break
+    return line
+
+
+def check_encapsulated(sources: Sources, used: set[int]) -> None:
+    """Refuse a name an encapsulated class takes from an enclosing class.
+
+    Parameters
+    ----------
+    sources : Sources
+    used : set of int
+        ``id()`` of the classes the model uses (see :func:`fmus.validate.check_classes`).
+
+    Raises
+    ------
+    ModelError
+        At the line of the first such use, naming the class and the name.
+    """
+    program = sources.program
+    for qualified, file, line in _encapsulated(sources):
+        chain = _chain(program, qualified)
+        if chain is None or id(chain[-1]) not in used:
+            continue
+        cls = chain[-1]
+        local = _declared(cls, program)
+        outside = {c.name for c in program.classes}
+        for enclosing in chain[:-1]:
+            outside |= {c.name for c in enclosing.classes} | {c.name for c in enclosing.components}
+        for name in _used(cls):
+            if name not in local and name in outside:
+                raise ModelError(f"{name!r} is not visible in the encapsulated class {qualified}: lookup stops at "
+                                 f"its boundary (import it)", file, _use_line(sources, file, line, cls.name, name))
