@@ -25,13 +25,13 @@ same way, so the results do not depend on which runs where.
 from __future__ import annotations
 
 import ctypes
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 from cosim import native
 from cosim.errors import SlaveError
+from cosim.loops import LoopOptions, LoopSolver
 from cosim.slaves.base import Slave
 from cosim.slaves.python_block import BlockSlave
 from cosim.system import System
@@ -47,6 +47,7 @@ class _Entry:
     dt_ns: int
     at_end: bool
     in_handle: Any = None
+    in_names: list[str] = field(default_factory=list)   # the Real inputs of in_handle
     plan: list[tuple[int, float, float]] = field(default_factory=list)   # (V index, gain, offset)
     slow: list[tuple] = field(default_factory=list)   # (source, name, target name, converter, connection)
     out_handle: Any = None
@@ -72,6 +73,9 @@ class FixedStepAlgorithm:
     stop_requested : str or None
         Name of a slave that asked to stop (the execution ends after this base step).
     """
+
+    #: How algebraic loops are solved (the execution sets the scenario's)
+    loop_options = LoopOptions()
 
     def __init__(self, system: System, use_native: bool | None = None) -> None:
         self.system = system
@@ -121,8 +125,11 @@ class FixedStepAlgorithm:
                 if e.slave.interpolates_inputs:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
+            e.in_names = reals
         self._native_ok = native_ok
         self.loops_by_first = {members[0]: [pos[n] for n in members] for members, _ in sysm.loops}
+        self.loop_solvers = {members[0]: LoopSolver(self, self.loops_by_first[members[0]], labels, self.loop_options)
+                             for members, labels in sysm.loops}
 
     def _fast(self, c) -> bool:
         """A connection between Real variables (the value table's fast path)."""
@@ -216,8 +223,8 @@ class FixedStepAlgorithm:
                 self.publish(e)
             if V[:] == before:
                 break
-        for members, labels in self.system.loops:
-            self._solve_loop(self.loops_by_first[members[0]], labels, self.start_time)
+        for solver in self.loop_solvers.values():
+            solver.solve(self.start_time)
         self._build_runs()
 
     def _transfer(self, e: _Entry) -> None:
@@ -321,47 +328,9 @@ class FixedStepAlgorithm:
                 e.busy_ns += time.perf_counter_ns() - t0
             j = self._lib.kernel_step(addr, n, j, self._V_addr, t, h) if j < n else -1
 
-    #: Algebraic loops: fixed-point iteration x <- (1 - w) x + w g(x) on the loop's outputs
-    loop_relaxation = 1.0
-    loop_rtol, loop_atol, loop_max_iterations = 1e-10, 1e-12, 100
-
-    def _solve_loop(self, entries: list[_Entry], labels: list[str], t: float) -> None:
-        """Make the outputs of a loop's slaves consistent with their inputs at the current time.
-
-        Gauss–Seidel sweeps (set inputs from the value table, read outputs) with relaxation,
-        until no output of the loop changes by more than ``rtol |y| + atol``.
-
-        Raises
-        ------
-        SlaveError
-            When it does not converge; the message names the loop's connections.
-        """
-        V, w = self.V, self.loop_relaxation
-        change = float("nan")
-        for it in range(1, self.loop_max_iterations + 1):
-            change, scale = 0.0, 0.0
-            for e in entries:
-                self._transfer(e)
-                if e.out_handle is None:
-                    continue
-                new = list(e.slave.get_reals(e.out_handle))
-                for j, y in enumerate(new):
-                    old = V[e.out_off + j]
-                    y = old + w * (y - old) if w != 1.0 else y
-                    change, scale = max(change, abs(y - old)), max(scale, abs(y))
-                    V[e.out_off + j] = y
-            if not math.isfinite(change):
-                break
-            if change <= self.loop_rtol * scale + self.loop_atol:
-                return
-        raise SlaveError(entries[0].slave.name,
-                         f"algebraic loop through {'; '.join(labels)} did not converge in {it} fixed-point iterations "
-                         f"(last change {change:.3g}, relaxation {w:g}): check the loop gain (it must be below 1 in "
-                         "magnitude for the iteration), or break the loop with a delay", time=t)
-
     def _step_loop(self, run, t_ns: int) -> None:
         """Step the slaves of an algebraic loop from consistent inputs, then solve the loop at the step's end."""
-        entries, labels = run
+        entries, _ = run
         perf = time.perf_counter_ns
         for e in entries:
             t0 = perf()
@@ -374,7 +343,7 @@ class FixedStepAlgorithm:
                 self.stop_requested = e.slave.name
             e.busy_ns += perf() - t0
             e.steps += 1
-        self._solve_loop(entries, labels, (t_ns + self.h) / 1e9)
+        self.loop_solvers[entries[0].slave.name].solve((t_ns + self.h) / 1e9)
 
     def collect_timing(self) -> None:
         """Fold the kernel's per-slave counters into the entries (after the run)."""

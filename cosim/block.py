@@ -93,3 +93,11 @@ class PythonBlock:
     def step(self, t: float, dt: float) -> None:
         """Advance from ``t`` to ``t + dt``, reading inputs and writing outputs."""
         raise NotImplementedError
+
+    def evaluate(self, t: float) -> None:
+        """Recompute the outputs at ``t`` from the current inputs, without advancing the state.
+
+        Optional: a block that overrides it may be part of an algebraic loop, which the master
+        then solves with finite differences of this method (:mod:`cosim.loops`).
+        """
+        raise NotImplementedError

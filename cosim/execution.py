@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from cosim.algorithm import FixedStepAlgorithm
+from cosim.loops import LoopOptions
 from cosim.errors import ScenarioError, SlaveError
 from cosim.manipulators import Event, ScheduledEvents
 from cosim.observers import Progress, Recorder, RunStatistics, select_variables
@@ -50,6 +51,11 @@ class Execution:
         Show a tqdm progress bar.
     info : dict, optional
         Provenance copied into the result.
+    outputs_where : str, optional
+        Location of the scenario's outputs table, for errors.
+    loops : LoopOptions, optional
+        How algebraic loops are solved (default: Newton); per-loop counts are in the
+        result's ``info["loop_statistics"]``.
     """
 
     def __init__(
@@ -66,6 +72,7 @@ class Execution:
         progress: bool = False,
         info: dict[str, Any] | None = None,
         outputs_where: str | None = None,
+        loops: LoopOptions | None = None,
     ) -> None:
         h = system.step_ns
         if stop_ns <= start_ns:
@@ -88,6 +95,7 @@ class Execution:
         self.progress = progress
         self.info = dict(info or {})
         self.algorithm = FixedStepAlgorithm(system)
+        self.algorithm.loop_options = loops or LoopOptions()
 
     # ------------------------------------------------------------------------------------------
     def run(self) -> Result:
@@ -217,6 +225,7 @@ class Execution:
         info = {**self.info, "status": status, "start_time": self.start_ns / 1e9, "stop_time": self.stop_ns / 1e9,
                 "step_size": sysm.step_ns / 1e9, "seed": self.seed, "order": list(sysm.order),
                 "algebraic_loops": [labels for _, labels in sysm.loops],
+                "loop_statistics": [solver.statistics() for solver in getattr(self.algorithm, "loop_solvers", {}).values()],
                 "multiples": dict(sysm.multiples), "events_applied": [(t / 1e9, v, val) for t, v, val in self.events.applied]}
         if error is not None:
             info["error"] = str(error)

@@ -11,12 +11,13 @@ from __future__ import annotations
 import logging
 import tomllib
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
 
 from cosim.connections import Connection, split_ref
 from cosim.errors import ScenarioError
+from cosim.loops import LoopOptions
 from cosim.manipulators import Event
 from cosim.slaves.base import Slave
 from cosim.slaves.factory import KINDS, make_slave
@@ -29,7 +30,8 @@ __all__ = ["Scenario", "SlaveSpec", "load_scenario", "build"]
 log = logging.getLogger(__name__)
 
 _TOP = {"title", "description", "seed", "experiment", "slaves", "connections", "events", "outputs"}
-_EXPERIMENT = {"start_time", "stop_time", "step_size", "output_interval", "real_time"}
+_EXPERIMENT = {"start_time", "stop_time", "step_size", "output_interval", "real_time", "algebraic_loops"}
+_LOOPS = {f.name for f in fields(LoopOptions)}
 _SERIAL = ("serial", "like", "baudrate", "link_timeout")   # a device instead of an FMU (cosim.hil)
 _SLAVE = {"fmu", "block", "interface", "parameters", "step_size", "step_multiple", "direct_feedthrough", "solver",
           "tolerance", "debug_logging", *_SERIAL}
@@ -69,6 +71,7 @@ class Scenario:
     step_size: float | None = None
     output_interval: float | None = None
     real_time: bool | float = False
+    loops: dict[str, Any] = field(default_factory=dict)   # LoopOptions keywords
     outputs: list[str] | None = None
     plot: list[str] | None = None
     seed: int = 0
@@ -133,13 +136,21 @@ class Scenario:
             if not {"time", "variable", "value"} <= set(e):
                 raise ScenarioError("an event needs time, variable and value", where)
             events.append(Event(_ns(e["time"], "event time", where), e["variable"], e["value"], where))
+        loops = exp.get("algebraic_loops", {})
+        if not isinstance(loops, Mapping):
+            raise ScenarioError("[experiment] algebraic_loops must be a table", w("experiment", "algebraic_loops"))
+        _keys(loops, _LOOPS, "[experiment.algebraic_loops]", lambda k: w("experiment", "algebraic_loops", k))
+        try:
+            LoopOptions(**loops)
+        except ScenarioError as exc:
+            raise ScenarioError(exc.reason, w("experiment", "algebraic_loops")) from None
         out = data.get("outputs", {})
         _keys(out, _OUTPUTS, "[outputs]", lambda k: w("outputs", k))
         return cls(
             slaves=slaves, connections=conns, events=events,
             start_time=exp.get("start_time"), stop_time=exp.get("stop_time"), step_size=exp.get("step_size"),
             output_interval=exp.get("output_interval", out.get("interval")), real_time=exp.get("real_time", False),
-            outputs=out.get("variables"), plot=out.get("plot"), seed=int(data.get("seed", 0)),
+            loops=dict(loops), outputs=out.get("variables"), plot=out.get("plot"), seed=int(data.get("seed", 0)),
             title=data.get("title", path.stem if path else ""), path=path, source=source)
 
 
@@ -228,7 +239,7 @@ def build(scenario: Scenario, *, stop_time: float | None = None, step_size: floa
         stop_ns=_ns(stop, "stop_time", scenario.where("experiment", "stop_time")),
         output_interval_ns=_ns(interval, "output_interval", scenario.where("experiment", "output_interval")) if interval else None,
         outputs=scenario.outputs, events=scenario.events, seed=scenario.seed, real_time=scenario.real_time,
-        outputs_where=scenario.where("outputs"),
+        outputs_where=scenario.where("outputs"), loops=LoopOptions(**scenario.loops),
         info={"title": scenario.title, "scenario": str(scenario.path) if scenario.path else None},
     )
     return system, settings

@@ -125,6 +125,18 @@ class Slave(ABC):
         for n, v in zip(handle, values):
             self.set(n, v)
 
+    def evaluate_outputs(self, t_ns: int) -> None:
+        """Bring the outputs up to date with the inputs just set, at ``t_ns``, without a step.
+
+        Called by the algebraic-loop solver between setting inputs and reading outputs; FMUs
+        compute on reading, so the default does nothing.
+        """
+
+    def output_jacobian(self, outputs: Sequence[str], inputs: Sequence[str]) -> Any:
+        """``d outputs / d inputs`` at the current values (rows: outputs), or None when the
+        slave cannot provide it (the loop solver then uses finite differences)."""
+        return None
+
     def set_input_interpolation(self, name: str, mode: str) -> None:
         """Tell the slave how input ``name`` behaves inside a step.
 

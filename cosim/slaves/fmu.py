@@ -10,11 +10,14 @@ and the last one is attached to a :class:`~cosim.errors.SlaveError`.
 from __future__ import annotations
 
 import ctypes
+import functools
 import itertools
 import logging
 import weakref
 import shutil
 import tempfile
+import zipfile
+from xml.etree import ElementTree
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -320,6 +323,32 @@ class FmuSlave(Slave):
             status = self._set_real(self._c, vr, n, buf, n)
         if status > 1:
             raise self._error(f"fmi{self.fmi_version}Set{'Real' if self.fmi_version == 2 else 'Float64'} returned {STATUS[status]}", "setReal", status)
+
+    @functools.cached_property
+    def provides_directional_derivatives(self) -> bool:
+        """The model description says the interface in use provides directional derivatives.
+
+        fmpy 0.3.32 reads FMI 2's ``providesDirectionalDerivative`` but not FMI 3's
+        ``providesDirectionalDerivatives``, so for FMI 3 the attribute is read from the XML.
+        """
+        if self.fmi_version == 2:
+            iface = self.md.coSimulation if self.interface == "cs" else self.md.modelExchange
+            return bool(iface is not None and iface.providesDirectionalDerivative)
+        with zipfile.ZipFile(self.path) as z:
+            root = ElementTree.fromstring(z.read("modelDescription.xml"))
+        element = root.find("CoSimulation" if self.interface == "cs" else "ModelExchange")
+        return element is not None and element.get("providesDirectionalDerivatives") in ("true", "1")
+
+    def output_jacobian(self, outputs: Sequence[str], inputs: Sequence[str]) -> Any:
+        """Columns of ``fmi2GetDirectionalDerivative`` / ``fmi3GetDirectionalDerivative`` (one
+        call per input, seed 1), when the FMU provides them; else None."""
+        if not self.provides_directional_derivatives:
+            return None
+        unknowns = [self._sv[n].valueReference for n in outputs]
+        columns = []
+        for name in inputs:
+            columns.append(self._call("getDirectionalDerivative", unknowns, [self._sv[name].valueReference], [1.0]))
+        return [list(row) for row in zip(*columns)]
 
     # --- life cycle -------------------------------------------------------------------------
     def terminate(self) -> None:

@@ -110,6 +110,17 @@ class BlockSlave(Slave):
             raise self.step_error(exc, t_ns) from exc
         return True
 
+    @property
+    def evaluates_outputs(self) -> bool:
+        """Blocks that override :meth:`PythonBlock.evaluate` can be in algebraic loops."""
+        return type(self.block).evaluate is not PythonBlock.evaluate
+
+    def evaluate_outputs(self, t_ns: int) -> None:
+        try:
+            self.block.evaluate(t_ns / 1e9)
+        except Exception as exc:  # a block's bug must name the block and time
+            raise SlaveError(self.name, f"{type(exc).__name__} in evaluate(): {exc}", time=t_ns / 1e9) from exc
+
     def step_error(self, exc: Exception, t_ns: int) -> SlaveError:
         """The error for an exception raised by the block's ``step()`` at ``t_ns``."""
         return SlaveError(self.name, f"{type(exc).__name__} in step(): {exc}", time=t_ns / 1e9)

@@ -1,5 +1,6 @@
 """Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU): a bouncing
-ball, a stair, a feedthrough of every type and a gain (y = k u + c + s t).
+ball, a stair, a feedthrough of every type and a gain (y = k3 u^3 + k u + c + s t), the latter
+also as ``GainJacobian``, which declares its directional derivatives.
 
 One table per model lists its variables; from it come ``vars.h`` (value references, types,
 start values) for the C code and ``modelDescription.xml``. Compiled with gcc against the FMI
@@ -51,6 +52,7 @@ class Model:
     stop_time: float = 3.0
     step_size: float = 0.01
     enumeration: tuple[str, ...] = ("red", "green", "blue")
+    directional: bool = False   # declare providesDirectionalDerivative(s) (the C code has model_partial)
     guid: str = field(default_factory=lambda: "{" + str(uuid.uuid4()) + "}")
 
     def vars_for(self, fmi: int) -> list[Var]:
@@ -119,11 +121,12 @@ def _model_description(model: Model, fmi: int) -> str:
     de = f'<DefaultExperiment startTime="0" stopTime="{model.stop_time}" stepSize="{model.step_size}"/>'
     enum_items = "".join(f'<Item name="{n}" value="{i + 1}"/>' for i, n in enumerate(model.enumeration))
     out = ['<?xml version="1.0" encoding="UTF-8"?>']
+    dd = (' providesDirectionalDerivative="true"' if fmi == 2 else ' providesDirectionalDerivatives="true"') if model.directional else ""
     if fmi == 2:
         out.append(f'<fmiModelDescription fmiVersion="2.0" modelName="{mid}" guid="{model.guid}" '
                    f'numberOfEventIndicators="{nz}" variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"/>')
-        out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true"/>')
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}/>')
+        out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true"{dd}/>')
         out.append(f'<TypeDefinitions><SimpleType name="Colour"><Enumeration>{enum_items}</Enumeration></SimpleType></TypeDefinitions>')
         out.append(de + "<ModelVariables>")
         for v in vs:
@@ -147,9 +150,9 @@ def _model_description(model: Model, fmi: int) -> str:
     else:
         out.append(f'<fmiModelDescription fmiVersion="3.0" modelName="{mid}" instantiationToken="{model.guid}" '
                    'variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"/>')
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true" '
-                   'canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="false"/>')
+                   f'canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="false"{dd}/>')
         out.append(f'<TypeDefinitions><EnumerationType name="Colour">{enum_items}</EnumerationType></TypeDefinitions>')
         out.append(de + "<ModelVariables>")
         for v in vs:
@@ -251,11 +254,14 @@ def _feedthrough_vars() -> list[Var]:
 
 FEEDTHROUGH = Model("Feedthrough", "feedthrough.c", _feedthrough_vars(), stop_time=2.0, step_size=0.1)
 
-GAIN = Model("Gain", "gain.c", [
+_GAIN_VARS = [
     Var("u", causality="input", start=0.0),
     Var("y", causality="output", depends=("u",)),
     Var("k", causality="parameter", variability="tunable", start=0.5),
+    Var("k3", causality="parameter", variability="tunable", start=0.0),
     Var("c", causality="parameter", variability="tunable", start=1.0),
     Var("s", causality="parameter", variability="tunable", start=0.0),
-], stop_time=1.0, step_size=0.1)
-MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN)}
+]
+GAIN = Model("Gain", "gain.c", _GAIN_VARS, stop_time=1.0, step_size=0.1)
+GAIN_JACOBIAN = Model("GainJacobian", "gain.c", _GAIN_VARS, stop_time=1.0, step_size=0.1, directional=True)
+MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN, GAIN_JACOBIAN)}

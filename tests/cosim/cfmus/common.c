@@ -51,6 +51,29 @@ bool check_vr(Inst *m, unsigned vr, VType t, bool setting, const char *fn) {
 
 void set_starts(Inst *m) { gen_set_starts(m); }
 
+/* models without partial derivatives keep this one (a model file may define its own) */
+__attribute__((weak)) bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d) {
+    (void)m; (void)unknown; (void)known; (void)d;
+    return false;
+}
+
+bool directional_derivative(Inst *m, const unsigned unknown[], size_t nu, const unsigned known[], size_t nk,
+                            const double seed[], double sensitivity[]) {
+    refresh(m);
+    for (size_t i = 0; i < nu; i++) {
+        sensitivity[i] = 0.0;
+        for (size_t j = 0; j < nk; j++) {
+            double d;
+            if (!model_partial(m, unknown[i], known[j], &d)) {
+                log_msg(m, 3, "logStatusError", "no partial derivative of value reference %u by %u", unknown[i], known[j]);
+                return false;
+            }
+            sensitivity[i] += d * seed[j];
+        }
+    }
+    return true;
+}
+
 void refresh(Inst *m) {
     m->v[0].f64 = m->time;
     model_calc(m);

@@ -1,5 +1,5 @@
 /* FMI 2.0 Model Exchange and Co-Simulation layer of the test FMUs. Functions the tests do
- * not need (FMU state, directional derivatives, input derivatives) are generated as stubs
+ * not need (FMU state, input derivatives) are generated as stubs
  * that log and return fmi2Error (see cfmu.py). */
 #include <stdlib.h>
 #include <string.h>
@@ -170,6 +170,13 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
         M->v[vr[i]].s = strdup(value[i] ? value[i] : "");
     }
     return fmi2OK;
+}
+
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nu,
+                                        const fmi2ValueReference known[], size_t nk, const fmi2Real seed[],
+                                        fmi2Real sensitivity[]) {
+    REQUIRE(B(MODE_INIT) | B(MODE_EVENT) | B(MODE_CONT) | B(MODE_STEP));
+    return directional_derivative(M, unknown, nu, known, nk, seed, sensitivity) ? fmi2OK : fmi2Error;
 }
 
 /* --- Model Exchange ---------------------------------------------------------------------- */

@@ -1,5 +1,5 @@
 /* FMI 3.0 Model Exchange and Co-Simulation layer of the test FMUs (every FMI 3 type). Functions
- * the tests do not need (clocks, FMU state, derivatives) are generated stubs returning fmi3Error. */
+ * the tests do not need (clocks, FMU state, adjoint derivatives) are generated stubs returning fmi3Error. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -223,6 +223,14 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *need_update, fm
     *next_defined = M->next_event_defined;
     *next_time = M->next_event;
     return fmi3OK;
+}
+
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknown[], size_t nu,
+                                        const fmi3ValueReference known[], size_t nk, const fmi3Float64 seed[],
+                                        size_t nseed, fmi3Float64 sensitivity[], size_t nsens) {
+    REQUIRE(B(MODE_INIT) | B(MODE_EVENT) | B(MODE_CONT) | B(MODE_STEP));
+    if (nseed != nk || nsens != nu) return fmi3Error;
+    return directional_derivative(M, unknown, nu, known, nk, seed, sensitivity) ? fmi3OK : fmi3Error;
 }
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {

@@ -63,7 +63,12 @@ void model_indicators(Inst *m, double z[]);
 /* discrete update at an event; returns true when another iteration is needed */
 bool model_event(Inst *m, bool time_event, bool state_event);
 
+/* d unknown / d known at the current values; false when the model has none (common.c's default) */
+bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d);
+
 /* shared by the FMI layers (common.c) */
+bool directional_derivative(Inst *m, const unsigned unknown[], size_t nu, const unsigned known[], size_t nk,
+                            const double seed[], double sensitivity[]);
 void set_starts(Inst *m);
 void refresh(Inst *m);                    /* time variable and model_calc before reading values */
 void free_values(Inst *m);
