@@ -210,7 +210,7 @@ class FmuSlave(Slave):
     def _extract(self) -> str:
         from fmpy import extract
 
-        self._unzip = tempfile.mkdtemp(prefix=f"cosim_{self.name}_")
+        self._unzip = tempfile.mkdtemp(prefix=f"cosim_{self.name.replace('/', '_')}_")  # SSP names nest with /
         extract(str(self.path), unzipdir=self._unzip)
         return self._unzip
 
