@@ -231,4 +231,5 @@ class Execution:
             info["error"] = str(error)
             info["error_time"] = error.time
         r = rec.rows
-        return Result(rec.time_ns[:r].copy(), list(rec.names), rec.data[:r].copy(), rec.metadata(), params, info, stats)
+        return Result(rec.time_ns[:r].copy(), list(rec.names), rec.data[:r].copy(), rec.metadata(), params, info, stats,
+                      {n: column[:r].copy() for n, column in rec.text.items()})

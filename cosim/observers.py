@@ -23,13 +23,14 @@ def select_variables(system: System, patterns: Sequence[str] | None, where: str 
     """Expand output patterns into ``"slave.var"`` names.
 
     ``None`` selects every input and output. A pattern with ``*``/``?``/``[`` is a glob over
-    the numeric non-parameter variables (``"platform.*"``); a plain name selects that
-    variable whatever its causality (a parameter changed by an event, a state).
+    the non-parameter variables (``"platform.*"``); a plain name selects that variable
+    whatever its causality (a parameter changed by an event, a state). Every FMI type can be
+    recorded: numbers as floats, String and Binary values as they are (:class:`Recorder`).
     """
     numeric = []
     for s in system.slaves:
         for n, v in s.variables.items():
-            if v.is_numeric:
+            if v.is_numeric or v.is_text:
                 numeric.append((f"{s.name}.{n}", v))
     if patterns is None:
         return [r for r, v in numeric if v.causality in ("output", "input")]
@@ -41,8 +42,8 @@ def select_variables(system: System, patterns: Sequence[str] | None, where: str 
                 raise ScenarioError(f"output pattern {p!r} matches no variable", where)
         else:
             slave, var = system.variable(p, where)
-            if not var.is_numeric:
-                raise ScenarioError(f"cannot record {p!r}: it is a {var.type} (only Real, Integer, Boolean)", where)
+            if not (var.is_numeric or var.is_text):
+                raise ScenarioError(f"cannot record {p!r}: it is a {var.type} (FMI types can be recorded)", where)
             hits = [p]
         out += [h for h in hits if h not in out]
     return out
@@ -60,6 +61,13 @@ class Recorder:
         Record every this many base steps (plus the start and the end).
     n_steps : int
         Total number of base steps, to size the buffer.
+
+    Attributes
+    ----------
+    data : ndarray
+        One row per record, one float column per name (NaN in the columns of ``text``).
+    text : dict of str to ndarray of object
+        The String (``str``) and Binary (``bytes``) columns by name.
     """
 
     def __init__(self, system: System, names: list[str], interval_steps: int, n_steps: int) -> None:
@@ -72,6 +80,8 @@ class Recorder:
         self.rows = 0
         self._groups: list[tuple[Any, Any, np.ndarray]] = []
         self._slow: list[tuple[Any, str, int]] = []
+        self._text: list[tuple[Any, str, np.ndarray]] = []
+        self.text: dict[str, np.ndarray] = {}
 
     def prepare(self) -> None:
         """Build per-slave handles (after setup)."""
@@ -81,6 +91,9 @@ class Recorder:
             vname = ref.partition(".")[2]
             if var.type == "Real":
                 by_slave.setdefault(slave.name, []).append((vname, col))
+            elif var.is_text:
+                self.text[ref] = np.empty(len(self.time_ns), dtype=object)
+                self._text.append((slave, vname, self.text[ref]))
             else:
                 self._slow.append((slave, vname, col))
         for sname, items in by_slave.items():
@@ -103,6 +116,8 @@ class Recorder:
                 raise SlaveError(slave.name, f"cannot record {vname} = {value} exactly (results are 64-bit floats, "
                                  "exact for integers up to 2**53)", time=t_ns / 1e9)
             row[col] = float(value)
+        for slave, vname, column in self._text:
+            column[r] = slave.get(vname)
         self.time_ns[r] = t_ns
         self.rows = r + 1
 

@@ -87,3 +87,8 @@ class Variable:
     def is_numeric(self) -> bool:
         """True when the value can be recorded as a float."""
         return self.type in ("Real", "Integer", "Boolean")
+
+    @property
+    def is_text(self) -> bool:
+        """True for String and Binary variables (recorded as Python values, not floats)."""
+        return self.type in ("String", "Binary")

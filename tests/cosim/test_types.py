@@ -8,6 +8,7 @@ import pytest
 
 import cosim
 from cosim import ScenarioError, SlaveError
+from cosim.cli import main
 from cosim.slaves.base import Slave
 from cosim.variables import Variable
 
@@ -21,7 +22,7 @@ EXPECTED = {**VALUES, "Boolean": 1.0, "Enumeration": 3.0}
 
 
 class Probe(Slave):
-    """Keeps the last String and Binary values it receives (the recorder takes numbers only)."""
+    """Keeps the last String and Binary values it receives: a connection into a slave that is no FMU."""
 
     def __init__(self, name: str = "probe") -> None:
         super().__init__(name)
@@ -44,7 +45,7 @@ def scenario(fmu, types, values, **extra):
             "slaves": {"a": {"fmu": str(fmu), "parameters": {f"{t}_input": values[t] for t in types}},
                        "b": {"fmu": str(fmu)}, **extra.pop("slaves", {})},
             "connections": [{"from": f"a.{t}_output", "to": f"b.{t}_input"} for t in types] + extra.pop("connections", []),
-            "outputs": {"variables": [f"b.{t}_output" for t in types if t not in ("String", "Binary")]}, **extra}
+            "outputs": {"variables": [f"b.{t}_output" for t in types]}, **extra}
 
 
 @pytest.mark.parametrize("fmi, types", [("", FMI2), ("3", _TYPES3)])
@@ -58,8 +59,10 @@ def test_every_type_through_start_values_connections_and_the_recorder(cfmus, fmi
         if t not in ("String", "Binary"):
             assert r[f"b.{t}_output"][-1] == EXPECTED[t], t  # exact: 2**53 and 2**32 - 1 survive
     assert probe.values["s"] == "héllo"
+    assert list(r["b.String_output"]) == ["héllo"] * len(r)   # recorded as they are
     if "Binary" in types:
         assert probe.values["b"] == bytes.fromhex("00ff10")
+        assert list(r["b.Binary_output"]) == [bytes.fromhex("00ff10")] * len(r)
     assert r.meta[r.names.index("b.Int32_output" if fmi else "b.Int32_output")]["type"] == "Integer"
 
 
@@ -120,3 +123,32 @@ def test_events_on_integer_and_enumeration_inputs(cfmus):
     sc["events"] = [{"time": 0.1, "variable": "a.UInt8_input", "value": -1}]
     with pytest.raises(ScenarioError, match=r"-1 is outside the range of UInt8"):
         cosim.simulate(sc, progress=False)
+
+
+@pytest.mark.parametrize("fmi", ["", "3"])
+def test_string_and_binary_reach_the_results_files_through_set_and_connections(cfmus, tmp_path, fmi):
+    types = ["String", "Binary"] if fmi else ["String"]
+    toml = tmp_path / "s.toml"
+    toml.write_text(f'[experiment]\nstop_time = 0.2\nstep_size = 0.1\n[slaves.a]\nfmu = "{cfmus["Feedthrough" + fmi]}"\n'
+                    f'[slaves.b]\nfmu = "{cfmus["Feedthrough" + fmi]}"\n'
+                    + "".join(f'[[connections]]\nfrom = "a.{t}_output"\nto = "b.{t}_input"\n' for t in types)
+                    + f"[outputs]\nvariables = {[f'b.{t}_output' for t in types] + ['a.Float64_output']}\n".replace("'", '"'))
+    text = 'say "héllo", twice'
+    sets = ["--set", f"a.String_input={text}", "--set", "a.Float64_input=2.5"] + (["--set", "a.Binary_input=00ff22"] if fmi else [])
+    for fmt in ("csv", "parquet"):
+        out = tmp_path / fmt
+        assert main(["run", str(toml), "--out", str(out), "--format", fmt, "--no-progress", *sets]) == 0
+        r = cosim.load_result(out / f"s.{fmt}")
+        assert list(r["b.String_output"]) == [text] * 3, fmt
+        assert list(r["a.Float64_output"]) == [2.5] * 3
+        if fmi:   # parquet keeps bytes; the CSV writes them as 0x-prefixed hexadecimal
+            assert list(r["b.Binary_output"]) == [b"\x00\xff\x22" if fmt == "parquet" else "0x00ff22"] * 3, fmt
+    assert '"say ""héllo"", twice"' in (tmp_path / "csv" / "s.csv").read_text(encoding="utf-8")
+
+
+def test_mat_files_leave_strings_out_with_a_warning(cfmus, tmp_path, caplog):
+    r = cosim.simulate(scenario(cfmus["Feedthrough"], ["Float64", "String"], VALUES), progress=False)
+    with caplog.at_level("WARNING"):
+        r.to_mat(tmp_path / "r.mat")
+    assert "MAT v4 holds numbers only: b.String_output" in caplog.text
+    assert cosim.load_result(tmp_path / "r.mat").names == ["b.Float64_output"]
