@@ -23,7 +23,9 @@ communication step and after every event.
 Events, as FMI 2 and 3 define them: time events end an integration segment at
 ``nextEventTime``; state events are located on the event indicators (CVode's root finding, or
 :func:`~cosim.slaves.integrators.locate_event` for scipy); step events come from
-``completedIntegratorStep`` (called once per communication step when the FMU needs it). Each
+``completedIntegratorStep``, called after every accepted integrator step when the FMU needs it
+(CVode then runs in one-step mode), whose ``enterEventMode`` makes an event at that step and
+whose ``terminateSimulation`` stops there (DOPRI5 refuses such FMUs). Each
 event is handled by the event iteration (``newDiscreteStates``/``updateDiscreteStates`` until no
 new discrete states are needed), after which the states are read back and the integrator
 restarts. ``terminateSimulation`` stops the slave at the event time: :meth:`do_step` returns
@@ -105,6 +107,8 @@ class ModelExchangeSlave(FmuSlave):
         self._py_rhs = 0
         self.events = 0
         self.restarts = 0
+        self.completed_steps = 0   # completedIntegratorStep calls
+        self.step_events = 0       # of which asked for an event
         self._integrator = None
 
     @property
@@ -170,6 +174,9 @@ class ModelExchangeSlave(FmuSlave):
             return
         self._integrator = self._make_integrator(self._start, self._x.copy())
         self._integrator.reset(self._start, self._x.copy())
+        self._step_request: str | None = None
+        if self._needs_completed_step:
+            self._integrator.on_step = self._completed_step
 
     def _make_integrator(self, t0: float, x0: np.ndarray):
         if self.method == "CVode":
@@ -310,6 +317,24 @@ class ModelExchangeSlave(FmuSlave):
         self._integrator.reset(t, self._x.copy())
         return False
 
+    def _completed_step(self, t: float, x: np.ndarray) -> bool:
+        """``completedIntegratorStep`` after an integrator step at (t, x); True to stop there for
+        the event or the termination it asks for (``self._step_request``)."""
+        self._load(t, x)
+        self.completed_steps += 1
+        enter, terminate = self._call("completedIntegratorStep")
+        if terminate:
+            self._step_request = "terminate"
+        elif enter:
+            self.step_events += 1
+            self._step_request = "event"
+        return self._step_request is not None
+
+    def statistics(self) -> dict[str, Any]:
+        """Events, CVode restarts and ``completedIntegratorStep`` calls (and the step events among them)."""
+        return {"events": self.events, "restarts": self.restarts, "completed_steps": self.completed_steps,
+                "step_events": self.step_events}
+
     def _terminated_at(self, t: float) -> bool:
         self._terminated = True
         self.stopped_at = t
@@ -328,13 +353,16 @@ class ModelExchangeSlave(FmuSlave):
             te = self._next_event
             time_event_due = te is not None and te <= t1 + eps
             t_stop = max(te, t) if time_event_due else t1
-            state_event = False
+            stopped = False
             if t_stop > t:
-                t, x, state_event = integ.advance(t_stop)
+                t, x, stopped = integ.advance(t_stop)
+            request, self._step_request = self._step_request, None
+            if request == "terminate":
+                return None, t
             time_event = time_event_due and t >= t_stop - eps
             if time_event:
                 t = max(t, te)
-            if state_event or time_event:
+            if stopped or time_event:   # a state event or a step event (or both) at t
                 if self._event(t, x):
                     return None, t
                 x = self._x.copy()
@@ -441,7 +469,7 @@ class ModelExchangeSlave(FmuSlave):
             # region reached with a stale Jacobian and a high order): start afresh from t0
             self.restarts += 1
             log.debug("%s: %s; CVode restarted at t = %.9g s", self.name, exc, t0)
-            self._next_event = self._next_event_at_start
+            self._next_event, self._step_request = self._next_event_at_start, None
             integ.reset(t0, x0)
             try:
                 t, x = self._integrate(t0, t1, x0)
@@ -452,10 +480,4 @@ class ModelExchangeSlave(FmuSlave):
         self._load(t1, x)
         self._time = t1
         self._dt_prev = t1 - t0
-        if self._needs_completed_step:
-            enter, terminate = self._call("completedIntegratorStep")
-            if terminate:
-                return self._terminated_at(t1)
-            if enter and self._event(t1, np.array(self._x)):
-                return self._terminated_at(t1)
         return True

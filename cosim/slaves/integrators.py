@@ -7,8 +7,12 @@ FMU. Their interface:
 
 ``reset(t, x)``
     start (again) at ``t`` from ``x``: at the start and after every event;
-``advance(t_stop) -> (t, x, state_event)``
-    integrate to ``t_stop`` or to the first state event before it, whichever comes first.
+``advance(t_stop) -> (t, x, stopped)``
+    integrate to ``t_stop`` or to the first state event before it, whichever comes first;
+``on_step(t, x) -> bool`` (attribute, optional)
+    called after every accepted integrator step with the state there (a step cut short by a
+    state event ends at the event); returning True stops :meth:`advance` at that step.
+    ``stopped`` is True when a state event or ``on_step`` ended the call early.
 
 :class:`CVodeIntegrator` keeps its state (BDF order, step size, Jacobian) across calls, so a
 smooth communication step costs a few right-hand sides; it uses the SUNDIALS libraries fmpy
@@ -104,6 +108,7 @@ class ScipyIntegrator:
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
         self._first_step: float | None = None
         self._z = np.zeros(nz)
+        self.on_step: Callable[[float, np.ndarray], bool] | None = None
 
     def _f(self, t: float, x: np.ndarray) -> np.ndarray:
         x = np.ascontiguousarray(x, dtype=float)
@@ -143,8 +148,14 @@ class ScipyIntegrator:
                     self._remember(steps)
                     self.t, self.x = te, np.array(xe, dtype=float)
                     self._z = self._z_at(te, self.x)
+                    if self.on_step is not None:
+                        self.on_step(self.t, self.x)
                     return self.t, self.x, True
                 self._z = z
+            if self.on_step is not None and self.on_step(solver.t, solver.y):
+                self._remember(steps)
+                self.t, self.x = float(solver.t), np.array(solver.y, dtype=float)
+                return self.t, self.x, True
         self._remember(steps)
         self.t, self.x = float(solver.t), np.array(solver.y, dtype=float)
         return self.t, self.x, False
@@ -243,6 +254,7 @@ class CVodeIntegrator:
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
         self.t = t0
+        self.on_step: Callable[[float, np.ndarray], bool] | None = None
 
     # --- callbacks (called from C: exceptions must not escape) ------------------------------
     def _data_ptr(self, vec: int) -> int:
@@ -288,14 +300,26 @@ class CVodeIntegrator:
         if t_stop <= self.t:
             return self.t, self.x[: self.nx], False
         self._check(self._SetStopTime(self._mem, t_stop), "CVodeSetStopTime")
-        flag = self._CVode(self._mem, t_stop, self._y, self._tret_ref, 1)  # CV_NORMAL, stops at t_stop
+        if self.on_step is None:
+            flag = self._call_cvode(t_stop, 1)  # CV_NORMAL, stops at t_stop
+            return self.t, self.x[: self.nx], flag == 2  # CV_ROOT_RETURN
+        while True:  # CV_ONE_STEP: back after every internal step, for on_step
+            flag = self._call_cvode(t_stop, 2)
+            stop = self.on_step(self.t, self.x[: self.nx])
+            if flag == 2 or stop:
+                return self.t, self.x[: self.nx], True
+            if flag == 1 or self.t >= t_stop:  # CV_TSTOP_RETURN
+                return self.t, self.x[: self.nx], False
+
+    def _call_cvode(self, t_stop: float, task: int) -> int:
+        flag = self._CVode(self._mem, t_stop, self._y, self._tret_ref, task)
         if self._failure is not None:
             exc, self._failure = self._failure, None
             raise exc
         if flag < 0:
             raise IntegratorError(f"CVode failed at t = {self._tret.value:.9g} (flag {flag}): {self.error}")
         self.t = self._tret.value
-        return self.t, self.x[: self.nx], flag == 2  # CV_ROOT_RETURN
+        return flag
 
     def close(self) -> None:
         """Free the SUNDIALS memory (safe to call twice)."""

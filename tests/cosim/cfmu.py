@@ -1,5 +1,6 @@
 """Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU): a bouncing
-ball, a stair, a feedthrough of every type and a gain (y = k3 u^3 + k u + c + s t), the latter
+ball, a stair, a feedthrough of every type, a step counter (step events from
+completedIntegratorStep) and a gain (y = k3 u^3 + k u + c + s t), the latter
 also as ``GainJacobian``, which declares its directional derivatives.
 
 One table per model lists its variables; from it come ``vars.h`` (value references, types,
@@ -53,6 +54,7 @@ class Model:
     step_size: float = 0.01
     enumeration: tuple[str, ...] = ("red", "green", "blue")
     directional: bool = False   # declare providesDirectionalDerivative(s) (the C code has model_partial)
+    completed_step: bool = False   # declare that it needs completedIntegratorStep in FMI 3 too (FMI 2 always does)
     guid: str = field(default_factory=lambda: "{" + str(uuid.uuid4()) + "}")
 
     def vars_for(self, fmi: int) -> list[Var]:
@@ -150,7 +152,8 @@ def _model_description(model: Model, fmi: int) -> str:
     else:
         out.append(f'<fmiModelDescription fmiVersion="3.0" modelName="{mid}" instantiationToken="{model.guid}" '
                    'variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}/>')
+        needs = ' needsCompletedIntegratorStep="true"' if model.completed_step else ""
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}{needs}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true" '
                    f'canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="false"{dd}/>')
         out.append(f'<TypeDefinitions><EnumerationType name="Colour">{enum_items}</EnumerationType></TypeDefinitions>')
@@ -264,4 +267,14 @@ _GAIN_VARS = [
 ]
 GAIN = Model("Gain", "gain.c", _GAIN_VARS, stop_time=1.0, step_size=0.1)
 GAIN_JACOBIAN = Model("GainJacobian", "gain.c", _GAIN_VARS, stop_time=1.0, step_size=0.1, directional=True)
-MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN, GAIN_JACOBIAN)}
+STEP_COUNTER = Model("StepCounter", "step_counter.c", [
+    Var("x", causality="output", start=0.0, initial="exact", depends=()),
+    Var("der(x)", derivative_of="x"),
+    Var("calls", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+    Var("events", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+    Var("sampled", causality="output", variability="discrete", start=0.0, initial="exact", depends=()),
+    Var("last_call", causality="output", variability="discrete", start=0.0, initial="exact", depends=()),
+    Var("period", causality="parameter", variability="fixed", start=0.25),
+    Var("max_events", type="Int32", causality="parameter", variability="fixed", start=0),
+], stop_time=1.0, step_size=0.5, completed_step=True)
+MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN, GAIN_JACOBIAN, STEP_COUNTER)}

@@ -51,6 +51,12 @@ bool check_vr(Inst *m, unsigned vr, VType t, bool setting, const char *fn) {
 
 void set_starts(Inst *m) { gen_set_starts(m); }
 
+/* models without step events keep this one (a model file may define its own) */
+__attribute__((weak)) bool model_step_completed(Inst *m) {
+    (void)m;
+    return false;
+}
+
 /* models without partial derivatives keep this one (a model file may define its own) */
 __attribute__((weak)) bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d) {
     (void)m; (void)unknown; (void)known; (void)d;

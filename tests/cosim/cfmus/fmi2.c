@@ -212,7 +212,7 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set_prior
                                        fmi2Boolean *terminate) {
     (void)no_set_prior;
     REQUIRE(B(MODE_CONT));
-    *enter_event = fmi2False;
+    *enter_event = model_step_completed(M) ? fmi2True : fmi2False;
     *terminate = M->terminate;
     return fmi2OK;
 }

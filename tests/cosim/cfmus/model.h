@@ -63,6 +63,9 @@ void model_indicators(Inst *m, double z[]);
 /* discrete update at an event; returns true when another iteration is needed */
 bool model_event(Inst *m, bool time_event, bool state_event);
 
+/* at completedIntegratorStep: true to request an event (a step event); may set m->terminate
+ * (common.c's default: no request) */
+bool model_step_completed(Inst *m);
 /* d unknown / d known at the current values; false when the model has none (common.c's default) */
 bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d);
 
