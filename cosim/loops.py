@@ -55,6 +55,10 @@ class LoopOptions:
     max_iterations: int = 100
 
     def __post_init__(self) -> None:
+        for key in ("relaxation", "rtol", "atol", "max_iterations"):
+            value = getattr(self, key)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ScenarioError(f"algebraic loop {key} must be a number, got {value!r}")
         if self.method not in METHODS:
             raise ScenarioError(f"algebraic loop method {self.method!r} is not one of {', '.join(METHODS)}")
         if not 0.0 < float(self.relaxation) <= 1.0:

@@ -6,8 +6,9 @@ Termination: an FMI 2 FMU that returns ``fmi2Discard`` and then reports
 ``fmi2LastSuccessfulTime`` or ``lastSuccessfulTime``): :meth:`do_step` returns False and
 :attr:`stopped_at` holds that time. A Discard without termination is an error.
 
-FMI 3 early return: an FMU that can handle a variable communication step is instantiated with
-``earlyReturnAllowed``; when it returns early (at an event inside the step) the slave completes
+FMI 3 early return: an FMU that can return early (``canReturnEarlyAfterIntermediateUpdate``) and
+handle a variable communication step is instantiated with ``earlyReturnAllowed``; one that
+cannot is not (the master's steps are constant, so it never sees a variable step); when it returns early (at an event inside the step) the slave completes
 the communication step with further ``fmi3DoStep`` calls from the time it stopped at, so the
 master's grid is unchanged.
 """
@@ -42,12 +43,13 @@ class CoSimulationSlave(FmuSlave):
 
         self._time = start_ns / 1e9
         self.stopped_at = None
-        self._variable_step = bool(self.md.coSimulation.canHandleVariableCommunicationStepSize)
+        cs = self.md.coSimulation
+        self._early_return = bool(cs.canHandleVariableCommunicationStepSize and cs.canReturnEarlyAfterIntermediateUpdate)
         if self.fmi_version == 2:
             self._instantiate(FMU2Slave, "cs")
             self._call("setupExperiment", self.tolerance, start_ns / 1e9, stop_ns / 1e9)
         else:
-            self._instantiate(FMU3Slave, "cs", earlyReturnAllowed=self._variable_step)
+            self._instantiate(FMU3Slave, "cs", earlyReturnAllowed=self._early_return)
         self._apply_start_values()
         self._start, self._stop = start_ns / 1e9, stop_ns / 1e9
         dll = self.fmu.dll

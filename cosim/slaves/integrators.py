@@ -16,8 +16,9 @@ FMU. Their interface:
 
 :class:`CVodeIntegrator` keeps its state (BDF order, step size, Jacobian) across calls, so a
 smooth communication step costs a few right-hand sides; it uses the SUNDIALS libraries fmpy
-bundles and their root finding on the indicators (as ``fmpy.simulate_fmu`` does), with Python
-callbacks or the C ones of :mod:`cosim.native`. :class:`ScipyIntegrator`
+bundles and their root finding on the indicators (as ``fmpy.simulate_fmu`` does; a root it
+reports is refined with :func:`locate_event` on its interpolant, for indicators that reach zero
+without a sign change), with Python callbacks or the C ones of :mod:`cosim.native`. :class:`ScipyIntegrator`
 restarts a scipy ``OdeSolver`` at every call (keeping the last step size) and locates events
 with :func:`locate_event`.
 
@@ -253,7 +254,13 @@ class CVodeIntegrator:
                     "SUNContext_PushErrHandler")
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
-        self.t = t0
+        self._GetDky = bind(cv, "CVodeGetDky", ci, vp, cd, ci, vp)
+        self._GetLastStep = bind(cv, "CVodeGetLastStep", ci, vp, vp)
+        self._GetCurrentTime = bind(cv, "CVodeGetCurrentTime", ci, vp, vp)
+        self._dky = bind(L.sundials_nvecserial, "N_VNew_Serial", vp, sz, vp)(n, self._ctx)
+        self._dky_x = np.ctypeslib.as_array((ctypes.c_double * n).from_address(self._data_ptr(self._dky)))
+        self._z = np.zeros(max(nz, 1))
+        self.t = self._t_reset = t0
         self.on_step: Callable[[float, np.ndarray], bool] | None = None
 
     # --- callbacks (called from C: exceptions must not escape) ------------------------------
@@ -294,7 +301,7 @@ class CVodeIntegrator:
     def reset(self, t: float, x: np.ndarray) -> None:
         self.x[: self.nx] = x
         self._check(self._ReInit(self._mem, t, self._y), "CVodeReInit")
-        self.t = t
+        self.t = self._t_reset = t
 
     def advance(self, t_stop: float) -> tuple[float, np.ndarray, bool]:
         if t_stop <= self.t:
@@ -302,14 +309,49 @@ class CVodeIntegrator:
         self._check(self._SetStopTime(self._mem, t_stop), "CVodeSetStopTime")
         if self.on_step is None:
             flag = self._call_cvode(t_stop, 1)  # CV_NORMAL, stops at t_stop
-            return self.t, self.x[: self.nx], flag == 2  # CV_ROOT_RETURN
+            if flag == 2:  # CV_ROOT_RETURN
+                self._refine_root()
+            return self.t, self.x[: self.nx], flag == 2
         while True:  # CV_ONE_STEP: back after every internal step, for on_step
             flag = self._call_cvode(t_stop, 2)
+            if flag == 2:
+                self._refine_root()
             stop = self.on_step(self.t, self.x[: self.nx])
             if flag == 2 or stop:
                 return self.t, self.x[: self.nx], True
             if flag == 1 or self.t >= t_stop:  # CV_TSTOP_RETURN
                 return self.t, self.x[: self.nx], False
+
+    def _refine_root(self) -> None:
+        """Move a root CVode reports to the first time in its last step where ``z > 0`` changes.
+
+        CVode locates sign changes precisely, but an indicator that reaches zero and stays there
+        changes the relation without a sign change: CVode reports it at the end of the step that
+        ended on the zero. :func:`locate_event` on CVode's interpolant (``CVodeGetDky``) finds the
+        time the relation changed; for a sign change it returns CVode's own root (within 1e-12).
+        """
+        h, t_cur = ctypes.c_double(), ctypes.c_double()
+        self._check(self._GetLastStep(self._mem, ctypes.byref(h)), "CVodeGetLastStep")
+        self._check(self._GetCurrentTime(self._mem, ctypes.byref(t_cur)), "CVodeGetCurrentTime")
+        t_root = self.t
+        t_lo = max(self._t_reset, t_cur.value - abs(h.value))   # the interpolant's interval
+        if t_lo >= t_root:
+            return
+        z_lo = self._z_dense(t_lo)
+        changed = np.flatnonzero((z_lo > 0) != (self._z_dense(t_root) > 0))   # the others did not cause this root
+        if not len(changed):
+            return
+        te = locate_event(lambda t: self._z_dense(t)[changed], t_lo, t_root, z_lo[changed])
+        if te < t_root - 1e-12 * max(1.0, abs(t_root)):
+            self._z_dense(te)  # leaves the interpolated state in _dky
+            self.x[: self.nx] = self._dky_x[: self.nx]
+            self.t = self._tret.value = te
+
+    def _z_dense(self, t: float) -> np.ndarray:
+        """Indicators at ``t`` on CVode's interpolant of its last step."""
+        self._check(self._GetDky(self._mem, t, 0, self._dky), "CVodeGetDky")
+        self._ind_cb(t, self._dky_x.ctypes.data, self._z.ctypes.data)
+        return self._z[: self.nz].copy()
 
     def _call_cvode(self, t_stop: float, task: int) -> int:
         flag = self._CVode(self._mem, t_stop, self._y, self._tret_ref, task)
@@ -329,6 +371,7 @@ class CVodeIntegrator:
             self._free_mat(self._A)
             self._free_vec(self._y)
             self._free_vec(self._atol_v)
+            self._free_vec(self._dky)
             self._free_ctx(ctypes.byref(self._ctx))
             self._mem = None
 

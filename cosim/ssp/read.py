@@ -160,7 +160,10 @@ class _Flattener:
         if "://" in source or source.startswith("/") or source.removeprefix("./") not in self.pkg.members:
             raise ScenarioError(f"component {slave!r}: source {source!r} is not a file in the package", where)
         fmu = self.unzip / source.removeprefix("./")
-        md = read_interface(fmu)
+        try:
+            md = read_interface(fmu)
+        except ScenarioError as exc:
+            raise ScenarioError(f"component {slave!r}: {exc.reason}", where) from None
         variables = {sv.name: _variable(sv) for sv in md.modelVariables}
         comp = self.components[slave] = _Component(slave, fmu, variables, where)
         for c in e.iterfind("ssd:Connectors/ssd:Connector", NS):

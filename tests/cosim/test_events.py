@@ -95,6 +95,39 @@ def test_fmi3_early_return_completes_the_communication_step(cfmus):
     assert r.status == "completed"
 
 
+@pytest.mark.parametrize("fmi", ["", "3"])
+def test_fmu_that_cannot_handle_a_variable_step_gets_constant_steps_and_no_early_return(cfmus, fmi):
+    # StairFixedStep says canHandleVariableCommunicationStepSize = false (FMI 3: no early return
+    # either); its fmiDoStep fails on a step unlike the first, its instantiation on earlyReturnAllowed
+    r = run(cfmus["StairFixedStep" + fmi], "cs", stop=2.0, step=0.1, parameters={"period": 0.37})
+    assert r.status == "completed"
+    t = r.time
+    k = np.floor(t / 0.37 + 1e-9)
+    np.testing.assert_allclose(r["s.x"], 0.37 * k * (k + 1) / 2 + (k + 1) * (t - 0.37 * k), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("fmi", ["", "3"])
+@pytest.mark.parametrize("method, step", [("CVode", 0.1), ("CVode", 0.5), ("RK45", 0.1)])
+@pytest.mark.parametrize("a, b, events", [(0.45, 0.45, 2), (0.3, 0.6, 3)])
+def test_several_indicators_at_once_and_one_that_reaches_zero_and_stays(cfmus, fmi, method, step, a, b, events):
+    # z_a = a - t and z_b = b - t cross zero (together when a = b); z_c = max(0, 0.8 - t) reaches
+    # zero at 0.8 and stays: no sign change, but z > 0 changes, which FMI counts as an event
+    fmu = cfmus["Indicators" + fmi]
+    params = {"a": a, "b": b, "c": 0.8}
+    r = run(fmu, "me", stop=1.0, step=step, solver={"method": method}, parameters=params)
+    assert r.statistics.per_slave["s"]["events"] == events
+    for name, at in (("a", a), ("b", b), ("c", 0.8)):
+        assert r[f"s.n_{name}"][-1] == 1, name
+        assert r[f"s.t_{name}"][-1] == pytest.approx(at, abs=1e-9), name
+    if a == b:   # one event for both
+        assert r["s.t_a"][-1] == r["s.t_b"][-1]
+    # fmpy finds the same events; the sign changes at the same times (z_c it places at the end of a
+    # CVode step: 0.81 with a 0.5 s output interval, where the master's refinement gives 0.8)
+    ref = fmpy.simulate_fmu(str(fmu), fmi_type="ModelExchange", start_values=params, output_interval=step, validate=False)
+    for name in ("n_a", "n_b", "n_c", "t_a", "t_b"):
+        assert r[f"s.{name}"][-1] == pytest.approx(ref[name][-1], abs=1e-9), name
+
+
 def test_terminated_run_exits_0_with_a_note_and_keeps_results(cfmus, tmp_path, capsys):
     sc = tmp_path / "stair.toml"
     sc.write_text(f'[experiment]\nstop_time = 12.0\nstep_size = 0.1\n[slaves.s]\nfmu = "{cfmus["Stair"]}"\n')

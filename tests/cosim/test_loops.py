@@ -98,6 +98,7 @@ def test_loop_without_a_solution_is_a_clear_error(cfmus):
 
 @pytest.mark.parametrize("options, message", [({"method": "secant"}, "not one of newton, fixed-point"),
                                               ({"relaxation": 1.5}, r"relaxation must be in \(0, 1\]"),
+                                              ({"rtol": "tight"}, "rtol must be a number, got 'tight'"),
                                               ({"tolerance": 1e-3}, "unknown key 'tolerance'")])
 def test_bad_loop_options_are_scenario_errors(cfmus, options, message):
     with pytest.raises(ScenarioError, match=message):

@@ -137,6 +137,15 @@ static bool any_crossed(const double za[], const double zb[]) {
     return false;
 }
 
+bool cs_check_step(Inst *m, double h) {
+    if (VARIABLE_STEP) return true;
+    if (m->cs_h == 0.0) m->cs_h = h;
+    if (fabs(h - m->cs_h) <= 1e-12 * m->cs_h) return true;
+    log_msg(m, 3, "logStatusError", "communication step %.17g differs from the first one, %.17g "
+            "(canHandleVariableCommunicationStepSize = false)", h, m->cs_h);
+    return false;
+}
+
 int cs_step(Inst *m, double h) {
     double t_end = m->time + h;
     double z0[NZ > 0 ? NZ : 1], z1[NZ > 0 ? NZ : 1];

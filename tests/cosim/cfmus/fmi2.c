@@ -266,6 +266,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
         log_msg(M, 3, "logStatusError", "fmi2DoStep: communication point %g is not the FMU's time %g", t, M->time);
         return fmi2Error;
     }
+    if (!cs_check_step(M, h)) return fmi2Error;
     M->time = t;
     if (cs_step(M, h) && M->cs_terminated) {
         log_msg(M, 1, "logEvents", "the model asked to terminate at t = %.17g", M->time);

@@ -47,6 +47,11 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
         if (logger) logger(env, fmi3Error, "logStatusError", "event mode is not supported (hasEventMode = false)");
         return NULL;
     }
+    if (early_return_allowed && !VARIABLE_STEP) {
+        if (logger) logger(env, fmi3Error, "logStatusError",
+                           "early return is not supported (canReturnEarlyAfterIntermediateUpdate = false)");
+        return NULL;
+    }
     Inst *m = create(name, token, true, logging, env, logger);
     if (m) m->early_return_allowed = early_return_allowed;
     return m;
@@ -312,6 +317,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
         log_msg(M, 3, "logStatusError", "fmi3DoStep: communication point %g is not the FMU's time %g", t, M->time);
         return fmi3Error;
     }
+    if (!cs_check_step(M, h)) return fmi3Error;
     M->time = t;
     int early = cs_step(M, h);
     *event_needed = fmi3False;

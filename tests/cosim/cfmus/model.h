@@ -50,6 +50,7 @@ typedef struct Inst {
     bool early_return_allowed;
     bool cs_terminated;
     double cs_last_time;
+    double cs_h;           /* the first communication step (VARIABLE_STEP 0: every step must equal it) */
 } Inst;
 
 #include "vars.h"
@@ -86,4 +87,6 @@ bool event_update(Inst *m, bool time_event, bool state_event);
  * Returns 0 when the step completed, 1 when it ended early (event with early return, or
  * termination); m->time is where it stopped. */
 int cs_step(Inst *m, double h);
+/* false (logged) when a model that cannot handle a variable step (VARIABLE_STEP 0) gets one */
+bool cs_check_step(Inst *m, double h);
 #endif
