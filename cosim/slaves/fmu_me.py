@@ -16,9 +16,9 @@ With either linear rule the coupling error is second order in the step (first or
 hold, as in Co-Simulation).
 
 Integrators (:mod:`cosim.slaves.integrators`): CVode by default, which keeps its history across
-communication steps (inputs that jump at a communication point are a discontinuity of the
-right-hand side it steps over under error control); or a scipy method restarted at every
-communication step and after every event.
+communication steps, except where a held input changed (a jump of the right-hand side: CVode
+restarts there, see :meth:`ModelExchangeSlave._input_polynomial`); or a scipy method restarted
+at every communication step and after every event.
 
 Events, as FMI 2 and 3 define them: time events end an integration segment at
 ``nextEventTime``; state events are located on the event indicators (CVode's root finding, or
@@ -107,6 +107,7 @@ class ModelExchangeSlave(FmuSlave):
         self._py_rhs = 0
         self.events = 0
         self.restarts = 0
+        self.input_jumps = 0       # communication points where a held input jumped (CVode restarts)
         self.completed_steps = 0   # completedIntegratorStep calls
         self.step_events = 0       # of which asked for an event
         self._integrator = None
@@ -120,6 +121,7 @@ class ModelExchangeSlave(FmuSlave):
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
             self._mode[self._input_index[name]] = mode
+            self._by_mode = None
 
     # --- life cycle -------------------------------------------------------------------------
     def setup(self, start_ns: int, stop_ns: int, seed: int) -> None:
@@ -151,6 +153,8 @@ class ModelExchangeSlave(FmuSlave):
         self._u_before = self._u_latest.copy()
         self._h_in = super().real_handle(self._inputs) if self._inputs else None
         self._h_ramp = None
+        self._ramp_handles: dict[tuple, Any] = {}   # by the set of ramped inputs
+        self._by_mode: dict[str, list[int]] | None = None   # input indices per interpolation mode
         self._dt_prev: float | None = None
         self._next_event: float | None = None
         self._terminated = False
@@ -247,37 +251,56 @@ class ModelExchangeSlave(FmuSlave):
         super().set(name, value)
         i = self._input_index.get(name)
         if i is not None and self._initialized:
+            jump = self._u_latest[i] != float(value)
             self._u_latest[i] = self._u_before[i] = float(value)
+            self._restart |= bool(jump and self._integrator is not None)   # an event's jump: as a held input's
         elif self._integrator is not None:
             # a tunable parameter changes the right-hand side: restart the integrator there
             self._restart = True
 
     # --- integration ------------------------------------------------------------------------
-    def _input_polynomial(self, t0: float, dt: float) -> None:
-        """Coefficients u(t) = a + b (t - t0) for the inputs of this step."""
-        a = self._u_latest.copy()
-        b = np.zeros_like(a)
-        for i, mode in enumerate(self._mode):
-            if mode == "interpolate":
-                a[i] = self._u_before[i]
-                b[i] = (self._u_latest[i] - self._u_before[i]) / dt
-            elif mode == "extrapolate" and self._dt_prev:
-                b[i] = (self._u_latest[i] - self._u_before[i]) / self._dt_prev
+    def _input_polynomial(self, t0: float, dt: float) -> bool:
+        """Coefficients u(t) = a + b (t - t0) for the inputs of this step; returns True when a held
+        input changed at ``t0``.
+
+        A held input's change is a jump of the right-hand side, across which CVode's history
+        (order, step size, error estimates) is invalid: CVode restarts there instead of failing
+        error tests down to tiny steps (measured on PitchAxis, whose motor voltage is a
+        controller's zero-order hold: faster, and closer to a tight reference). Called every
+        communication step, so the index sets of the modes and the handles of the ramped inputs
+        are computed once, and the few inputs are handled as Python floats.
+        """
+        if self._by_mode is None:
+            self._by_mode = {m: [i for i, x in enumerate(self._mode) if x == m] for m in ("hold", "interpolate", "extrapolate")}
+        latest, before = self._u_latest.tolist(), self._u_before.tolist()   # a few inputs: plain floats are quicker
+        held, ii, ee = self._by_mode["hold"], self._by_mode["interpolate"], self._by_mode["extrapolate"]
+        jumped = any(latest[i] != before[i] for i in held)
+        self.input_jumps += jumped
+        a, b = list(latest), [0.0] * len(latest)
+        for i in ii:
+            a[i] = before[i]
+            b[i] = (latest[i] - before[i]) / dt
+        if self._dt_prev:
+            for i in ee:
+                b[i] = (latest[i] - before[i]) / self._dt_prev
         self._ua, self._ub, self._t0 = a, b, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)
             self._cv_a[:n], self._cv_b[:n] = a, b
             self._cv_entry.t0 = t0
-        ramped = np.flatnonzero(b != 0.0) if len(b) else np.zeros(0, dtype=np.intp)
+        ramped = tuple(i for i, slope in enumerate(b) if slope != 0.0)
         self._ramped = ramped
-        self._h_ramp = super().real_handle([self._inputs[i] for i in ramped]) if len(ramped) else None
+        if ramped not in self._ramp_handles:
+            self._ramp_handles[ramped] = super().real_handle([self._inputs[i] for i in ramped]) if ramped else None
+        self._h_ramp = self._ramp_handles[ramped]
         if self._h_ramp is not None:
-            super().set_reals(self._h_in, a.tolist())
+            super().set_reals(self._h_in, a)
+        return jumped
 
     def _set_inputs_at(self, t: float) -> None:
         if self._h_ramp is not None:
-            r = self._ramped
-            super().set_reals(self._h_ramp, (self._ua[r] + self._ub[r] * (t - self._t0)).tolist())
+            a, b, dt = self._ua, self._ub, t - self._t0
+            super().set_reals(self._h_ramp, [a[i] + b[i] * dt for i in self._ramped])
 
     def _rhs(self, t: float, x: int, dx: int) -> None:
         c = self._c
@@ -331,9 +354,10 @@ class ModelExchangeSlave(FmuSlave):
         return self._step_request is not None
 
     def statistics(self) -> dict[str, Any]:
-        """Events, CVode restarts and ``completedIntegratorStep`` calls (and the step events among them)."""
-        return {"events": self.events, "restarts": self.restarts, "completed_steps": self.completed_steps,
-                "step_events": self.step_events}
+        """Events, CVode restarts after a failure, held-input jumps (where CVode restarts too) and
+        ``completedIntegratorStep`` calls (and the step events among them)."""
+        return {"events": self.events, "restarts": self.restarts, "input_jumps": self.input_jumps,
+                "completed_steps": self.completed_steps, "step_events": self.step_events}
 
     def _terminated_at(self, t: float) -> bool:
         self._terminated = True
@@ -452,20 +476,19 @@ class ModelExchangeSlave(FmuSlave):
         t0, t1 = t_ns / 1e9, (t_ns + dt_ns) / 1e9
         self._time = t0
         self._next_event_at_start = self._next_event
-        self._input_polynomial(t0, t1 - t0)
+        jumped = self._input_polynomial(t0, t1 - t0)
         integ = self._integrator
-        if self._restart:
-            self._read_states()
+        self._read_states()
+        if self._restart or (jumped and self.method == "CVode"):
             integ.reset(t0, self._x.copy())
             self._restart = False
-        self._read_states()
         x0, events = self._x.copy(), self.events
         try:
             t, x = self._integrate(t0, t1, x0)
         except IntegratorError as exc:
             if self.method != "CVode" or self.events != events:  # an event changed the model: no redo
                 raise self._error(str(exc)) from None
-            # CVode's history across the input jump at t0 can defeat its error test (a stiff
+            # CVode's history across an input's kink at t0 can defeat its error test (a stiff
             # region reached with a stale Jacobian and a high order): start afresh from t0
             self.restarts += 1
             log.debug("%s: %s; CVode restarted at t = %.9g s", self.name, exc, t0)

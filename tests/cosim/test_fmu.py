@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cosim import Connection, Execution, SlaveError, System
+from cosim import Connection, Execution, PythonBlock, SlaveError, System
+from cosim.slaves.python_block import BlockSlave
 from cosim.slaves.factory import open_fmu
 
 from .conftest import two_masses_exact
@@ -111,3 +112,38 @@ def test_dopri5_refuses_models_with_events(cfmus):
 
     with pytest.raises(ScenarioError, match="DOPRI5 integrates models without events.*use CVode"):
         open_fmu("b", cfmus["BouncingBall"], "me", solver={"method": "DOPRI5"})
+
+
+class HeldForce(PythonBlock):
+    """F = 5 sin(2 pi t), sampled at each step's start and held (a zero-order hold)."""
+
+    outputs = {"F": 0.0}
+    direct_feedthrough = False
+
+    def step(self, t, dt):
+        self["F"] = 5.0 * np.sin(2 * np.pi * t)
+
+
+def test_cvode_restarts_where_a_held_input_jumps_and_matches_the_exact_discretisation(fmu_dir):
+    import scipy.linalg
+
+    h, n = 1e-3, 500
+    mass = open_fmu("m", fmu_dir["Mass1"], "me", solver={"method": "CVode", "rtol": 1e-9, "atol": 1e-12})
+    sysm = System([BlockSlave("f", HeldForce()), mass], [Connection("f.F", "m.F")], MS, feedthrough={"m": False})
+    r = Execution(sysm, 0, n * MS, outputs=["m.x1", "m.v1"]).run()
+    # exact: x_{k+1} = Ad x_k + Bd F_k with the ZOH matrices of m1 x'' = -k1 x - d1 x' + F
+    a = np.array([[0.0, 1.0, 0.0], [-10.0, -0.2, 1.0], [0.0, 0.0, 0.0]])   # states x, v and the held F
+    ad = scipy.linalg.expm(a * h)
+    x, exact = np.array([0.1, 0.0, 0.0]), [np.array([0.1, 0.0])]
+    for k in range(n):
+        x[2] = 5.0 * np.sin(2 * np.pi * k * h)
+        x = ad @ x
+        exact.append(x[:2].copy())
+    exact = np.array(exact)
+    # CVode's global error at rtol 1e-9 over 499 restarts: 5e-8 in x, 5e-7 in v (measured); F held one
+    # step late or early would be off by ~1e-5
+    np.testing.assert_allclose(r["m.x1"], exact[:, 0], rtol=0, atol=2e-7)
+    np.testing.assert_allclose(r["m.v1"], exact[:, 1], rtol=0, atol=2e-6)
+    stats = r.statistics.per_slave["m"]
+    assert stats["input_jumps"] == n - 1 and stats["restarts"] == 0   # F(0) = 0 equals its start value
+    assert mass.function_evaluations / n < 28   # 22.7 measured; 32 when CVode stepped over the jumps
