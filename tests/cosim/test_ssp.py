@@ -21,7 +21,8 @@ from cosim.ssp import load_ssp, save_ssp
 def loop_scenario(cfmus) -> cosim.Scenario:
     f = str(cfmus["Gain"])
     return cosim.Scenario.from_dict({
-        "title": "loop", "seed": 5, "experiment": {"stop_time": 1.0, "step_size": 0.1},
+        "title": "loop", "seed": 5,
+        "experiment": {"stop_time": 1.0, "step_size": 0.1, "algebraic_loops": {"method": "fixed-point", "relaxation": 0.9}},
         "slaves": {"a": {"fmu": f, "parameters": {"k": 0.8, "c": 1.0, "s": 2.0}},
                    "b": {"fmu": f, "interface": "me", "parameters": {"k": -0.6, "c": -0.5}},
                    "ball": {"fmu": str(cfmus["BouncingBall3"]), "parameters": {"e": 0.5}}},
@@ -37,6 +38,7 @@ def test_round_trip_gives_the_same_scenario_and_results(cfmus, tmp_path):
         [(c.source, c.target, c.gain, c.offset) for c in sc.connections]
     assert again.slaves["b"].interface == "me" and again.slaves["ball"].parameters == {"e": 0.5}
     assert (again.step_size, again.stop_time, again.seed) == (0.1, 1.0, 5)
+    assert again.loops == {"method": "fixed-point", "relaxation": 0.9}
     r1, r2 = cosim.simulate(sc, progress=False), cosim.simulate(again, progress=False)
     assert r1.names == r2.names and r1.data.tobytes() == r2.data.tobytes()
     assert r2.info["events_applied"] == [(0.5, "a.c", 2.0)]
