@@ -7,13 +7,18 @@ FMU. Their interface:
 
 ``reset(t, x)``
     start (again) at ``t`` from ``x``: at the start and after every event;
-``advance(t_stop) -> (t, x, state_event)``
-    integrate to ``t_stop`` or to the first state event before it, whichever comes first.
+``advance(t_stop) -> (t, x, stopped)``
+    integrate to ``t_stop`` or to the first state event before it, whichever comes first;
+``on_step(t, x) -> bool`` (attribute, optional)
+    called after every accepted integrator step with the state there (a step cut short by a
+    state event ends at the event); returning True stops :meth:`advance` at that step.
+    ``stopped`` is True when a state event or ``on_step`` ended the call early.
 
 :class:`CVodeIntegrator` keeps its state (BDF order, step size, Jacobian) across calls, so a
 smooth communication step costs a few right-hand sides; it uses the SUNDIALS libraries fmpy
-bundles and their root finding on the indicators (as ``fmpy.simulate_fmu`` does), with Python
-callbacks or the C ones of :mod:`cosim.native`. :class:`ScipyIntegrator`
+bundles and their root finding on the indicators (as ``fmpy.simulate_fmu`` does; a root it
+reports is refined with :func:`locate_event` on its interpolant, for indicators that reach zero
+without a sign change), with Python callbacks or the C ones of :mod:`cosim.native`. :class:`ScipyIntegrator`
 restarts a scipy ``OdeSolver`` at every call (keeping the last step size) and locates events
 with :func:`locate_event`.
 
@@ -104,6 +109,7 @@ class ScipyIntegrator:
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
         self._first_step: float | None = None
         self._z = np.zeros(nz)
+        self.on_step: Callable[[float, np.ndarray], bool] | None = None
 
     def _f(self, t: float, x: np.ndarray) -> np.ndarray:
         x = np.ascontiguousarray(x, dtype=float)
@@ -143,8 +149,14 @@ class ScipyIntegrator:
                     self._remember(steps)
                     self.t, self.x = te, np.array(xe, dtype=float)
                     self._z = self._z_at(te, self.x)
+                    if self.on_step is not None:
+                        self.on_step(self.t, self.x)
                     return self.t, self.x, True
                 self._z = z
+            if self.on_step is not None and self.on_step(solver.t, solver.y):
+                self._remember(steps)
+                self.t, self.x = float(solver.t), np.array(solver.y, dtype=float)
+                return self.t, self.x, True
         self._remember(steps)
         self.t, self.x = float(solver.t), np.array(solver.y, dtype=float)
         return self.t, self.x, False
@@ -242,7 +254,14 @@ class CVodeIntegrator:
                     "SUNContext_PushErrHandler")
         self._tret = ctypes.c_double()
         self._tret_ref = ctypes.byref(self._tret)
-        self.t = t0
+        self._GetDky = bind(cv, "CVodeGetDky", ci, vp, cd, ci, vp)
+        self._GetLastStep = bind(cv, "CVodeGetLastStep", ci, vp, vp)
+        self._GetCurrentTime = bind(cv, "CVodeGetCurrentTime", ci, vp, vp)
+        self._dky = bind(L.sundials_nvecserial, "N_VNew_Serial", vp, sz, vp)(n, self._ctx)
+        self._dky_x = np.ctypeslib.as_array((ctypes.c_double * n).from_address(self._data_ptr(self._dky)))
+        self._z = np.zeros(max(nz, 1))
+        self.t = self._t_reset = t0
+        self.on_step: Callable[[float, np.ndarray], bool] | None = None
 
     # --- callbacks (called from C: exceptions must not escape) ------------------------------
     def _data_ptr(self, vec: int) -> int:
@@ -282,20 +301,67 @@ class CVodeIntegrator:
     def reset(self, t: float, x: np.ndarray) -> None:
         self.x[: self.nx] = x
         self._check(self._ReInit(self._mem, t, self._y), "CVodeReInit")
-        self.t = t
+        self.t = self._t_reset = t
 
     def advance(self, t_stop: float) -> tuple[float, np.ndarray, bool]:
         if t_stop <= self.t:
             return self.t, self.x[: self.nx], False
         self._check(self._SetStopTime(self._mem, t_stop), "CVodeSetStopTime")
-        flag = self._CVode(self._mem, t_stop, self._y, self._tret_ref, 1)  # CV_NORMAL, stops at t_stop
+        if self.on_step is None:
+            flag = self._call_cvode(t_stop, 1)  # CV_NORMAL, stops at t_stop
+            if flag == 2:  # CV_ROOT_RETURN
+                self._refine_root()
+            return self.t, self.x[: self.nx], flag == 2
+        while True:  # CV_ONE_STEP: back after every internal step, for on_step
+            flag = self._call_cvode(t_stop, 2)
+            if flag == 2:
+                self._refine_root()
+            stop = self.on_step(self.t, self.x[: self.nx])
+            if flag == 2 or stop:
+                return self.t, self.x[: self.nx], True
+            if flag == 1 or self.t >= t_stop:  # CV_TSTOP_RETURN
+                return self.t, self.x[: self.nx], False
+
+    def _refine_root(self) -> None:
+        """Move a root CVode reports to the first time in its last step where ``z > 0`` changes.
+
+        CVode locates sign changes precisely, but an indicator that reaches zero and stays there
+        changes the relation without a sign change: CVode reports it at the end of the step that
+        ended on the zero. :func:`locate_event` on CVode's interpolant (``CVodeGetDky``) finds the
+        time the relation changed; for a sign change it returns CVode's own root (within 1e-12).
+        """
+        h, t_cur = ctypes.c_double(), ctypes.c_double()
+        self._check(self._GetLastStep(self._mem, ctypes.byref(h)), "CVodeGetLastStep")
+        self._check(self._GetCurrentTime(self._mem, ctypes.byref(t_cur)), "CVodeGetCurrentTime")
+        t_root = self.t
+        t_lo = max(self._t_reset, t_cur.value - abs(h.value))   # the interpolant's interval
+        if t_lo >= t_root:
+            return
+        z_lo = self._z_dense(t_lo)
+        changed = np.flatnonzero((z_lo > 0) != (self._z_dense(t_root) > 0))   # the others did not cause this root
+        if not len(changed):
+            return
+        te = locate_event(lambda t: self._z_dense(t)[changed], t_lo, t_root, z_lo[changed])
+        if te < t_root - 1e-12 * max(1.0, abs(t_root)):
+            self._z_dense(te)  # leaves the interpolated state in _dky
+            self.x[: self.nx] = self._dky_x[: self.nx]
+            self.t = self._tret.value = te
+
+    def _z_dense(self, t: float) -> np.ndarray:
+        """Indicators at ``t`` on CVode's interpolant of its last step."""
+        self._check(self._GetDky(self._mem, t, 0, self._dky), "CVodeGetDky")
+        self._ind_cb(t, self._dky_x.ctypes.data, self._z.ctypes.data)
+        return self._z[: self.nz].copy()
+
+    def _call_cvode(self, t_stop: float, task: int) -> int:
+        flag = self._CVode(self._mem, t_stop, self._y, self._tret_ref, task)
         if self._failure is not None:
             exc, self._failure = self._failure, None
             raise exc
         if flag < 0:
             raise IntegratorError(f"CVode failed at t = {self._tret.value:.9g} (flag {flag}): {self.error}")
         self.t = self._tret.value
-        return self.t, self.x[: self.nx], flag == 2  # CV_ROOT_RETURN
+        return flag
 
     def close(self) -> None:
         """Free the SUNDIALS memory (safe to call twice)."""
@@ -305,6 +371,7 @@ class CVodeIntegrator:
             self._free_mat(self._A)
             self._free_vec(self._y)
             self._free_vec(self._atol_v)
+            self._free_vec(self._dky)
             self._free_ctx(ctypes.byref(self._ctx))
             self._mem = None
 

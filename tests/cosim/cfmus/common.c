@@ -51,6 +51,35 @@ bool check_vr(Inst *m, unsigned vr, VType t, bool setting, const char *fn) {
 
 void set_starts(Inst *m) { gen_set_starts(m); }
 
+/* models without step events keep this one (a model file may define its own) */
+__attribute__((weak)) bool model_step_completed(Inst *m) {
+    (void)m;
+    return false;
+}
+
+/* models without partial derivatives keep this one (a model file may define its own) */
+__attribute__((weak)) bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d) {
+    (void)m; (void)unknown; (void)known; (void)d;
+    return false;
+}
+
+bool directional_derivative(Inst *m, const unsigned unknown[], size_t nu, const unsigned known[], size_t nk,
+                            const double seed[], double sensitivity[]) {
+    refresh(m);
+    for (size_t i = 0; i < nu; i++) {
+        sensitivity[i] = 0.0;
+        for (size_t j = 0; j < nk; j++) {
+            double d;
+            if (!model_partial(m, unknown[i], known[j], &d)) {
+                log_msg(m, 3, "logStatusError", "no partial derivative of value reference %u by %u", unknown[i], known[j]);
+                return false;
+            }
+            sensitivity[i] += d * seed[j];
+        }
+    }
+    return true;
+}
+
 void refresh(Inst *m) {
     m->v[0].f64 = m->time;
     model_calc(m);
@@ -105,6 +134,15 @@ static bool crossed(double a, double b) { return (a > 0 && b <= 0) || (a < 0 && 
 static bool any_crossed(const double za[], const double zb[]) {
     for (int i = 0; i < NZ; i++)
         if (crossed(za[i], zb[i])) return true;
+    return false;
+}
+
+bool cs_check_step(Inst *m, double h) {
+    if (VARIABLE_STEP) return true;
+    if (m->cs_h == 0.0) m->cs_h = h;
+    if (fabs(h - m->cs_h) <= 1e-12 * m->cs_h) return true;
+    log_msg(m, 3, "logStatusError", "communication step %.17g differs from the first one, %.17g "
+            "(canHandleVariableCommunicationStepSize = false)", h, m->cs_h);
     return false;
 }
 

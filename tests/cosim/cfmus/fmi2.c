@@ -1,5 +1,5 @@
 /* FMI 2.0 Model Exchange and Co-Simulation layer of the test FMUs. Functions the tests do
- * not need (FMU state, directional derivatives, input derivatives) are generated as stubs
+ * not need (FMU state, input derivatives) are generated as stubs
  * that log and return fmi2Error (see cfmu.py). */
 #include <stdlib.h>
 #include <string.h>
@@ -172,6 +172,13 @@ fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t 
     return fmi2OK;
 }
 
+fmi2Status fmi2GetDirectionalDerivative(fmi2Component c, const fmi2ValueReference unknown[], size_t nu,
+                                        const fmi2ValueReference known[], size_t nk, const fmi2Real seed[],
+                                        fmi2Real sensitivity[]) {
+    REQUIRE(B(MODE_INIT) | B(MODE_EVENT) | B(MODE_CONT) | B(MODE_STEP));
+    return directional_derivative(M, unknown, nu, known, nk, seed, sensitivity) ? fmi2OK : fmi2Error;
+}
+
 /* --- Model Exchange ---------------------------------------------------------------------- */
 fmi2Status fmi2EnterEventMode(fmi2Component c) {
     REQUIRE(B(MODE_CONT) | B(MODE_EVENT));
@@ -205,7 +212,7 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set_prior
                                        fmi2Boolean *terminate) {
     (void)no_set_prior;
     REQUIRE(B(MODE_CONT));
-    *enter_event = fmi2False;
+    *enter_event = model_step_completed(M) ? fmi2True : fmi2False;
     *terminate = M->terminate;
     return fmi2OK;
 }
@@ -259,6 +266,7 @@ fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean no_se
         log_msg(M, 3, "logStatusError", "fmi2DoStep: communication point %g is not the FMU's time %g", t, M->time);
         return fmi2Error;
     }
+    if (!cs_check_step(M, h)) return fmi2Error;
     M->time = t;
     if (cs_step(M, h) && M->cs_terminated) {
         log_msg(M, 1, "logEvents", "the model asked to terminate at t = %.17g", M->time);

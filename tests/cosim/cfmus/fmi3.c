@@ -1,5 +1,5 @@
 /* FMI 3.0 Model Exchange and Co-Simulation layer of the test FMUs (every FMI 3 type). Functions
- * the tests do not need (clocks, FMU state, derivatives) are generated stubs returning fmi3Error. */
+ * the tests do not need (clocks, FMU state, adjoint derivatives) are generated stubs returning fmi3Error. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -45,6 +45,11 @@ fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String token, fmi3
     (void)resources; (void)visible; (void)required; (void)n_required; (void)update;
     if (event_mode_used) {
         if (logger) logger(env, fmi3Error, "logStatusError", "event mode is not supported (hasEventMode = false)");
+        return NULL;
+    }
+    if (early_return_allowed && !VARIABLE_STEP) {
+        if (logger) logger(env, fmi3Error, "logStatusError",
+                           "early return is not supported (canReturnEarlyAfterIntermediateUpdate = false)");
         return NULL;
     }
     Inst *m = create(name, token, true, logging, env, logger);
@@ -225,6 +230,14 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *need_update, fm
     return fmi3OK;
 }
 
+fmi3Status fmi3GetDirectionalDerivative(fmi3Instance c, const fmi3ValueReference unknown[], size_t nu,
+                                        const fmi3ValueReference known[], size_t nk, const fmi3Float64 seed[],
+                                        size_t nseed, fmi3Float64 sensitivity[], size_t nsens) {
+    REQUIRE(B(MODE_INIT) | B(MODE_EVENT) | B(MODE_CONT) | B(MODE_STEP));
+    if (nseed != nk || nsens != nu) return fmi3Error;
+    return directional_derivative(M, unknown, nu, known, nk, seed, sensitivity) ? fmi3OK : fmi3Error;
+}
+
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
     REQUIRE(B(MODE_EVENT));
     M->mode = MODE_CONT;
@@ -235,7 +248,7 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean no_set_prior,
                                        fmi3Boolean *terminate) {
     (void)no_set_prior;
     REQUIRE(B(MODE_CONT));
-    *enter_event = fmi3False;
+    *enter_event = model_step_completed(M) ? fmi3True : fmi3False;
     *terminate = M->terminate;
     return fmi3OK;
 }
@@ -304,6 +317,7 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
         log_msg(M, 3, "logStatusError", "fmi3DoStep: communication point %g is not the FMU's time %g", t, M->time);
         return fmi3Error;
     }
+    if (!cs_check_step(M, h)) return fmi3Error;
     M->time = t;
     int early = cs_step(M, h);
     *event_needed = fmi3False;

@@ -50,6 +50,7 @@ typedef struct Inst {
     bool early_return_allowed;
     bool cs_terminated;
     double cs_last_time;
+    double cs_h;           /* the first communication step (VARIABLE_STEP 0: every step must equal it) */
 } Inst;
 
 #include "vars.h"
@@ -63,7 +64,15 @@ void model_indicators(Inst *m, double z[]);
 /* discrete update at an event; returns true when another iteration is needed */
 bool model_event(Inst *m, bool time_event, bool state_event);
 
+/* at completedIntegratorStep: true to request an event (a step event); may set m->terminate
+ * (common.c's default: no request) */
+bool model_step_completed(Inst *m);
+/* d unknown / d known at the current values; false when the model has none (common.c's default) */
+bool model_partial(Inst *m, unsigned unknown, unsigned known, double *d);
+
 /* shared by the FMI layers (common.c) */
+bool directional_derivative(Inst *m, const unsigned unknown[], size_t nu, const unsigned known[], size_t nk,
+                            const double seed[], double sensitivity[]);
 void set_starts(Inst *m);
 void refresh(Inst *m);                    /* time variable and model_calc before reading values */
 void free_values(Inst *m);
@@ -78,4 +87,6 @@ bool event_update(Inst *m, bool time_event, bool state_event);
  * Returns 0 when the step completed, 1 when it ended early (event with early return, or
  * termination); m->time is where it stopped. */
 int cs_step(Inst *m, double h);
+/* false (logged) when a model that cannot handle a variable step (VARIABLE_STEP 0) gets one */
+bool cs_check_step(Inst *m, double h);
 #endif
