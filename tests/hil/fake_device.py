@@ -41,6 +41,7 @@ class FakeDevice(threading.Thread):
         self.streaming = False
         self.n = 0
         self._halt = threading.Event()
+        self._closing = threading.Lock()
         os.set_blocking(self.master, False)
 
     def send(self, msg_type: int, payload: bytes = b"") -> bytes:
@@ -106,9 +107,10 @@ class FakeDevice(threading.Thread):
         """Stop and close the pty's master side, as a device unplugged mid-run."""
         self._halt.set()
         self.join(2)
-        if self.master is not None:
-            os.close(self.master)
-            self.master = None
+        with self._closing:  # the test's timer and the fixture's teardown may both hang up
+            if self.master is not None:
+                os.close(self.master)
+                self.master = None
 
     def close(self) -> None:
         self.hang_up()
