@@ -17,9 +17,11 @@ sees a value before its time. With ``m = 1`` both rules are plain Gauss–Seidel
 
 Published Real values live in one table ``V`` (a ctypes double array). Consecutive slaves
 that step every base step and need no Python inside a step (Co-Simulation FMUs, noise
-sources; see :meth:`cosim.slaves.base.Slave.native_entry`) run as one call of the compiled
-inner loop (:mod:`cosim.native`); the others step in Python. Both read and write ``V`` the
-same way, so the results do not depend on which runs where.
+sources, blocks with a compiled step; see :meth:`cosim.slaves.base.Slave.native_entry`) run as
+one call of the compiled inner loop (:mod:`cosim.native`); the others step in Python. Both
+read and write ``V`` the same way, so the results do not depend on which runs where. When
+every slave stepped in Python has a multiple ``m > 1``, the base steps on which none of them
+is due run as one kernel call for many steps (:meth:`FixedStepAlgorithm.advance`).
 """
 
 from __future__ import annotations
@@ -71,12 +73,15 @@ class FixedStepAlgorithm:
     ----------
     stop_requested : str or None
         Name of a slave that asked to stop (the execution ends after this base step).
+    steps_done : int
+        Base steps completed by :meth:`advance` (also when a slave failed inside it).
     """
 
     def __init__(self, system: System, use_native: bool | None = None) -> None:
         self.system = system
         self.h = system.step_ns
         self.stop_requested: str | None = None
+        self.steps_done = 0
         self.entries: list[_Entry] = []
         self._lib = native.load() if use_native in (None, True) else None
 
@@ -101,8 +106,8 @@ class FixedStepAlgorithm:
                      for e in self.entries}
         size = 0
         for e in self.entries:
-            if native_ok[e.slave.name] and e.slave.native_kind() == native.K_NOISE:
-                used[e.slave.name] = e.slave.names("output")  # all of them: the block reads them back from V
+            if native_ok[e.slave.name] and e.slave.native_kind() in (native.K_NOISE, native.K_BLOCK):
+                used[e.slave.name] = e.slave.names("output")  # all of them: the kernel publishes the block's outputs
             e.out_names = used[e.slave.name]
             e.out_handle = e.slave.real_handle(e.out_names) if e.out_names else None
             e.out_off, size = size, size + len(e.out_names)
@@ -142,9 +147,14 @@ class FixedStepAlgorithm:
             e.slave.set(dname, value)
 
     def _build_runs(self) -> None:
-        """Group consecutive native slaves into kernel calls (after initialization)."""
+        """Group consecutive native slaves into kernel calls (after initialization).
+
+        All native slaves share one array of kernel entries, in order; each group is a slice
+        of it, and :meth:`advance` steps the whole array when no other slave is due.
+        """
         runs: list[tuple[str, Any]] = []
         group: list[_Entry] = []
+        native_entries: list[_Entry] = []
         loop_of = {members[0]: (members, labels) for members, labels in self.system.loops}
         skip: set[str] = set()
         for e in self.entries + [None]:
@@ -157,11 +167,8 @@ class FixedStepAlgorithm:
                     group.append(e)
                     continue
             if group:
-                arr = (native.Entry * len(group))(*[g.native for g in group])
-                for k, g in enumerate(group):
-                    g.native = arr[k]  # the element inside the array the kernel writes
-                    g.slave.native_attach(g.native, g.dt_ns)
-                runs.append(("native", (arr, ctypes.addressof(arr), group)))
+                runs.append(("native", (len(native_entries), group)))
+                native_entries += group
                 group = []
             if e is not None and e.slave.name in loop_of:
                 members, labels = loop_of[e.slave.name]
@@ -171,7 +178,20 @@ class FixedStepAlgorithm:
                 runs.append(("block", self._block_stepper(e)))
             elif e is not None:
                 runs.append(("python", e))
+        arr = (native.Entry * max(len(native_entries), 1))(*[g.native for g in native_entries])
+        size = ctypes.sizeof(native.Entry)
+        for k, g in enumerate(native_entries):
+            g.native = arr[k]  # the element inside the array the kernel writes
+            g.slave.native_attach(g.native, g.dt_ns)
+        self._native_arr = arr
+        base = ctypes.addressof(arr)
+        runs = [(kind, (base + size * run[0], run[1]) if kind == "native" else run) for kind, run in runs]
         self.runs = runs
+        self._all_native = (base, native_entries)
+        # the rates of the slaves stepped in Python, when none of them steps every base step
+        others = [(kind, run) for kind, run in runs if kind != "native"]
+        self._python_rates = ([(e.m, e.at_end) for _, e in others]
+                              if all(kind == "python" and e.m > 1 for kind, e in others) else None)
         calls = {"native": self._native_stepper, "block": lambda run: (lambda k, t_ns: run(t_ns)),
                  "loop": lambda run: (lambda k, t_ns: self._step_loop(run, t_ns)),
                  "python": lambda e: (lambda k, t_ns: self._step_python(e, k, t_ns))}
@@ -185,7 +205,9 @@ class FixedStepAlgorithm:
         gain = (ctypes.c_double * max(n, 1))(*[g for _, g, _ in e.plan])
         offset = (ctypes.c_double * max(n, 1))(*[o for _, _, o in e.plan])
         buf = (ctypes.c_double * max(n, 1))()
-        spec.n_in, spec.src, spec.gain, spec.offset, spec.input = n, *map(ctypes.addressof, (src, gain, offset, buf))
+        spec.n_in, spec.src, spec.gain, spec.offset = n, *map(ctypes.addressof, (src, gain, offset))
+        if not spec.input:  # else the slave's own input array (a compiled block's)
+            spec.input = ctypes.addressof(buf)
         spec.n_out, spec.out = len(e.out_names), e.out_off
         e.native, e.keep = spec, (src, gain, offset, buf)
 
@@ -231,6 +253,50 @@ class FixedStepAlgorithm:
         """Perform base step ``k`` from ``t_ns`` to ``t_ns + h``."""
         for run in self._calls:
             run(k, t_ns)
+
+    def advance(self, k: int, t_ns: int, count: int) -> int:
+        """Perform base steps ``k .. k + count - 1`` from ``t_ns``, as :meth:`step` would one by one.
+
+        The steps on which no Python slave is due run in one kernel call (no Python per step).
+
+        Returns
+        -------
+        int
+            Steps done: ``count``, or fewer when a slave asked to stop (:attr:`stop_requested`).
+        """
+        done, h = 0, self.h
+        while done < count and self.stop_requested is None:
+            kk, t = k + done, t_ns + done * h
+            self.steps_done = kk
+            free = self._free_steps(kk, count - done)
+            if free:
+                done += self._kernel_steps(t, free)
+            else:
+                self.step(kk, t)
+                done += 1
+        self.steps_done = k + done
+        return done
+
+    def _free_steps(self, k: int, limit: int) -> int:
+        """How many of the next ``limit`` steps from ``k`` need no Python slave (0 without the kernel)."""
+        rates = self._python_rates
+        if rates is None or not self._all_native[1]:
+            return 0
+        for m, at_end in rates:  # due or publishing at (k + 1) % m == 0; due at k % m == 0 when not at_end
+            limit = min(limit, (m - 1 - k) % m, limit if at_end else (-k) % m)
+        return limit
+
+    def _kernel_steps(self, t_ns: int, count: int) -> int:
+        """``count`` base steps of all native slaves in one call; returns the steps done (with a
+        step the kernel handed back to Python, completed there)."""
+        base, entries = self._all_native
+        which = ctypes.c_int32(-1)
+        k = self._lib.kernel_steps(base, len(entries), self._V_addr, t_ns, self.h, count, ctypes.addressof(which))
+        if k == count:
+            return count
+        self.steps_done += k
+        self._resume_native((base, entries), which.value, t_ns + k * self.h)
+        return k + 1
 
     def _step_python(self, e: _Entry, k: int, t_ns: int) -> None:
         V, h = self.V, self.h
@@ -289,7 +355,7 @@ class FixedStepAlgorithm:
 
     def _native_stepper(self, run):
         """One base step of a kernel group: a single C call unless a slave needs Python."""
-        _, addr, group = run
+        addr, group = run
         n, step, V, h, resume = len(group), self._lib.kernel_step, self._V_addr, self.h / 1e9, self._resume_native
 
         def run_group(k: int, t_ns: int) -> None:
@@ -301,7 +367,7 @@ class FixedStepAlgorithm:
 
     def _resume_native(self, run, j: int, t_ns: int) -> None:
         """Let slave ``j`` finish in Python what the kernel handed back, then let the kernel go on."""
-        _, addr, group = run
+        addr, group = run
         t, h, n = t_ns / 1e9, self.h / 1e9, len(group)
         while j >= 0:
             e = group[j]

@@ -18,9 +18,38 @@ Example
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, ClassVar
 
-__all__ = ["PythonBlock"]
+__all__ = ["PythonBlock", "CStep"]
+
+
+@dataclass(frozen=True)
+class CStep:
+    """A compiled twin of a block's :meth:`PythonBlock.step`, which the master's compiled inner
+    loop (:mod:`cosim.native`) calls instead of it.
+
+    ``function`` in the C file ``source`` has the signature::
+
+        int function(double t, double dt, const double *u, double *y, double *s, const double *p);
+
+    with ``u`` the block's inputs and ``y`` its outputs (in declaration order), ``s`` its state
+    (from :meth:`PythonBlock.c_state`) and ``p`` its parameters (from
+    :meth:`PythonBlock.c_parameters`); it returns 0, or another value for an error. It must do the
+    IEEE operations of ``step()`` in the same order (the file is compiled with
+    ``-ffp-contract=off``), so that both give the same results bit for bit; test that.
+
+    Parameters
+    ----------
+    source : Path
+        The C file.
+    function : str
+        The step function's name in it.
+    """
+
+    source: Path
+    function: str
 
 
 class PythonBlock:
@@ -42,6 +71,11 @@ class PythonBlock:
         Outputs that are samples of a continuous signal. A Model Exchange FMU fed by one
         interpolates it inside its steps; other outputs are held (a controller's output is
         a zero-order hold, like a DAC). Default: none.
+    c_step : CStep or None
+        A compiled twin of :meth:`step` (with :meth:`c_parameters` and :meth:`c_state`); the
+        master steps the block in C when it steps every base step and its inputs are Real
+        connections. While it does, the block's values and state live in the compiled loop's
+        arrays (the master reads the values from there).
 
     Notes
     -----
@@ -55,6 +89,7 @@ class PythonBlock:
     parameters: ClassVar[dict[str, Any]] = {}
     direct_feedthrough: ClassVar[bool] = True
     continuous_outputs: ClassVar[tuple[str, ...]] = ()
+    c_step: ClassVar[CStep | None] = None
 
     def __init__(self, **parameters: Any) -> None:
         unknown = sorted(set(parameters) - set(self.parameters))
@@ -93,3 +128,17 @@ class PythonBlock:
     def step(self, t: float, dt: float) -> None:
         """Advance from ``t`` to ``t + dt``, reading inputs and writing outputs."""
         raise NotImplementedError
+
+    def c_parameters(self) -> list[float] | None:
+        """The parameters as :attr:`c_step` reads them (asked again after a parameter changes).
+
+        Returns
+        -------
+        list of float or None
+            None when this instance must step in Python (a setting the C step does not cover).
+        """
+        return None
+
+    def c_state(self) -> list[float]:
+        """The state :attr:`c_step` starts from, as it keeps it (called after :meth:`initialize`)."""
+        return []

@@ -152,32 +152,33 @@ class Execution:
             factor = 1.0 if self.real_time is True else float(self.real_time)
             pacer = RealTimePacer(factor, h)
             stats.target_real_time_factor = factor
-        has_events = bool(events.by_step)
-        step = alg.step
+        event_steps = sorted(events.by_step)
         wall0, cpu0 = time.perf_counter(), time.thread_time()
         if pacer:
             pacer.start()
         k = 0
         try:
             while k < n:
-                t = t0 + k * h
-                if has_events and k in events.by_step:
-                    events.apply(k)
-                step(k, t)
-                k += 1
+                if event_steps and event_steps[0] == k:
+                    events.apply(event_steps.pop(0))
+                # as far as the next step that needs Python here: paced, recorded, an event, progress
+                stop = k + 1 if pacer is not None else min(n, (k // every + 1) * every, (k // pstep + 1) * pstep,
+                                                            event_steps[0] if event_steps else n)
+                k += alg.advance(k, t0 + k * h, stop - k)
                 if k % every == 0 or k == n:
-                    rec.record(t + h)
+                    rec.record(t0 + k * h)
                 if pacer is not None:
                     pacer.wait(k)
                 if k % pstep == 0:
                     progress.update(k)
                 if alg.stop_requested:
-                    rec.record(t + h)
+                    rec.record(t0 + k * h)
                     break
         finally:
             stats.wall_time = time.perf_counter() - wall0
             stats.cpu_time = time.thread_time() - cpu0
             alg.collect_timing()
+            k = alg.steps_done
             stats.steps = k
             progress.update(k)
             progress.close()

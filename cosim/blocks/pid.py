@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
-from cosim.block import PythonBlock
+from cosim.block import CStep, PythonBlock
 
 __all__ = ["PID"]
 
@@ -44,6 +45,7 @@ class PID(PythonBlock):
     parameters = {"kp": 1.0, "ki": 0.0, "kd": 0.0, "u_min": -math.inf, "u_max": math.inf, "setpoint": 0.0,
                   "use_setpoint_input": False, "use_rate_input": False, "sign": 1.0, "mode": "on"}
     direct_feedthrough = True
+    c_step = CStep(Path(__file__).with_name("pid.c"), "pid_step")
 
     def initialize(self, t0: float) -> None:
         self._integral = 0.0
@@ -78,3 +80,19 @@ class PID(PythonBlock):
         else:
             self._integral = integral
         self["u"] = p["sign"] * u
+
+    def c_parameters(self) -> list[float] | None:
+        """``kp, ki, kd, u_min, u_max, setpoint, use_setpoint_input, use_rate_input, sign, off`` for pid.c."""
+        p = self.p
+        try:
+            gains = [float(p[k]) for k in ("kp", "ki", "kd", "u_min", "u_max", "setpoint")]
+            sign = float(p["sign"])
+        except (TypeError, ValueError):  # step() reports such a parameter in Python
+            return None
+        flags = [float(bool(p["use_setpoint_input"])), float(bool(p["use_rate_input"]))]
+        return [*gains, *flags, sign, float(p["mode"] == "off")]
+
+    def c_state(self) -> list[float]:
+        """``integral, y_prev, has_y_prev``."""
+        has = self._y_prev is not None
+        return [self._integral, self._y_prev if has else 0.0, float(has)]

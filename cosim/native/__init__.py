@@ -1,7 +1,8 @@
-"""The compiled inner loop (``kernel.c``): Co-Simulation FMUs and noise sources stepped in C.
+"""The compiled inner loop (``kernel.c``): FMUs, noise sources and compiled blocks stepped in C.
 
 Built with gcc on first use into the user's cache (``$XDG_CACHE_HOME/gyrocosim``, else
-``~/.cache/gyrocosim``), keyed by the source's hash, and loaded with ctypes. Without gcc, or
+``~/.cache/gyrocosim``), keyed by the source's hash, and loaded with ctypes; so are the
+compiled steps of blocks (:func:`load_step`, for :class:`cosim.block.CStep`). Without gcc, or
 with ``COSIM_NATIVE=0`` in the environment, :func:`load` returns None and the master runs
 every slave in Python, with the same results bit for bit (the kernel does the same IEEE
 operations in the same order; it is compiled with ``-ffp-contract=off``).
@@ -18,12 +19,13 @@ import subprocess
 import tempfile
 from pathlib import Path
 
-__all__ = ["load", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "K_ME2", "K_ME3", "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
+__all__ = ["load", "load_step", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "K_ME2", "K_ME3", "K_BLOCK",
+           "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
 
 log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
-K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3 = 0, 1, 2, 3, 4
+K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3, K_BLOCK = 0, 1, 2, 3, 4, 5
 HOLD, INTERPOLATE, EXTRAPOLATE = 0, 1, 2
 AT_SET, AT_STEP, AT_GET, AT_REFILL = 1, 2, 3, 4
 
@@ -53,17 +55,34 @@ def _cache_dir() -> Path:
     return Path(base) / "gyrocosim"
 
 
-def _build(target: Path) -> None:
+def _build(source: Path, target: Path) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(suffix=".so", dir=target.parent)
     os.close(fd)
     try:
         subprocess.run(["gcc", "-O2", "-shared", "-fPIC", "-ffp-contract=off", "-std=c11", "-D_POSIX_C_SOURCE=199309L",
-                        str(SOURCE), "-o", tmp, "-lm"], check=True, capture_output=True, text=True)
+                        str(source), "-o", tmp, "-lm"], check=True, capture_output=True, text=True)
         os.replace(tmp, target)  # atomic: a concurrent run sees the whole library or none
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
+
+
+def _compiled(source: Path) -> ctypes.CDLL | None:
+    """``source`` built (once per content) and loaded, or None with the reason logged."""
+    digest = hashlib.sha256(source.read_bytes()).hexdigest()[:16]
+    target = _cache_dir() / f"{source.stem}-{digest}.so"
+    try:
+        if not target.is_file():
+            if shutil.which("gcc") is None:
+                log.info("gcc not found: %s is not compiled, its slaves step in Python", source.name)
+                return None
+            _build(source, target)
+        return ctypes.CDLL(str(target))
+    except (OSError, subprocess.CalledProcessError) as exc:
+        detail = getattr(exc, "stderr", "") or exc
+        log.warning("%s cannot be compiled (%s); its slaves step in Python", source.name, detail)
+        return None
 
 
 def load() -> ctypes.CDLL | None:
@@ -74,21 +93,38 @@ def load() -> ctypes.CDLL | None:
     if _tried:
         return _lib
     _tried = True
-    digest = hashlib.sha256(SOURCE.read_bytes()).hexdigest()[:16]
-    target = _cache_dir() / f"kernel-{digest}.so"
-    try:
-        if not target.is_file():
-            if shutil.which("gcc") is None:
-                log.info("gcc not found: the master steps every slave in Python")
-                return None
-            _build(target)
-        lib = ctypes.CDLL(str(target))
-    except (OSError, subprocess.CalledProcessError) as exc:
-        detail = getattr(exc, "stderr", "") or exc
-        log.warning("the compiled inner loop is not available (%s); stepping every slave in Python", detail)
+    lib = _compiled(SOURCE)
+    if lib is None:
         return None
     # addresses travel as ints (cheaper to convert than typed pointers, once per base step)
     lib.kernel_step.argtypes = [_vp, _i32, _i32, _vp, ctypes.c_double, ctypes.c_double]
     lib.kernel_step.restype = _i32
+    lib.kernel_steps.argtypes = [_vp, _i32, _vp, _i64, _i64, _i64, _vp]
+    lib.kernel_steps.restype = _i64
     _lib = lib
     return lib
+
+
+_steps: dict[tuple[Path, str], int | None] = {}
+
+
+def load_step(source: Path, function: str) -> int | None:
+    """Address of a block's compiled step ``function`` in the C file ``source``, or None.
+
+    The function has the signature of ``block_fn`` in kernel.c::
+
+        int function(double t, double dt, const double *u, double *y, double *s, const double *p);
+
+    (inputs, outputs, state, parameters; 0 on success). None when the kernel is disabled or
+    the file cannot be compiled: the block then steps in Python.
+    """
+    if load() is None:
+        return None
+    key = (Path(source).resolve(), function)
+    if key not in _steps:
+        lib = _compiled(key[0])
+        fn = getattr(lib, function, None) if lib is not None else None
+        _steps[key] = ctypes.cast(fn, ctypes.c_void_p).value if fn is not None else None
+        if lib is not None and fn is None:
+            log.warning("%s defines no function %s; the block steps in Python", source, function)
+    return _steps[key]

@@ -1,6 +1,7 @@
 /* The master's inner loop for the slaves that need no Python within a step: Co-Simulation FMUs
  * (FMI 2 and 3), Model Exchange FMUs without events integrated by Dormand-Prince 5(4) (method
- * "DOPRI5"), and noise sources, visited in the Gauss-Seidel order over one value table V.
+ * "DOPRI5"), noise sources and blocks with a compiled step (cosim.block.CStep), visited in the
+ * Gauss-Seidel order over one value table V, one base step (kernel_step) or many (kernel_steps).
  *
  * Each entry gathers its inputs from V (gain * value + offset, as the Python path computes it:
  * built with -ffp-contract=off, so no fused multiply-add changes a bit), calls the FMU's own
@@ -22,8 +23,9 @@ typedef int (*step3_fn)(void *, double, double, bool, bool *, bool *, bool *, do
 typedef int (*time_fn)(void *, double);
 typedef int (*states_fn)(void *, const double *, size_t);
 typedef int (*der_fn)(void *, double *, size_t);
+typedef int (*block_fn)(double, double, const double *, double *, double *, const double *);
 
-enum { K_FMU2 = 0, K_FMU3 = 1, K_NOISE = 2, K_ME2 = 3, K_ME3 = 4 };
+enum { K_FMU2 = 0, K_FMU3 = 1, K_NOISE = 2, K_ME2 = 3, K_ME3 = 4, K_BLOCK = 5 };
 enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4 };
 enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2 };
 
@@ -35,23 +37,23 @@ typedef struct {
     int32_t n_in, n_out;
     int32_t pad;
     void *c;
-    void *set, *get, *step;
-    const uint32_t *vr_in, *vr_out;
+    void *set, *get, *step;  /* block: step is its compiled step (block_fn) */
+    const uint32_t *vr_in, *vr_out;  /* block: vr_in is each connected input's index in `in` */
     const int64_t *src;      /* V index of each input's source */
     const double *gain, *offset;
-    double *in;              /* gathered inputs */
+    double *in;              /* gathered inputs (block: all its inputs, in declaration order) */
     int64_t out;             /* V index of the first output */
     const double *z;         /* noise: rows x n_out unit samples */
     int64_t rows, row;
-    const double *params;    /* noise: mean, sigma */
+    const double *params;    /* noise: mean, sigma; block: its parameters */
     bool flags[4];           /* FMI 3 doStep: event, terminate, early return */
     double last;             /* FMI 3 lastSuccessfulTime */
     int64_t busy_ns, steps;
     /* Model Exchange (K_ME2, K_ME3) */
     void *set_time, *set_states, *get_der;
     int32_t nx, pad2;
-    double *x;               /* the states, kept between steps */
-    double *work;            /* 9 nx doubles: k1..k7, x_new, error */
+    double *x;               /* the states, kept between steps (block: its state) */
+    double *work;            /* 9 nx doubles: k1..k7, x_new, error (block: its n_out outputs) */
     const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE */
     double *prev;            /* per input: the value of the previous step */
     double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
@@ -178,11 +180,12 @@ int kernel_roots(double t, void *y, double *g, void *user) {
 }
 
 /* Step entries start..n-1 from t by h. Returns -1 when all are done, else the index of the
- * entry that needs Python (its `at` and `status` say why). */
+ * entry that needs Python (its `at` and `status` say why). One clock reading per entry: an
+ * entry's time runs from the end of the previous one. */
 int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double h) {
+    int64_t t0 = now_ns();
     for (int32_t j = start; j < n; j++) {
         Entry *x = &e[j];
-        int64_t t0 = now_ns();
         int32_t i;
         int st;
         if (x->kind == K_ME2 || x->kind == K_ME3) {
@@ -198,6 +201,12 @@ int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double 
             double mean = x->params[0], sigma = x->params[1];
             for (i = 0; i < x->n_out; i++) V[x->out + i] = mean + sigma * z[i];
             x->row++;
+        } else if (x->kind == K_BLOCK) {
+            for (i = 0; i < x->n_in; i++) x->in[x->vr_in[i]] = V[x->src[i]] * x->gain[i] + x->offset[i];
+            if ((st = ((block_fn)x->step)(t, h, x->in, x->work, x->x, x->params)) != 0) {
+                x->at = AT_STEP; x->status = st; return j;
+            }
+            for (i = 0; i < x->n_out; i++) V[x->out + i] = x->work[i];
         } else {
             for (i = 0; i < x->n_in; i++) x->in[i] = V[x->src[i]] * x->gain[i] + x->offset[i];
             if (x->kind == K_FMU2) {
@@ -214,8 +223,10 @@ int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double 
                     goto get_failed;
             }
         }
-        x->busy_ns += now_ns() - t0;
+        int64_t t1 = now_ns();
+        x->busy_ns += t1 - t0;
         x->steps++;
+        t0 = t1;
         continue;
     set_failed:
         x->at = AT_SET; x->status = st; return j;
@@ -223,4 +234,16 @@ int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double 
         x->at = AT_GET; x->status = st; return j;
     }
     return -1;
+}
+
+/* Base steps k = 0..count-1 of entries 0..n-1, step k from (t0_ns + k h_ns) / 1e9 (the time
+ * Python computes from the same integers). Returns count when all are done, else the k during
+ * which entry *which needs Python (the entries before it have done step k). */
+int64_t kernel_steps(Entry *e, int32_t n, double *V, int64_t t0_ns, int64_t h_ns, int64_t count, int32_t *which) {
+    double h = (double)h_ns / 1e9;
+    for (int64_t k = 0; k < count; k++) {
+        int32_t j = kernel_step(e, n, 0, V, (double)(t0_ns + k * h_ns) / 1e9, h);
+        if (j >= 0) { *which = j; return k; }
+    }
+    return count;
 }

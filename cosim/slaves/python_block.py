@@ -6,6 +6,7 @@ import importlib
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from cosim import native
 from cosim.block import PythonBlock
 from cosim.errors import ScenarioError, SlaveError
 from cosim.slaves.base import Slave
@@ -121,8 +122,19 @@ class BlockSlave(Slave):
 
     def set(self, name: str, value: Any) -> None:
         self.block.set(name, value)
-        if self._native is not None:  # a noise level changed by an event
-            self._params[:] = self.block.affine(self._dt)
+        if self._native is None:
+            return
+        b = self.block
+        if self._native.kind == native.K_NOISE:  # a noise level changed by an event
+            self._params[:] = b.affine(self._dt)
+        elif name in b.inputs:
+            self._u[list(b.inputs).index(name)] = b.values[name]
+        else:  # a parameter of a compiled step
+            params = b.c_parameters()
+            if params is None or len(params) != len(self._params):
+                raise SlaveError(self.name, f"{type(b).__name__}: parameter {name} = {value!r} is not supported by its "
+                                 "compiled step, which the run already uses")
+            self._params[:] = params
 
     def real_handle(self, names: Sequence[str]) -> Any:
         return tuple(names)
@@ -133,30 +145,50 @@ class BlockSlave(Slave):
         v = self.block.values
         return [v[n] for n in handle]
 
-    # --- the compiled inner loop: noise sources ---------------------------------------------
-    # A block without inputs that offers unit_samples() / next_unit_samples() / affine(dt)
-    # (cosim.blocks.noise.WhiteNoise) has its outputs computed in C as mean + sigma * z.
+    # --- the compiled inner loop -------------------------------------------------------------
+    # A block with a compiled step (cosim.block.CStep) is stepped in C on arrays of its inputs,
+    # outputs, state and parameters. A block without inputs that offers unit_samples() /
+    # next_unit_samples() / affine(dt) (cosim.blocks.noise.WhiteNoise) has its outputs computed
+    # in C as mean + sigma * z. Either way the kernel publishes all the block's outputs.
     _native = None
 
     def native_kind(self) -> int | None:
-        from cosim import native
-
         b = self.block
+        if b.c_step is not None and b.c_parameters() is not None:
+            return native.K_BLOCK
         if b.inputs or not all(hasattr(b, f) for f in ("unit_samples", "next_unit_samples", "affine")):
             return None
         return native.K_NOISE
 
     def native_entry(self, in_handle: Any, out_handle: Any) -> Any:
-        from cosim import native
+        import numpy as np
 
-        if out_handle is None or list(out_handle) != list(self.block.outputs):
+        b = self.block
+        if out_handle is None or list(out_handle) != list(b.outputs):
             return None
-        return native.Entry(kind=native.K_NOISE)
+        kind = self.native_kind()
+        if kind == native.K_NOISE:
+            return native.Entry(kind=kind)
+        fn = native.load_step(b.c_step.source, b.c_step.function)
+        if fn is None:
+            return None
+        names = list(b.inputs)
+        self._u = np.array([b.values[n] for n in names], dtype=float)
+        self._y = np.array([b.values[n] for n in b.outputs], dtype=float)
+        self._s = np.array(b.c_state(), dtype=float).reshape(-1)
+        self._params = np.array(b.c_parameters(), dtype=float)
+        self._pos = np.array([names.index(n) for n in in_handle or ()], dtype=np.uint32)
+        arrays = (self._u, self._y, self._s, self._params, self._pos)
+        e = native.Entry(kind=kind, step=fn)
+        e.input, e.work, e.x, e.params, e.vr_in = (a.ctypes.data if a.size else None for a in arrays)
+        return e
 
     def native_attach(self, entry: Any, dt_ns: int) -> None:
         import numpy as np
 
         self._native = entry
+        if entry.kind != native.K_NOISE:
+            return
         self._dt = dt_ns / 1e9
         self._params = np.array(self.block.affine(self._dt), dtype=float)
         entry.params = self._params.ctypes.data
@@ -170,17 +202,24 @@ class BlockSlave(Slave):
         e.z, e.rows, e.row = z.ctypes.data, z.shape[0], row
 
     def native_resume(self, entry: Any, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        if entry.kind != native.K_NOISE:
+            raise SlaveError(self.name, f"the compiled step {self.block.c_step.function} returned {entry.status}",
+                             time=t_ns / 1e9)
         self._use_samples(self.block.next_unit_samples(), 0)
         return True, "again"
 
     def _sync_native(self) -> None:
-        """The block's output values from the row the kernel used last (same operations)."""
-        e = self._native
+        """The block's values from the kernel's arrays (noise: from the row it used last, same operations)."""
+        e, b = self._native, self.block
+        values = b.values
+        if e.kind != native.K_NOISE:
+            values.update(zip(b.inputs, self._u.tolist()))
+            values.update(zip(b.outputs, self._y.tolist()))
+            return
         if (self._untouched[0] is self._z and self._untouched[1] == e.row) or e.row == 0:
             return
         mean, sigma = float(self._params[0]), float(self._params[1])
-        values = self.block.values
-        for n, v in zip(self.block.outputs, self._z[e.row - 1].tolist()):
+        for n, v in zip(b.outputs, self._z[e.row - 1].tolist()):
             values[n] = mean + sigma * v
 
     def set_reals(self, handle: Any, values: Sequence[float]) -> None:
