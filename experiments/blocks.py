@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import Any, ClassVar
 
-from cosim.block import PythonBlock
+from cosim.block import CStep, PythonBlock
 
 __all__ = ["AveragingADC", "LevellingAngles"]
 
@@ -36,6 +37,7 @@ class AveragingADC(PythonBlock):
     outputs: ClassVar[dict[str, float]] = {"y": 0.0}
     parameters: ClassVar[dict[str, Any]] = {"period": 0.02}
     direct_feedthrough: ClassVar[bool] = True
+    c_step: ClassVar[CStep] = CStep(Path(__file__).with_name("averaging_adc.c"), "averaging_adc_step")
 
     def initialize(self, t0: float) -> None:
         if not self.p["period"] > 0:
@@ -53,6 +55,17 @@ class AveragingADC(PythonBlock):
             self["y"] = self._sum / self._count
             self._sum, self._count = 0.0, 0
             self._samples += due
+
+    def c_parameters(self) -> list[float] | None:
+        """``period, time slack`` for averaging_adc.c."""
+        try:
+            return [float(self.p["period"]), _TIME_SLACK]
+        except (TypeError, ValueError):  # initialize() reports it
+            return None
+
+    def c_state(self) -> list[float]:
+        """``t0, samples, sum, count``."""
+        return [self._t0, float(self._samples), self._sum, float(self._count)]
 
 
 class LevellingAngles(PythonBlock):

@@ -252,6 +252,11 @@ def close_loop(sc: dict, arm: str, feedback: str, *, model=None, filter_options:
         sc["connections"].append({"from": "adc.y", "to": feedback, "gain": math.radians(1.0)})
         return
     sc["slaves"]["sensor"] = {"block": _FILTER_BLOCK[arm], "parameters": {"model": model, **(filter_options or {})}}
+    dt, step = getattr(model, "dt", None), sc["experiment"]["step_size"]
+    if dt and round(dt * 1e9) % round(step * 1e9) == 0:
+        # stepped only at its samples (the end of each period: the same instants, values and
+        # results as stepping it every base step), so the master runs the steps between in C
+        sc["slaves"]["sensor"]["step_size"] = dt
     sc["connections"] += [
         {"from": "adc.y", "to": "sensor.z"},
         {"from": "sensor.estimate", "to": feedback, "gain": math.radians(1.0)},
