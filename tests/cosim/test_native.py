@@ -123,3 +123,20 @@ def test_pid_c_step_equals_python_step():
             assert step(k * 1e-3, 1e-3, *(a.ctypes.data for a in (u, y, s, p))) == 0
             assert (y[0], y[1]) == (pid["u"], pid["error"])
             assert s.tolist() == pid.c_state()
+
+
+@needs_kernel
+def test_batches_of_kernel_steps_around_slower_python_slaves(monkeypatch):
+    # noise at 3 ms (no feedthrough: due at the start of its interval, published at the end) and
+    # 4 ms, stepped in Python between batches of kernel steps; records every 7 ms, a stop at 0.5 s
+    # and an event off all three grids
+    sc = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
+    sc.slaves["turbulence"].step_size, sc.slaves["sensor_noise"].step_size = 0.003, 0.004
+    sc.outputs = [*sc.outputs, "sensor_noise.n_ax", "turbulence.n_w"]
+    sc.events.append(cosim.Event(251_000_000, "controller.kp", 200.0))
+    algs: list = []
+    fast = run(sc, True, monkeypatch, algs, stop_time=0.5, output_interval=0.007)
+    slow = run(sc, False, monkeypatch, stop_time=0.5, output_interval=0.007)
+    assert compiled(algs[0]) == {"aircraft", "platform", "controller"}
+    assert len(fast) == len(slow) == 73 and fast.data.tobytes() == slow.data.tobytes()
+    assert fast.statistics.per_slave["turbulence"]["steps"] == 167 and fast.statistics.per_slave["platform"]["steps"] == 500
