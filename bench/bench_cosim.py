@@ -9,7 +9,8 @@ baseline, because the machines are shared and noisy.
    with the 50 Hz converter and our adaptive Kalman filter at 50 Hz (as
    ``experiments.levelling.configure`` builds it), beside a hand-written fmpy loop doing the same
    work (both FMUs, seeded noise, the PID); with the compiled inner loop and without it (the
-   Python path, same results), and the per-slave breakdown.
+   Python path, same results), and the breakdown of a base step into each slave's share (its
+   time over all base steps: a 50 Hz slave's cost per call / 20) and the master's (the rest).
 3. Model Exchange against Co-Simulation: ``PitchAxis`` in the example loop, µs per step of the
    platform slave (DOPRI5 in the compiled loop; CVode, persistent; LSODA, restarted every step).
 4. Soft real-time pacing, convergence orders of split vs monolithic FMUs, and a profile.
@@ -21,6 +22,7 @@ from __future__ import annotations
 
 import cProfile
 import io
+import os
 import pstats
 import re
 import statistics
@@ -165,15 +167,25 @@ def _loop(label: str, scenario, hand_steps: int) -> tuple[dict, str]:
         slow.append(_run(scenario, False).statistics.real_time_factor)
         hand.append(1e-3 / _hand_levelling(hand_steps, 1e-3))
     median_run = sorted(stats, key=lambda s: s.real_time_factor)[len(stats) // 2]
+    # per base step, so that the slaves' shares and the master's add up to the cost of a step
+    # (a slave at 50 Hz costs its µs per call / 20); the slaves' times are taken around each
+    # slave's step, in C for the slaves the kernel steps
+    per_base = {k: 1e6 * v["time"] / median_run.steps for k, v in median_run.per_slave.items()}
+    us_per_step = 1e6 * median_run.wall_time / median_run.steps
     res = {"native": _median(fast), "native_cpu": _median(fast_cpu), "python": _median(slow), "hand_fmpy": _median(hand),
-           "per_slave_us": {k: v["us_per_step"] for k, v in median_run.per_slave.items()},
-           "us_per_step": 1e6 * median_run.wall_time / median_run.steps}
+           "per_slave_us": per_base,
+           "per_call_us": {k: v["us_per_step"] for k, v in median_run.per_slave.items()},
+           "calls": {k: v["steps"] for k, v in median_run.per_slave.items()},
+           "us_per_step": us_per_step, "master_us_per_step": us_per_step - sum(per_base.values())}
     ratio = res["native"]["median"] / res["hand_fmpy"]["median"]
+    slow_calls = [f"{k} {res['per_call_us'][k]:.1f} us per call at 1/{median_run.steps // n} of the steps"
+                  for k, n in res["calls"].items() if 0 < n < median_run.steps]
     line = (f"{label} at 1 kHz: real-time factor {_fmt(res['native'])}x (target >= 100x; by the process's CPU "
             f"time {_fmt(res['native_cpu'])}x); Python path "
             f"{_fmt(res['python'])}x; hand-written fmpy loop {_fmt(res['hand_fmpy'])}x (master/hand {ratio:.2f}); "
-            f"{res['us_per_step']:.1f} us/step, per slave: "
-            + ", ".join(f"{k} {v:.2f}" for k, v in res["per_slave_us"].items()))
+            f"{us_per_step:.1f} us/step (median run), per slave per base step: "
+            + ", ".join(f"{k} {v:.2f}" for k, v in per_base.items())
+            + f"; master {res['master_us_per_step']:.2f}" + (f" ({'; '.join(slow_calls)})" if slow_calls else ""))
     res["ratio_to_hand"] = ratio
     return res, line
 
@@ -254,7 +266,7 @@ def run() -> dict:
     from cosim import native
 
     summary = [f"compiled inner loop: {'built' if native.load() is not None else 'NOT available (Python path only)'}"]
-    out: dict = {"repeats": REPEATS}
+    out: dict = {"repeats": REPEATS, "load_average": [os.getloadavg()[0]]}
     h, n = 0.001, 5000
     # 1. master vs hand-written loop on the FMU pair, interleaved
     hand, master = [], []
@@ -293,9 +305,18 @@ def run() -> dict:
     out["profile_top"] = _profile()
     summary.append("profile of the example (tottime): "
                    + "; ".join(f"{t['function']} {t['tottime_s']:.3f} s" for t in out["profile_top"][:5]))
+    out["load_average"].append(os.getloadavg()[0])
+    summary.append("1-minute load average at the start and the end: " + " / ".join(f"{x:.1f}" for x in out["load_average"])
+                   + f" ({os.cpu_count()} CPUs)")
     out["summary"] = summary
     write_docs(out)
     return out
+
+
+def _breakdown(loop: dict) -> str:
+    """µs per base step of a :func:`_loop` result: the total, each slave's share and the master's."""
+    return (f"{loop['us_per_step']:.1f}: " + ", ".join(f"{k} {v:.2f}" for k, v in loop["per_slave_us"].items())
+            + f", master {loop['master_us_per_step']:.2f}")
 
 
 def docs_table(res: dict) -> str:
@@ -307,10 +328,11 @@ def docs_table(res: dict) -> str:
         ("`pitch_levelling.toml` at 1 kHz, real-time factor (wall clock; by CPU time)",
          f"{_fmt(ex['native'])}×; {_fmt(ex['native_cpu'])}× (Python path {_fmt(ex['python'])}×; hand-written fmpy loop "
          f"{_fmt(ex['hand_fmpy'])}×)"),
-        ("its cost per step, µs", f"{ex['us_per_step']:.1f}: " + ", ".join(f"{k} {v:.2f}" for k, v in ex["per_slave_us"].items())),
+        ("its cost per base step, µs: the total, each slave's share, the master's", _breakdown(ex)),
         ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor (wall clock; by CPU time)",
          f"{_fmt(st['native'])}×; {_fmt(st['native_cpu'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy "
          f"loop {_fmt(st['hand_fmpy'])}×)"),
+        ("its cost per base step, µs: the total, each slave's share, the master's", _breakdown(st)),
         ("PitchAxis step in the loop, µs: CS / ME DOPRI5 / ME CVode / ME LSODA",
          f"{_fmt(me['cs'], 2)} / {_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS) / "
          f"{_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),
@@ -320,8 +342,10 @@ def docs_table(res: dict) -> str:
         for iface, c in res["convergence"].items():
             rows.append((f"split two-mass vs monolithic, {iface.upper()}, orders at h = 16/8/4/2 ms",
                          ", ".join(f"{o:.2f}" for o in c["orders"])))
+    load = " / ".join(f"{x:.1f}" for x in res.get("load_average", []))
     lines = [f"Generated by `make bench` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; median (min–max) of "
-             f"{res['repeats']} runs on a shared 2-core machine), from `bench/out/bench_cosim.json`.", "",
+             f"{res['repeats']} runs on a shared 2-core machine, 1-minute load average {load} at the start / end), from "
+             "`bench/out/bench_cosim.json`.", "",
              "| what | value |", "|---|---|"]
     lines += [f"| {a} | {b} |" for a, b in rows]
     return "\n".join(lines)

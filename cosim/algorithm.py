@@ -282,8 +282,10 @@ class FixedStepAlgorithm:
         rates = self._python_rates
         if rates is None or not self._all_native[1]:
             return 0
-        for m, at_end in rates:  # due or publishing at (k + 1) % m == 0; due at k % m == 0 when not at_end
-            limit = min(limit, (m - 1 - k) % m, limit if at_end else (-k) % m)
+        for m, at_end in rates:
+            limit = min(limit, (m - 1 - k) % m)  # publishing (and due, at_end) where (k + 1) % m == 0
+            if not at_end:
+                limit = min(limit, -k % m)  # due at the start of its interval, k % m == 0
         return limit
 
     def _kernel_steps(self, t_ns: int, count: int) -> int:
