@@ -19,8 +19,11 @@ RUNTIME = Path(__file__).parent / "runtime"
 FMI_HEADERS = Path(fmpy.__file__).parent / "c-code"
 # Hidden visibility + -Bsymbolic: only the FMI functions are exported, so several of our FMUs
 # loaded in one process never bind to each other's MODEL table or CasADi functions.
-_CFLAGS = ["-shared", "-fPIC", "-O2", "-std=gnu99", "-fvisibility=hidden", "-Wl,-Bsymbolic",
-           "-Wall", "-Wno-unused-variable", "-Wno-unused-function"]
+# -ftree-vectorize with the dynamic cost model: the solver's loops over the states (the
+# Dormand-Prince stages) run two doubles at a time, each element still by the same IEEE
+# operations in the same order (no reassociation without -ffast-math), so the results are unchanged.
+_CFLAGS = ["-shared", "-fPIC", "-O2", "-ftree-vectorize", "-fvect-cost-model=dynamic", "-std=gnu99",
+           "-fvisibility=hidden", "-Wl,-Bsymbolic", "-Wall", "-Wno-unused-variable", "-Wno-unused-function"]
 
 
 def platform_folder(fmi_version: int) -> str:

@@ -311,11 +311,13 @@ static int newton(Instance *c, int init, double t, double *x, double *y, int n, 
 
 /* Solve the loops at (t, x) and evaluate derivatives into dx (and w, dv into v / c->dv). */
 static int evaluate(Instance *c, double t, const double *x, double *dx, int all) {
-    int status;
-    memcpy(c->y, c->z, sizeof(double) * MODEL.nz);
-    status = newton(c, 0, t, (double *)x, c->y, MODEL.nz, MODEL.nz);
-    if (status != RT_OK) return status;
-    memcpy(c->z, c->y, sizeof(double) * MODEL.nz);
+    if (MODEL.nz) {  /* most models have no algebraic loop: nothing to solve on this hot path */
+        int status;
+        memcpy(c->y, c->z, sizeof(double) * MODEL.nz);
+        status = newton(c, 0, t, (double *)x, c->y, MODEL.nz, MODEL.nz);
+        if (status != RT_OK) return status;
+        memcpy(c->z, c->y, sizeof(double) * MODEL.nz);
+    }
     point_args(c, &t, x);
     c->res[0] = dx;
     c->res[1] = c->v + OFF_W;
@@ -691,14 +693,17 @@ static double error_norm(Instance *c, const double *e, const double *x_old, cons
  * c->xe is the 5th-order solution and the loops are solved at (t + h, xe) (FSAL). */
 static int dp_stages(Instance *c, double t, const double *x, double h) {
     const int n = MODEL.nx;
+    double *xe = c->xe;
     int i, j, s, status;
     for (s = 1; s < 7; s++) {
-        for (i = 0; i < n; i++) {
-            double acc = x[i];
-            for (j = 0; j < s; j++) acc += h * DP_A[s][j] * c->k[j][i];
-            c->xe[i] = acc;
+        /* stage by stage over all states (a loop the compiler vectorizes); each xe[i] is still
+         * x[i] + (h a_s0) k_0[i] + (h a_s1) k_1[i] + ..., the same operations in the same order */
+        memcpy(xe, x, sizeof(double) * n);
+        for (j = 0; j < s; j++) {
+            const double a = h * DP_A[s][j], *kj = c->k[j];
+            for (i = 0; i < n; i++) xe[i] += a * kj[i];
         }
-        status = evaluate(c, t + DP_C[s] * h, c->xe, c->k[s], 0);
+        status = evaluate(c, t + DP_C[s] * h, xe, c->k[s], 0);
         if (status != RT_OK) return status;
     }
     return RT_OK;
@@ -739,11 +744,14 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
         memcpy(c->xa, c->xs, sizeof(double) * n);
         memcpy(c->k0a, c->k[0], sizeof(double) * n);
         if ((status = dp_stages(c, t, c->xs, h)) != RT_OK) return status;
-        for (i = 0; i < n; i++) {  /* xe holds the 5th-order solution (FSAL stage 7) */
-            double e = 0;
-            for (s = 0; s < 7; s++) e += DP_E[s] * c->k[s][i];
-            c->err[i] = h * e;
+        /* xe holds the 5th-order solution (FSAL stage 7); the error estimate h sum_s e_s k_s[i],
+         * summed over s in order for each i, as dp_stages does */
+        memset(c->err, 0, sizeof(double) * n);
+        for (s = 0; s < 7; s++) {
+            const double e = DP_E[s], *ks = c->k[s];
+            for (i = 0; i < n; i++) c->err[i] += e * ks[i];
         }
+        for (i = 0; i < n; i++) c->err[i] *= h;
         err = error_norm(c, c->err, c->xs, c->xe);
         if (err <= 1.0) {
             double ta = t;
