@@ -188,6 +188,8 @@ class FixedStepAlgorithm:
         runs = [(kind, (base + size * run[0], run[1]) if kind == "native" else run) for kind, run in runs]
         self.runs = runs
         self._all_native = (base, native_entries)
+        self._which = ctypes.c_int32(-1)  # kernel_steps: the entry that needs Python
+        self._which_addr = ctypes.addressof(self._which)
         # the rates of the slaves stepped in Python, when none of them steps every base step
         others = [(kind, run) for kind, run in runs if kind != "native"]
         self._python_rates = ([(e.m, e.at_end) for _, e in others]
@@ -292,12 +294,11 @@ class FixedStepAlgorithm:
         """``count`` base steps of all native slaves in one call; returns the steps done (with a
         step the kernel handed back to Python, completed there)."""
         base, entries = self._all_native
-        which = ctypes.c_int32(-1)
-        k = self._lib.kernel_steps(base, len(entries), self._V_addr, t_ns, self.h, count, ctypes.addressof(which))
+        k = self._lib.kernel_steps(base, len(entries), self._V_addr, t_ns, self.h, count, self._which_addr)
         if k == count:
             return count
         self.steps_done += k
-        self._resume_native((base, entries), which.value, t_ns + k * self.h)
+        self._resume_native((base, entries), self._which.value, t_ns + k * self.h)
         return k + 1
 
     def _step_python(self, e: _Entry, k: int, t_ns: int) -> None:
