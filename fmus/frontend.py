@@ -24,7 +24,9 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.arrays import index_array_modifiers, spread_each
 from fmus.errors import ModelError
+from fmus.loops import explain
 from fmus.events import Discrete, split
 from fmus.rewrite import restate
 from fmus.source import Sources
@@ -164,12 +166,12 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
 def _flatten(program: ir.Program, model: str) -> FlatModel:
     """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
     try:
-        return flatten(restate(program, if_equations=False), model)
+        return flatten(restate(program, if_equations=False, model=model), model)
     except FlattenError as exc:
         if "condition of an if-equation must be known" not in str(exc):
             raise
     try:
-        return flatten(restate(program, if_equations=True), model)
+        return flatten(restate(program, if_equations=True, model=model), model)
     except FlattenError as exc:
         if "condition of an if-equation must be known" in str(exc):
             raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
@@ -201,13 +203,17 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     check_classes(sources.program, sources, model)
     try:
-        flat = _flatten(sources.program, model)
+        flat = _flatten(spread_each(sources.program, sources.texts), model)
     except FlattenError as exc:
+        clearer = explain(sources.program, str(exc), model)
+        if clearer is not None:
+            raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
         raise _located(sources, str(exc), model, model) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
+    flat = index_array_modifiers(flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
     flat, discrete = split(flat, sources, model)

@@ -13,10 +13,10 @@ it does accept, so we restate them:
 * a ``for`` loop in a function body or an algorithm section (the front end turns both
   into expressions by symbolic execution, which has no loops): a loop whose range is made
   of integer literals is unrolled, the index replaced by each value in turn.
+* a ``while`` loop whose trip count is known at compile time (:mod:`fmus.loops`).
 * ``return`` in a function: the statements after an ``if`` that may return move into its
   branches (``if c then return; end if; rest`` becomes ``if c then else rest end if``).
-* a matrix literal of numbers, ``[0, 1; -1, 0]``, which the front end cannot flatten:
-  written as the nested array ``{{0, 1}, {-1, 0}}`` it does.
+* array built-ins and concatenation the front end does not know (:mod:`fmus.arrays`).
 """
 
 from __future__ import annotations
@@ -25,6 +25,9 @@ import dataclasses
 from collections.abc import Callable
 
 from modelica.ir import nodes as ir
+
+from fmus.arrays import expand_arrays
+from fmus.loops import LoopError, unroll_whiles
 
 __all__ = ["restate"]
 
@@ -174,40 +177,34 @@ def _equations(equations: tuple[ir.Equation, ...]) -> tuple[ir.Equation, ...]:
     return tuple(out)
 
 
-def _number(expr: ir.Expr) -> bool:
-    return isinstance(expr, ir.RealLiteral | ir.IntLiteral) or (
-        isinstance(expr, ir.Unary) and expr.op == "-" and isinstance(expr.operand, ir.RealLiteral | ir.IntLiteral))
+def _whiles(section: tuple[ir.Statement, ...], name: str) -> tuple[ir.Statement, ...]:
+    """``while`` loops unrolled; one that cannot be is left to the front end (:func:`fmus.loops.explain`)."""
+    try:
+        return unroll_whiles(section, name)
+    except LoopError:
+        return section
 
 
-def _matrices(node: object) -> object:
-    """``[1, 2; 3, 4]`` of number literals → ``{{1, 2}, {3, 4}}`` (the front end has no Matrix).
-
-    Only literal entries: with a vector among them, ``[a, b]`` concatenates, which needs shapes.
-    """
-    def visit(n: object) -> object | None:
-        if isinstance(n, ir.Matrix) and all(_number(e) for row in n.rows for e in row):
-            return ir.Array(tuple(ir.Array(tuple(row)) for row in n.rows))
-        return None
-    return _map(node, visit)
-
-
-def _class(cls: ir.Class, if_equations: bool) -> ir.Class:
-    changes: dict[str, object] = {"classes": tuple(_class(c, if_equations) for c in cls.classes),
-                                  "algorithms": tuple(_returns(_unroll(section)) if cls.restriction == "function"
-                                                      else _unroll(section) for section in cls.algorithms),
-                                  "components": _matrices(cls.components),
-                                  "equations": _matrices(cls.equations)}
+def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
+    head, _, rest = model.partition(".")
+    inner = rest if head == cls.name else "\0"
+    cls = expand_arrays(cls, root=model == cls.name)
+    changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
+                                  "algorithms": tuple(_returns(_unroll(_whiles(section, cls.name)))
+                                                      if cls.restriction == "function"
+                                                      else _unroll(_whiles(section, cls.name))
+                                                      for section in cls.algorithms)}
     if cls.restriction != "function" and if_equations:
-        changes["equations"] = _equations(changes["equations"])
+        changes["equations"] = _equations(cls.equations)
         changes["initial_equations"] = _equations(cls.initial_equations)
     return dataclasses.replace(cls, **changes)
 
 
-def restate(program: ir.Program, *, if_equations: bool) -> ir.Program:
+def restate(program: ir.Program, *, if_equations: bool, model: str = "") -> ir.Program:
     """The program with literal-range function loops unrolled, and if-equations restated.
 
     ``if_equations`` is False on the first attempt: the front end evaluates parameter
     conditions itself (and may then drop a branch's variables from the structure); we
     restate if-equations only when it refused a condition it could not evaluate.
     """
-    return ir.Program(tuple(_class(c, if_equations) for c in program.classes))
+    return ir.Program(tuple(_class(c, if_equations, model) for c in program.classes))

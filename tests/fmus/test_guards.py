@@ -97,7 +97,6 @@ def run_cli(*args):
     ("model Unbalanced", "Loops.Unbalanced", "unbalanced"),
     ("NoSuchClass thing;", "Loops.UnknownClass", "NoSuchClass"),
     ("Real w(start=0);", "Loops.InputDerivative", "needs the time derivative of input(s) wb"),
-    ("Link b(e={1, 0, 0});", "Loops.ArrayModifier", "array modifier on 'b.e[1]'"),
 ])
 def test_refusals_name_file_and_line(tmp_path, source, model, expect):
     done = run_cli("build", str(LOOPS), "--model", model, "--out", str(tmp_path))

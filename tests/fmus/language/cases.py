@@ -111,6 +111,14 @@ def _ball(t, g=9.81, e=0.8):
     return h, v
 
 
+def _matrix(name: str, entries: list) -> dict:
+    """Expected outputs ``name[i]`` / ``name[i,j]`` from nested lists of numbers or formulas in ``t``."""
+    table = np.array(entries, dtype=object)
+    return {f"{name}[{','.join(str(i + 1) for i in index)}]":
+            eval(f"lambda t: {table[index]} + 0 * t", {"cos": np.cos, "sin": np.sin})  # noqa: S307 -- our own formulas
+            for index in np.ndindex(table.shape)}
+
+
 _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + int(2.7) + math.floor(-1.5)
              + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
              + math.log(1) + math.log10(100))
@@ -176,11 +184,32 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.Constructors": Expect({"y": lambda t: 6 + 2 + 0.75 + t}),
     "Ch10.MatrixVector": Expect({"x[1]": np.cos, "x[2]": lambda t: -np.sin(t)}),
     "Ch10.MatrixParameter": Expect({"x[1]": lambda t: np.cos(2 * t), "x[2]": lambda t: -2 * np.sin(2 * t)}),
+    "Ch10.SizeNdims": Expect({"y": lambda t: 223 + t}),
+    "Ch10.CrossTranspose": Expect(_matrix("c", [0, 0, "t"]) | _matrix("T", [[1, 3], [2, "4 + t"]])
+                                  | _matrix("I3", np.eye(3).tolist()) | _matrix("O", [["t", 1], ["2 * t", 2]])),
+    "Ch10.Concatenation": Expect(_matrix("v", [1, 2, 3, "t"]) | _matrix("M", [[1, 3], [2, "t"]])
+                                 | _matrix("N", [[1, 2], [3, "t"]]) | _matrix("W", [[1, 3], [2, "t"]])
+                                 | _matrix("R", [[1, 2, "t"]]) | _matrix("Z", [[1, 2], [3, "t"], [5, "6 * t"]])),
+    "Ch10.SkewSymmetric": Expect(_matrix("x", ["cos(t)", "sin(t)", 0]) | _matrix("S", [[1, "t"], ["t", 2]])
+                                 | _matrix("D", [["t", 0], [0, 2]])),
+    "Ch10.MatrixProducts": Expect(_matrix("P", [["1 + t ** 2", "t"], ["t", 1]]) | _matrix("y", ["1 + t", 1])
+                                  | _matrix("z", [1, "1 + t"]) | {"d": lambda t: 3 + 2 * t}),
+    "Ch10.MatrixSlices": Expect(_matrix("r", [4, 5, "t"]) | _matrix("c", [3, "t"]) | _matrix("B", [[2, 3], [5, "t"]])
+                                | {"s": lambda t: 5 + t}),
+    "Ch10.MatrixConstructors": Expect(_matrix("F", [["1 + t", "t"], ["t", "1 + t"]]) | _matrix("Z", [[2] * 3] * 2)
+                                      | _matrix("L", [0, "t / 2", "t"])),
+    "Ch10.ArrayModifier": Expect({"s.y": lambda t: 1 + t}),
+    "Ch10.ArrayOfComponents": Expect({f"f[{k}].y": (lambda T: lambda t: 3 * (1 - exp(-t / T)))(T)
+                                      for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
+    "Ch11.WhileStatement": Expect({"y": lambda t: 6 * t, "t": lambda t: 4 + 0 * t}),
+    "Ch11.BreakInWhile": Expect({"y": lambda t: 3 * t, "k": lambda t: 4 + 0 * t}),
     "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
     "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),
+    "Ch12.WhileLoop": Expect({"y": lambda t: 6 * t}),
+    "Ch12.WhileBreak": Expect({"y": lambda t: 3 * t}),
     "Ch12.EarlyReturn": Expect({"y": lambda t: np.abs(t - 0.5)}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

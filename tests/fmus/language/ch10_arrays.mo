@@ -37,7 +37,7 @@ package Ch10
     parameter Real A[2, 3] = fill(1, 2, 3);
     Real y;
   equation
-    y = size(A, 1) * 10 + size(A, 2) + ndims(A) * 100 + time; // unsupported: ndims
+    y = size(A, 1) * 10 + size(A, 2) + ndims(A) * 100 + time;
   end SizeNdims;
 
   model MatrixVector "a matrix literal times a vector: a harmonic oscillator"
@@ -54,7 +54,7 @@ package Ch10
     der(x) = A * x;
   end MatrixParameter;
 
-  model CrossTranspose "cross(), transpose(), identity(), outerProduct()" // unsupported: array shapes
+  model CrossTranspose "cross(), transpose(), identity(), outerProduct()"
     Real a[3] = {time, 0, 0};
     Real b[3] = {0, 1, 0};
     Real c[3];
@@ -68,15 +68,96 @@ package Ch10
     O = outerProduct({1, 2}, {time, 1});
   end CrossTranspose;
 
-  model Concatenation "cat() and [a, b] concatenation" // unsupported: array shapes
+  model Concatenation "cat(), [a, b] and [a; b] concatenation, matrix literals with variables"
     Real v[4];
-    Real w[4];
+    Real M[2, 2];
+    Real N[2, 2];
+    Real W[2, 2];
+    Real R[1, 3];
+    Real Z[3, 2];
   equation
     v = cat(1, {1, 2}, {3, time});
-    w = [{1, 2}; {3, time}] * {1, 1} * 0 + {1, 2, 3, time};
+    M = [{1, 2}, {3, time}];
+    N = [1, 2; 3, time];
+    W = cat(2, {{1}, {2}}, {{3}, {time}});
+    R = [1, 2, time];
+    Z = [N; {{5, 6 * time}}];
   end Concatenation;
 
-  model ArrayModifier "a whole-array modifier on a component" // unsupported: subscripted references
+  model SkewSymmetric "skew() turns a cross product into a rotation; symmetric(), diagonal()"
+    parameter Real w[3] = {0, 0, 1};
+    Real x[3](start = {1, 0, 0}, each fixed = true);
+    Real S[2, 2];
+    Real D[2, 2] = diagonal({time, 2});
+  equation
+    der(x) = skew(w) * x;
+    S = symmetric([1, time; 5, 2]);
+  end SkewSymmetric;
+
+  model MatrixProducts "matrix-matrix, matrix-vector, vector-matrix and vector-vector products"
+    Real M[2, 2];
+    Real P[2, 2];
+    Real y[2];
+    Real z[2];
+    Real d;
+  equation
+    M = [1, time; 0, 1];
+    P = M * transpose(M);
+    y = M * {1, 1};
+    z = {1, 1} * M;
+    d = {1, 2} * {3, time};
+  end MatrixProducts;
+
+  model MatrixSlices "rows, columns and blocks of a matrix"
+    Real M[2, 3];
+    Real r[3];
+    Real c[2];
+    Real B[2, 2];
+    Real s;
+  equation
+    M = [1, 2, 3; 4, 5, time];
+    r = M[2, :];
+    c = M[:, 3];
+    B = M[1:2, 2:3];
+    s = sum(M[2, 2:3]);
+  end MatrixSlices;
+
+  model MatrixConstructors "fill, zeros, ones of matrices, identity and linspace in equations"
+    Real F[2, 2];
+    Real Z[2, 3];
+    Real L[3];
+  equation
+    F = fill(time, 2, 2) + identity(2);
+    Z = zeros(2, 3) + 2 * ones(2, 3);
+    L = linspace(0, time, 3);
+  end MatrixConstructors;
+
+  model CrossSize "cross() of 2-vectors"
+    Real c[3];
+  equation
+    c = cross({1, 2}, {time, 1}); // invalid: 3-vectors
+  end CrossSize;
+
+  model CatSize "blocks of different heights side by side"
+    Real M[2, 3];
+  equation
+    M = cat(2, {{1, 2}, {3, 4}}, {{time}}); // invalid: do not match for concatenation
+  end CatSize;
+
+  model MatrixRows "rows of a matrix literal with different numbers of columns"
+    Real M[2, 2];
+  equation
+    M = [1, time; 3]; // invalid: different numbers of columns
+  end MatrixRows;
+
+  model ProductSize "a 2x2 matrix times a 3-vector"
+    parameter Real A[2, 2] = [0, 1; -1, 0];
+    Real y[2];
+  equation
+    y = A * {1, 2, time}; // invalid: do not match for a product
+  end ProductSize;
+
+  model ArrayModifier "a whole-array modifier on a component"
     model Sensor
       parameter Real e[3] = {0, 0, 1};
       Real y = e[1] + 2 * e[2] + 3 * e[3] + time;
@@ -84,10 +165,31 @@ package Ch10
     Sensor s(e = {1, 0, 0});
   end ArrayModifier;
 
-  model SizeMismatch "three values for two elements" // invalid: do not match
+  model ArrayOfComponents "an array of components with a whole-array modifier and 'each'"
+    model Lag
+      parameter Real T = 1;
+      parameter Real g[2] = {1, 1};
+      Real y(start = 0, fixed = true);
+    equation
+      T * der(y) = g[1] + g[2] - y;
+    end Lag;
+    Lag f[3](T = {0.1, 0.2, 0.5}, each g = {1, 2});
+  end ArrayOfComponents;
+
+  model ArrayModifierSize "two values for three components"
+    model Lag
+      parameter Real T = 1;
+      Real y(start = 0, fixed = true);
+    equation
+      T * der(y) = 1 - y;
+    end Lag;
+    Lag f[3](T = {0.1, 0.2}); // invalid: its value lists 2
+  end ArrayModifierSize;
+
+  model SizeMismatch "three values for two elements"
     Real x[2](each start = 1, each fixed = true);
   equation
-    der(x) = {1, 2, 3};
+    der(x) = {1, 2, 3}; // invalid: do not match
   end SizeMismatch;
 
   model OutOfBounds "an index beyond the declared size"

@@ -31,17 +31,52 @@ package Ch11
     end for;
   end ForStatement;
 
-  model WhileStatement "a while loop in an algorithm section" // unsupported: 'while' loop
+  model WhileStatement "a while loop in an algorithm section"
     Real y;
     Real t;
   algorithm
     t := 1;
     y := 0;
     while t < 4 loop
-      y := y + t;
+      y := y + t * time;
       t := t + 1;
     end while;
   end WhileStatement;
+
+  model BreakInWhile "break leaves a while loop"
+    Real y;
+    Real k;
+  algorithm
+    k := 0;
+    y := 0;
+    while true loop
+      k := k + 1;
+      if k * k > 10 then
+        break;
+      end if;
+      y := y + time;
+    end while;
+  end BreakInWhile;
+
+  model WhileOnVariable "a while loop whose trip count is known only during the simulation"
+    Real y;
+  algorithm
+    y := 0;
+    while y < 10 * time loop // unsupported: known only during the simulation
+      y := y + 1;
+    end while;
+  end WhileOnVariable;
+
+  model EndlessWhile "a while loop that never ends"
+    Real y;
+    Real k;
+  algorithm
+    k := 0;
+    while k >= 0 loop // invalid: does not end
+      k := k + 1;
+    end while;
+    y := k * time;
+  end EndlessWhile;
 
   model ParameterAssigned "a parameter cannot be assigned"
     parameter Real k = 1; // invalid: a parameter cannot be given an equation

@@ -57,6 +57,23 @@ package Ch12
     end while;
   end countUp;
 
+  function firstSquares "break inside a while loop: u times the number of squares up to 10"
+    input Real u;
+    output Real y;
+  protected
+    Integer k;
+  algorithm
+    k := 0;
+    y := 0;
+    while true loop
+      k := k + 1;
+      if k * k > 10 then
+        break;
+      end if;
+      y := y + u;
+    end while;
+  end firstSquares;
+
   function early "return inside an if"
     input Real u;
     output Real y;
@@ -96,8 +113,14 @@ package Ch12
   model WhileLoop "a function with a while loop"
     Real y;
   equation
-    y = countUp(time); // unsupported: 'while' loop
+    y = countUp(time);
   end WhileLoop;
+
+  model WhileBreak "a function with break inside a while loop"
+    Real y;
+  equation
+    y = firstSquares(time);
+  end WhileBreak;
 
   model EarlyReturn "return inside a function"
     Real y;
@@ -138,6 +161,6 @@ package Ch12
   model Recursion "a recursive function"
     Real y;
   equation
-    y = recurse(time + 3); // unsupported: recursive
+    y = recurse(time + 3); // unsupported: calls itself
   end Recursion;
 end Ch12;

@@ -176,15 +176,6 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
     der(phi) = w - wb;
     der(w) = -phi;
   end InputDerivative;
-  model ArrayModifier "A whole-array modifier on a component"
-    model Link
-      parameter Real e[3] = {0, 0, 1};
-      Real x(start=1, fixed=true);
-    equation
-      der(x) = -(e[1] + e[2] + e[3])*x;
-    end Link;
-    Link b(e={1, 0, 0});
-  end ArrayModifier;
   model Matrix2D "Flat names of 2-D arrays"
     parameter Real C[2, 2] = {{1, 0}, {0, 2}};
     Real x[2](each start=1, each fixed=true);
