@@ -27,6 +27,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 from fmus.arrays import index_array_modifiers, spread_each
 from fmus.errors import ModelError
 from fmus.loops import explain
+from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.rewrite import restate
 from fmus.source import Sources
@@ -201,9 +202,10 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
-    check_classes(sources.program, sources, model)
+    program = redeclare_extends(sources.program)
+    check_classes(program, sources, model)
     try:
-        flat = _flatten(spread_each(sources.program, sources.texts), model)
+        flat = _flatten(spread_each(program, sources.texts), model)
     except FlattenError as exc:
         clearer = explain(sources.program, str(exc), model)
         if clearer is not None:

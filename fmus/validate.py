@@ -294,7 +294,11 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> None:
                 raise ModelError(f"a {cls.restriction} cannot extend the {parent.cls.restriction} "
                                  f"{base.type_name!r} ({qualified})", *sources.locate(base.type_name, qualified))
             for name, entry in base.modification.entries.items():
-                if isinstance(entry.redeclare, ir.Class):  # the front end ignores it: the base class stays
+                if isinstance(entry.redeclare, ir.Class) and not any(c.name == name and c.replaceable
+                                                                      for c in parent.cls.classes):
+                    raise ModelError(f"'redeclare {entry.redeclare.restriction} {name}': {base.type_name} has no "
+                                     f"replaceable class {name!r}", *sources.locate(base.type_name, qualified))
+                if isinstance(entry.redeclare, ir.Class):  # not restated by fmus.redeclare: the base class would stay
                     raise ModelError(f"'redeclare {entry.redeclare.restriction} {name}' in an extends modifier is not "
                                      f"supported yet (the front end would keep the original class); redeclare it "
                                      f"on a component instead", *sources.locate(base.type_name, qualified))

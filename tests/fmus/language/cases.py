@@ -81,7 +81,7 @@ def all_cases() -> list[Case]:
     return [c for c in cases if c.model not in HELPERS]
 
 
-HELPERS = {"Ch07.Filter", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
+HELPERS = {"Ch07.Filter", "Ch07.FixedClass", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
            "Ch05.Nested.Gain"}
 
 exp = np.exp
@@ -155,6 +155,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch07.Redeclare": Expect({"f.y": lambda t: 1 - exp(-t)}),
     "Ch07.UseRedeclare": Expect({"f.y": lambda t: 1 - exp(-10 * t)}),
     "Ch07.ReplaceableClass": Expect({"f.y": lambda t: 1 - exp(-t)}),
+    "Ch07.UseReplaceableClass": Expect({"f.y": lambda t: 1 - exp(-10 * t)}),
     "Ch07.RedeclareClassOnComponent": Expect({"r.f.y": lambda t: 1 - exp(-10 * t)}),
     "Ch08.ForOne": Expect({f"x[{i}]": (lambda i: lambda t: exp(-i * t))(i) for i in (1, 2, 3)}),
     "Ch08.ForTwo": Expect({**{f"a[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j)

@@ -61,8 +61,19 @@ package Ch07
   end ReplaceableClass;
 
   model UseReplaceableClass "a class redeclared in an extends modifier"
-    extends ReplaceableClass(redeclare model F = FastFilter); // unsupported: in an extends modifier
+    extends ReplaceableClass(redeclare model F = FastFilter);
   end UseReplaceableClass;
+
+  model FixedClass
+    model F = Filter;
+    F f;
+  equation
+    f.u = 1;
+  end FixedClass;
+
+  model RedeclareFixedClass "a class that is not replaceable redeclared in an extends modifier"
+    extends FixedClass(redeclare model F = FastFilter); // invalid: has no replaceable class 'F'
+  end RedeclareFixedClass;
 
   model RedeclareClassOnComponent "a class redeclared in a component modifier"
     ReplaceableClass r(redeclare model F = FastFilter);
