@@ -27,7 +27,7 @@ from modelica.ir.flat import FlatModel
 
 from fmus.errors import ModelError
 
-__all__ = ["expand_arrays", "index_array_modifiers", "spread_each"]
+__all__ = ["expand_arrays", "index_array_modifiers", "integer", "integer_constants", "spread_each"]
 
 Shape = tuple[int, ...]
 
@@ -44,17 +44,18 @@ class _SizeError(ValueError):
     """Shapes that cannot fit; the caller adds where."""
 
 
-def _int(node: ir.Expr, ints: dict[str, int]) -> int | None:
+def integer(node: ir.Expr, ints: Mapping[str, int]) -> int | None:
+    """The value of an Integer expression of literals and ``ints``, None if it reads anything else."""
     match node:
         case ir.IntLiteral(value=v):
             return int(v)
         case ir.Ref(parts=(name,)) if name in ints:
             return ints[name]
         case ir.Unary(op="-", operand=x):
-            v = _int(x, ints)
+            v = integer(x, ints)
             return None if v is None else -v
         case ir.Binary(op="+" | "-" | "*" as op, lhs=a, rhs=b):
-            x, y = _int(a, ints), _int(b, ints)
+            x, y = integer(a, ints), integer(b, ints)
             if x is None or y is None:
                 return None
             return x + y if op == "+" else x - y if op == "-" else x * y
@@ -73,19 +74,25 @@ class _Scope:
         return _Scope({**self.shapes, index: ()}, {k: v for k, v in self.ints.items() if k != index})
 
 
-def _scope(cls: ir.Class, root: bool) -> _Scope:
+def integer_constants(cls: ir.Class, root: bool) -> dict[str, int]:
+    """Integer constants of ``cls`` with literal values, and its Integer parameters if it is the model built."""
     ints: dict[str, int] = {}
     for c in cls.components:
         if c.type_name == "Integer" and not c.dimensions and (root or c.variability == "constant") \
                 and c.variability in ("parameter", "constant"):
-            value = _int(c.modification.value, ints) if c.modification.value is not None else None
+            value = integer(c.modification.value, ints) if c.modification.value is not None else None
             if value is not None:
                 ints[c.name] = value
+    return ints
+
+
+def _scope(cls: ir.Class, root: bool) -> _Scope:
+    ints = integer_constants(cls, root)
     shapes: dict[str, Shape] = {}
     for c in cls.components:
         if c.type_name not in ("Real", "Integer", "Boolean"):
             continue
-        dims = [_int(d, ints) for d in c.dimensions]
+        dims = [integer(d, ints) for d in c.dimensions]
         if all(d is not None and d >= 0 for d in dims):
             shapes[c.name] = tuple(dims)
     return _Scope(shapes, ints)
@@ -136,7 +143,7 @@ class _Expander:
         self.strict = strict
 
     def count(self, node: ir.Expr) -> int:
-        value = _int(node, self.scope.ints)
+        value = integer(node, self.scope.ints)
         if value is None:
             raise _Unknown
         return value
@@ -637,7 +644,7 @@ def spread_each(program: ir.Program, texts: Mapping[str, str]) -> ir.Program:
         ``each`` with an array value on an array whose size is not an Integer literal.
     """
     def visit(cls: ir.Class) -> ir.Class:
-        ints = _scope(cls, False).ints
+        ints = integer_constants(cls, False)
         components = tuple(_spread(c, ints, texts) if c.dimensions and c.modification.entries else c
                            for c in cls.components)
         return dataclasses.replace(cls, components=components, classes=tuple(visit(c) for c in cls.classes))
@@ -656,7 +663,7 @@ def _spread(component: ir.Component, ints: dict[str, int], texts: Mapping[str, s
         value = entries[name].value
         if not isinstance(value, ir.Array | ir.Matrix | ir.Call):
             continue  # a scalar broadcasts already
-        dims = [_int(d, ints) for d in component.dimensions]
+        dims = [integer(d, ints) for d in component.dimensions]
         if any(d is None for d in dims):
             raise ModelError(f"'each {name}' with an array value on {component.name!r}, whose size is not an Integer "
                              f"literal or constant, is not supported", span.file, span.line)

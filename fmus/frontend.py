@@ -25,8 +25,10 @@ from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.arrays import index_array_modifiers, spread_each
+from fmus.elements import ElementError, address_elements
 from fmus.errors import ModelError
 from fmus.loops import explain
+from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.rewrite import restate
@@ -202,7 +204,11 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
-    program = redeclare_extends(sources.program)
+    try:
+        program = split_records(redeclare_extends(address_elements(sources.program, model)), model)
+    except ElementError as exc:
+        where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
+        raise ModelError(str(exc), *where) from None
     check_classes(program, sources, model)
     try:
         flat = _flatten(spread_each(program, sources.texts), model)

@@ -3,7 +3,8 @@
 The front end parses one text at a time and drops ``within`` clauses, so a library laid
 out like the MSL (one class per file, sub-packages as folders with ``package.mo``) is
 re-nested here: each file's class is put inside the class of its folder's ``package.mo``.
-Its parser takes one iterator per ``for``: several are rewritten as nested loops first.
+Its parser takes one iterator per ``for``: several are rewritten as nested loops first; and
+a subscript only on the last name of a reference: ``r[k].p`` is quoted first.
 """
 
 from __future__ import annotations
@@ -127,6 +128,21 @@ def _iterators(header: str) -> list[str]:
     return parts if all(_ITERATOR.match(p) for p in parts) else [header]
 
 
+_INNER_SUBSCRIPT = re.compile(r"(?<![\w.'])([A-Za-z_]\w*\[[^\[\]\n;]*\])(?=\s*\.\s*[A-Za-z_])")
+
+
+def _quote_inner_subscripts(text: str) -> str:
+    """``r[k].p`` as the quoted name ``'r[k]'.p`` (the parser takes a subscript only on the last name).
+
+    :mod:`fmus.elements` turns such a name back into one element of the array ``r``. Edits
+    stay on their lines.
+    """
+    code = _masked(text)
+    for match in reversed(list(_INNER_SUBSCRIPT.finditer(code))):
+        text = text[:match.start()] + f"'{text[match.start():match.end()]}'" + text[match.end():]
+    return text
+
+
 def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
     try:
         text = path.read_text()
@@ -136,7 +152,7 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
         raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
     texts[str(path)] = text
     try:
-        return parse(_split_for_iterators(text), str(path)).classes
+        return parse(_quote_inner_subscripts(_split_for_iterators(text)), str(path)).classes
     except ModelicaSyntaxError as exc:
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
 

@@ -88,4 +88,23 @@ package Ch09
     connect(p, f);
     p.v = time;
   end Mismatch;
+
+  record Position
+    Real x;
+    Real y;
+  end Position;
+
+  connector Frame
+    Position p;
+    flow Real f;
+  end Frame;
+
+  model RecordConnector "a record inside a connector"
+    Frame a;
+    Frame b;
+  equation
+    connect(a, b);
+    a.p = Position(time, 2 * time);
+    a.f = 1;
+  end RecordConnector;
 end Ch09;

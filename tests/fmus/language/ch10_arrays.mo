@@ -186,6 +186,31 @@ package Ch10
     Lag f[3](T = {0.1, 0.2}); // invalid: its value lists 2
   end ArrayModifierSize;
 
+  model ArrayOfRecords "elements of an array of records, one by one"
+    record P
+      Real a;
+      Real b;
+    end P;
+    P rs[2];
+    Real y;
+  equation
+    rs[1] = P(time, 1);
+    rs[2].a = 2;
+    rs[2].b = 3 * time;
+    y = rs[1].a + rs[2].b;
+  end ArrayOfRecords;
+
+  model ElementOutOfRange "an element beyond the array of components"
+    record P
+      Real a;
+    end P;
+    P rs[2];
+  equation
+    rs[1].a = time;
+    rs[2].a = 1;
+    rs[3].a = 2; // invalid: outside rs
+  end ElementOutOfRange;
+
   model SizeMismatch "three values for two elements"
     Real x[2](each start = 1, each fixed = true);
   equation

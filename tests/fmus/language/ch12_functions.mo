@@ -85,6 +85,61 @@ package Ch12
     y := -u;
   end early;
 
+  record Point
+    Real x;
+    Real y;
+    Real w;
+  end Point;
+
+  record Segment
+    Point a;
+    Point b;
+  end Segment;
+
+  function scaled "a function returning a record, assigned field by field"
+    input Real u;
+    output Point p;
+  algorithm
+    p.x := u;
+    p.y := 2 * p.x;
+    p.w := p.x + p.y;
+  end scaled;
+
+  model RecordConstructor "record constructors (positional, named, defaults) and record equations"
+    Point p;
+    Point q;
+    Segment s;
+  equation
+    p = Point(time, w = 3, y = 2);
+    q = p;
+    s.a = Point(y = -time, x = 1, w = 1);
+    s.b = s.a;
+  end RecordConstructor;
+
+  model RecordFunction "r = f(x) with f returning a record"
+    Point p;
+  equation
+    p = scaled(1 + time);
+  end RecordFunction;
+
+  model RecordUnknownField "a record constructor with a field the record does not have"
+    Point p;
+  equation
+    p = Point(x = time, z = 1, y = 2); // invalid: has no field named 'z'
+  end RecordUnknownField;
+
+  model RecordTooManyArguments "four arguments for three fields"
+    Point p;
+  equation
+    p = Point(1, 2, 3, time); // invalid: takes 3 argument(s), not 4
+  end RecordTooManyArguments;
+
+  model RecordMissingField "a field without a value or a default"
+    Point p;
+  equation
+    p = Point(w = time); // invalid: gives no value to field 'x'
+  end RecordMissingField;
+
   model Defaults "default and named arguments, a for loop in a function"
     Real y1;
     Real y2;

@@ -19,7 +19,7 @@ model Ladder "r[k].n in connect(): the parser only takes a subscript on the last
 equation
   a.v = time;
   b.v = 0;
-  connect(a, r[1].p); // unsupported: subscript inside a connect endpoint
+  connect(a, r[1].p);
   for k in 1:n - 1 loop
     connect(r[k].n, r[k + 1].p);
   end for;
