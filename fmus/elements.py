@@ -24,6 +24,7 @@ from modelica.ir.flatten import element
 from modelica.lang import ModelicaSyntaxError, parse_expression, unparse_expr
 
 from fmus.arrays import integer, integer_constants
+from fmus.source import split_commas
 
 __all__ = ["ElementError", "address_elements"]
 
@@ -84,7 +85,7 @@ class _Addresser:
             return part
         array, text = match.group(1), match.group(2)
         try:
-            indices = [evaluate(parse_expression(i), {**self.ints, **values}) for i in _split(text)]
+            indices = [evaluate(parse_expression(i), {**self.ints, **values}) for i in split_commas(text)]
         except (ModelicaSyntaxError, EvaluationError, ArithmeticError, TypeError):
             raise _error(f"the subscript [{text}] of {array!r} must be known when the model is compiled", span,
                          array) from None
@@ -111,19 +112,6 @@ class _Addresser:
                 out.append(_rebuild(eq, lambda r: dataclasses.replace(
                     r, parts=tuple(self.name(p, values, span) for p in r.parts))))
         return tuple(out)
-
-
-def _split(text: str) -> list[str]:
-    parts, depth, current = [], 0, ""
-    for ch in text:
-        depth += ch in "([{"
-        depth -= ch in ")]}"
-        if ch == "," and depth == 0:
-            parts.append(current)
-            current = ""
-        else:
-            current += ch
-    return [*parts, current]
 
 
 class ElementError(ValueError):

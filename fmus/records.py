@@ -24,6 +24,7 @@ from modelica.ir import nodes as ir
 from modelica.ir.flatten import FlattenError, Found, Scope, effective
 
 from fmus.errors import ModelError
+from fmus.exprs import subexpressions
 
 __all__ = ["split_records"]
 
@@ -117,7 +118,7 @@ class _Splitter:
         for name, component in fields:
             if name not in values:
                 default = component.modification.value
-                if default is None or any(isinstance(n, ir.Ref) for n in _refs(default)):
+                if default is None or any(isinstance(n, ir.Ref) for n in subexpressions(default)):
                     return self.refuse(f"record constructor {call.name}() gives no value to field {name!r}", eq)
                 values[name] = default
         return values
@@ -163,17 +164,6 @@ class _Splitter:
                 case _:
                     out.append(eq)
         return tuple(out)
-
-
-def _refs(node: object):
-    if isinstance(node, ir.Ref):
-        yield node
-    elif isinstance(node, tuple):
-        for n in node:
-            yield from _refs(n)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        for f in dataclasses.fields(node):
-            yield from _refs(getattr(node, f.name))
 
 
 def split_records(program: ir.Program, model: str) -> ir.Program:

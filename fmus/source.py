@@ -18,7 +18,7 @@ from modelica.lang import ModelicaSyntaxError, parse
 
 from fmus.errors import ModelError
 
-__all__ = ["Sources", "load"]
+__all__ = ["Sources", "load", "split_commas"]
 
 
 @dataclass(frozen=True)
@@ -113,10 +113,10 @@ def _split_for_iterators(text: str) -> str:
     return text
 
 
-def _iterators(header: str) -> list[str]:
-    """The ``name in range`` parts of a for header, split at top-level commas."""
+def split_commas(text: str) -> list[str]:
+    """``text`` split at its top-level commas (not inside brackets), each part stripped."""
     parts, depth, current = [], 0, ""
-    for ch in header:
+    for ch in text:
         depth += ch in "([{"
         depth -= ch in ")]}"
         if ch == "," and depth == 0:
@@ -124,7 +124,12 @@ def _iterators(header: str) -> list[str]:
             current = ""
         else:
             current += ch
-    parts.append(current.strip())
+    return [*parts, current.strip()]
+
+
+def _iterators(header: str) -> list[str]:
+    """The ``name in range`` parts of a for header, split at top-level commas."""
+    parts = split_commas(header)
     return parts if all(_ITERATOR.match(p) for p in parts) else [header]
 
 
