@@ -45,7 +45,14 @@ class _SizeError(ValueError):
 
 
 def integer(node: ir.Expr, ints: Mapping[str, int]) -> int | None:
-    """The value of an Integer expression of literals and ``ints``, None if it reads anything else."""
+    """The value of an Integer expression of literals and ``ints``, None if it reads anything else.
+
+    Parameters
+    ----------
+    node : modelica.ir expression
+    ints : mapping of name to int
+        Known Integer values (see :func:`integer_constants`).
+    """
     match node:
         case ir.IntLiteral(value=v):
             return int(v)
@@ -75,7 +82,14 @@ class _Scope:
 
 
 def integer_constants(cls: ir.Class, root: bool) -> dict[str, int]:
-    """Integer constants of ``cls`` with literal values, and its Integer parameters if it is the model built."""
+    """Integer constants of ``cls`` with literal values, and its Integer parameters if it is the model built.
+
+    Parameters
+    ----------
+    cls : modelica.ir.Class
+    root : bool
+        Whether ``cls`` is the model being built (nobody can modify its parameters).
+    """
     ints: dict[str, int] = {}
     for c in cls.components:
         if c.type_name == "Integer" and not c.dimensions and (root or c.variability == "constant") \
@@ -656,8 +670,8 @@ def _spread(component: ir.Component, ints: dict[str, int], texts: Mapping[str, s
     if span is None or span.file not in texts:
         return component
     lines = texts[span.file].splitlines()
-    declaration = _code(" ".join(lines[span.line - 1:]))[max(span.column - 1, 0):].split(";", 1)[0]
-    each = set(re.findall(r"\beach\s+(\w+)", declaration))
+    each = set(re.findall(r"\beach\s+(\w+)", _own_modification(
+        _code("\n".join(lines[span.line - 1:span.line + 20]))[max(span.column - 1, 0):])))
     entries = dict(component.modification.entries)
     for name in each & set(entries):
         value = entries[name].value
@@ -671,6 +685,19 @@ def _spread(component: ir.Component, ints: dict[str, int], texts: Mapping[str, s
             value = ir.Array((value,) * size)
         entries[name] = dataclasses.replace(entries[name], value=value)
     return dataclasses.replace(component, modification=dataclasses.replace(component.modification, entries=entries))
+
+
+def _own_modification(text: str) -> str:
+    """The parenthesized modification at the start of a declaration's text (``f[3](...)``), up to its ``)``."""
+    opening = re.match(r"\s*\w+\s*(?:\[[^\]]*\])?\s*\(", text)
+    if opening is None:
+        return ""
+    depth = 1
+    for k in range(opening.end(), len(text)):
+        depth += {"(": 1, ")": -1}.get(text[k], 0)
+        if depth == 0:
+            return text[opening.end():k]
+    return text[opening.end():]
 
 
 def _code(text: str) -> str:

@@ -223,6 +223,20 @@ def explain(program: ir.Program, message: str, model: str) -> LoopError | None:
 
     :func:`unroll_whiles` leaves a loop it cannot unroll to the front end (the class may be
     unused); when the front end then refuses it, this says why it could not be unrolled.
+
+    Parameters
+    ----------
+    program : modelica.ir.Program
+    message : str
+        The front end's refusal.
+    model : str
+        The model being built (where a function's refusal is located: at its call).
+
+    Returns
+    -------
+    LoopError or None
+        The clearer error, with what to locate; None when the message is not about a loop
+        or a recursive function.
     """
     classes = _classes(program)
     loop = re.match(r"(function|the algorithm section of) '([\w.]+)' uses a 'while' loop", message)

@@ -114,7 +114,13 @@ def _split_for_iterators(text: str) -> str:
 
 
 def split_commas(text: str) -> list[str]:
-    """``text`` split at its top-level commas (not inside brackets), each part stripped."""
+    """``text`` split at its top-level commas (not inside brackets), each part stripped.
+
+    Parameters
+    ----------
+    text : str
+        E.g. a ``for`` header ``i in 1:n, j in 1:m`` or a subscript ``k, 2``.
+    """
     parts, depth, current = [], 0, ""
     for ch in text:
         depth += ch in "([{"
