@@ -173,7 +173,7 @@ package Ch10
     equation
       T * der(y) = g[1] + g[2] - y;
     end Lag;
-    Lag f[3](T = {0.1, 0.2, 0.5}, each g = {1, 2});
+    Lag f[3](T = {0.1, 0.2, 0.5}, each g = {1, 2}), h[2](g = {{1, 0}, {0, 2}});
   end ArrayOfComponents;
 
   model ArrayModifierSize "two values for three components"
