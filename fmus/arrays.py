@@ -6,7 +6,8 @@ nor concatenation ``[a, b; c, d]``; where it meets them it repeats the call per 
 (silently wrong) or reports mismatched shapes. An expression holding one of them is
 rewritten here as a nested array literal ``{{e11, e12}, {e21, e22}}`` whose entries are
 scalar expressions of subscripted references (``a[2] * b[3] - a[3] * b[2]``), which the
-front end flattens like any array equation (and the self-check then verifies).
+front end flattens like any array equation (and the self-check then verifies). Whole-array
+modifiers are in :mod:`fmus.modifiers`.
 
 Shapes come from the declarations of the class the expression is in. A dimension is known
 when it is an Integer literal, or, in the model being built (which nobody can modify), a
@@ -18,16 +19,14 @@ shape that cannot fit (``cross`` of 2-vectors, ``cat`` of mismatched blocks) is 
 from __future__ import annotations
 
 import dataclasses
-import re
 from collections.abc import Callable, Mapping
 from itertools import product
 
 from modelica.ir import nodes as ir
-from modelica.ir.flat import FlatModel
 
 from fmus.errors import ModelError
 
-__all__ = ["expand_arrays", "index_array_modifiers", "integer", "integer_constants", "spread_each"]
+__all__ = ["expand_arrays", "integer", "integer_constants"]
 
 Shape = tuple[int, ...]
 
@@ -607,99 +606,3 @@ def expand_arrays(cls: ir.Class, *, root: bool) -> ir.Class:
     return dataclasses.replace(cls, components=tuple(components),
                                equations=_equations(tuple(moved) + cls.equations, ex),
                                initial_equations=_equations(cls.initial_equations, ex))
-
-
-def index_array_modifiers(flat: FlatModel) -> FlatModel:
-    """Each element of an array modified as a whole takes its own entry of the modifier's value.
-
-    The front end gives every element the whole array: ``Filter f[3](T = {0.1, 0.2, 0.3})``
-    binds each ``f[k].T`` to ``{0.1, 0.2, 0.3}``, and ``s(e = {1, 0, 0})`` each ``s.e[k]``.
-    A flat variable is a scalar, so an array value of depth ``n`` is read out at the last ``n``
-    subscripts of its name (``f[2].T`` → entry 2; ``g[1].e[3]`` with a matrix → entry [1, 3]).
-    A value that does not fit is left as it is, for the translator to refuse.
-    """
-    variables = []
-    for v in flat.variables:
-        changes = {}
-        for attribute in ("binding", "start"):
-            value = getattr(v, attribute)
-            if isinstance(value, ir.Array):
-                picked = _pick(value, [int(i) for part in re.findall(r"\[([\d, ]+)\]", v.name)
-                                       for i in part.split(",")])
-                if picked is not None:
-                    changes[attribute] = picked
-        variables.append(dataclasses.replace(v, **changes) if changes else v)
-    return dataclasses.replace(flat, variables=tuple(variables) if isinstance(flat.variables, tuple) else variables)
-
-
-def _pick(value: ir.Expr, subscripts: list[int]) -> ir.Expr | None:
-    depth, inner = 0, value
-    while isinstance(inner, ir.Array):
-        depth, inner = depth + 1, inner.elements[0] if inner.elements else None
-    if depth > len(subscripts):
-        return None
-    for k in subscripts[len(subscripts) - depth:]:
-        if not 1 <= k <= len(value.elements):
-            return None
-        value = value.elements[k - 1]
-    return value
-
-
-def spread_each(program: ir.Program, texts: Mapping[str, str]) -> ir.Program:
-    """``Sensor s[2](each e = {0, 1, 0})`` as ``Sensor s[2](e = {{0, 1, 0}, {0, 1, 0}})``.
-
-    The parser drops ``each``, and the front end then reads an array value as one entry per
-    element of ``s`` (silently wrong). The prefix is read from the declaration's text, and the
-    value repeated over the component's dimensions, which is what ``each`` means.
-
-    Raises
-    ------
-    ModelError
-        ``each`` with an array value on an array whose size is not an Integer literal.
-    """
-    def visit(cls: ir.Class) -> ir.Class:
-        ints = integer_constants(cls, False)
-        components = tuple(_spread(c, ints, texts) if c.dimensions and c.modification.entries else c
-                           for c in cls.components)
-        return dataclasses.replace(cls, components=components, classes=tuple(visit(c) for c in cls.classes))
-    return ir.Program(tuple(visit(c) for c in program.classes))
-
-
-def _spread(component: ir.Component, ints: dict[str, int], texts: Mapping[str, str]) -> ir.Component:
-    span = component.span
-    if span is None or span.file not in texts:
-        return component
-    lines = texts[span.file].splitlines()
-    each = set(re.findall(r"\beach\s+(\w+)", _own_modification(
-        _code("\n".join(lines[span.line - 1:span.line + 20]))[max(span.column - 1, 0):])))
-    entries = dict(component.modification.entries)
-    for name in each & set(entries):
-        value = entries[name].value
-        if not isinstance(value, ir.Array | ir.Matrix | ir.Call):
-            continue  # a scalar broadcasts already
-        dims = [integer(d, ints) for d in component.dimensions]
-        if any(d is None for d in dims):
-            raise ModelError(f"'each {name}' with an array value on {component.name!r}, whose size is not an Integer "
-                             f"literal or constant, is not supported", span.file, span.line)
-        for size in reversed(dims):
-            value = ir.Array((value,) * size)
-        entries[name] = dataclasses.replace(entries[name], value=value)
-    return dataclasses.replace(component, modification=dataclasses.replace(component.modification, entries=entries))
-
-
-def _own_modification(text: str) -> str:
-    """The parenthesized modification at the start of a declaration's text (``f[3](...)``), up to its ``)``."""
-    opening = re.match(r"\s*\w+\s*(?:\[[^\]]*\])?\s*\(", text)
-    if opening is None:
-        return ""
-    depth = 1
-    for k in range(opening.end(), len(text)):
-        depth += {"(": 1, ")": -1}.get(text[k], 0)
-        if depth == 0:
-            return text[opening.end():k]
-    return text[opening.end():]
-
-
-def _code(text: str) -> str:
-    """``text`` without comments and string literals."""
-    return re.sub(r'//[^\n]*|/\*.*?\*/|"(?:[^"\\]|\\.)*"', '""', text, flags=re.S)

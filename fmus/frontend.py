@@ -24,10 +24,10 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
-from fmus.arrays import index_array_modifiers, spread_each
 from fmus.elements import ElementError, address_elements
 from fmus.errors import ModelError
 from fmus.loops import explain
+from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
