@@ -120,21 +120,22 @@ def _use_line(sources: Sources, file: str, line: int, cls: str, name: str) -> in
     return line
 
 
-def check_encapsulated(sources: Sources, used: set[int]) -> None:
+def check_encapsulated(sources: Sources, used: set[int], program: ir.Program) -> None:
     """Refuse a name an encapsulated class takes from an enclosing class.
 
     Parameters
     ----------
     sources : Sources
     used : set of int
-        ``id()`` of the classes the model uses (see :func:`fmus.validate.check_classes`).
+        ``id()`` of the classes of ``program`` the model uses (see :func:`fmus.validate.check_classes`).
+    program : Program
+        The program those classes belong to (the sources' own, after our passes on it).
 
     Raises
     ------
     ModelError
         At the line of the first such use, naming the class and the name.
     """
-    program = sources.program
     for qualified, file, line in _encapsulated(sources):
         chain = _chain(program, qualified)
         if chain is None or id(chain[-1]) not in used:

@@ -25,8 +25,13 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
+from fmus.loops import explain
+from fmus.modifiers import index_array_modifiers, spread_each
+from fmus.records import split_records
+from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
 from fmus.input_derivatives import companion_inputs
@@ -195,12 +200,12 @@ def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> 
 def _flatten(program: ir.Program, model: str) -> FlatModel:
     """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
     try:
-        return flatten(restate(program, if_equations=False), model)
+        return flatten(restate(program, if_equations=False, model=model), model)
     except FlattenError as exc:
         if "condition of an if-equation must be known" not in str(exc):
             raise
     try:
-        return flatten(restate(program, if_equations=True), model)
+        return flatten(restate(program, if_equations=True, model=model), model)
     except FlattenError as exc:
         if "condition of an if-equation must be known" in str(exc):
             raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
@@ -230,15 +235,24 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     if cls is None:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
-    check_encapsulated(sources, check_classes(sources.program, sources, model))
     try:
-        flat = _flatten(sources.program, model)
+        program = split_records(redeclare_extends(address_elements(sources.program, model)), model)
+    except ElementError as exc:
+        where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
+        raise ModelError(str(exc), *where) from None
+    check_encapsulated(sources, check_classes(program, sources, model), program)
+    try:
+        flat = _flatten(spread_each(program, sources.texts), model)
     except FlattenError as exc:
+        clearer = explain(sources.program, str(exc), model)
+        if clearer is not None:
+            raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
         raise _located(sources, str(exc), model, model) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
+    flat = index_array_modifiers(flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
     flat, input_derivatives = companion_inputs(flat)

@@ -57,6 +57,23 @@ package Ch12
     end while;
   end countUp;
 
+  function firstSquares "break inside a while loop: u times the number of squares up to 10"
+    input Real u;
+    output Real y;
+  protected
+    Integer k;
+  algorithm
+    k := 0;
+    y := 0;
+    while true loop
+      k := k + 1;
+      if k * k > 10 then
+        break;
+      end if;
+      y := y + u;
+    end while;
+  end firstSquares;
+
   function early "return inside an if"
     input Real u;
     output Real y;
@@ -67,6 +84,61 @@ package Ch12
     end if;
     y := -u;
   end early;
+
+  record Point
+    Real x;
+    Real y;
+    Real w;
+  end Point;
+
+  record Segment
+    Point a;
+    Point b;
+  end Segment;
+
+  function scaled "a function returning a record, assigned field by field"
+    input Real u;
+    output Point p;
+  algorithm
+    p.x := u;
+    p.y := 2 * p.x;
+    p.w := p.x + p.y;
+  end scaled;
+
+  model RecordConstructor "record constructors (positional, named, defaults) and record equations"
+    Point p;
+    Point q;
+    Segment s;
+  equation
+    p = Point(time, w = 3, y = 2);
+    q = p;
+    s.a = Point(y = -time, x = 1, w = 1);
+    s.b = s.a;
+  end RecordConstructor;
+
+  model RecordFunction "r = f(x) with f returning a record"
+    Point p;
+  equation
+    p = scaled(1 + time);
+  end RecordFunction;
+
+  model RecordUnknownField "a record constructor with a field the record does not have"
+    Point p;
+  equation
+    p = Point(x = time, z = 1, y = 2); // invalid: has no field named 'z'
+  end RecordUnknownField;
+
+  model RecordTooManyArguments "four arguments for three fields"
+    Point p;
+  equation
+    p = Point(1, 2, 3, time); // invalid: takes 3 argument(s), not 4
+  end RecordTooManyArguments;
+
+  model RecordMissingField "a field without a value or a default"
+    Point p;
+  equation
+    p = Point(w = time); // invalid: gives no value to field 'x'
+  end RecordMissingField;
 
   model Defaults "default and named arguments, a for loop in a function"
     Real y1;
@@ -96,8 +168,14 @@ package Ch12
   model WhileLoop "a function with a while loop"
     Real y;
   equation
-    y = countUp(time); // unsupported: 'while' loop
+    y = countUp(time);
   end WhileLoop;
+
+  model WhileBreak "a function with break inside a while loop"
+    Real y;
+  equation
+    y = firstSquares(time);
+  end WhileBreak;
 
   model EarlyReturn "return inside a function"
     Real y;
@@ -138,6 +216,6 @@ package Ch12
   model Recursion "a recursive function"
     Real y;
   equation
-    y = recurse(time + 3); // unsupported: recursive
+    y = recurse(time + 3); // unsupported: calls itself
   end Recursion;
 end Ch12;
