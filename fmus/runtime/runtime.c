@@ -786,9 +786,35 @@ static int state_jacobian(Instance *c, double t, const double *x) {
     return RT_OK;
 }
 
+/* The Rosenbrock step's own dense output (Shampine & Reichelt's ntrp23s) at ta + s*h from c->xa,
+ * with the stages k1 = k[3], k2 = k[4] of that step, into out. */
+static void rb_dense(Instance *c, double h, double s, double *out) {
+    const double d = 1.0 / (2.0 + sqrt(2.0)), a = s * (1 - s) / (1 - 2 * d), b = s * (s - 2 * d) / (1 - 2 * d);
+    int i;
+    for (i = 0; i < MODEL.nx; i++) out[i] = c->xa[i] + h * (a * c->k[3][i] + b * c->k[4][i]);
+}
+
+/* An accepted Rosenbrock step [ta, ta + h] from c->xa changed a relation (ga -> gb): bisect on the
+ * dense output for the earliest instant after which one has changed, as locate_event does for
+ * Dormand-Prince (re-stepping would need a Jacobian per trial). Leaves the state there in c->xs. */
+static int rb_locate_event(Instance *c, double ta, double h, double *t_event) {
+    double lo = 0, hi = 1;
+    int it, status;
+    for (it = 0; it < 100 && (hi - lo) * h > 1e-13 * (1.0 + fabs(ta)); it++) {
+        double mid = 0.5 * (lo + hi);
+        rb_dense(c, h, mid, c->xe);
+        if ((status = indicators(c, ta + mid * h, c->xe, c->gt)) != RT_OK) return status;
+        if (crossed(c->ga, c->gt) >= 0) hi = mid; else lo = mid;
+    }
+    rb_dense(c, h, hi, c->xs);
+    *t_event = hi < 1 ? ta + hi * h : ta + h;
+    return RT_OK;
+}
+
 /* Rosenbrock 2(3) of Shampine & Reichelt (MATLAB ode23s): L-stable, for stiff models.
- * k[0] = f at the start; scratch k[1] F1, k[2] F2, k[3..5] stages, k[6] df/dt. */
-static int rosenbrock(Instance *c, double *t_io, double t_end) {
+ * k[0] = f at the start; scratch k[1] F1, k[2] F2, k[3..5] stages, k[6] df/dt.
+ * Stops early, with *event = 1, right after a relation changes (c->ga: the indicators at the start). */
+static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
     const int n = MODEL.nx;
     const double d = 1.0 / (2.0 + sqrt(2.0)), e32 = 6.0 + sqrt(2.0);
     double t = *t_io, h = c->h_next > 0 ? c->h_next : t_end - t;
@@ -824,10 +850,21 @@ static int rosenbrock(Instance *c, double *t_io, double t_end) {
         for (i = 0; i < n; i++) k3[i] = h / 6.0 * (k1[i] - 2.0 * k2[i] + k3[i]);
         err = error_norm(c, k3, c->xs, c->xe);
         if (err <= 1.0) {
-            double factor = fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-10), -1.0 / 3)));
+            double factor = fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-10), -1.0 / 3))), ta = t;
             t = last ? t_end : t + h;
+            memcpy(c->xa, c->xs, sizeof(double) * n);
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(F0, F2, sizeof(double) * n);
+            if (MODEL.ng) {
+                if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
+                if (crossed(c->ga, c->gb) >= 0) {
+                    status = rb_locate_event(c, ta, t - ta, t_io);
+                    *event = 1;
+                    return status;
+                }
+                memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
+                /* the indicators solved the loops at (t, xs) again: the asserts below read them */
+            }
             status = check_asserts(c, t, c->xs);
             if (status != RT_OK) { *t_io = t; return status; }
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
@@ -868,16 +905,14 @@ static int integrate(Instance *c, double t_stop, int *event) {
     if (status != RT_OK) return status;
     if (!c->stiff) {
         status = dopri(c, &t, t_stop, event);
-        if (status == NOT_DONE) {
-            if (MODEL.ng) return fail(c, RT_ERROR, "t=%g: the model is stiff, and stiff models with events are not "
-                                      "supported yet (more than %d Dormand-Prince steps in one doStep)", t, STIFF_STEPS);
+        if (status == NOT_DONE) {  /* no relation changed up to t: c->ga holds the indicators there */
             c->stiff = 1;
             rt_log(c, RT_OK, "logAll", "t=%g: more than %d Dormand-Prince steps in one doStep, the model is stiff: "
                    "switching to the Rosenbrock method", t, STIFF_STEPS);
             status = evaluate(c, t, c->xs, c->k[0], 0);
         }
     }
-    if (status == RT_OK && c->stiff) status = rosenbrock(c, &t, t_stop);
+    if (status == RT_OK && c->stiff && !*event) status = rosenbrock(c, &t, t_stop, event);
     if (status != RT_OK) return status;
     memcpy(c->v + OFF_X, c->xs, sizeof(double) * MODEL.nx);
     c->time = t;

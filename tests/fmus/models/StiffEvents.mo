@@ -1,0 +1,42 @@
+within;
+package StiffEvents "Compiler test models: events in stiff models (the Co-Simulation Rosenbrock path)"
+  model Relay "Slow RC charged through a relay with hysteresis on a stiff sensing lag; sampled counter; time event"
+    parameter Real tau_f(unit="s") = 1e-7 "Time constant of the sensing lag (makes the model stiff)";
+    parameter Real T(unit="s") = 0.1 "Time constant of the RC";
+    parameter Real on(unit="V") = 0.5 "Relay switches to -1 V when the sensed voltage rises above this";
+    parameter Real off(unit="V") = -0.2 "Relay switches to +1 V when the sensed voltage falls below this";
+    Real v(unit="V", start=0, fixed=true) "Capacitor voltage";
+    Real y(unit="V", start=0, fixed=true) "Sensed capacitor voltage";
+    Real boost(unit="V") "Extra supply after t = 0.37 s (a time event)";
+    discrete Real s(unit="V", start=1, fixed=true) "Relay output";
+    discrete Integer n(start=0, fixed=true) "Number of sample instants so far";
+  equation
+    boost = if time > 0.37 then 0.5 else 0;
+    T*der(v) = s + boost - v;
+    tau_f*der(y) = v - y;
+    when y > on then
+      s = -1;
+    elsewhen y < off then
+      s = 1;
+    end when;
+    when sample(0, 0.05) then
+      n = pre(n) + 1;
+    end when;
+  end Relay;
+
+  model Ball "Bouncing ball (reinit) whose height is watched through a stiff sensing lag"
+    parameter Real tau_f(unit="s") = 1e-7 "Time constant of the sensing lag (makes the model stiff)";
+    parameter Real e(unit="1") = 0.8 "Coefficient of restitution";
+    parameter Real g(unit="m/s2") = 9.81 "Gravitational acceleration";
+    Real h(unit="m", start=1, fixed=true) "Height";
+    Real v(unit="m/s", start=0, fixed=true) "Vertical velocity";
+    Real y(unit="m", start=1, fixed=true) "Sensed height";
+  equation
+    der(h) = v;
+    der(v) = -g;
+    tau_f*der(y) = h - y;
+    when h < 0 then
+      reinit(v, -e*pre(v));
+    end when;
+  end Ball;
+end StiffEvents;
