@@ -16,6 +16,10 @@ PITCH_DEFAULTS = dict(
     N_gyro=5.8e-5, q_enc=2.26893e-5, sigma_pos=1.3963e-4, h=0.001,
 )
 
+# PitchAxis parameters under which its equations are the ones implemented here: the smooth friction
+# law (the stuck state needs events) and the end stops out of the way (c = 0: no contact torque).
+SMOOTH_NO_STOPS = {"bearing.stickSlip": False, "stop.c": 0.0, "stop.d": 0.0}
+
 
 def pitch_scenario(t):
     """Deterministic inputs exercising every PitchAxis input (base motion consistent in angle/rate/acc)."""

@@ -14,7 +14,9 @@ Two things the front end does not do for us, done here and nowhere else:
   physics tests can execute the Modelica equations *now*, independently of the `fmus`
   compiler, and compare them with hand-derived reference implementations.  It is slow
   (pure Python, ~0.1 ms per evaluation) and only meant for short runs; long statistical
-  runs use `linearize` on the (linear) filter parts.
+  runs use `linearize` on the (linear) filter parts.  It has no events: discrete variables
+  keep their start values, so it runs the bearings' smooth friction (``stickSlip = false``
+  unless a test sets it); the event-driven physics is tested on the FMUs.
 """
 
 from __future__ import annotations
@@ -183,6 +185,12 @@ class Evaluator:
             if name not in pending:
                 raise KeyError(f"{self.model} has no parameter {name!r}")
             values[name] = float(value)
+        for name in pending:  # no events here: the smooth friction model (see the module docstring)
+            if name.endswith(".stickSlip"):
+                values.setdefault(name, 0.0)
+        for var in self.flat.variables:
+            if var.variability == "discrete" and var.start is not None:
+                values[var.name] = float(_ev(render(var.start), values))
         for _ in range(len(pending) + 1):
             progressed = False
             for name, var in pending.items():

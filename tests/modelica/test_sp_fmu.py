@@ -13,6 +13,7 @@ from fmpy import read_csv, simulate_fmu
 from fmpy.validation import validate_fmu
 
 import sp_frontend as fe
+from reference_models import SMOOTH_NO_STOPS
 
 REF = fe.LIBRARY / "Resources" / "Reference"
 
@@ -58,14 +59,16 @@ def _compare(ref, res, rtol):
 
 def test_pitch_axis_fmu_against_independent_reference(fmus):
     inputs = read_csv(str(REF / "PitchAxis_in.csv"))
-    ref, res = _run(fmus, "PitchAxis", {"phi0": float(_opt("PitchAxis")["phi0"])}, inputs)
+    # the reference's equations: smooth friction, end stops disabled (its scenario turns the frame to +52 deg)
+    ref, res = _run(fmus, "PitchAxis", {"phi0": float(_opt("PitchAxis")["phi0"]), **SMOOTH_NO_STOPS}, inputs)
     # 1e-5 of each signal's range: the FMU integrates at Tolerance 1e-6 (experiment annotation)
     _compare(ref, res, 1e-5)
 
 
 def test_three_axis_fmu_against_frontend_reference(fmus):
     opt = _opt("ThreeAxisPlatform")
-    ref, res = _run(fmus, "ThreeAxisPlatform", {k: float(opt[k]) for k in ("roll0", "pitch0", "azimuth0")})
+    smooth = {f"bearing{axis}.stickSlip": False for axis in ("Roll", "Pitch", "Azimuth")}  # as the front end runs it
+    ref, res = _run(fmus, "ThreeAxisPlatform", {**{k: float(opt[k]) for k in ("roll0", "pitch0", "azimuth0")}, **smooth})
     _compare(ref, res, 1e-5)
 
 

@@ -17,7 +17,8 @@ def test_pitch_axis_matches_hand_derived_equations():
     # 5 s of a scenario driving every input, frame started at the paper's -5 deg limit.
     # Both sides integrate at rtol 1e-10; the agreement is limited by that, not by the model.
     phi0 = np.radians(-5.0)
-    ev = fe.Evaluator(PITCH, parameters={"phi0": phi0})
+    # the scenario turns the frame to +52 deg, through the end stops: they are disabled (see SMOOTH_NO_STOPS)
+    ev = fe.Evaluator(PITCH, parameters={"phi0": phi0, **ref.SMOOTH_NO_STOPS})
     tt = np.linspace(0.0, 5.0, 51)
     names = ["theta", "w", "i_m", "f_x", "f_z", "theta_acc", "w_gyro", "phi_enc", "theta_pos"]
     _, _, got = ev.simulate(5.0, u=ref.pitch_scenario, t_eval=tt, outputs=names)

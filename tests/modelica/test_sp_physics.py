@@ -128,7 +128,7 @@ def test_coulomb_friction_coast_down():
 
 
 def _free_frame(**extra):
-    p = {"motor.k_t": 0.0, "bearing.d": 0.0, "bearing.tau_c": 0.0, "bearing.tau_s": 0.0}
+    p = {"motor.k_t": 0.0, "bearing.d": 0.0, "bearing.tau_c": 0.0, "bearing.tau_s": 0.0, "stop.c": 0.0, "stop.d": 0.0}
     p.update(extra)
     return fe.Evaluator(PITCH, parameters=p)
 

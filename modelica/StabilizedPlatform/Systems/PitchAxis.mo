@@ -1,5 +1,5 @@
 within StabilizedPlatform.Systems;
-model PitchAxis "Pitch frame of the stabilized platform on a moving aircraft base: torque motor, bearing friction, imbalance, accelerometer, gyro, encoder, POS"
+model PitchAxis "Pitch frame of the stabilized platform on a moving aircraft base: torque motor, bearing friction, end stops, imbalance, accelerometer, gyro, encoder, POS"
   parameter Real phi0(unit="rad") = 0 "Initial gimbal angle (+-0.0872665 rad = +-5 deg for the paper's levelling runs)";
   parameter Real h_noise(unit="s", min=0) = 0.001 "Hold time of the noise inputs = the master's communication step";
   parameter Real g(unit="m/s2") = 9.80665 "Gravitational acceleration";
@@ -31,6 +31,7 @@ model PitchAxis "Pitch frame of the stabilized platform on a moving aircraft bas
   Components.TorqueMotor motor "Pitch torque motor (direct drive)";
   Components.Fixed base "Outer gimbal (roll frame) side of the pitch axis";
   Components.BearingFriction bearing "Pitch-axis bearing friction";
+  Components.EndStop stop "Pitch-axis end stops at the limit positions (+-5 deg)";
   Components.GimbalFrame frame(phi0=phi0, g=g) "Pitch frame with payload";
   Sensors.Accelerometer acc(h_noise=h_noise, r1=0.05, r2=0, r3=-0.10) "Levelling accelerometer on the pitch frame";
   Sensors.RateGyro gyro(h_noise=h_noise) "Pitch rate gyro on the frame";
@@ -45,6 +46,8 @@ equation
   connect(motor.flange, frame.flange);
   connect(bearing.flange_a, base.flange);
   connect(bearing.flange_b, frame.flange);
+  connect(stop.flange_a, base.flange);
+  connect(stop.flange_b, frame.flange);
   connect(encoder.flange, frame.flange);
   connect(frame.theta_b, theta_b);
   connect(frame.w_b, q_b);
