@@ -37,15 +37,17 @@ def test_native_loop_is_bit_identical_to_python(monkeypatch):
 
 @pytest.mark.skipif(native.load() is None, reason="the compiled inner loop cannot be built here (no gcc)")
 def test_dopri5_model_exchange_in_the_loop_equals_its_own_stepping(monkeypatch):
-    # the platform as Model Exchange with DOPRI5: inside the kernel's group, or stepped on its own
+    # the aircraft as Model Exchange with DOPRI5: inside the kernel's group, or stepped on its own
+    # (not the platform: its end stops and bearing stiction have events, which DOPRI5 refuses)
     sc = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
-    sc.slaves["platform"].interface = "me"
-    sc.slaves["platform"].solver = {"method": "DOPRI5"}
+    sc.slaves["aircraft"].interface = "me"
+    sc.slaves["aircraft"].solver = {"method": "DOPRI5"}
     fast = run(sc, True, monkeypatch, stop_time=0.5)
     slow = run(sc, False, monkeypatch, stop_time=0.5)
     assert fast.data.tobytes() == slow.data.tobytes()
     cs = cosim.simulate(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml", stop_time=0.5, progress=False)
-    # a different integrator of the same model: the angle within its tolerance (rtol 1e-6)
+    # a different integrator of the same model: the base motion it drives the frame with, within
+    # its tolerance (rtol 1e-6), moves the frame's angle by as little
     assert abs(fast["platform.theta"] - cs["platform.theta"]).max() < 1e-5
 
 
