@@ -147,7 +147,7 @@ def test_impact_rebound_matches_kelvin_voigt_and_creates_no_energy(pitch, d_stop
     kinetic energy falls by e^2 per impact and never rises."""
     w0 = 0.5
     t_rel, _, v_rel = _kelvin_voigt(0.0, w0, d_stop)
-    e = -v_rel / w0                                      # 0.38 with the default damping
+    e = -v_rel / w0                                      # 0.54 with the default damping
     t, y = _run(pitch, 1.5, {**FREE, "frame.w0": w0, "stop.d": d_stop})
     w = y["frame.w_rel"]
     free = np.abs(y["stop.tau"]) == 0

@@ -20,7 +20,7 @@ equation
         elseif mode == 0 then tau_st
         else d*w_rel + mode*(tau_c + (tau_s - tau_c)*exp(-(w_rel/w_s)^2));
   // Stuck while the held torque stays below tau_s; sliding (in the direction of that torque) until
-  // the speed reverses, then stuck again where it stopped (and at once sliding on if it cannot hold).
+  // the speed reverses, then stuck again where it stopped. With tau_s = 0 it never sticks.
   when initial() then
     mode = if w_rel > 0 then 1 elseif w_rel < 0 then -1 elseif tau_st >= tau_s then 1 elseif tau_st <= -tau_s then -1 else 0;
     phi_st = phi_rel;
