@@ -704,6 +704,18 @@ static int dp_stages(Instance *c, double t, const double *x, double h) {
     return RT_OK;
 }
 
+/* After an accepted step to (t, c->xs): *hit = 1 if a relation changed since c->ga, else the
+ * indicators there become the next step's c->ga. */
+static int step_crossed(Instance *c, double t, int *hit) {
+    int status;
+    *hit = 0;
+    if (MODEL.ng == 0) return RT_OK;
+    if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
+    if (crossed(c->ga, c->gb) >= 0) *hit = 1;
+    else memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
+    return RT_OK;
+}
+
 /* A step [ta, ta + h] from c->xa changed a relation (ga -> gb): bisect with Dormand-Prince steps from
  * (ta, xa) for the earliest instant after which one has changed. Leaves the state there in c->xs. */
 static int locate_event(Instance *c, double ta, double h, double *t_event) {
@@ -750,15 +762,8 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
             t = last ? t_end : t + h;
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(c->k[0], c->k[6], sizeof(double) * n);
-            if (MODEL.ng) {
-                if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
-                if (crossed(c->ga, c->gb) >= 0) {
-                    status = locate_event(c, ta, t - ta, t_io);
-                    *event = 1;
-                    return status;
-                }
-                memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
-            }
+            if ((status = step_crossed(c, t, event)) != RT_OK) return status;
+            if (*event) return locate_event(c, ta, t - ta, t_io);
             status = check_asserts(c, t, c->xs);  /* the loops were last solved at this point (FSAL) */
             if (status != RT_OK) { *t_io = t; return status; }
             factor = fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5)));
@@ -855,16 +860,8 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
             memcpy(c->xa, c->xs, sizeof(double) * n);
             memcpy(c->xs, c->xe, sizeof(double) * n);
             memcpy(F0, F2, sizeof(double) * n);
-            if (MODEL.ng) {
-                if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
-                if (crossed(c->ga, c->gb) >= 0) {
-                    status = rb_locate_event(c, ta, t - ta, t_io);
-                    *event = 1;
-                    return status;
-                }
-                memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
-                /* the indicators solved the loops at (t, xs) again: the asserts below read them */
-            }
+            if ((status = step_crossed(c, t, event)) != RT_OK) return status;
+            if (*event) return rb_locate_event(c, ta, t - ta, t_io);
             status = check_asserts(c, t, c->xs);
             if (status != RT_OK) { *t_io = t; return status; }
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
