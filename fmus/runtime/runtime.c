@@ -875,6 +875,16 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
     return RT_OK;
 }
 
+/* The inputs set since the last step changed a relation (c->ga, at c->time, against its value
+ * after the last event): that is an event now, before integrating. Indicators at zero are left to
+ * the integration (a relation being crossed there). */
+static int relation_flipped(Instance *c) {
+    int i;
+    for (i = 0; i < MODEL.ng; i++)
+        if ((c->ga[i] > 0) != (c->mprev[i] != 0) && fabs(c->ga[i]) > 1e-9 * (1.0 + fabs(c->time))) return 1;
+    return 0;
+}
+
 /* From c->time towards t_stop: Dormand-Prince 5(4), switching for good to the Rosenbrock method
  * when one call takes more than STIFF_STEPS steps; stops early (*event = 1) where a relation changes. */
 static int integrate(Instance *c, double t_stop, int *event) {
@@ -884,6 +894,7 @@ static int integrate(Instance *c, double t_stop, int *event) {
     if (MODEL.nx == 0) {  /* indicators depend on time alone: bisect on time */
         double lo = t, hi = t_stop;
         if ((status = rt_event_indicators(c, c->ga, MODEL.ng)) != RT_OK) return status;
+        if ((*event = relation_flipped(c))) return RT_OK;
         c->time = t_stop; c->dirty = 1;
         if ((status = rt_event_indicators(c, c->gb, MODEL.ng)) != RT_OK) return status;
         if (MODEL.ng == 0 || crossed(c->ga, c->gb) < 0) return RT_OK;
@@ -900,6 +911,7 @@ static int integrate(Instance *c, double t_stop, int *event) {
     status = evaluate(c, t, c->xs, c->k[0], 0);
     if (status == RT_OK) status = indicators(c, t, c->xs, c->ga);
     if (status != RT_OK) return status;
+    if ((*event = relation_flipped(c))) return RT_OK;
     if (!c->stiff) {
         status = dopri(c, &t, t_stop, event);
         if (status == NOT_DONE) {  /* no relation changed up to t: c->ga holds the indicators there */

@@ -1,5 +1,5 @@
 within;
-package StiffEvents "Compiler test models: events in stiff models (the Co-Simulation Rosenbrock path)"
+package CsEvents "Compiler test models: events the Co-Simulation integrators locate (stiff models, input changes)"
   model Relay "Slow RC charged through a relay with hysteresis on a stiff sensing lag; sampled counter; time event"
     parameter Real tau_f(unit="s") = 1e-7 "Time constant of the sensing lag (makes the model stiff)";
     parameter Real T(unit="s") = 0.1 "Time constant of the RC";
@@ -39,4 +39,15 @@ package StiffEvents "Compiler test models: events in stiff models (the Co-Simula
       reinit(v, -e*pre(v));
     end when;
   end Ball;
-end StiffEvents;
+
+  model InputWhen "A when on a relation of an input: it fires when the importer sets the input across"
+    input Real u(unit="1", start=0) "Input set by the importer between steps";
+    Real x(unit="s", start=0, fixed=true) "Time, integrated";
+    discrete Integer n(start=0, fixed=true) "Number of rising crossings of u = 0.5";
+  equation
+    der(x) = 1;
+    when u > 0.5 then
+      n = pre(n) + 1;
+    end when;
+  end InputWhen;
+end CsEvents;

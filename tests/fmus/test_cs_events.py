@@ -1,5 +1,6 @@
-"""Events in stiff models: the Co-Simulation Rosenbrock path locates relations, sample() and time
-events and re-starts after them, as the Dormand-Prince path does.
+"""Events the Co-Simulation integrators locate: in stiff models, the Rosenbrock path locates
+relations, sample() and time events and re-starts after them, as the Dormand-Prince path does;
+and a relation flipped by an input the importer set is an event at the start of the step.
 
 References are independent: scipy's Radau with event functions, integrated piecewise from event to
 event (rtol 1e-11), and the bouncing ball's closed-form flight. The Rosenbrock method is of 2nd order
@@ -21,7 +22,7 @@ TAU_F, T_RC, ON, OFF, T_BOOST = 1e-7, 0.1, 0.5, -0.2, 0.37
 
 def _run(fmu, model, names, h, n, tolerance=1e-6):
     log = []
-    d = Driven(fmu(f"StiffEvents.{model}", 2), "cs", tolerance=tolerance, log=log)
+    d = Driven(fmu(f"CsEvents.{model}", 2), "cs", tolerance=tolerance, log=log)
     rows = [d.get(names)]
     for k in range(n):
         d.fmu.doStep(k * h, h)  # fmpy raises on an error status
@@ -95,3 +96,17 @@ def test_stiff_bouncing_ball_reinit_matches_the_closed_form(fmu):
     np.testing.assert_allclose(y[away, 0], height[away], atol=1e-5)
     np.testing.assert_allclose(y[away, 1], speed[away], atol=1e-4)
     assert np.all(y[:, 0] > -1e-6)                                  # never falls through the floor
+
+
+def test_a_relation_flipped_by_an_input_is_an_event_at_the_step_start(fmu):
+    d = Driven(fmu("CsEvents.InputWhen", 2), "cs", tolerance=1e-8)
+    u = [0, 0, 1, 1, 0, 1, 0.7, 0.2, 0.2, 0.9]    # rising across 0.5 at steps 2, 5 and 9
+    counts = []
+    for k, uk in enumerate(u):
+        d.set("u", uk)
+        d.fmu.doStep(k * 0.1, 0.1)
+        counts.append(d.get(["n"])[0])
+    x = d.get(["x"])[0]
+    d.free()
+    assert counts == [0, 0, 1, 1, 1, 2, 2, 2, 2, 3]
+    assert x == pytest.approx(1.0, abs=1e-12)       # the event left the continuous state alone
