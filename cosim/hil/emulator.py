@@ -51,7 +51,7 @@ OUT, IN, PARAM = 0, 1, 2
 SENSOR, ACTUATOR, ENVIRONMENT = 0, 1, 2
 PROTOCOL_VERSION = 1
 IDLE_HEARTBEAT_S = 0.1
-TX_QUEUE_FRAMES = 64  # transmit buffer of the emulated line
+TX_QUEUE_FRAMES = 256  # transmit buffer of the emulated line: holds the handshake (INFO + a CHANNEL per variable)
 
 
 @dataclass
