@@ -35,6 +35,7 @@ from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
 from fmus.input_derivatives import companion_inputs
+from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
@@ -172,12 +173,6 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
                 f"({sets}): dynamic state selection is not supported", file, line)
 
 
-def _zero_branch(node: ir.Expr) -> bool:
-    """An if-expression with a branch that is the number 0."""
-    return any(isinstance(n, ir.IfExpr) and any(isinstance(b, ir.RealLiteral | ir.IntLiteral) and b.value == 0
-                                                 for b in (n.then, n.otherwise)) for n in subexpressions(node))
-
-
 def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> None:
     """The front end solving for a variable whose coefficient is zero in one branch of an ``if``.
 
@@ -189,7 +184,7 @@ def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> 
         solved = ([(block.unknowns[0], block.assignment)] if block.assignment is not None else []) + list(block.torn)
         for name, expr in solved:
             for node in subexpressions(expr):
-                if isinstance(node, ir.Binary) and node.op == "/" and _zero_branch(node.rhs):
+                if isinstance(node, ir.Binary) and node.op == "/" and vanishes_in_a_branch(node.rhs):
                     spans = [n.span for n in subexpressions(node.rhs) if isinstance(n, ir.Ref) and n.span]
                     file, line = (spans[0].file, spans[0].line) if spans else sources.locate(name, model)
                     raise ModelError(f"{name!r} would be solved from an equation whose coefficient of it is zero in one "

@@ -21,6 +21,27 @@ ALL = ["PitchTest.Axis", "Loops.Gear", "Loops.LinearLoop", "Loops.NonlinearLoop"
        "Loops.Arrays", "Loops.SignTrap", "Loops.InitSteady", "Loops.Matrix2D"]
 
 
+def test_self_check_refuses_a_mode_it_can_never_evaluate(tmp_path):
+    """Unevaluable random points are tolerated, but not all of one Boolean mode: it would go unchecked."""
+    source = tmp_path / "DeadMode.mo"
+    source.write_text("""model DeadMode "y is NaN whenever b is true"
+  Real x(start = 1, fixed = true);
+  Real y;
+  discrete Boolean b(start = false, fixed = true);
+equation
+  der(x) = -x;
+  y = if b then sqrt(-1 - x^2) else x;
+  when x < 0.5 then
+    b = true;
+  end when;
+end DeadMode;
+""")
+    with pytest.raises(SelfCheckError, match=r"could not evaluate the model at any of the \d+ random points with b = true"):
+        build([source], "DeadMode", tmp_path)
+    source.write_text(source.read_text().replace("sqrt(-1 - x^2)", "sqrt(1 + x^2)"))  # both modes evaluable
+    assert build([source], "DeadMode", tmp_path).is_file()
+
+
 @pytest.mark.parametrize("fmi", [2, 3])
 @pytest.mark.parametrize("model", ALL)
 def test_fmpy_validation_is_clean(fmu, model, fmi):
@@ -219,3 +240,18 @@ def test_build_all_is_incremental(tmp_path):
     config.write_text(config.read_text().replace(str(LOOPS), str(changed)))
     third = run_cli("build-all", "--config", str(config), "--out", str(out))
     assert third.stdout.count("built:") == 1 and third.stdout.count("up to date:") == 1  # only the changed model
+
+
+def test_piecewise_divisor_is_refused_only_when_a_branch_makes_it_zero():
+    from modelica.ir import nodes as ir
+
+    from fmus.piecewise import vanishes_in_a_branch
+
+    c = ir.Binary(op="<", lhs=ir.Ref(parts=("time",)), rhs=ir.RealLiteral(value=0.5))
+    piece = ir.IfExpr(condition=c, then=ir.RealLiteral(value=0.0), otherwise=ir.RealLiteral(value=1.0))
+    assert vanishes_in_a_branch(ir.Unary(op="-", operand=ir.Call(name="noEvent", args=(piece,))))
+    # a zero branch multiplied by zero never makes T - 0 * (...) vanish; nor does an if without a zero
+    times_zero = ir.Binary(op="*", lhs=ir.RealLiteral(value=0.0), rhs=piece)
+    assert not vanishes_in_a_branch(ir.Binary(op="-", lhs=ir.Ref(parts=("T",)), rhs=times_zero))
+    shifted = ir.Binary(op="+", lhs=piece, rhs=ir.RealLiteral(value=2.0))
+    assert not vanishes_in_a_branch(shifted)
