@@ -196,7 +196,7 @@ def _me_vs_cs() -> tuple[dict, str]:
     import cosim
 
     per = {"cs": [], "me-dopri5": [], "me-cvode": [], "me-lsoda": []}
-    refused = set()
+    refused: dict[str, str] = {}
     for _ in range(REPEATS):
         for key, iface, solver, stop in (("cs", "cs", None, 4.0), ("me-dopri5", "me", {"method": "DOPRI5"}, 4.0),
                                          ("me-cvode", "me", {"method": "CVode"}, 1.0),
@@ -209,18 +209,19 @@ def _me_vs_cs() -> tuple[dict, str]:
                 sc.slaves["platform"].solver = solver
             try:
                 r = cosim.simulate(sc, stop_time=stop, progress=False)
-            except cosim.ScenarioError:  # DOPRI5 handles no events: PitchAxis has end stops and stiction
-                refused.add(key)
+            except cosim.ScenarioError as exc:  # DOPRI5 without the compiled loop (no gcc)
+                refused[key] = str(exc)
                 continue
             per[key].append(r.statistics.per_slave["platform"]["us_per_step"])
     res = {k: _median(v) if v else None for k, v in per.items()}
+    res["refused"] = refused
     res["ratio_dopri5"] = res["me-dopri5"]["median"] / res["cs"]["median"] if res["me-dopri5"] else math.nan
     res["ratio_cvode"] = res["me-cvode"]["median"] / res["cs"]["median"]
     res["ratio_lsoda"] = res["me-lsoda"]["median"] / res["cs"]["median"]
     dopri5 = (f"{_fmt(res['me-dopri5'], 2)} = {res['ratio_dopri5']:.2f}x CS (target <= 3x)" if res["me-dopri5"]
-              else "refused (the model has event indicators)")
+              else f"refused ({refused.get('me-dopri5')})")
     line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {_fmt(res['cs'], 2)}, "
-            f"ME with DOPRI5 (compiled loop, step size kept) {dopri5}, "
+            f"ME with DOPRI5 (compiled loop, step size kept, events handed to Python) {dopri5}, "
             f"ME with CVode (persistent; C callbacks when the loop is built) {_fmt(res['me-cvode'], 2)} = "
             f"{res['ratio_cvode']:.1f}x CS, "
             f"ME with LSODA (restarted every step) {_fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
@@ -345,7 +346,7 @@ def docs_table(res: dict) -> str:
         ("its cost per base step, µs: the total, each slave's share, the master's", _breakdown(st)),
         ("PitchAxis step in the loop, µs: CS / ME DOPRI5 / ME CVode / ME LSODA",
          f"{_fmt(me['cs'], 2)} / "
-         + (f"{_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS)" if me["me-dopri5"] else "refused (events)")
+         + (f"{_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS)" if me["me-dopri5"] else "refused (no compiled loop)")
          + f" / {_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),
         ("`--real-time`, 2 s", f"achieved factor {res['real_time']['factor']:.3f}; {res['real_time']['misses']} deadline misses"),
     ]

@@ -20,14 +20,16 @@ import tempfile
 from pathlib import Path
 
 __all__ = ["load", "load_step", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "K_ME2", "K_ME3", "K_BLOCK",
-           "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL"]
+           "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL", "AT_EVENT", "EV_STATE", "EV_TIME", "EV_STEP", "EV_TERMINATE"]
 
 log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
 K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3, K_BLOCK = 0, 1, 2, 3, 4, 5
 HOLD, INTERPOLATE, EXTRAPOLATE = 0, 1, 2
-AT_SET, AT_STEP, AT_GET, AT_REFILL = 1, 2, 3, 4
+AT_SET, AT_STEP, AT_GET, AT_REFILL, AT_EVENT = 1, 2, 3, 4, 5
+#: why a Model Exchange entry stopped at an event (``Entry.event``, bits)
+EV_STATE, EV_TIME, EV_STEP, EV_TERMINATE = 1, 2, 4, 8
 
 _vp, _i32, _i64, _d = ctypes.c_void_p, ctypes.c_int32, ctypes.c_int64, ctypes.c_double
 
@@ -43,7 +45,9 @@ class Entry(ctypes.Structure):
                 ("set_time", _vp), ("set_states", _vp), ("get_der", _vp), ("nx", _i32), ("pad2", _i32),
                 ("x", _vp), ("work", _vp), ("mode", _vp), ("prev", _vp), ("a", _vp), ("b", _vp),
                 ("h_next", _d), ("rtol", _d), ("atol", _d), ("dt_prev", _d), ("max_step", _d),
-                ("rhs", _i64), ("rejected", _i64), ("t0", _d), ("get_ind", _vp), ("nz", _i32), ("pad3", _i32)]
+                ("rhs", _i64), ("rejected", _i64), ("t0", _d), ("get_ind", _vp), ("nz", _i32), ("pad3", _i32),
+                ("ind", _vp), ("completed", _vp), ("t_event", _d), ("t_cur", _d),
+                ("event", _i32), ("resume", _i32), ("fresh", _i32), ("pad4", _i32), ("accepted", _i64)]
 
 
 _lib: ctypes.CDLL | None = None

@@ -1,13 +1,14 @@
 /* The master's inner loop for the slaves that need no Python within a step: Co-Simulation FMUs
- * (FMI 2 and 3), Model Exchange FMUs without events integrated by Dormand-Prince 5(4) (method
- * "DOPRI5"), noise sources and blocks with a compiled step (cosim.block.CStep), visited in the
- * Gauss-Seidel order over one value table V, one base step (kernel_step) or many (kernel_steps).
+ * (FMI 2 and 3), Model Exchange FMUs integrated by Dormand-Prince 5(4) (method "DOPRI5"), noise
+ * sources and blocks with a compiled step (cosim.block.CStep), visited in the Gauss-Seidel order
+ * over one value table V, one base step (kernel_step) or many (kernel_steps).
  *
  * Each entry gathers its inputs from V (gain * value + offset, as the Python path computes it:
  * built with -ffp-contract=off, so no fused multiply-add changes a bit), calls the FMU's own
  * functions through the pointers Python passes in, and writes its outputs back into V. Whatever
  * needs Python (an FMI status above Warning, a termination, an early return, a noise batch to
- * refill) makes kernel_step return the entry's index; Python deals with it and resumes. */
+ * refill, a Model Exchange event) makes kernel_step return the entry's index; Python deals with
+ * it and resumes. */
 #include <math.h>
 #include <stdbool.h>
 #include <stddef.h>
@@ -24,9 +25,14 @@ typedef int (*time_fn)(void *, double);
 typedef int (*states_fn)(void *, const double *, size_t);
 typedef int (*der_fn)(void *, double *, size_t);
 typedef int (*block_fn)(double, double, const double *, double *, double *, const double *);
+typedef int (*completed2_fn)(void *, int, int *, int *);
+typedef int (*completed3_fn)(void *, bool, bool *, bool *);
 
 enum { K_FMU2 = 0, K_FMU3 = 1, K_NOISE = 2, K_ME2 = 3, K_ME3 = 4, K_BLOCK = 5 };
-enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4 };
+enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5 };
+/* why a Model Exchange entry stopped at an event (Entry.event, bits) */
+enum { EV_STATE = 1, EV_TIME = 2, EV_STEP = 4, EV_TERMINATE = 8 };
+#define ME_EVENT 100  /* dopri5's result at an event for Python: above every FMI status */
 enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2 };
 
 /* keep in step with cosim/native/__init__.py (_Entry) */
@@ -53,7 +59,7 @@ typedef struct {
     void *set_time, *set_states, *get_der;
     int32_t nx, pad2;
     double *x;               /* the states, kept between steps (block: its state) */
-    double *work;            /* 9 nx doubles: k1..k7, x_new, error (block: its n_out outputs) */
+    double *work;            /* 12 nx doubles: k1..k7, x_new, x_trial, dense output (block: its n_out outputs) */
     const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE */
     double *prev;            /* per input: the value of the previous step */
     double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
@@ -63,6 +69,16 @@ typedef struct {
     double t0;
     void *get_ind;
     int32_t nz, pad3;
+    /* DOPRI5's events: the indicators at the last accepted point and a scratch row (2 nz), the
+     * FMU's completedIntegratorStep (NULL when not called), the next time event (INFINITY: none),
+     * where the integration stands within the step, the EV_* bits of an event handed to Python;
+     * resume: the kernel goes on from t_cur (it stopped at an event); fresh: indicators and first
+     * step size to be computed again at t_cur (set by Python at the start and after each event) */
+    double *ind;
+    void *completed;
+    double t_event, t_cur;
+    int32_t event, resume, fresh, pad4;
+    int64_t accepted;
 } Entry;
 
 static int64_t now_ns(void) {
@@ -88,8 +104,87 @@ static int rhs(Entry *x, double t, double t0, const double *y, double *dy) {
     return ((der_fn)x->get_der)(x->c, dy, (size_t)x->nx);
 }
 
-/* Dormand-Prince 5(4) from t0 to t1, the step size carried over from the last call
- * (Hairer, Norsett, Wanner, Solving ODEs I, table 5.2; error norm and step control as there). */
+/* The FMU at (t, y) with the inputs of time t: where an event is handed to Python. */
+static int set_point(Entry *x, double t, double t0, const double *y) {
+    int st;
+    if ((st = ((time_fn)x->set_time)(x->c, t)) > 1) return st;
+    if (x->nx && (st = ((states_fn)x->set_states)(x->c, y, (size_t)x->nx)) > 1) return st;
+    return set_inputs(x, t, t0);
+}
+
+/* Whether some indicator's relation z > 0 differs between za and zb (FMI 3, 3.1.6): touching
+ * zero from above and leaving it upwards both count. */
+static bool crossed(const double *za, const double *zb, int32_t nz) {
+    for (int32_t i = 0; i < nz; i++)
+        if ((za[i] > 0) != (zb[i] > 0)) return true;
+    return false;
+}
+
+/* Initial step size from f(t, y) in k1 (Hairer, Norsett, Wanner, Solving ODEs I, II.4, as their
+ * dopri5.f hinit); one right-hand side, into k2. */
+static int first_step(Entry *x, double t, double t0, double h_max, double *h_out) {
+    int32_t n = x->nx, i;
+    double *k1 = x->work, *k2 = k1 + n, *yt = k1 + 8 * n, *y = x->x;
+    double dnf = 0.0, dny = 0.0, der2 = 0.0, h, h1;
+    int st;
+    for (i = 0; i < n; i++) {
+        double sk = x->atol + x->rtol * fabs(y[i]);
+        dnf += (k1[i] / sk) * (k1[i] / sk);
+        dny += (y[i] / sk) * (y[i] / sk);
+    }
+    h = fmin((dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : 0.01 * sqrt(dny / dnf), h_max);
+    for (i = 0; i < n; i++) yt[i] = y[i] + h * k1[i];
+    if ((st = rhs(x, t + h, t0, yt, k2)) > 1) return st;
+    for (i = 0; i < n; i++) {
+        double d = (k2[i] - k1[i]) / (x->atol + x->rtol * fabs(y[i]));
+        der2 += d * d;
+    }
+    der2 = fmax(sqrt(der2) / h, sqrt(dnf));
+    h1 = der2 <= 1e-15 ? fmax(1e-6, h * 1e-3) : pow(0.01 / der2, 0.2);
+    *h_out = fmin(fmin(100.0 * h, h1), h_max);
+    return 0;
+}
+
+/* The earliest instant in (ta, ta + h] after which an indicator's relation differs from z, on the
+ * step's dense output of order 4 (HNW I, II.6, contd5), by bisection on "some relation changed"
+ * (as cosim.slaves.integrators.locate_event): it cannot fail, a change the dense output does not
+ * reproduce converges to the step's end, several changes give the first. Returns the fraction
+ * theta of the step; y(theta) in y1 (left as it is for theta = 1). */
+static int locate(Entry *x, double ta, double h, double t0, double *theta) {
+    static const double d1 = -12715105075.0 / 11282082432.0, d3 = 87487479700.0 / 32700410799.0,
+                        d4 = -10690763975.0 / 1880347072.0, d5 = 701980252875.0 / 199316789632.0,
+                        d6 = -1453857185.0 / 822651844.0, d7 = 69997945.0 / 29380423.0;
+    int32_t n = x->nx, i;
+    double *k1 = x->work, *k3 = k1 + 2 * n, *k4 = k1 + 3 * n, *k5 = k1 + 4 * n, *k6 = k1 + 5 * n, *k7 = k1 + 6 * n;
+    double *y1 = k1 + 7 * n, *yt = k1 + 8 * n, *r3 = k1 + 9 * n, *r4 = k1 + 10 * n, *r5 = k1 + 11 * n, *y = x->x;
+    double *za = x->ind, *zt = x->ind + x->nz, lo = 0.0, hi = 1.0, tol = 1e-12 * fmax(1.0, fabs(ta + h)) / h;
+    int st;
+    for (i = 0; i < n; i++) {
+        double dy = y1[i] - y[i];
+        r3[i] = h * k1[i] - dy;
+        r4[i] = dy - h * k7[i] - r3[i];
+        r5[i] = h * (d1 * k1[i] + d3 * k3[i] + d4 * k4[i] + d5 * k5[i] + d6 * k6[i] + d7 * k7[i]);
+    }
+    for (int it = 0; it < 200 && hi - lo > tol; it++) {
+        double mid = 0.5 * (lo + hi), s = 1.0 - mid;
+        if (mid <= lo || mid >= hi) break;
+        for (i = 0; i < n; i++) yt[i] = y[i] + mid * (y1[i] - y[i] + s * (r3[i] + mid * (r4[i] + s * r5[i])));
+        if ((st = set_point(x, ta + mid * h, t0, yt)) > 1) return st;
+        if ((st = ((der_fn)x->get_ind)(x->c, zt, (size_t)x->nz)) > 1) return st;
+        if (crossed(za, zt, x->nz)) hi = mid; else lo = mid;
+    }
+    if (hi < 1.0) {
+        double s = 1.0 - hi;
+        for (i = 0; i < n; i++) y1[i] = y[i] + hi * (y1[i] - y[i] + s * (r3[i] + hi * (r4[i] + s * r5[i])));
+    }
+    *theta = hi;
+    return 0;
+}
+
+/* Dormand-Prince 5(4) from x->t_cur to t1 (the step's inputs from t0), the step size carried
+ * over from the last call (HNW I, table 5.2; error norm and step control as there). After each
+ * accepted step: the indicators, completedIntegratorStep, the time event; at an event the state
+ * and the FMU are left there (x->t_cur, x->event) and ME_EVENT is returned. */
 static int dopri5(Entry *x, double t0, double t1) {
     static const double c2 = 1.0 / 5, c3 = 3.0 / 10, c4 = 4.0 / 5, c5 = 8.0 / 9;
     static const double a21 = 1.0 / 5, a31 = 3.0 / 40, a32 = 9.0 / 40, a41 = 44.0 / 45, a42 = -56.0 / 15,
@@ -101,13 +196,28 @@ static int dopri5(Entry *x, double t0, double t1) {
                         e6 = 22.0 / 525, e7 = -1.0 / 40;
     int32_t n = x->nx, i;
     double *k1 = x->work, *k2 = k1 + n, *k3 = k2 + n, *k4 = k3 + n, *k5 = k4 + n, *k6 = k5 + n, *k7 = k6 + n;
-    double *y1 = k7 + n, *yt = y1 + n, *y = x->x;
-    double t = t0, h = x->h_next > 0 ? x->h_next : (t1 - t0);
-    int st, last = 0;
+    double *y1 = k7 + n, *yt = y1 + n, *y = x->x, *z = x->ind, *zn = x->ind + x->nz;
+    double t = x->t_cur, t_end = t1, eps = 1e-12 * (fabs(t1) + 1.0), h;
+    int st, last = 0, timed = x->t_event <= t1 + eps;
+    if (timed) t_end = fmin(fmax(x->t_event, t), t1);
     if ((st = rhs(x, t, t0, y, k1)) > 1) return st;
+    if (x->fresh) {  /* the FMU is at (t, y) now */
+        if (x->nz && (st = ((der_fn)x->get_ind)(x->c, z, (size_t)x->nz)) > 1) return st;
+        x->h_next = 0.0;
+        x->fresh = 0;
+    }
+    if (timed && t >= t_end - eps) {  /* due now (an event at the step's start or a zero interval) */
+        x->t_cur = t_end;
+        x->event = EV_TIME;
+        return (st = set_point(x, t_end, t0, y)) > 1 ? st : ME_EVENT;
+    }
+    if (t >= t1 - eps) return 0;
+    if (x->h_next > 0) h = x->h_next;
+    else if (!n) h = t_end - t;
+    else if ((st = first_step(x, t, t0, fmin(x->max_step, t_end - t), &h)) > 1) return st;
     while (!last) {
         if (h > x->max_step) h = x->max_step;
-        if (t + h >= t1 - 1e-12 * (fabs(t1) + 1.0)) { h = t1 - t; last = 1; }
+        if (t + h >= t_end - 1e-12 * (fabs(t_end) + 1.0)) { h = t_end - t; last = 1; }
         for (i = 0; i < n; i++) yt[i] = y[i] + h * a21 * k1[i];
         if ((st = rhs(x, t + c2 * h, t0, yt, k2)) > 1) return st;
         for (i = 0; i < n; i++) yt[i] = y[i] + h * (a31 * k1[i] + a32 * k2[i]);
@@ -129,8 +239,44 @@ static int dopri5(Entry *x, double t0, double t1) {
         err = n ? sqrt(err / n) : 0.0;
         double factor = fmin(5.0, fmax(0.2, 0.9 * pow(fmax(err, 1e-10), -0.2)));
         if (err <= 1.0) {
-            t = last ? t1 : t + h;
+            int ev = 0, moved = 0;  /* moved: the FMU was set elsewhere than the step's end */
+            double t_new = last ? t_end : t + h;
+            x->accepted++;
+            if (x->nz) {  /* the FMU is at the step's end (FSAL stage) */
+                if ((st = ((der_fn)x->get_ind)(x->c, zn, (size_t)x->nz)) > 1) return st;
+                if (crossed(z, zn, x->nz)) {
+                    double theta;
+                    if ((st = locate(x, t, h, t0, &theta)) > 1) return st;
+                    if (theta < 1.0) { t_new = t + theta * h; last = 0; }
+                    ev = EV_STATE;
+                    moved = 1;
+                } else {
+                    for (i = 0; i < x->nz; i++) z[i] = zn[i];
+                }
+            }
+            t = t_new;
             for (i = 0; i < n; i++) { y[i] = y1[i]; k1[i] = k7[i]; }
+            if (x->completed) {
+                if (moved && (st = set_point(x, t, t0, y)) > 1) return st;
+                moved = 0;
+                if (x->kind == K_ME2) {
+                    int enter = 0, term = 0;
+                    st = ((completed2_fn)x->completed)(x->c, 1, &enter, &term);
+                    ev |= (enter ? EV_STEP : 0) | (term ? EV_TERMINATE : 0);
+                } else {
+                    bool enter = false, term = false;
+                    st = ((completed3_fn)x->completed)(x->c, true, &enter, &term);
+                    ev |= (enter ? EV_STEP : 0) | (term ? EV_TERMINATE : 0);
+                }
+                if (st > 1) return st;
+            }
+            if (last && timed) ev |= EV_TIME;
+            if (ev) {
+                x->t_cur = t;
+                x->event = ev;
+                /* also at the step's end: the FSAL stage ran at t + h, which may differ from t_end in the last bit */
+                return (st = set_point(x, t, t0, y)) > 1 ? st : ME_EVENT;
+            }
             if (!last || h * factor > x->h_next) x->h_next = h * factor;
             h *= factor;
         } else {
@@ -143,18 +289,26 @@ static int dopri5(Entry *x, double t0, double t1) {
     return 0;
 }
 
-/* One communication step of a Model Exchange entry: input polynomials, integration, outputs at t1. */
+/* One communication step of a Model Exchange entry: input polynomials, integration, outputs at t1;
+ * after an event (x->resume) the integration goes on from x->t_cur with the same polynomials. */
 static int me_step(Entry *x, double *V, double t, double h) {
     int32_t i;
     int st;
-    for (i = 0; i < x->n_in; i++) {
-        double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
-        if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
-        else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
-        else { x->a[i] = u; x->b[i] = 0.0; }
-        x->prev[i] = u;
+    if (!x->resume) {
+        for (i = 0; i < x->n_in; i++) {
+            double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
+            if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
+            else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
+            else { x->a[i] = u; x->b[i] = 0.0; }
+            x->prev[i] = u;
+        }
+        x->t_cur = t;
     }
-    if ((st = dopri5(x, t, t + h)) > 1) return st;
+    x->resume = 0;
+    if ((st = dopri5(x, t, t + h)) > 1) {
+        x->resume = st == ME_EVENT;
+        return st;
+    }
     x->dt_prev = h;
     if ((st = ((time_fn)x->set_time)(x->c, t + h)) > 1) return st;
     if ((st = ((states_fn)x->set_states)(x->c, x->x, (size_t)x->nx)) > 1) return st;
@@ -189,7 +343,12 @@ int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double 
         int32_t i;
         int st;
         if (x->kind == K_ME2 || x->kind == K_ME3) {
-            if ((st = me_step(x, V, t, h)) > 1) { x->at = AT_STEP; x->status = st; return j; }
+            if ((st = me_step(x, V, t, h)) > 1) {
+                x->at = st == ME_EVENT ? AT_EVENT : AT_STEP;
+                x->status = st;
+                x->busy_ns += now_ns() - t0;  /* the time up to the event: Python's share is added to it */
+                return j;
+            }
             if (x->n_out) {
                 st = x->kind == K_ME2 ? ((get2_fn)x->get)(x->c, x->vr_out, (size_t)x->n_out, V + x->out)
                                       : ((get3_fn)x->get)(x->c, x->vr_out, (size_t)x->n_out, V + x->out, (size_t)x->n_out);

@@ -20,10 +20,15 @@ communication steps (inputs that jump at a communication point are a discontinui
 right-hand side it steps over under error control); or a scipy method restarted at every
 communication step and after every event.
 
+Or ``DOPRI5``: Dormand–Prince 5(4) in the compiled inner loop (:mod:`cosim.native`), keeping its
+step size across communication steps and stepping in C unless an event needs Python.
+
 Events, as FMI 2 and 3 define them: time events end an integration segment at
-``nextEventTime``; state events are located on the event indicators (CVode's root finding, or
-:func:`~cosim.slaves.integrators.locate_event` for scipy); step events come from
-``completedIntegratorStep`` (called once per communication step when the FMU needs it). Each
+``nextEventTime``; state events are located on the event indicators (CVode's root finding,
+:func:`~cosim.slaves.integrators.locate_event` for scipy, and the same bisection on the
+Dormand–Prince dense output in C for DOPRI5); step events come from ``completedIntegratorStep``
+(called when the FMU needs it, as fmpy does: once per communication step with CVode and scipy,
+after every accepted step with DOPRI5). Each
 event is handled by the event iteration (``newDiscreteStates``/``updateDiscreteStates`` until no
 new discrete states are needed), after which the states are read back and the integrator
 restarts. ``terminateSimulation`` stops the slave at the event time: :meth:`do_step` returns
@@ -63,8 +68,8 @@ class ModelExchangeSlave(FmuSlave):
         As for :class:`~cosim.slaves.fmu.FmuSlave`.
     solver : mapping, optional
         ``method`` (default ``"CVode"``; ``"DOPRI5"``, Dormand–Prince 5(4) in the compiled inner
-        loop keeping its step size across communication steps, for models without events; or
-        one of the scipy methods LSODA, RK45, RK23, DOP853, Radau, BDF),
+        loop keeping its step size across communication steps and restarting it after events;
+        or one of the scipy methods LSODA, RK45, RK23, DOP853, Radau, BDF),
         ``rtol`` (default: ``tolerance``, else the FMU's default experiment tolerance, else
         1e-6), ``atol`` (default ``rtol * 1e-3``), ``max_step`` (s, default unlimited).
     """
@@ -96,9 +101,6 @@ class ModelExchangeSlave(FmuSlave):
         if self.method == "DOPRI5":
             from cosim import native
 
-            if self.nz or self._needs_completed_step:
-                raise ScenarioError(f"slave {name!r}: DOPRI5 integrates models without events, and "
-                                    f"{self.path.name} has event indicators or needs completedIntegratorStep; use CVode")
             if native.load() is None:
                 raise ScenarioError(f"slave {name!r}: DOPRI5 runs in the compiled inner loop, which cannot be built "
                                     "here (gcc missing or COSIM_NATIVE=0); use CVode")
@@ -163,10 +165,8 @@ class ModelExchangeSlave(FmuSlave):
         self._call("enterContinuousTimeMode")
         self._read_states()
         if self.method == "DOPRI5":
-            if self._next_event is not None:
-                raise self._error(f"the model has a time event at t = {self._next_event:.9g} s; DOPRI5 handles no "
-                                  "events: use CVode")
             self._dopri = None  # made at the first step, when the inputs hold their start-time values
+            self._events_in_step = (None, 0)  # (t_ns of the communication step, events in it)
             return
         self._integrator = self._make_integrator(self._start, self._x.copy())
         self._integrator.reset(self._start, self._x.copy())
@@ -244,6 +244,8 @@ class ModelExchangeSlave(FmuSlave):
         elif self._integrator is not None:
             # a tunable parameter changes the right-hand side: restart the integrator there
             self._restart = True
+        elif getattr(self, "_dopri", None) is not None:
+            self._dopri.fresh = 1
 
     # --- integration ------------------------------------------------------------------------
     def _input_polynomial(self, t0: float, dt: float) -> None:
@@ -299,15 +301,22 @@ class ModelExchangeSlave(FmuSlave):
 
     def _event(self, t: float, x: np.ndarray) -> bool:
         """Handle an event at (t, x); returns True when the FMU asks to terminate."""
+        self._load(t, x)
+        if self._event_here(t):
+            return True
+        self._integrator.reset(t, self._x.copy())
+        return False
+
+    def _event_here(self, t: float) -> bool:
+        """The event iteration at ``t`` with the FMU already there; the new states in ``_x``.
+        Returns True when the FMU asks to terminate."""
         self.events += 1
         self._time = t
-        self._load(t, x)
         self._call("enterEventMode")
         if self._event_iteration():
             return True
         self._call("enterContinuousTimeMode")
         self._read_states()
-        self._integrator.reset(t, self._x.copy())
         return False
 
     def _terminated_at(self, t: float) -> bool:
@@ -354,9 +363,10 @@ class ModelExchangeSlave(FmuSlave):
         dll, v = self.fmu.dll, self.fmi_version
         addr = lambda f: ctypes.cast(f, ctypes.c_void_p).value  # noqa: E731
         n, nx = len(names), max(self.nx, 1)
-        if not hasattr(self, "_dp_x"):  # the states and the work space, kept across steps
+        if not hasattr(self, "_dp_x"):  # the states, work space and indicators, kept across steps
             self._dp_x = (ctypes.c_double * nx)(*self._x)
-            self._dp_work = (ctypes.c_double * (9 * nx))()
+            self._dp_work = (ctypes.c_double * (12 * nx))()
+            self._dp_ind = (ctypes.c_double * max(2 * self.nz, 1))()
         vr = (ctypes.c_uint * max(n, 1))(*[self._sv[x].valueReference for x in names])
         mode = (ctypes.c_int32 * max(n, 1))(*[_MODES[self._mode[self._input_index[x]]] for x in names])
         prev_values = self._u_latest if prev_values is None else prev_values
@@ -368,7 +378,11 @@ class ModelExchangeSlave(FmuSlave):
         e.set_states = addr(dll.fmi2SetContinuousStates if v == 2 else dll.fmi3SetContinuousStates)
         e.get_der = addr(dll.fmi2GetDerivatives if v == 2 else dll.fmi3GetContinuousStateDerivatives)
         e.get_ind, e.nz = addr(dll.fmi2GetEventIndicators if v == 2 else dll.fmi3GetEventIndicators), self.nz
-        e.x, e.work = ctypes.addressof(self._dp_x), ctypes.addressof(self._dp_work)
+        e.x, e.work, e.ind = map(ctypes.addressof, (self._dp_x, self._dp_work, self._dp_ind))
+        if self._needs_completed_step:
+            e.completed = addr(dll.fmi2CompletedIntegratorStep if v == 2 else dll.fmi3CompletedIntegratorStep)
+        e.t_event = self._next_event if self._next_event is not None else np.inf
+        e.fresh = 1
         e.vr_in, e.mode, e.prev, e.a, e.b = map(ctypes.addressof, (vr, mode, prev, a, b))
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
@@ -399,20 +413,47 @@ class ModelExchangeSlave(FmuSlave):
         self._dopri = entry  # stepped by the kernel's group from now on (do_step is not called)
 
     def native_resume(self, entry, t_ns: int, dt_ns: int) -> tuple[bool, str]:
+        from cosim import native
+
+        if entry.at == native.AT_EVENT:
+            return self._kernel_event(entry, t_ns)
         self._time = t_ns / 1e9
         what = "DOPRI5 step size underflow" if entry.status == 3 and entry.at == 2 else f"status {STATUS[entry.status]}"
         raise self._error(f"integration failed ({what})", "DOPRI5", entry.status)
+
+    def _kernel_event(self, entry, t_ns: int) -> tuple[bool, str]:
+        """The event the kernel stopped at (``entry.t_cur``, the FMU there; ``entry.event`` says
+        which kinds): the event iteration, then the kernel goes on with the new states and
+        ``nextEventTime``, its indicators and first step size computed afresh."""
+        from cosim import native
+
+        t = entry.t_cur
+        step, count = self._events_in_step
+        count = count + 1 if step == t_ns else 1
+        if count > MAX_EVENTS_PER_STEP:
+            raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t_ns / 1e9:.9g} s "
+                              "(a model chattering at an event?)")
+        self._events_in_step = (t_ns, count)
+        if entry.event & native.EV_TERMINATE or self._event_here(t):
+            return self._terminated_at(t), "next"
+        if self.nx:
+            ctypes.memmove(self._dp_x, self._x_c, 8 * self.nx)
+        entry.t_event = self._next_event if self._next_event is not None else np.inf
+        entry.fresh = 1
+        return True, "again"
 
     def _dopri_step(self, t_ns: int, dt_ns: int) -> bool:
         from cosim import native
 
         if self._dopri is None:  # this step's inputs are set already: the previous ones are in _u_before
             self._dopri = self._kernel_entry(self._inputs, None, self._u_before)
-        e = self._dopri
+        e, step = self._dopri, native.load().kernel_step
         self._dp_in[: len(self._inputs)] = self._u_latest.tolist()
         # t and h exactly as the algorithm passes them to the kernel (t1 - t0 would round differently)
-        if native.load().kernel_step(ctypes.addressof(e), 1, 0, ctypes.addressof(self._dp_in), t_ns / 1e9, dt_ns / 1e9) >= 0:
-            self.native_resume(e, t_ns, dt_ns)
+        while step(ctypes.addressof(e), 1, 0, ctypes.addressof(self._dp_in), t_ns / 1e9, dt_ns / 1e9) >= 0:
+            ok, resume = self.native_resume(e, t_ns, dt_ns)
+            if resume == "next":  # terminated at an event
+                return ok
         self._time = (t_ns + dt_ns) / 1e9
         return True
 

@@ -1,5 +1,6 @@
 """Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU): a bouncing
-ball, a stair, a feedthrough of every type and a gain (y = k u + c + s t).
+ball, a stair, a feedthrough of every type, a gain (y = k u + c + s t), event indicators for the
+root finders and a counter of completed integrator steps.
 
 One table per model lists its variables; from it come ``vars.h`` (value references, types,
 start values) for the C code and ``modelDescription.xml``. Compiled with gcc against the FMI
@@ -13,7 +14,7 @@ import re
 import subprocess
 import uuid
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -52,6 +53,9 @@ class Model:
     step_size: float = 0.01
     enumeration: tuple[str, ...] = ("red", "green", "blue")
     guid: str = field(default_factory=lambda: "{" + str(uuid.uuid4()) + "}")
+    #: whether completedIntegratorStep must be called (None: the attribute is left out, so FMI 2
+    #: needs it and FMI 3 does not)
+    completed_step: bool | None = None
 
     def vars_for(self, fmi: int) -> list[Var]:
         return [Var("time", causality="independent")] + [v for v in self.variables if fmi in v.fmi]
@@ -122,7 +126,8 @@ def _model_description(model: Model, fmi: int) -> str:
     if fmi == 2:
         out.append(f'<fmiModelDescription fmiVersion="2.0" modelName="{mid}" guid="{model.guid}" '
                    f'numberOfEventIndicators="{nz}" variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"/>')
+        not_needed = "" if model.completed_step is None else f' completedIntegratorStepNotNeeded="{str(not model.completed_step).lower()}"'
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{not_needed}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true"/>')
         out.append(f'<TypeDefinitions><SimpleType name="Colour"><Enumeration>{enum_items}</Enumeration></SimpleType></TypeDefinitions>')
         out.append(de + "<ModelVariables>")
@@ -147,7 +152,8 @@ def _model_description(model: Model, fmi: int) -> str:
     else:
         out.append(f'<fmiModelDescription fmiVersion="3.0" modelName="{mid}" instantiationToken="{model.guid}" '
                    'variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"/>')
+        needs = "" if model.completed_step is None else f' needsCompletedIntegratorStep="{str(model.completed_step).lower()}"'
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{needs}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="true" '
                    'canReturnEarlyAfterIntermediateUpdate="true" hasEventMode="false"/>')
         out.append(f'<TypeDefinitions><EnumerationType name="Colour">{enum_items}</EnumerationType></TypeDefinitions>')
@@ -258,4 +264,29 @@ GAIN = Model("Gain", "gain.c", [
     Var("c", causality="parameter", variability="tunable", start=1.0),
     Var("s", causality="parameter", variability="tunable", start=0.0),
 ], stop_time=1.0, step_size=0.1)
-MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN)}
+INDICATORS = Model("Indicators", "indicators.c", [
+    Var("x", causality="output", start=1.0, initial="exact", depends=()),
+    Var("der(x)", derivative_of="x"),
+    Var("a", causality="parameter", variability="fixed", start=1.35),
+    Var("b", causality="parameter", variability="fixed", start=2.0),
+    Var("c", causality="parameter", variability="fixed", start=3.3),
+    Var("t_glitch", causality="parameter", variability="fixed", start=1.5),
+    *[Var(f"z{i}", indicator=True) for i in range(5)],
+    *[Var(f"n{i}", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=())
+      for i in range(5)],
+    *[Var(f"t{i}", causality="output", variability="discrete", start=-1.0, initial="exact", depends=())
+      for i in range(5)],
+], stop_time=2.0, step_size=0.01)
+
+STEP_COUNTER = Model("StepCounter", "step_counter.c", [
+    Var("x", causality="output", start=0.0, initial="exact", depends=()),
+    Var("der(x)", derivative_of="x"),
+    Var("every", type="Int32", causality="parameter", variability="fixed", start=7),
+    Var("t_stop", causality="parameter", variability="fixed", start=1.55),
+    Var("steps", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+    Var("step_events", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+], stop_time=2.0, step_size=0.1, completed_step=True)
+#: the same model saying it needs no completedIntegratorStep
+STEP_COUNTER_QUIET = replace(STEP_COUNTER, name="StepCounterQuiet", completed_step=False,
+                             guid="{" + str(uuid.uuid4()) + "}")
+MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, FEEDTHROUGH, GAIN, INDICATORS, STEP_COUNTER, STEP_COUNTER_QUIET)}

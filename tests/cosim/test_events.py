@@ -44,7 +44,7 @@ def fmpy_rows(ref, times):
 
 
 @pytest.mark.parametrize("fmi", ["", "3"])
-@pytest.mark.parametrize("method, tol", [("CVode", 1e-7), ("DOP853", 1e-9)])
+@pytest.mark.parametrize("method, tol", [("CVode", 1e-7), ("DOP853", 1e-9), ("DOPRI5", 1e-9)])
 def test_bouncing_ball_me_matches_the_analytic_solution_and_fmpy(cfmus, fmi, method, tol):
     fmu = cfmus["BouncingBall" + fmi]
     r = run(fmu, "me", solver={"method": method, "rtol": 1e-8, "atol": 1e-10})
@@ -70,10 +70,10 @@ def test_bouncing_ball_cs_equals_fmpy(cfmus, fmi):
 
 
 @pytest.mark.parametrize("fmi", ["", "3"])
-@pytest.mark.parametrize("interface", ["me", "cs"])
-def test_stair_time_events_and_self_termination(cfmus, fmi, interface):
+@pytest.mark.parametrize("interface, solver", [("me", None), ("me", {"method": "DOPRI5"}), ("cs", None)])
+def test_stair_time_events_and_self_termination(cfmus, fmi, interface, solver):
     # counter = 1 + floor(t); x = integral of counter; the FMU terminates when the counter reaches 10 (t = 9)
-    r = run(cfmus["Stair" + fmi], interface, stop=12.0, step=0.1)
+    r = run(cfmus["Stair" + fmi], interface, stop=12.0, step=0.1, **({"solver": solver} if solver else {}))
     assert r.status == "terminated" and r.info["terminated_by"] == "s"
     assert r.info["termination_time"] == pytest.approx(9.0, abs=1e-12)
     assert r.time[-1] == pytest.approx(9.0)
@@ -85,9 +85,12 @@ def test_stair_time_events_and_self_termination(cfmus, fmi, interface):
     np.testing.assert_array_equal(r["s.even"][:-1], (1 + k) % 2 == 0)
 
 
-def test_fmi3_early_return_completes_the_communication_step(cfmus):
-    # period 0.37: the events fall inside the 0.1 s steps; the FMU returns early at each of them
-    r = run(cfmus["Stair3"], "cs", stop=2.0, step=0.1, parameters={"period": 0.37})
+@pytest.mark.parametrize("fmu, interface, solver", [("Stair3", "cs", None), ("Stair", "me", {"method": "DOPRI5"}),
+                                                    ("Stair3", "me", {"method": "DOPRI5"})])
+def test_time_events_inside_communication_steps(cfmus, fmu, interface, solver):
+    # period 0.37: the events fall inside the 0.1 s steps; a CS FMU returns early at each of them
+    # (FMI 3), DOPRI5 stops its integration there
+    r = run(cfmus[fmu], interface, stop=2.0, step=0.1, parameters={"period": 0.37}, **({"solver": solver} if solver else {}))
     t = r.time
     k = np.floor(t / 0.37 + 1e-9)
     x = 0.37 * k * (k + 1) / 2 + (k + 1) * (t - 0.37 * k)

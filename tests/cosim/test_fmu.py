@@ -106,8 +106,9 @@ def test_dopri5_in_the_compiled_loop_converges_with_order_2_and_matches_analytic
     np.testing.assert_allclose(mono["m.x1"], two_masses_exact(mono.time)[0], atol=1e-9)
 
 
-def test_dopri5_refuses_models_with_events(cfmus):
+def test_dopri5_without_the_compiled_loop_is_refused_with_the_alternative(cfmus, monkeypatch):
     from cosim import ScenarioError
 
-    with pytest.raises(ScenarioError, match="DOPRI5 integrates models without events.*use CVode"):
+    monkeypatch.setenv("COSIM_NATIVE", "0")
+    with pytest.raises(ScenarioError, match="DOPRI5 runs in the compiled inner loop.*use CVode"):
         open_fmu("b", cfmus["BouncingBall"], "me", solver={"method": "DOPRI5"})

@@ -54,14 +54,19 @@ def test_native_loop_is_bit_identical_to_python(monkeypatch):
 
 @needs_kernel
 def test_dopri5_model_exchange_in_the_loop_equals_its_own_stepping(monkeypatch):
-    # the aircraft as Model Exchange with DOPRI5: inside the kernel's group, or stepped on its own
-    # (not the platform: its end stops and bearing stiction have events, which DOPRI5 refuses)
+    # both FMUs as Model Exchange with DOPRI5: inside the kernel's group (events handed back to
+    # Python in the middle of a group's step), or each stepped on its own; the platform's bearing
+    # sticks and slips (events) as the loop levels it
     sc = cosim.load_scenario(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml")
-    sc.slaves["aircraft"].interface = "me"
-    sc.slaves["aircraft"].solver = {"method": "DOPRI5"}
-    fast = run(sc, True, monkeypatch, stop_time=0.5)
+    for name in ("aircraft", "platform"):
+        sc.slaves[name].interface = "me"
+        sc.slaves[name].solver = {"method": "DOPRI5"}
+    algs: list = []
+    fast = run(sc, True, monkeypatch, algs, stop_time=0.5)
     slow = run(sc, False, monkeypatch, stop_time=0.5)
     assert fast.data.tobytes() == slow.data.tobytes()
+    assert {"aircraft", "platform"} <= compiled(algs[0])
+    assert next(e.slave for e in algs[0].entries if e.slave.name == "platform").events > 0
     cs = cosim.simulate(ROOT / "experiments" / "scenarios" / "pitch_levelling.toml", stop_time=0.5, progress=False)
     # a different integrator of the same model: the base motion it drives the frame with, within
     # its tolerance (rtol 1e-6), moves the frame's angle by as little

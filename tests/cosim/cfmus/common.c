@@ -78,6 +78,11 @@ void get_derivatives(Inst *m, double dx[]) {
     for (int i = 0; i < NX; i++) dx[i] = X(DER_VR[i]).f64;
 }
 
+__attribute__((weak)) bool model_step_completed(Inst *m) {
+    (void)m;
+    return false;
+}
+
 bool event_update(Inst *m, bool time_event, bool state_event) {
     m->values_changed = false;
     bool again = model_event(m, time_event, state_event);

@@ -205,7 +205,8 @@ fmi2Status fmi2CompletedIntegratorStep(fmi2Component c, fmi2Boolean no_set_prior
                                        fmi2Boolean *terminate) {
     (void)no_set_prior;
     REQUIRE(B(MODE_CONT));
-    *enter_event = fmi2False;
+    refresh(M);
+    *enter_event = model_step_completed(M);
     *terminate = M->terminate;
     return fmi2OK;
 }

@@ -235,7 +235,8 @@ fmi3Status fmi3CompletedIntegratorStep(fmi3Instance c, fmi3Boolean no_set_prior,
                                        fmi3Boolean *terminate) {
     (void)no_set_prior;
     REQUIRE(B(MODE_CONT));
-    *enter_event = fmi3False;
+    refresh(M);
+    *enter_event = model_step_completed(M);
     *terminate = M->terminate;
     return fmi3OK;
 }

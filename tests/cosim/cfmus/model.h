@@ -62,6 +62,9 @@ void model_calc(Inst *m);                 /* derivatives and outputs from time, 
 void model_indicators(Inst *m, double z[]);
 /* discrete update at an event; returns true when another iteration is needed */
 bool model_event(Inst *m, bool time_event, bool state_event);
+/* completedIntegratorStep: returns true to enter event mode, may set m->terminate (common.c
+ * defines a default for models without step events) */
+bool model_step_completed(Inst *m);
 
 /* shared by the FMI layers (common.c) */
 void set_starts(Inst *m);
