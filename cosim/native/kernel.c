@@ -73,7 +73,8 @@ typedef struct {
      * FMU's completedIntegratorStep (NULL when not called), the next time event (INFINITY: none),
      * where the integration stands within the step, the EV_* bits of an event handed to Python;
      * resume: the kernel goes on from t_cur (it stopped at an event); fresh: indicators and first
-     * step size to be computed again at t_cur (set by Python at the start and after each event) */
+     * step size to be computed again at t_cur (set by Python at the start and after each event);
+     * accepted: the steps accepted so far */
     double *ind;
     void *completed;
     double t_event, t_cur;

@@ -349,8 +349,12 @@ class ModelExchangeSlave(FmuSlave):
                 x = self._x.copy()
             if t >= t1 - eps:
                 return t1, x
-        raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
-                          "(a model chattering at an event?)")
+        raise self._chattering(t0)
+
+    def _chattering(self, t0: float):
+        """The error for more than MAX_EVENTS_PER_STEP events in the step from ``t0`` (a Zeno model)."""
+        return self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t0:.9g} s "
+                           "(a model chattering at an event?)")
 
     # --- DOPRI5: Dormand-Prince in the compiled inner loop --------------------------------
     def _kernel_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None):
@@ -431,8 +435,7 @@ class ModelExchangeSlave(FmuSlave):
         step, count = self._events_in_step
         count = count + 1 if step == t_ns else 1
         if count > MAX_EVENTS_PER_STEP:
-            raise self._error(f"more than {MAX_EVENTS_PER_STEP} events in one step from t = {t_ns / 1e9:.9g} s "
-                              "(a model chattering at an event?)")
+            raise self._chattering(t_ns / 1e9)
         self._events_in_step = (t_ns, count)
         if entry.event & native.EV_TERMINATE or self._event_here(t):
             return self._terminated_at(t), "next"
