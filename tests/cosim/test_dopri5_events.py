@@ -31,6 +31,7 @@ EVENT_TIMES = np.log([1.35, 2.0, 2.0, 3.3]).tolist() + [1.5]
 
 
 def _events(r) -> tuple[list[int], np.ndarray]:
+    """Per indicator of the Indicators FMU: how many events changed it, and the time of the last."""
     return [int(r[f"s.n{i}"][-1]) for i in range(5)], np.array([r[f"s.t{i}"][-1] for i in range(5)])
 
 
@@ -105,6 +106,7 @@ END_STOPS = ({}, [(0.0, "u", 12.0), (0.4, "u", -12.0), (1.0, "u", 0.0)], 2.0)
 
 
 def _pitch(interface: str, case) -> cosim.Result:
+    """PitchAxis alone at 1 ms steps, tolerance 1e-10, its inputs set by the case's scheduled events."""
     params, events, stop = case
     slave = {"fmu": str(PITCH), "interface": interface, "parameters": params}
     if interface == "me":
