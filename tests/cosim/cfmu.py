@@ -1,8 +1,11 @@
 """Build the C test FMUs of ``tests/cosim/cfmus`` (FMI 2 or 3, ME and CS in one FMU): a bouncing
 ball, a stair (also as ``StairFixedStep``, which cannot handle a variable communication step),
-three event indicators, a feedthrough of every type, a step counter (step events from
-completedIntegratorStep) and a gain (y = k3 u^3 + k u + c + s t), the latter
-also as ``GainJacobian``, which declares its directional derivatives.
+three event indicators, the root finders' cases (``RootCases``: several indicators at once, one
+that touches zero, one that vanishes on refinement), a feedthrough of every type, two step
+counters (``StepCounter``: step events from completedIntegratorStep; ``StepTally``: it counts the
+integrator's steps and terminates, also as ``StepTallyQuiet``, which needs no such call) and a
+gain (y = k3 u^3 + k u + c + s t), the latter also as ``GainJacobian``, which declares its
+directional derivatives.
 
 One table per model lists its variables; from it come ``vars.h`` (value references, types,
 start values) for the C code and ``modelDescription.xml``. Compiled with gcc against the FMI
@@ -16,7 +19,7 @@ import re
 import subprocess
 import uuid
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -55,9 +58,11 @@ class Model:
     step_size: float = 0.01
     enumeration: tuple[str, ...] = ("red", "green", "blue")
     directional: bool = False   # declare providesDirectionalDerivative(s) (the C code has model_partial)
-    completed_step: bool = False   # declare that it needs completedIntegratorStep in FMI 3 too (FMI 2 always does)
     variable_step: bool = True   # canHandleVariableCommunicationStepSize (FMI 3: and early return); the C code checks
     guid: str = field(default_factory=lambda: "{" + str(uuid.uuid4()) + "}")
+    #: whether completedIntegratorStep must be called (None: the attribute is left out, so FMI 2
+    #: needs it and FMI 3 does not)
+    completed_step: bool | None = None
 
     def vars_for(self, fmi: int) -> list[Var]:
         return [Var("time", causality="independent")] + [v for v in self.variables if fmi in v.fmi]
@@ -131,7 +136,8 @@ def _model_description(model: Model, fmi: int) -> str:
     if fmi == 2:
         out.append(f'<fmiModelDescription fmiVersion="2.0" modelName="{mid}" guid="{model.guid}" '
                    f'numberOfEventIndicators="{nz}" variableNamingConvention="structured">')
-        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}/>')
+        not_needed = "" if model.completed_step is None else f' completedIntegratorStepNotNeeded="{str(not model.completed_step).lower()}"'
+        out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}{not_needed}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="{variable}"{dd}/>')
         out.append(f'<TypeDefinitions><SimpleType name="Colour"><Enumeration>{enum_items}</Enumeration></SimpleType></TypeDefinitions>')
         out.append(de + "<ModelVariables>")
@@ -156,7 +162,7 @@ def _model_description(model: Model, fmi: int) -> str:
     else:
         out.append(f'<fmiModelDescription fmiVersion="3.0" modelName="{mid}" instantiationToken="{model.guid}" '
                    'variableNamingConvention="structured">')
-        needs = ' needsCompletedIntegratorStep="true"' if model.completed_step else ""
+        needs = "" if model.completed_step is None else f' needsCompletedIntegratorStep="{str(model.completed_step).lower()}"'
         out.append(f'<ModelExchange modelIdentifier="{mid}"{dd}{needs}/>')
         out.append(f'<CoSimulation modelIdentifier="{mid}" canHandleVariableCommunicationStepSize="{variable}" '
                    f'canReturnEarlyAfterIntermediateUpdate="{variable}" hasEventMode="false"{dd}/>')
@@ -281,6 +287,8 @@ STEP_COUNTER = Model("StepCounter", "step_counter.c", [
     Var("period", causality="parameter", variability="fixed", start=0.25),
     Var("max_events", type="Int32", causality="parameter", variability="fixed", start=0),
 ], stop_time=1.0, step_size=0.5, completed_step=True)
+
+
 def _indicator_vars() -> list[Var]:
     out = [Var("x", causality="output", start=0.0, initial="exact", depends=()), Var("der(x)", derivative_of="x")]
     for i, at in zip("abc", (0.3, 0.6, 0.8)):
@@ -293,4 +301,31 @@ def _indicator_vars() -> list[Var]:
 
 INDICATORS = Model("Indicators", "indicators.c", _indicator_vars(), stop_time=1.0, step_size=0.1)
 STAIR_FIXED_STEP = Model("StairFixedStep", "stair.c", STAIR.variables, stop_time=12.0, step_size=0.1, variable_step=False)
-MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, STAIR_FIXED_STEP, INDICATORS, FEEDTHROUGH, GAIN, GAIN_JACOBIAN, STEP_COUNTER)}
+
+ROOT_CASES = Model("RootCases", "root_cases.c", [
+    Var("x", causality="output", start=1.0, initial="exact", depends=()),
+    Var("der(x)", derivative_of="x"),
+    Var("a", causality="parameter", variability="fixed", start=1.35),
+    Var("b", causality="parameter", variability="fixed", start=2.0),
+    Var("c", causality="parameter", variability="fixed", start=3.3),
+    Var("t_glitch", causality="parameter", variability="fixed", start=1.5),
+    *[Var(f"z{i}", indicator=True) for i in range(5)],
+    *[Var(f"n{i}", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=())
+      for i in range(5)],
+    *[Var(f"t{i}", causality="output", variability="discrete", start=-1.0, initial="exact", depends=())
+      for i in range(5)],
+], stop_time=2.0, step_size=0.01)
+
+STEP_TALLY = Model("StepTally", "step_tally.c", [
+    Var("x", causality="output", start=0.0, initial="exact", depends=()),
+    Var("der(x)", derivative_of="x"),
+    Var("every", type="Int32", causality="parameter", variability="fixed", start=7),
+    Var("t_stop", causality="parameter", variability="fixed", start=1.55),
+    Var("steps", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+    Var("step_events", type="Int32", causality="output", variability="discrete", start=0, initial="exact", depends=()),
+], stop_time=2.0, step_size=0.1, completed_step=True)
+#: the same model saying it needs no completedIntegratorStep
+STEP_TALLY_QUIET = replace(STEP_TALLY, name="StepTallyQuiet", completed_step=False,
+                           guid="{" + str(uuid.uuid4()) + "}")
+MODELS = {m.name: m for m in (BOUNCING_BALL, STAIR, STAIR_FIXED_STEP, INDICATORS, FEEDTHROUGH, GAIN, GAIN_JACOBIAN,
+                              STEP_COUNTER, ROOT_CASES, STEP_TALLY, STEP_TALLY_QUIET)}

@@ -1,6 +1,7 @@
 """Step events: ``completedIntegratorStep`` after every integrator step, not once per communication
 step, with its ``enterEventMode`` and ``terminateSimulation`` honoured, for each Model Exchange
-integrator (CVode, a scipy explicit and a scipy implicit method), FMI 2 and 3. The StepCounter
+integrator (CVode, DOPRI5 in the compiled loop, a scipy explicit and a scipy implicit method), FMI 2
+and 3. The StepCounter
 test FMU counts the calls and requests a step event at the first step at or after each multiple
 of its period; ``max_step`` bounds the integrator's steps, so the number of calls has a lower
 bound independent of the master."""
@@ -10,8 +11,6 @@ from __future__ import annotations
 import pytest
 
 import cosim
-from cosim import ScenarioError
-from cosim.slaves.factory import open_fmu
 
 MAX_STEP, PERIOD, STOP, COMM = 0.01, 0.25, 0.9, 0.3
 
@@ -25,7 +24,7 @@ def run(cfmus, fmi, method, **params):
 
 
 @pytest.mark.parametrize("fmi", ["", "3"])
-@pytest.mark.parametrize("method", ["CVode", "RK45", "Radau"])
+@pytest.mark.parametrize("method", ["CVode", "DOPRI5", "RK45", "Radau"])
 def test_completed_integrator_step_after_every_step_and_step_events(cfmus, fmi, method):
     r = run(cfmus, fmi, method)
     stats = r.statistics.per_slave["c"]
@@ -40,7 +39,7 @@ def test_completed_integrator_step_after_every_step_and_step_events(cfmus, fmi, 
 
 
 @pytest.mark.parametrize("fmi", ["", "3"])
-@pytest.mark.parametrize("method", ["CVode", "RK45"])
+@pytest.mark.parametrize("method", ["CVode", "DOPRI5", "RK45"])
 def test_terminate_from_completed_integrator_step_ends_the_run_there(cfmus, fmi, method):
     r = run(cfmus, fmi, method, max_events=2)
     assert r.status == "terminated" and r.info["terminated_by"] == "c"
@@ -48,7 +47,3 @@ def test_terminate_from_completed_integrator_step_ends_the_run_there(cfmus, fmi,
     assert 0.5 <= r.info["termination_time"] <= 0.5 + 2 * MAX_STEP + 1e-9
     assert int(r["c.events"][-1]) == 2
 
-
-def test_dopri5_refuses_fmus_that_need_completed_integrator_step(cfmus):
-    with pytest.raises(ScenarioError, match="DOPRI5 integrates models without events.*completedIntegratorStep"):
-        open_fmu("c", cfmus["StepCounter3"], "me", solver={"method": "DOPRI5"})
