@@ -30,7 +30,7 @@ fmus/build/.stamp: $(STAMP) $(MODELICA_SOURCES) $(COMPILER_SOURCES) fmus/exports
 	$(PY) -m fmus build-all --config fmus/exports.toml --out fmus/build
 	touch $@
 
-# The main study, quick: the paper's four experiments on the paper's bench, 5 seeds (a few minutes).
+# The main study, quick: the paper's four experiments on the paper's bench, 5 seeds (about a minute).
 demo: fmus
 	$(PY) -m experiments.paper --quick --out experiments/out/paper-quick
 
