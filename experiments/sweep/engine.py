@@ -9,6 +9,7 @@ runs done / failed / left and the time left.
 from __future__ import annotations
 
 import contextlib
+import gc
 import json
 import logging
 import os
@@ -35,17 +36,29 @@ def default_out(sw: Sweep) -> Path:
     return Path("experiments/out/sweeps") / sw.name
 
 
+def _connect(scheduler: str, security: Any):
+    from distributed import Client
+
+    try:
+        return Client(scheduler, security=security)
+    except Exception as exc:  # OSError, TimeoutError, dask's TypeError for tls:// without certificates
+        reason = f"{type(exc).__name__}: {exc}"
+    # The Client that failed in its constructor still has its IO loop; its __del__ closes it by
+    # waiting on that loop. Left to the garbage collector, that wait runs in whichever thread
+    # collects next, often a new Client's IO-loop thread while it starts: dask gives that start 10 s,
+    # then fails with a bare AssertionError (or hangs). Collect it here, outside the except block that
+    # keeps its traceback alive.
+    gc.collect()
+    raise SweepError(f"cannot connect to the dask scheduler at {scheduler}: {reason}")
+
+
 @contextlib.contextmanager
 def _client(workers: int | None, scheduler: str | None, security: Any):
     import dask
     from distributed import Client, LocalCluster
 
     if scheduler is not None:
-        try:
-            client = Client(scheduler, security=security)
-        except Exception as exc:  # OSError, TimeoutError, dask's TypeError for tls:// without certificates
-            raise SweepError(f"cannot connect to the dask scheduler at {scheduler}: {type(exc).__name__}: {exc}") from None
-        with client:
+        with _connect(scheduler, security) as client:
             yield client
         return
     n = workers or os.cpu_count() or 1

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import hashlib
 import math
 import os
@@ -238,7 +239,7 @@ def test_command_line_refuses_a_bad_sweep_in_one_line(tmp_path):
 
 
 def test_sweep_on_a_tls_cluster_with_dask_security(tmp_path):
-    from distributed import LocalCluster
+    from distributed import Client, LocalCluster
     from distributed.security import Security
 
     if shutil.which("openssl") is None:
@@ -258,6 +259,9 @@ def test_sweep_on_a_tls_cluster_with_dask_security(tmp_path):
         with pytest.raises(SweepError, match="cannot connect to the dask scheduler at tls://"):  # no certificates
             run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "no", progress=False,
                       security=Security())
+        # the Client that failed is closed now, in this thread, not later by the garbage collector in
+        # whatever thread it runs (there it can starve the next Client's IO loop of its 10 s start)
+        assert all(c.status == "closed" for c in gc.get_objects() if isinstance(c, Client))
         df = run_sweep(sweep, scheduler=cluster.scheduler_address, out=tmp_path / "out", progress=False,
                        security=Security(tls_ca_file=str(cert), tls_client_cert=str(cert), tls_client_key=str(key),
                                          require_encryption=True))
