@@ -5,7 +5,8 @@ The front end's parser drops the prefix, so a name an encapsulated class takes f
 not encapsulated. The prefix is read from the source text here, and every name the class
 uses is checked: it must be declared in the class (components, nested classes, imports,
 iterators) or be predefined; a name that only an enclosing class declares is refused at the
-line that uses it. Nested classes of an encapsulated class are not checked (a known limit).
+line that uses it. A class nested in an encapsulated one sees what the classes from it up to
+the encapsulated one declare, and nothing beyond.
 """
 
 from __future__ import annotations
@@ -28,10 +29,12 @@ _END = re.compile(r"^\s*end\s+(\w+)\s*;")
 _WITHIN = re.compile(r"^\s*within\s+([\w.]+)\s*;")
 
 
-def _encapsulated(sources: Sources) -> Iterator[tuple[str, str, int]]:
-    """``(qualified name, file, line)`` of every class declared ``encapsulated`` in the sources."""
+def _sealed(sources: Sources) -> Iterator[tuple[str, int, str, int]]:
+    """``(qualified name, depth of its encapsulated class, file, line)`` of every class declared
+    ``encapsulated`` or nested in one; the depth counts the parts of the encapsulated class's name."""
     for file, text in sources.texts.items():
         stack: list[str] = []
+        sealed: list[int] = []  # depths of the encapsulated classes open at this line
         for number, line in enumerate(_masked(text).splitlines(), 1):
             within = _WITHIN.match(line)
             if within:
@@ -41,9 +44,13 @@ def _encapsulated(sources: Sources) -> Iterator[tuple[str, str, int]]:
             if head and not re.search(rf"\b{head.group(1)}\s*=", line):  # not a short class definition
                 stack.append(head.group(1))
                 if _ENCAPSULATED.match(line):
-                    yield ".".join(stack), file, number
+                    sealed.append(len(stack))
+                if sealed:
+                    yield ".".join(stack), sealed[-1], file, number
             end = _END.match(line)
             if end and stack and stack[-1] == end.group(1):
+                if sealed and sealed[-1] == len(stack):
+                    sealed.pop()
                 stack.pop()
 
 
@@ -136,16 +143,18 @@ def check_encapsulated(sources: Sources, used: set[int], program: ir.Program) ->
     ModelError
         At the line of the first such use, naming the class and the name.
     """
-    for qualified, file, line in _encapsulated(sources):
+    for qualified, depth, file, line in _sealed(sources):
         chain = _chain(program, qualified)
         if chain is None or id(chain[-1]) not in used:
             continue
         cls = chain[-1]
-        local = _declared(cls, program)
+        local = set().union(*(_declared(inner, program) for inner in chain[depth - 1:]))
         outside = {c.name for c in program.classes}
-        for enclosing in chain[:-1]:
+        for enclosing in chain[:depth - 1]:
             outside |= {c.name for c in enclosing.classes} | {c.name for c in enclosing.components}
         for name in _used(cls):
             if name not in local and name in outside:
-                raise ModelError(f"{name!r} is not visible in the encapsulated class {qualified}: lookup stops at "
-                                 f"its boundary (import it)", file, _use_line(sources, file, line, cls.name, name))
+                sealed = ".".join(qualified.split(".")[:depth])
+                where = "the encapsulated class" if sealed == qualified else f"{qualified}, nested in the encapsulated class"
+                raise ModelError(f"{name!r} is not visible in {where} {sealed}: lookup stops at its boundary "
+                                 "(import it)", file, _use_line(sources, file, line, cls.name, name))

@@ -118,4 +118,22 @@ package Ch05
   equation
     gain.u = time;
   end SealedType;
+  encapsulated model SealedNested "a class nested in an encapsulated one sees what the encapsulated one imports"
+    import Ch05.Constants;
+    model Inner
+      Real y;
+    equation
+      y = Constants.g * time;
+    end Inner;
+    Inner part;
+  end SealedNested;
+
+  encapsulated model SealedNestedLeak "a class nested in an encapsulated one sees nothing beyond it"
+    model Inner
+      Real y;
+    equation
+      y = Constants.g * time; // invalid: 'Constants' is not visible in Ch05.SealedNestedLeak.Inner, nested in the encapsulated class
+    end Inner;
+    Inner part;
+  end SealedNestedLeak;
 end Ch05;
