@@ -89,7 +89,7 @@ def _data_c(model: Model, token: str) -> str:
 
 
 def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
-    """Write ``model_gen.c``/``.h`` (CasADi) and ``model_data.c`` into ``folder``.
+    """Write ``model_gen.c``/``.h`` (CasADi), ``model_data.c`` and ``model_functions.c`` (if any) into ``folder``.
 
     Returns the C files to compile (besides the shared runtime).
     """
@@ -108,4 +108,8 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     source.write_text("".join(lines))
     data = folder / "model_data.c"
     data.write_text(_data_c(model, token))
-    return [folder / "model_gen.c", data]
+    if not model.c_functions:
+        return [folder / "model_gen.c", data]
+    functions = folder / "model_functions.c"  # the functions CasADi's code calls as externals
+    functions.write_text(model.c_functions)
+    return [folder / "model_gen.c", data, functions]

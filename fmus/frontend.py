@@ -25,6 +25,7 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.cfunctions import c_source, extract
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -70,6 +71,8 @@ class Frontend:
     discrete: Discrete
     input_derivatives: dict[str, str]
     """Companion input ``der(u)`` → the input ``u`` it is the derivative of."""
+    c_functions: str = ""
+    """C source of the functions translated to C (:mod:`fmus.cfunctions`), compiled into the FMU."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -236,8 +239,9 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     check_encapsulated(sources, check_classes(program, sources, model), program)
+    program, found = extract(spread_each(program, sources.texts), sources)
     try:
-        flat = _flatten(spread_each(program, sources.texts), model)
+        flat = _flatten(program, model)
     except FlattenError as exc:
         clearer = explain(sources.program, str(exc), model)
         if clearer is not None:
@@ -248,6 +252,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
     flat = index_array_modifiers(flat)
+    c_functions = c_source(found, flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
     flat, input_derivatives = companion_inputs(flat)
@@ -267,4 +272,5 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
     _refuse_piecewise_division(system, sources, model)
-    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
+                    c_functions)

@@ -31,11 +31,15 @@ LIMIT = 1000
 
 
 class LoopError(ValueError):
-    """A loop that cannot be unrolled: ``scope`` is the class it is in, ``word`` what to locate."""
+    """A loop that cannot be unrolled: ``scope`` is the class it is in, ``word`` what to locate.
 
-    def __init__(self, message: str, scope: str, word: str) -> None:
+    ``runtime`` is true when its trip count depends on values known only during the simulation
+    (such a loop can be translated to C, :mod:`fmus.cfunctions`), false when it does not end.
+    """
+
+    def __init__(self, message: str, scope: str, word: str, runtime: bool = True) -> None:
         super().__init__(message)
-        self.scope, self.word = scope, word
+        self.scope, self.word, self.runtime = scope, word, runtime
 
 
 def _value(expr: ir.Expr, env: dict[str, float]) -> float | bool | None:
@@ -150,7 +154,8 @@ class _Unroller:
             out.extend(statements)
             if broke:
                 return out, env
-        raise LoopError(f"'while' loop in {self.scope} does not end within {LIMIT} iterations", self.scope, "while")
+        raise LoopError(f"'while' loop in {self.scope} does not end within {LIMIT} iterations", self.scope, "while",
+                        runtime=False)
 
 
 def unroll_whiles(statements: tuple[ir.Statement, ...], scope: str) -> tuple[ir.Statement, ...]:

@@ -18,7 +18,7 @@ from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.rewrite import names
 
 from fmus.exprs import subexpressions
-from fmus.rewrite import _map
+from fmus.rewrite import map_tree
 
 __all__ = ["vanishes_in_a_branch"]
 
@@ -32,7 +32,7 @@ def _forced(node: ir.Expr, choice: dict[int, bool]) -> ir.Expr:
             return _forced(n.then if choice[id(n)] else n.otherwise, choice)
         return None
 
-    return _map(node, visit)
+    return map_tree(node, visit)
 
 
 def vanishes_in_a_branch(expr: ir.Expr) -> bool:

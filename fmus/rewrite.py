@@ -32,20 +32,20 @@ from modelica.lang import unparse_expr
 from fmus.arrays import expand_arrays
 from fmus.loops import LoopError, unroll_whiles
 
-__all__ = ["restate"]
+__all__ = ["map_tree", "restate"]
 
 
-def _map(node: object, visit: Callable[[object], object | None]) -> object:
+def map_tree(node: object, visit: Callable[[object], object | None]) -> object:
     """Rebuild ``node`` bottom-up; ``visit`` returns a replacement or None to keep recursing."""
     replaced = visit(node)
     if replaced is not None:
         return replaced
     if isinstance(node, tuple):
-        new = tuple(_map(n, visit) for n in node)
+        new = tuple(map_tree(n, visit) for n in node)
         return node if all(a is b for a, b in zip(new, node)) else new
     if isinstance(node, ir.Modification):  # its entries are a dict
-        value = _map(node.value, visit)
-        entries = {k: _map(v, visit) for k, v in node.entries.items()}
+        value = map_tree(node.value, visit)
+        entries = {k: map_tree(v, visit) for k, v in node.entries.items()}
         if value is node.value and all(entries[k] is node.entries[k] for k in entries):
             return node
         return dataclasses.replace(node, value=value, entries=entries)
@@ -53,7 +53,7 @@ def _map(node: object, visit: Callable[[object], object | None]) -> object:
         changes = {}
         for f in dataclasses.fields(node):
             value = getattr(node, f.name)
-            new = _map(value, visit)
+            new = map_tree(value, visit)
             if new is not value:
                 changes[f.name] = new
         return dataclasses.replace(node, **changes) if changes else node
@@ -62,7 +62,7 @@ def _map(node: object, visit: Callable[[object], object | None]) -> object:
 
 def _substitute(node: object, index: str, value: int) -> object:
     literal = ir.IntLiteral(value)
-    return _map(node, lambda n: literal if isinstance(n, ir.Ref) and n.parts == (index,) else None)
+    return map_tree(node, lambda n: literal if isinstance(n, ir.Ref) and n.parts == (index,) else None)
 
 
 def _int(expr: ir.Expr | None) -> int | None:
@@ -138,7 +138,7 @@ def _choose(conditions: list[ir.Expr], values: list[ir.Expr]) -> ir.Expr:
 
 def _mentions(node: object, target: ir.Expr) -> bool:
     found = []
-    _map(node, lambda n: found.append(n) if n == target else None)
+    map_tree(node, lambda n: found.append(n) if n == target else None)
     return bool(found)
 
 
@@ -151,7 +151,7 @@ def _solved(body: tuple[ir.Equal, ...]) -> dict[str, ir.Expr] | None:
         ready = next((e for e in pending if not any(_mentions(e.rhs, o.lhs) for o in pending)), None)
         if ready is None:
             return None
-        out[unparse_expr(ready.lhs)] = _map(ready.rhs, lambda n: next((v for k, v in done if k == n), None))
+        out[unparse_expr(ready.lhs)] = map_tree(ready.rhs, lambda n: next((v for k, v in done if k == n), None))
         done.append((ready.lhs, out[unparse_expr(ready.lhs)]))
         pending.remove(ready)
     return out

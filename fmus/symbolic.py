@@ -7,7 +7,7 @@ from collections.abc import Callable, Mapping
 import casadi as ca
 from modelica.ir import nodes as ir
 
-__all__ = ["SUPPORTED_CALLS", "UnsupportedExpression", "to_sx"]
+__all__ = ["SUPPORTED_CALLS", "UnsupportedExpression", "is_external", "register_external", "to_sx"]
 
 _BINARY: dict[str, Callable[[ca.SX, ca.SX], ca.SX]] = {
     "+": lambda a, b: a + b,
@@ -41,6 +41,22 @@ _CALLS: dict[str, Callable[..., ca.SX]] = {
 
 SUPPORTED_CALLS = frozenset(_CALLS) | {"der", "smooth"}
 """Names of the operators and functions :func:`to_sx` translates."""
+
+
+# Calls of Modelica functions translated to C (fmus.cfunctions): name -> (CasADi external, output).
+# Process-wide because every translation stage reads expressions; the names carry a hash of the
+# function, so two builds in one process never take each other's function.
+_EXTERNAL: dict[str, tuple[ca.Function, int]] = {}
+
+
+def register_external(name: str, function: ca.Function, output: int) -> None:
+    """Translate a call ``name(...)`` as output ``output`` (0-based) of the external ``function``."""
+    _EXTERNAL[name] = (function, output)
+
+
+def is_external(name: str) -> bool:
+    """Whether ``name`` is a registered call of a function translated to C."""
+    return name in _EXTERNAL
 
 
 class UnsupportedExpression(ValueError):
@@ -88,6 +104,9 @@ def to_sx(node: ir.Expr, env: Mapping[str, ca.SX], der: Callable[[str], ca.SX] |
             return to_sx(x, env, der)
         case ir.Call(name=name, args=args, named=()) if name in _CALLS:
             return _CALLS[name](*(to_sx(a, env, der) for a in args))
+        case ir.Call(name=name, args=args, named=()) if name in _EXTERNAL:
+            function, output = _EXTERNAL[name]
+            return function.call([to_sx(a, env, der) for a in args])[output]
         case ir.Call(name=name):
             raise UnsupportedExpression(f"function {name!r} is not supported", name)
         case _:

@@ -105,6 +105,8 @@ class Model:
     """The model's ``assert``s, in the order of ``gm_assert``'s outputs."""
     weak_relations: list[int] = field(default_factory=list)
     """Per event indicator: 1 for ``>=``/``<=`` (true at zero), 0 for ``>``/``<``."""
+    c_functions: str = ""
+    """C source of the functions translated to C, which CasADi's code calls (:mod:`fmus.cfunctions`)."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -449,7 +451,8 @@ def translate(fe: Frontend) -> Model:
              "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
-                 dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations])
+                 dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
+                 fe.c_functions)
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:

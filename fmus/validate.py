@@ -19,7 +19,7 @@ from modelica.lang import unparse_expr
 from fmus.errors import ModelError
 from fmus.exprs import subexpressions
 from fmus.source import Sources
-from fmus.symbolic import SUPPORTED_CALLS
+from fmus.symbolic import SUPPORTED_CALLS, is_external
 
 __all__ = ["validate"]
 
@@ -177,7 +177,7 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
 
     for eq in (*flat.equations, *flat.initial_equations):
         for call in (*_calls(eq.lhs), *_calls(eq.rhs)):
-            if call.name not in _KNOWN_CALLS:
+            if call.name not in _KNOWN_CALLS and not is_external(call.name):
                 file, line = where(eq, call.name)
                 raise ModelError(f"function {call.name!r} is not supported (the front end neither knows nor "
                                  f"inlines it)", file, line)

@@ -88,13 +88,20 @@ void rt_log(Instance *c, int status, const char *category, const char *fmt, ...)
     c->log(c->log_env, status, category ? category : status_category(status), msg);
 }
 
+char rt_fn_error[512];
+
 static int fail(Instance *c, int status, const char *fmt, ...) {
     char msg[2048];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    rt_log(c, status, status_category(status), "%s", msg);
+    if (rt_fn_error[0]) {  /* a function translated to C failed: say where in the Modelica source */
+        rt_log(c, status, status_category(status), "%s: %s", rt_fn_error, msg);
+        rt_fn_error[0] = 0;
+    } else {
+        rt_log(c, status, status_category(status), "%s", msg);
+    }
     if (status >= RT_ERROR) c->state = ST_ERROR;
     return status;
 }

@@ -54,6 +54,8 @@ typedef struct {
 } ModelInfo;
 
 extern const ModelInfo MODEL;
+/* Why a function translated to C (model_functions.c) failed: its .mo file:line; read and cleared by fail(). */
+extern char rt_fn_error[512];
 
 typedef void (*rt_logger)(void *env, int status, const char *category, const char *message);
 
