@@ -125,6 +125,33 @@ def _matrix(name: str, entries: list) -> dict:
             for index in np.ndindex(table.shape)}
 
 
+def _each(f):
+    """``f`` of one number, applied to every time point."""
+    return lambda t: np.array([f(float(s)) for s in np.atleast_1d(t)])
+
+
+def _doublings(t: float) -> int:
+    """Smallest k >= 1 with 2**k > 1 + 100 t (the loop of Ch11.BreakOnVariable)."""
+    return next(k for k in range(1, 64) if 2.0 ** k > 1 + 100 * t)
+
+
+def _recurse(u: float) -> float:
+    """Ch12.recurse, written in Python."""
+    return _recurse(u - 1) if u > 1 else u
+
+
+def _fibonacci(n: int) -> int:
+    a, b = 0, 1
+    for _ in range(n):
+        a, b = b, a + b
+    return a
+
+
+def _terms(n: float) -> list[float]:
+    """n, n - 1, ... down to the last term >= 1 (what Ch12.sumProd adds and multiplies)."""
+    return [n - k for k in range(math.floor(n))] if n >= 1 else []
+
+
 _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + int(2.7) + math.floor(-1.5)
              + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
              + math.log(1) + math.log10(100))
@@ -230,6 +257,10 @@ EXPECTED: dict[str, Expect] = {
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
     "Ch11.WhileStatement": Expect({"y": lambda t: 6 * t, "t": lambda t: 4 + 0 * t}),
     "Ch11.BreakInWhile": Expect({"y": lambda t: 3 * t, "k": lambda t: 4 + 0 * t}),
+    "Ch11.WhileOnVariable": Expect({"y": lambda t: np.ceil(10 * t)}),
+    "Ch11.BreakOnVariable": Expect({"n": _each(_doublings), "y": _each(lambda t: 2.0 ** _doublings(t))}),
+    "Ch11.NestedLoops": Expect({"i": lambda t: np.ceil(5 * t),
+                                "s": lambda t: np.ceil(5 * t) * (np.ceil(5 * t) + 1) * (np.ceil(5 * t) + 2) / 6}),
     "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
     "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),
     "Ch12.RecordConstructor": Expect({"q.x": lambda t: t, "q.y": lambda t: 2 + 0 * t, "q.w": lambda t: 3 + 0 * t,
@@ -238,5 +269,11 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.WhileLoop": Expect({"y": lambda t: 6 * t}),
     "Ch12.WhileBreak": Expect({"y": lambda t: 3 * t}),
     "Ch12.EarlyReturn": Expect({"y": lambda t: np.abs(t - 0.5)}),
+    "Ch12.Recursion": Expect({"y": _each(lambda t: _recurse(t + 3))}),
+    "Ch12.Fibonacci": Expect({"y": _each(lambda t: _fibonacci(math.floor(10 * t)))}),
+    "Ch12.RecursionTwoOutputs": Expect({"s": _each(lambda t: sum(_terms(3 + 2 * t))),
+                                        "p": _each(lambda t: math.prod(_terms(3 + 2 * t)))}),
+    "Ch12.LoopInDerivative": Expect({"x": lambda t: (2 - t / 2) ** 2}),
+    "Ch12.CountToCap": Expect({"y": lambda t: np.maximum(0, np.ceil(2e6 * (t - 0.5)))}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -62,10 +62,39 @@ package Ch11
     Real y;
   algorithm
     y := 0;
-    while y < 10 * time loop // unsupported: known only during the simulation
+    while y < 10 * time loop
       y := y + 1;
     end while;
   end WhileOnVariable;
+
+  model BreakOnVariable "break leaves a while loop when a condition known only during the simulation holds"
+    Real y;
+    Real n;
+  algorithm
+    n := 0;
+    y := 1;
+    while true loop
+      y := 2 * y;
+      n := n + 1;
+      if y > 1 + 100 * time then
+        break;
+      end if;
+    end while;
+  end BreakOnVariable;
+
+  model NestedLoops "a for loop with a range known only during the simulation, inside a while loop"
+    Real s;
+    Real i;
+  algorithm
+    s := 0;
+    i := 0;
+    while i < 5 * time loop
+      i := i + 1;
+      for j in 1:i loop
+        s := s + j;
+      end for;
+    end while;
+  end NestedLoops;
 
   model EndlessWhile "a while loop that never ends"
     Real y;

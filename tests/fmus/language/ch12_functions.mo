@@ -216,6 +216,80 @@ package Ch12
   model Recursion "a recursive function"
     Real y;
   equation
-    y = recurse(time + 3); // unsupported: calls itself
+    y = recurse(time + 3);
   end Recursion;
+
+  function fib "Fibonacci numbers, by recursion on an Integer"
+    input Integer n;
+    output Integer f;
+  algorithm
+    if n < 2 then
+      f := n;
+    else
+      f := fib(n - 1) + fib(n - 2);
+    end if;
+  end fib;
+
+  model Fibonacci "a recursive function of an Integer argument"
+    Real y;
+  equation
+    y = fib(integer(10 * time));
+  end Fibonacci;
+
+  function sumProd "sum and product of n, n - 1, ... down to the last term >= 1, by recursion"
+    input Real n;
+    output Real s;
+    output Real p;
+  algorithm
+    if n < 1 then
+      s := 0;
+      p := 1;
+    else
+      (s, p) := sumProd(n - 1);
+      s := s + n;
+      p := p * n;
+    end if;
+  end sumProd;
+
+  model RecursionTwoOutputs "a recursive function with two outputs"
+    Real s;
+    Real p;
+  equation
+    (s, p) = sumProd(3 + 2 * time);
+  end RecursionTwoOutputs;
+
+  function heron "square root by Heron's iteration, until it is exact"
+    input Real x;
+    output Real r;
+  protected
+    Real g;
+  algorithm
+    g := max(x, 1);
+    while abs(g * g - x) > 1e-12 * x loop
+      g := (g + x / g) / 2;
+    end while;
+    r := g;
+  end heron;
+
+  model LoopInDerivative "a function with a runtime loop in der(): the integrator calls it every stage"
+    Real x(start = 4, fixed = true);
+  equation
+    der(x) = -heron(x);
+  end LoopInDerivative;
+
+  function countTo "counts one by one up to u"
+    input Real u;
+    output Real n;
+  algorithm
+    n := 0;
+    while n < u loop
+      n := n + 1;
+    end while;
+  end countTo;
+
+  model CountToCap "a loop that reaches the iteration cap at t = 1 (beyond it: test_cfunctions.py)"
+    Real y;
+  equation
+    y = countTo(2e6 * (time - 0.5));
+  end CountToCap;
 end Ch12;
