@@ -1,0 +1,107 @@
+"""Functions translated to C (fmus/cfunctions.py): the runtime caps, FMI 3 and Model Exchange, refusals."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+
+from fmus import ModelError, build
+from fmus.cfunctions import DEPTH_CAP, WHILE_CAP
+from tests.fmus.drive import Driven, simulate_me
+from tests.fmus.language.cases import EXPECTED, all_cases
+
+CASES = {c.model: c for c in all_cases()}
+
+
+def _line(case, text: str, after: str) -> int:
+    """Line of the first ``text`` after the line holding ``after``."""
+    lines = case.path.read_text().splitlines()
+    start = next(i for i, line in enumerate(lines) if after in line)
+    return next(i for i, line in enumerate(lines[start:], start + 1) if text in line)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_loop_beyond_the_cap_is_an_fmi_error_naming_its_line(tmp_path, fmi):
+    case = CASES["Ch12.CountToCap"]  # 2e6 (t - 0.5) iterations: the cap is passed just after t = 1
+    path = build([case.path], case.model, tmp_path, fmi_version=fmi)
+    log: list = []
+    d = Driven(path, "cs", log=log)
+    h = 1 / 37
+    with pytest.raises(FMICallException) as info:
+        for k in range(60):
+            d.fmu.doStep(k * h, h)
+    assert info.value.status == 3  # fmi2Error / fmi3Error
+    assert k * h < 1.0 + 1e-9 < (k + 1) * h  # the step that crosses t = 1, not earlier
+    status, message = log[-1]
+    assert status == 3
+    where = f"{case.path}:{_line(case, 'while n < u loop', 'function countTo')}:"
+    assert where in message and f"did not end within {WHILE_CAP} iterations" in message, message
+
+
+def test_recursion_beyond_the_depth_cap_is_an_fmi_error(tmp_path):
+    source = tmp_path / "deep.mo"
+    source.write_text("""package Deep
+  function down "recursion one level per unit of u"
+    input Real u;
+    output Real y;
+  algorithm
+    y := if u > 0 then down(u - 1) else 0;
+  end down;
+  model Model
+    Real y;
+  equation
+    y = down(10 * time) + time;
+  end Model;
+end Deep;
+""")
+    path = build([source], "Deep.Model", tmp_path)
+    log: list = []
+    d = Driven(path, "cs", log=log)
+    stop = (DEPTH_CAP + 5) / 10  # beyond this time, more than DEPTH_CAP nested calls
+    with pytest.raises(FMICallException):
+        for k in range(400):
+            d.fmu.doStep(k * stop / 200, stop / 200)
+    assert k * stop / 200 >= DEPTH_CAP / 10 - stop / 200
+    assert f"{source}:2: Deep.down called deeper than {DEPTH_CAP} levels" in log[-1][1], log[-1][1]
+
+
+@pytest.mark.parametrize("model", ["Ch12.LoopInDerivative", "Ch12.Recursion", "Ch11.WhileOnVariable"])
+def test_fmi3_and_model_exchange(tmp_path, model):
+    case, expect = CASES[model], EXPECTED[model]
+    name = next(iter(expect.outputs))
+    fmu3 = build([case.path], case.model, tmp_path / "3", fmi_version=3)
+    result = simulate_fmu(fmu3, fmi_type="CoSimulation", stop_time=1.0, output_interval=1 / 37, output=[name])
+    assert np.allclose(result[name], expect.outputs[name](result["time"]), rtol=1e-6, atol=1e-6)
+    if model == "Ch12.LoopInDerivative":  # the only one with a state: the integrator calls the C code
+        fmu2 = build([case.path], case.model, tmp_path / "2", fmi_version=2)
+        t, y = simulate_me(fmu2, 1.0, [name])
+        assert np.allclose(y[:, 0], expect.outputs[name](t), rtol=1e-6)
+
+
+def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
+    source = tmp_path / "arrays.mo"
+    source.write_text("""package A
+  function total "a recursive function of an array"
+    input Real v[2];
+    input Integer n;
+    output Real s;
+  algorithm
+    s := if n < 1 then 0 else v[n] + total(v, n - 1);
+  end total;
+  model Model
+    Real y;
+  equation
+    y = total({time, 2}, 2);
+  end Model;
+  model Unused "refusals in what the model does not use do not matter"
+    Real y = time;
+  end Unused;
+end A;
+""")
+    with pytest.raises(ModelError) as info:
+        build([source], "A.Model", tmp_path)
+    assert (info.value.file, info.value.line) == (str(source), 3)
+    assert "not supported in a function translated to C" in info.value.message
+    assert build([source], "A.Unused", tmp_path).exists()
