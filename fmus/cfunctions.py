@@ -164,13 +164,21 @@ def _walk(classes: tuple[ir.Class, ...], prefix: str = ""):
 
 
 def _resolve(index: dict[str, ir.Class], scope: str, name: str) -> str | None:
-    """Qualified name of the function ``name`` seen from class ``scope`` (lexical lookup outward)."""
+    """Qualified name of the function ``name`` seen from class ``scope``: lexical lookup outward, with imports."""
     parts = scope.split(".")
+    head, _, rest = name.partition(".")
     for k in range(len(parts), -1, -1):
-        candidate = ".".join([*parts[:k], name])
-        cls = index.get(candidate)
-        if cls is not None:
-            return candidate if cls.restriction == "function" else None
+        enclosing = ".".join(parts[:k])
+        candidates = [f"{enclosing}.{name}" if enclosing else name]
+        for imp in index[enclosing].imports if enclosing in index else ():
+            if imp.wildcard:
+                candidates.append(f"{imp.path}.{name}")
+            elif imp.name == head:
+                candidates.append(f"{imp.path}.{rest}" if rest else imp.path)
+        for candidate in candidates:
+            cls = index.get(candidate)
+            if cls is not None:
+                return candidate if cls.restriction == "function" else None
     return None
 
 
@@ -371,15 +379,15 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
             if cls.restriction == "function":
                 by_class[qualified] = refusal
     # the functions C functions call are C functions too (their bodies call them directly)
-    todo = [q for q, r in by_class.items() if isinstance(r, _Routine)]
+    todo = [r for r in (*by_class.values(), *sections.values()) if isinstance(r, _Routine)]
     while todo:
-        qualified = todo.pop()
-        for node in _nodes(by_class[qualified].body):
-            target = _resolve(index, qualified, node.name) if isinstance(node, ir.Call) else None
+        routine = todo.pop()
+        for node in _nodes((routine.body, routine.locals)):
+            target = _resolve(index, routine.scope, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:
                     by_class[target] = _function_routine(sources, target, index[target])
-                    todo.append(target)
+                    todo.append(by_class[target])
                 except _Refusal as exc:
                     by_class[target] = found.refuse(_located(sources, exc))
     found.routines = {r.ident: r for r in (*by_class.values(), *sections.values()) if isinstance(r, _Routine)}

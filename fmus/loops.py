@@ -1,18 +1,18 @@
-"""``while`` loops whose trip count is known at compile time, unrolled; recursion explained.
+"""``while`` loops whose trip count is known at compile time, unrolled; what is left explained.
 
 The front end turns a function body or an algorithm section into expressions by symbolic
 execution, which has no loops. A ``while`` loop whose condition can be evaluated when the
 model is compiled (it reads only values the statements before it set from literals, as in
 ``k := 0; while k < 3 loop k := k + 1; ... end while``) is written out here, iteration by
 iteration, ``break`` included. A loop whose condition reads an input, a parameter or a
-model variable would need a trip count known only during the simulation: it is refused,
-as is a loop that does not end within :data:`LIMIT` iterations.
+model variable has a trip count known only during the simulation: :mod:`fmus.cfunctions`
+translates its function or section to C. A loop whose condition is known at compile time
+and still holds after :data:`LIMIT` iterations does not end: it is refused.
 
 A loop that cannot be unrolled is left to the front end (the class may not be used), and
-its refusal is then restated by :func:`explain`. A recursive function is refused by the
-front end after 16 levels of inlining; :func:`explain` says what is wrong and why it cannot
-be translated: every call is inlined into one expression, so the depth must be known at
-compile time, and it depends on the arguments.
+its refusal is then restated by :func:`explain`. So is the front end's refusal of a recursive
+function after 16 levels of inlining, which :mod:`fmus.cfunctions` leaves only where it could
+not resolve the recursive call (a name reached through an inherited class, say).
 """
 
 from __future__ import annotations
@@ -256,7 +256,8 @@ def explain(program: ir.Program, message: str, model: str) -> LoopError | None:
         return None
     deep = re.match(r"'([\w.]+)' is called more than \d+ deep", message)
     if deep and _recursive(classes, deep.group(1).split(".")[-1]):
-        return LoopError(f"function {deep.group(1)!r} calls itself (directly or through other functions): recursion "
-                         f"is not supported, because every call is inlined into one expression and the depth would "
-                         f"depend on the arguments; write it as a loop", model, deep.group(1).split(".")[-1])
+        return LoopError(f"function {deep.group(1)!r} calls itself (directly or through other functions) by a name "
+                         f"the compiler does not resolve: recursion is translated to C only where the call names the "
+                         f"function from an enclosing package or through an import", model,
+                         deep.group(1).split(".")[-1])
     return None

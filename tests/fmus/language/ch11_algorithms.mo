@@ -107,6 +107,14 @@ package Ch11
     y := k * time;
   end EndlessWhile;
 
+  model ReadBeforeAssignInLoop "a section with a runtime loop reads what it defines before defining it"
+    Real y;
+  algorithm
+    while y < time loop // invalid: reads 'y' before assigning it
+      y := y + 1;
+    end while;
+  end ReadBeforeAssignInLoop;
+
   model ParameterAssigned "a parameter cannot be assigned"
     parameter Real k = 1; // invalid: a parameter cannot be given an equation
     Real y;
