@@ -30,6 +30,7 @@ file:line when the model uses it; a class the model does not use is never refuse
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -43,7 +44,7 @@ from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel
 
 from fmus.errors import BuildError, ModelError
-from fmus.exprs import subexpressions
+from fmus.exprs import nodes, subexpressions
 from fmus.loops import LoopError, unroll_whiles
 from fmus.rewrite import map_tree
 from fmus.source import Sources
@@ -100,11 +101,12 @@ class _Routine:
     locals: list[tuple[str, ir.Expr | None]]   # protected variables and outputs with their bindings
     body: tuple[ir.Statement, ...]
     where: tuple[str, int]      # file:line of the declaration (recursion depth messages)
-    scope: str = ""             # the class names are looked up from
+    scope: str                  # the class names are looked up from
     defaults: dict[str, ir.Expr] = field(default_factory=dict)
 
-    @property
+    @functools.cached_property
     def ident(self) -> str:
+        """The C name: the class's, with a hash of the routine (two builds in one process never collide)."""
         digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body)).encode())
         return PREFIX + self.qualified.replace(".", "_") + "_" + digest.hexdigest()[:8]
 
@@ -187,7 +189,7 @@ def _recursive(index: dict[str, ir.Class], qualified: str) -> bool:
     todo, seen = [qualified], set()
     while todo:
         current = todo.pop()
-        for node in _nodes(index[current].algorithms):
+        for node in nodes(index[current].algorithms):
             target = _resolve(index, current, node.name) if isinstance(node, ir.Call) else None
             if target == qualified:
                 return True
@@ -206,24 +208,9 @@ def _runtime_loop(section: tuple[ir.Statement, ...], scope: str) -> bool:
     return False
 
 
-def _nodes(node: object):
-    """``node`` and every node inside it (statements, expressions, modifications), depth first."""
-    yield node
-    if isinstance(node, tuple):
-        for n in node:
-            yield from _nodes(n)
-    elif isinstance(node, ir.Modification):
-        yield from _nodes(node.value)
-        for entry in node.entries.values():
-            yield from _nodes(entry)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        for f in dataclasses.fields(node):
-            yield from _nodes(getattr(node, f.name))
-
-
 def _span_in(node: object) -> ir.Span | None:
     """Where the first located reference inside ``node`` is written."""
-    return next((n.span for n in _nodes(node) if isinstance(n, ir.Ref) and n.span is not None), None)
+    return next((n.span for n in nodes(node) if isinstance(n, ir.Ref) and n.span is not None), None)
 
 
 def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routine:
@@ -257,7 +244,7 @@ def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) ->
     section = cls.algorithms[k]
     declared = {c.name: c for c in cls.components}
     assigned: list[str] = []
-    for s in _statements(section):
+    for s in nodes(section):
         if isinstance(s, ir.Assign | ir.CallStatement):
             targets = [s.target] if isinstance(s, ir.Assign) else [t for t in s.targets if t is not None]
             for t in targets:
@@ -269,24 +256,12 @@ def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) ->
                                    f"translated to C", qualified, name.split(".")[0])
                 if name not in assigned:
                     assigned.append(name)
-    indices = {s.index for s in _statements(section) if isinstance(s, ir.ForStatement)}
-    read = [n.name for n in _nodes(section) if isinstance(n, ir.Ref)]
+    indices = {s.index for s in nodes(section) if isinstance(s, ir.ForStatement)}
+    read = [n.name for n in nodes(section) if isinstance(n, ir.Ref)]
     inputs = list(dict.fromkeys(n for n in read if n not in assigned and n not in indices))
     file, line = sources.locate("algorithm", qualified)
     return _Routine(f"{qualified}.algorithm{k + 1}" if k else f"{qualified}.algorithm", inputs, assigned,
                     [(n, None) for n in assigned], section, (file, line), qualified)
-
-
-def _statements(section: tuple[ir.Statement, ...]):
-    for s in section:
-        yield s
-        match s:
-            case ir.IfStatement(branches=branches, otherwise=otherwise):
-                for b in branches:
-                    yield from _statements(b.body)
-                yield from _statements(otherwise)
-            case ir.ForStatement(body=body) | ir.WhileStatement(body=body):
-                yield from _statements(body)
 
 
 def _arguments(routine: _Routine, call: ir.Call) -> tuple[ir.Expr, ...]:
@@ -364,25 +339,26 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     found = CFunctions(sources)
     index = dict(_walk(program.classes))
     by_class: dict[str, _Routine | str] = {}  # a function's routine, or the call name of its refusal
-    sections: dict[tuple[str, int], _Routine] = {}
+    sections: dict[tuple[str, int], _Routine | str] = {}  # a model's section's routine, or its refusal
     for qualified, cls in index.items():
-        try:
-            if cls.restriction == "function":
+        if cls.restriction == "function":
+            try:
                 if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
                     by_class[qualified] = _function_routine(sources, qualified, cls)
-            else:
-                for k, section in enumerate(cls.algorithms):
-                    if _runtime_loop(section, qualified):
-                        sections[(qualified, k)] = _section_routine(sources, qualified, cls, k)
-        except _Refusal as exc:
-            refusal = found.refuse(_located(sources, exc))
-            if cls.restriction == "function":
-                by_class[qualified] = refusal
+            except _Refusal as exc:
+                by_class[qualified] = found.refuse(_located(sources, exc))
+            continue
+        for k, section in enumerate(cls.algorithms):
+            if _runtime_loop(section, qualified):
+                try:
+                    sections[(qualified, k)] = _section_routine(sources, qualified, cls, k)
+                except _Refusal as exc:
+                    sections[(qualified, k)] = found.refuse(_located(sources, exc))
     # the functions C functions call are C functions too (their bodies call them directly)
     todo = [r for r in (*by_class.values(), *sections.values()) if isinstance(r, _Routine)]
     while todo:
         routine = todo.pop()
-        for node in _nodes((routine.body, routine.locals)):
+        for node in nodes((routine.body, routine.locals)):
             target = _resolve(index, routine.scope, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:
@@ -401,6 +377,9 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
             routine = sections.get((qualified, k))
             if routine is None:
                 algorithms.append(rename.expr(section))
+                continue
+            if isinstance(routine, str):  # refused, if the model uses the class
+                equations.append(ir.Equal(ir.IntLiteral(0), ir.Call(routine, ())))
                 continue
             args = tuple(ir.Ref(tuple(n.split("."))) for n in routine.inputs)
             equations += [ir.Equal(ir.Ref((name,)), ir.Call(routine.call_name(j), args))
@@ -454,7 +433,7 @@ class _Emitter:
 
     def callees(self) -> set[str]:
         """Idents of the routines this one calls."""
-        found = (self.callee(n) for n in _nodes((self.r.body, self.r.locals)) if isinstance(n, ir.Call))
+        found = (self.callee(n) for n in nodes((self.r.body, self.r.locals)) if isinstance(n, ir.Call))
         return {r.ident for r in found if r is not None}
 
     # expressions ---------------------------------------------------------------------
@@ -672,7 +651,7 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     ModelError
         A called function (or one it calls) the C emission cannot translate faithfully.
     """
-    calls = {n.name for n in _nodes((flat.equations, flat.initial_equations, tuple(flat.variables), flat.whens))
+    calls = {n.name for n in nodes((flat.equations, flat.initial_equations, tuple(flat.variables), flat.whens))
              if isinstance(n, ir.Call)}
     try:
         routines = found.used(calls)

@@ -10,13 +10,13 @@ line that uses it. Nested classes of an encapsulated class are not checked (a kn
 
 from __future__ import annotations
 
-import dataclasses
 import re
 from collections.abc import Iterator
 
 from modelica.ir import nodes as ir
 
 from fmus.errors import ModelError
+from fmus.exprs import nodes
 from fmus.source import Sources, _masked
 
 __all__ = ["check_encapsulated"]
@@ -59,21 +59,6 @@ def _chain(program: ir.Program, qualified: str) -> list[ir.Class] | None:
     return chain
 
 
-def _nodes(node: object) -> Iterator[object]:
-    """Every node under ``node`` (not into nested classes)."""
-    yield node
-    if isinstance(node, tuple):
-        for item in node:
-            yield from _nodes(item)
-    elif isinstance(node, ir.Modification):
-        yield from _nodes(node.value)
-        for entry in node.entries.values():
-            yield from _nodes(entry)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        for f in dataclasses.fields(node):
-            yield from _nodes(getattr(node, f.name))
-
-
 def _declared(cls: ir.Class, program: ir.Program) -> set[str]:
     """Names a class declares itself: components, nested classes, imports, iterators."""
     names = {c.name for c in cls.components} | {c.name for c in cls.classes}
@@ -84,7 +69,7 @@ def _declared(cls: ir.Class, program: ir.Program) -> set[str]:
                 names |= {c.name for c in chain[-1].classes} | {c.name for c in chain[-1].components}
         else:
             names.add(imp.alias or imp.path.split(".")[-1])
-    for node in _nodes((cls.equations, cls.initial_equations, cls.algorithms, cls.initial_algorithms,
+    for node in nodes((cls.equations, cls.initial_equations, cls.algorithms, cls.initial_algorithms,
                         tuple(c.modification for c in cls.components))):
         if isinstance(node, ir.ForEquation | ir.ForStatement):
             names.add(node.index)
@@ -102,7 +87,7 @@ def _used(cls: ir.Class) -> Iterator[str]:
     body = (tuple(c.modification for c in cls.components), tuple(c.condition for c in cls.components),
             tuple(e.modification for e in cls.extends), cls.equations, cls.initial_equations, cls.algorithms,
             cls.initial_algorithms)
-    for node in _nodes(body):
+    for node in nodes(body):
         if isinstance(node, ir.Ref):
             yield node.parts[0]
         elif isinstance(node, ir.Call):

@@ -2,11 +2,27 @@
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Iterator
 
 from modelica.ir import nodes as ir
 
-__all__ = ["subexpressions"]
+__all__ = ["nodes", "subexpressions"]
+
+
+def nodes(node: object) -> Iterator[object]:
+    """``node`` and every node under it: statements, expressions, modifications (not into nested classes)."""
+    yield node
+    if isinstance(node, tuple):
+        for item in node:
+            yield from nodes(item)
+    elif isinstance(node, ir.Modification):
+        yield from nodes(node.value)
+        for entry in node.entries.values():
+            yield from nodes(entry)
+    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
+        for f in dataclasses.fields(node):
+            yield from nodes(getattr(node, f.name))
 
 
 def subexpressions(node: ir.Expr, *, into_no_event: bool = True) -> Iterator[ir.Expr]:
