@@ -521,8 +521,8 @@ class _Emitter:
                 case ir.IfStatement(branches=branches, otherwise=otherwise):
                     after: list[set[str] | None] = []
                     for k, b in enumerate(branches):
-                        body, out = self.block(b.body, defined, indent + "    ")
                         lines.append(f"{indent}{'if' if k == 0 else '} else if'} ({self.expr(b.condition, defined)}) {{")
+                        body, out = self.block(b.body, defined, indent + "    ")
                         lines += body
                         after.append(out)
                     body, out = self.block(otherwise, defined, indent + "    ")
@@ -531,11 +531,12 @@ class _Emitter:
                     reached = [a for a in after if a is not None]
                     defined = set.intersection(*reached) if reached else None
                 case ir.WhileStatement(condition=condition, body=body):
+                    test = self.expr(condition, defined)
                     inner, _ = self.block(body, defined, indent + "        ")
                     message = _c_text(f"{self.where(condition, 'while')}: 'while' loop in {self.r.qualified} did "
                                       f"not end within {WHILE_CAP} iterations")
                     lines += [f"{indent}{{", f"{indent}    long gm_n = 0;",
-                              f"{indent}    while ({self.expr(condition, defined)}) {{",
+                              f"{indent}    while ({test}) {{",
                               f"{indent}        if (++gm_n > GM_WHILE_CAP) return gm_fail({message});",
                               *inner, f"{indent}    }}", f"{indent}}}"]
                 case ir.ForStatement(index=index, over=ir.Range(start=a, stop=b, step=step), body=body):
