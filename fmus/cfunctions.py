@@ -34,6 +34,7 @@ import functools
 import hashlib
 import json
 import os
+import re
 import subprocess
 import tempfile
 from dataclasses import dataclass, field
@@ -63,6 +64,7 @@ _C_CALLS = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "a
             "atan2": "atan2", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh", "exp": "exp", "log": "log",
             "log10": "log10", "sqrt": "sqrt", "abs": "fabs", "min": "fmin", "max": "fmax", "floor": "floor",
             "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div"}
+_BINARY_CALLS = {"atan2", "min", "max", "rem", "mod", "div"}
 _C_BINARY = {"+": "+", "-": "-", "*": "*", "/": "/", "<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==",
              "<>": "!=", "and": "&&", "or": "||"}
 _TYPES = {"Real", "Integer", "Boolean"}
@@ -412,15 +414,14 @@ class _Emitter:
 
     def __init__(self, found: CFunctions, routine: _Routine) -> None:
         self.found, self.r = found, routine
-        self.names = {n: f"v{k}_{n.replace('.', '_')}" for k, n in
+        self.names = {n: f"v{k}_{re.sub(r'\W', '_', n)}" for k, n in
                       enumerate(dict.fromkeys([*routine.inputs, *(n for n, _ in routine.locals)]))}
         self.counter = 0
         self.returns = False
 
     def refuse(self, message: str, node: object, word: str) -> _Refusal:
-        return _Refusal(f"{message} (in {self.r.qualified}, translated to C because it is recursive or has a loop "
-                        f"whose trip count is known only during the simulation)", self.r.scope, word,
-                        _span_in(node))
+        return _Refusal(f"{message} (in {self.r.qualified}, which is translated to C: see docs/fmus.md)",
+                        self.r.scope, word, _span_in(node))
 
     def callee(self, call: ir.Call) -> _Routine | None:
         target = _resolve(self.found.index, self.r.scope, call.name)
@@ -463,7 +464,8 @@ class _Emitter:
                 return f"({self.expr(c, defined)} ? {self.expr(a, defined)} : {self.expr(b, defined)})"
             case ir.Call(name="noEvent", args=(a,)) | ir.Call(name="smooth", args=(_, a)):
                 return self.expr(a, defined)
-            case ir.Call(name=name, args=args, named=()) if name in _C_CALLS and self.callee(node) is None:
+            case ir.Call(name=name, args=args, named=()) if (name in _C_CALLS and self.callee(node) is None
+                                                              and len(args) == (2 if name in _BINARY_CALLS else 1)):
                 return f"{_C_CALLS[name]}({', '.join(self.expr(a, defined) for a in args)})"
             case ir.Call() if self.callee(node) is not None:
                 return self.call(node, defined, [None])[0]
@@ -640,7 +642,7 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     found : CFunctions
         From :func:`extract`.
     flat : FlatModel
-        The flattened model (its equations, bindings and ``when`` clauses are searched for calls).
+        The flattened model (its equations, bindings, ``when`` clauses and asserts are searched for calls).
 
     Returns
     -------
@@ -652,8 +654,8 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     ModelError
         A called function (or one it calls) the C emission cannot translate faithfully.
     """
-    calls = {n.name for n in nodes((flat.equations, flat.initial_equations, tuple(flat.variables), flat.whens))
-             if isinstance(n, ir.Call)}
+    calls = {n.name for n in nodes((flat.equations, flat.initial_equations, tuple(flat.variables), flat.whens,
+                                    flat.asserts)) if isinstance(n, ir.Call)}
     try:
         routines = found.used(calls)
         emitters = [_Emitter(found, r) for r in routines]
