@@ -315,9 +315,15 @@ class _Renamer:
         return map_tree(node, lambda n: self.call(n) if isinstance(n, ir.Call) else None)
 
     def equation(self, eq: ir.Equation) -> tuple[ir.Equation, ...]:
-        if isinstance(eq, ir.CallEquation) and self.routine(eq.call) is not None:
-            return tuple(ir.Equal(t, self.call(eq.call, k), eq.span) for k, t in enumerate(eq.targets) if t is not None)
-        return (self.expr(eq),)
+        routine = self.routine(eq.call) if isinstance(eq, ir.CallEquation) else None
+        if routine is None:
+            return (self.expr(eq),)
+        if isinstance(routine, _Routine) and len(eq.targets) > len(routine.outputs):
+            where = (eq.span.file, eq.span.line) if eq.span else self.found.sources.locate(eq.call.name, self.scope)
+            refusal = self.found.refuse(ModelError(f"{len(eq.targets)} results of {routine.qualified!r}, which has "
+                                                   f"{len(routine.outputs)} outputs", *where))
+            return (ir.Equal(ir.IntLiteral(0), ir.Call(refusal, ())),)
+        return tuple(ir.Equal(t, self.call(eq.call, k), eq.span) for k, t in enumerate(eq.targets) if t is not None)
 
 
 def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctions]:

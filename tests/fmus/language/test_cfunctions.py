@@ -95,6 +95,19 @@ def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
   equation
     y = total({time, 2}, 2);
   end Model;
+  function fib
+    input Integer n;
+    output Integer f;
+  algorithm
+    f := if n < 2 then n else fib(n - 1) + fib(n - 2);
+  end fib;
+  model ThreeResults
+    Real a;
+    Real b;
+    Real c;
+  equation
+    (a, b, c) = fib(3);
+  end ThreeResults;
   model Unused "refusals in what the model does not use do not matter"
     Real y = time;
   end Unused;
@@ -104,4 +117,8 @@ end A;
         build([source], "A.Model", tmp_path)
     assert (info.value.file, info.value.line) == (str(source), 3)
     assert "not supported in a function translated to C" in info.value.message
+    with pytest.raises(ModelError, match="3 results of 'A.fib', which has 1 outputs") as info:
+        build([source], "A.ThreeResults", tmp_path)
+    line = source.read_text().splitlines().index("    (a, b, c) = fib(3);") + 1
+    assert (info.value.file, info.value.line) == (str(source), line)
     assert build([source], "A.Unused", tmp_path).exists()
