@@ -78,6 +78,8 @@ def test_fmi3_and_model_exchange(tmp_path, model):
         fmu2 = build([case.path], case.model, tmp_path / "2", fmi_version=2)
         t, y = simulate_me(fmu2, 1.0, [name])
         assert np.allclose(y[:, 0], expect.outputs[name](t), rtol=1e-6)
+        me3 = simulate_fmu(fmu3, fmi_type="ModelExchange", stop_time=1.0, relative_tolerance=1e-8, output=[name])
+        assert np.allclose(me3[name], expect.outputs[name](me3["time"]), rtol=1e-6)
 
 
 def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
