@@ -36,7 +36,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
 BUILD = ROOT / "fmus" / "build"
-LINKS = ["theta_b", "q_b", "dq_b", "ax_b", "az_b"]
+#: AircraftDisturbance output -> PitchAxis input (the base rate and acceleration are der() of the base angle)
+LINKS = {"theta_b": "theta_b", "q_b": "der(theta_b)", "dq_b": "der(theta_b,2)", "ax_b": "ax_b", "az_b": "az_b"}
 SENSOR_NOISE = ["n_ax", "n_az", "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"]
 TURBULENCE = ["n_u", "n_v", "n_w", "n_p", "n_vx", "n_vy", "n_vz"]
 DOCS = ROOT / "docs" / "cosim.md"
@@ -86,7 +87,7 @@ def _hand_pair(n_steps: int, h: float) -> float:
     """What an FMPy user writes: FMU2Slave, setReal/doStep/getReal per step. Seconds per step."""
     (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
     _initialized(air, plat)
-    out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS]
+    out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS.values()]
 
     def step(k: int, t: float) -> None:
         air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
@@ -109,7 +110,7 @@ def _hand_levelling(n_steps: int, h: float) -> float:
     noise_p, noise_a = rng.standard_normal((n_steps, 7)), rng.standard_normal((n_steps, 7))
     link_out = [avr[n] for n in LINKS]
     air_in = [avr[n] for n in TURBULENCE]
-    plat_in = [pvr[n] for n in SENSOR_NOISE] + [pvr[n] for n in LINKS] + [pvr["u"]]
+    plat_in = [pvr[n] for n in SENSOR_NOISE] + [pvr[n] for n in LINKS.values()] + [pvr["u"]]
     meas = [pvr["theta_acc"], pvr["w_gyro"]]
 
     def step(k: int, t: float) -> None:
@@ -126,8 +127,8 @@ def _hand_levelling(n_steps: int, h: float) -> float:
 def _pair_scenario(n_steps: int, h: float) -> dict:
     return {"experiment": {"stop_time": n_steps * h, "step_size": h, "output_interval": n_steps * h},
             "slaves": {"air": {"fmu": str(BUILD / "AircraftDisturbance.fmu")},
-                       "plat": {"fmu": str(BUILD / "PitchAxis.fmu"), "direct_feedthrough": LINKS}},
-            "connections": [{"from": f"air.{n}", "to": f"plat.{n}"} for n in LINKS],
+                       "plat": {"fmu": str(BUILD / "PitchAxis.fmu"), "direct_feedthrough": list(LINKS.values())}},
+            "connections": [{"from": f"air.{a}", "to": f"plat.{p}"} for a, p in LINKS.items()],
             "outputs": {"variables": ["plat.theta"]}}
 
 

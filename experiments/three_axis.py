@@ -46,7 +46,9 @@ SETTLED = 10.0
 _G = 9.80665
 _AXES = {"roll": ("u_roll", "w_gyro[1]", "f[2]", -1.0 / _G, "roll"),
          "pitch": ("u_pitch", "w_gyro[2]", "f[1]", 1.0 / _G, "pitch")}
-_BASE = ("phi_b", "theta_b", "psi_b", "p_b", "q_b", "r_b", "dp_b", "dq_b", "dr_b", "ax_b", "ay_b", "az_b")
+#: Aircraft output -> platform input; the platform takes the base angular acceleration as der() of its rate input.
+_BASE = {**{n: n for n in ("phi_b", "theta_b", "psi_b", "p_b", "q_b", "r_b", "ax_b", "ay_b", "az_b")},
+         **{f"d{n}": f"der({n})" for n in ("p_b", "q_b", "r_b")}}
 
 
 @functools.lru_cache(maxsize=2)
@@ -87,7 +89,7 @@ def scenario(w20: float, *, duration: float) -> dict:
           "connections": [c for c in base["connections"] if c["from"].startswith("turbulence.")],
           "outputs": {"variables": ["platform.roll", "platform.pitch", "aircraft.phi_b", "aircraft.theta_b",
                                     "controller_roll.u", "controller_pitch.u"], "plot": ["platform.roll", "platform.pitch"]}}
-    sc["connections"] += [{"from": f"aircraft.{n}", "to": f"platform.{n}"} for n in _BASE]
+    sc["connections"] += [{"from": f"aircraft.{a}", "to": f"platform.{p}"} for a, p in _BASE.items()]
     sc["connections"] += [{"from": f"sensor_noise.{n}", "to": f"platform.{n}"} for n in names]
     sc["connections"] += [{"from": f"platform.f[{i}]", "to": f"angles.f{i}"} for i in (1, 2, 3)]
     for axis, (u, gyro, _, _, _) in _AXES.items():

@@ -9,11 +9,13 @@ input that is the derivative of another input as a use of the attribute; FMI 3 t
 The importer sets it like any input; in Co-Simulation, ``fmi2SetRealInputDerivatives`` of
 ``u`` sets it too, and inside a step ``u`` is extrapolated with that slope
 (:file:`runtime/runtime.c`), so the two stay consistent. ``der(der(u))`` is a second
-companion, ``der(der(u))``, of the first.
+companion, of the first, named ``der(u,2)`` as FMI 2's structured naming writes a second
+derivative (``der(der(u))`` is no legal name there).
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import replace
 
 from modelica.ir import nodes as ir
@@ -25,8 +27,11 @@ __all__ = ["companion_inputs", "companion_name"]
 
 
 def companion_name(name: str) -> str:
-    """The companion input holding ``der(name)``."""
-    return f"der({name})"
+    """The companion input holding ``der(name)``: ``der(u)``, and ``der(u,n+1)`` for ``der(u,n)``."""
+    nested = re.fullmatch(r"der\((.+?)(?:,(\d+))?\)", name)
+    if nested is None:
+        return f"der({name})"
+    return f"der({nested[1]},{int(nested[2] or 1) + 1})"
 
 
 def companion_inputs(flat: FlatModel) -> tuple[FlatModel, dict[str, str]]:

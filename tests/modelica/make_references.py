@@ -1,7 +1,8 @@
 """Write the reference results of the StabilizedPlatform systems (run: python tests/modelica/make_references.py).
 
-PitchAxis: the independent implementation (reference_models.py), inputs held over 1 ms as a
-co-simulation master holds them.  ThreeAxisPlatform: the front-end interpretation of the
+PitchAxis: the independent implementation (reference_models.py), inputs as a Co-Simulation FMU
+sees them over a 1 ms step: held, except an input ``u`` with a derivative input ``der(u)``, which
+is extrapolated with it (``theta_b`` and ``der(theta_b)``).  ThreeAxisPlatform: the front-end interpretation of the
 Modelica equations (validated by the energy / invariant tests).  AircraftDisturbance: gust
 outputs for seeded held noise, computed by exact ZOH discretization of the (linear) filters.
 """
@@ -16,13 +17,17 @@ from scipy import signal
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import reference_models as ref  # noqa: E402
+from fmus.input_derivatives import companion_name  # noqa: E402
 import sp_frontend as fe  # noqa: E402
 
 OUT = fe.LIBRARY / "Resources" / "Reference"
 
 
-def held(fun, h):
-    return lambda t: fun(np.floor(t / h + 1e-9) * h)
+def extrapolated(u_k, t_k):
+    """The inputs inside the step from ``t_k``: ``u_k`` held, each ``u`` with a ``der(u)`` moving with it."""
+    def at(t):
+        return {n: x + u_k[companion_name(n)] * (t - t_k) if companion_name(n) in u_k else x for n, x in u_k.items()}
+    return at
 
 
 def write(name, t, cols, kind):
@@ -41,13 +46,14 @@ def pitch(h=0.001, T=5.0):
     phi0 = np.radians(-5.0)
     x = np.array([0.0, phi0, 0.0, 0.0, 0.0])
     outs = [ref.pitch_rhs(t[0], x, u[0])[1]]
-    for k in range(len(t) - 1):                   # exact per held interval
-        sol = solve_ivp(lambda tt, xx: ref.pitch_rhs(tt, xx, u[k])[0], (t[k], t[k + 1]), x,
+    for k in range(len(t) - 1):                   # exact per step
+        inputs = extrapolated(u[k], t[k])
+        sol = solve_ivp(lambda tt, xx: ref.pitch_rhs(tt, xx, inputs(tt))[0], (t[k], t[k + 1]), x,
                         method="LSODA", rtol=1e-10, atol=1e-12)
         x = sol.y[:, -1]
-        # outputs at the end of a step still see the input held during it (what a master reads
+        # outputs at the end of a step still see the inputs of that step (what a master reads
         # after doStep, before it sets the next inputs)
-        outs.append(ref.pitch_rhs(t[k + 1], x, u[k])[1])
+        outs.append(ref.pitch_rhs(t[k + 1], x, inputs(t[k + 1]))[1])
     names = ["theta", "w", "i_m", "f_x", "f_z", "w_gyro", "phi_enc"]
     write("PitchAxis", t, {n: np.array([o[n] for o in outs]) for n in names}, "ref")
     (OUT / "PitchAxis_ref.opt").write_text("StartTime,0\nStopTime,5\nStepSize,0.001\nRelTol,1e-6\nphi0,-0.0872664626\n")

@@ -26,7 +26,8 @@ def pitch_scenario(t):
     A, W = np.radians(2.0), 1.3
     return {
         "u": 3.0 * np.sin(1.1 * t) + 0.5, "tau_d": 0.2 * np.sin(0.7 * t),
-        "theta_b": A * np.sin(W * t), "q_b": A * W * np.cos(W * t), "dq_b": -A * W**2 * np.sin(W * t),
+        "theta_b": A * np.sin(W * t), "der(theta_b)": A * W * np.cos(W * t),
+        "der(theta_b,2)": -A * W**2 * np.sin(W * t),
         "ax_b": 0.4 * np.sin(2.3 * t), "az_b": 0.3 * np.cos(1.7 * t),
         "n_ax": np.sin(5.0 * t), "n_az": np.cos(4.0 * t), "n_bx": 0.5, "n_bz": -0.5,
         "n_gyro": np.sin(3.0 * t), "n_enc": np.cos(2.0 * t), "n_pos": np.sin(6.0 * t),
@@ -47,8 +48,8 @@ def pitch_rhs(t, x, u, p=PITCH_DEFAULTS):
     tau_a = -p["m"] * (p["z_cg"] * ax - p["x_cg"] * az)
     # J * (absolute angular acceleration) = sum of torques; absolute = relative + base
     dw_abs = (tau_m - tau_f + tau_g + tau_a + u["tau_d"]) / p["J"]
-    dw_rel = dw_abs - u["dq_b"]
-    w = w_rel + u["q_b"]
+    dw_rel = dw_abs - u["der(theta_b,2)"]
+    w = w_rel + u["der(theta_b)"]
     s = 1.0 / np.sqrt(p["h"])
     fx = ax + G * np.sin(theta) + dw_abs * p["r3"] - w**2 * p["r1"]
     fz = az - G * np.cos(theta) - dw_abs * p["r1"] - w**2 * p["r3"]

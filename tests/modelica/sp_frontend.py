@@ -17,13 +17,18 @@ Two things the front end does not do for us, done here and nowhere else:
   runs use `linearize` on the (linear) filter parts.  It has no events: discrete variables
   keep their start values, so it runs the bearings' smooth friction (``stickSlip = false``
   unless a test sets it); the event-driven physics is tested on the FMUs.
+
+* ``der(u)`` of an input ``u``: the front end takes it for an unknown nothing determines.
+  ``input_derivatives`` restates each as an input of its own, named as the compiled FMUs
+  name it (``der(u)``, ``der(u,2)`` for ``der(der(u))``), so the caller supplies the
+  derivative with the other inputs.
 """
 
 from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field, fields, is_dataclass, replace
 from functools import lru_cache
 from pathlib import Path
 
@@ -31,6 +36,8 @@ import numpy as np
 from modelica.ir import nodes as ir
 from modelica.lang import parse
 from modelica.sim import causalize, flatten
+
+from fmus.input_derivatives import companion_name  # the FMUs' names of derivative inputs
 
 LIBRARY = Path(__file__).resolve().parents[2] / "modelica" / "StabilizedPlatform"
 
@@ -86,13 +93,46 @@ def load_library(root: Path = LIBRARY) -> ir.Program:
     return ir.Program((_load_package(Path(root), ""),))
 
 
+def _derivative_input(node, inputs: dict[str, object], found: dict[str, object]):
+    """``node`` with ``der(u)`` of every input ``u`` read as the input ``der(u)`` (innermost first)."""
+    if not is_dataclass(node):
+        return tuple(_derivative_input(n, inputs, found) for n in node) if isinstance(node, tuple) else node
+    node = replace(node, **{f.name: _derivative_input(getattr(node, f.name), inputs, found)
+                            for f in fields(node) if f.name != "span"})
+    if isinstance(node, ir.Call) and node.name == "der" and isinstance(node.args[0], ir.Ref) \
+            and node.args[0].name in inputs.keys() | found.keys():
+        source, name = (inputs | found)[node.args[0].name], companion_name(node.args[0].name)
+        per_s = source.unit.removesuffix("/s") + "/s2" if source.unit.endswith("/s") else f"{source.unit}/s"
+        found[name] = replace(source, name=name, unit=per_s, comment=f"time derivative: {name}")
+        return ir.Ref((name,))
+    return node
+
+
+def input_derivatives(flat):
+    """``flat`` with ``der(u)`` of each input ``u`` an input of its own, named ``der(u)``.
+
+    Returns
+    -------
+    FlatModel
+        The restated model: every ``der(u)`` in its equations a reference to the new input,
+        declared after the model's own variables, unit that of ``u`` per second.
+    """
+    inputs = {v.name: v for v in flat.variables if v.causality == "input"}
+    found: dict[str, object] = {}
+    equations = _derivative_input(flat.equations, inputs, found)
+    return replace(flat, variables=flat.variables + tuple(found.values()), equations=equations)
+
+
 @lru_cache(maxsize=32)
 def flat_and_system(model: str, extra: str | None = None):
-    """Flatten and causalize ``model`` (``extra``: additional source text, e.g. a test model)."""
+    """Flatten and causalize ``model`` (``extra``: additional source text, e.g. a test model).
+
+    The flat model has ``der(u)`` of its inputs restated as inputs (:func:`input_derivatives`).
+    """
     programs = [load_library()]
     if extra is not None:
         programs.append(parse(extra, "<test model>"))
-    flat = flatten(programs, model)
+    flat = input_derivatives(flatten(programs, model))
     return flat, causalize(flat)
 
 

@@ -1,4 +1,5 @@
-"""Event-driven physics of the PitchAxis FMU: the bearing's stuck state and the end stops.
+"""Event-driven physics of the PitchAxis FMU (the bearing's stuck state and the end stops) and of the
+ThreeAxisPlatform's roll end stops.
 
 The front-end interpreter has no events, so these run the FMU built by `fmus` (Co-Simulation,
 1 ms steps, inputs held constant or as a staircase that the master holds exactly) against
@@ -6,6 +7,9 @@ independent references: a piecewise scipy integration of the hand-written 1-DOF 
 its own event functions (rtol 1e-11), and the closed-form Kelvin-Voigt contact.  Frame: J = 2 kg.m2,
 m = 50 kg, z_cg = 1 mm; motor R = 4 Ohm, L = 4 mH, k_t = k_e = 1.2; bearing d = 0.5, tau_c = 0.3,
 tau_s = 0.4, w_s = 0.01, presliding c_st = 1e5, d_st = 2000; stops at +-5 deg, c = 1e5, d = 200.
+ThreeAxisPlatform roll axis: the three bodies' Jxx 1.2 + 0.8 + 1.6 kg.m2 about it (pitch and
+azimuth gimbals at zero, where their principal axes line up), motor R = 3 Ohm, k_t = 1.5, the
+same bumpers at +-5 deg.
 """
 
 from __future__ import annotations
@@ -26,18 +30,18 @@ NO_STOPS = {"stop.c": 0.0, "stop.d": 0.0}
 OUT = ["frame.phi", "frame.w_rel", "bearing.mode", "bearing.tau", "stop.tau"]
 
 
-def _run(fmu, seconds, start=None, inputs=lambda t: {}):
+def _run(fmu, seconds, start=None, inputs=lambda t: {}, out=OUT):
     """The FMU over ``seconds`` in 1 ms steps; inputs(t) is set before the step from t."""
     d = Driven(fmu, "cs", start, tolerance=1e-8)
     n = int(round(seconds / H))
-    rows = [d.get(OUT)]
+    rows = [d.get(out)]
     for k in range(n):
         for name, value in inputs(k * H).items():
             d.set(name, value)
         d.fmu.doStep(k * H, H)
-        rows.append(d.get(OUT))
+        rows.append(d.get(out))
     d.free()
-    return np.arange(n + 1) * H, {name: col for name, col in zip(OUT, np.array(rows).T)}
+    return np.arange(n + 1) * H, {name: col for name, col in zip(out, np.array(rows).T)}
 
 
 def _stick_slip_reference(levels, dwell, t_out):
@@ -117,9 +121,11 @@ def test_breakaway_slide_and_restick_match_the_piecewise_reference(pitch):
     np.testing.assert_allclose(np.abs(y["bearing.tau"][changed[[0, 2]]]), TAU_S, rtol=0.01)
 
 
-def _kelvin_voigt(x0, v0, d=D_STOP):
+def _kelvin_voigt(x0, v0, d=D_STOP, J=J):
     """Closed-form contact of the free frame with a bumper (x: penetration >= 0, moving in at v0 >= 0):
-    J x'' + d x' + c x = 0 until the bumper's push c x + d x' falls to zero. Returns (t_release, x, v)."""
+    J x'' + d x' + c x = 0 until the bumper's push c x + d x' falls to zero.
+
+    Returns (t_release, x, v) at the release and the deepest penetration."""
     wn, zeta = np.sqrt(C_STOP / J), d / (2 * np.sqrt(C_STOP * J))
     wd = wn * np.sqrt(1 - zeta**2)
     a, b = x0, (v0 + zeta * wn * x0) / wd
@@ -134,7 +140,8 @@ def _kelvin_voigt(x0, v0, d=D_STOP):
     grid = np.linspace(1e-9 / wn, 2 * np.pi / wd, 2001)  # push > 0 from the start: its first sign change
     k = np.argmax(np.array([push(g) for g in grid]) <= 0)
     t_rel = brentq(push, grid[k - 1], grid[k])
-    return (t_rel, *state(t_rel))
+    t_deep = np.arctan2(b * wd - a * zeta * wn, a * wd + b * zeta * wn) / wd  # where v = 0
+    return (t_rel, *state(t_rel), state(t_deep)[0] if 0 <= t_deep <= t_rel else x0)
 
 
 FREE = {"motor.k_t": 0.0, "bearing.d": 0.0, "bearing.tau_c": 0.0, "bearing.tau_s": 0.0, "frame.z_cg": 0.0}
@@ -146,7 +153,7 @@ def test_impact_rebound_matches_kelvin_voigt_and_creates_no_energy(pitch, d_stop
     returns it at e times its speed, e from the closed-form contact (e = 1 without damping), so the
     kinetic energy falls by e^2 per impact and never rises."""
     w0 = 0.5
-    t_rel, _, v_rel = _kelvin_voigt(0.0, w0, d_stop)
+    t_rel, _, v_rel, _ = _kelvin_voigt(0.0, w0, d_stop)
     e = -v_rel / w0                                      # 0.54 with the default damping
     t, y = _run(pitch, 1.5, {**FREE, "frame.w0": w0, "stop.d": d_stop})
     w = y["frame.w_rel"]
@@ -173,7 +180,7 @@ def test_frame_starting_beyond_the_limit_is_pushed_out_as_the_closed_form_says(p
     """Initial contact: released 0.01 deg past the -5 deg stop, the free frame starts in contact and
     leaves at the closed-form speed."""
     x0 = np.radians(0.01)
-    t_rel, _, v_rel = _kelvin_voigt(x0, 0.0)
+    t_rel, _, v_rel, _ = _kelvin_voigt(x0, 0.0)
     t, y = _run(pitch, 0.1, {**FREE, "phi0": -LIMIT - x0})
     assert y["stop.tau"][0] == pytest.approx(-C_STOP * x0, rel=1e-9)     # in contact from t = 0
     after = t > t_rel + H
@@ -196,3 +203,60 @@ def test_stop_holds_the_frame_at_the_limit_under_a_constant_motor_torque(pitch, 
     else:
         np.testing.assert_allclose(y["frame.phi"][settled], phi_eq, rtol=1e-9)
     assert y["frame.phi"][-1] < -LIMIT                    # held past the limit, by the bumper
+
+
+# ---- ThreeAxisPlatform: roll end stops ---------------------------------------------------------
+
+J_ROLL = 1.2 + 0.8 + 1.6
+ROLL_OUT = ["rollGimbal.gamma", "rollGimbal.gd", "stopRoll.tau", "pitchGimbal.gamma", "azimuthGimbal.gamma"]
+# roll free: no motor, friction or imbalance on any body (the inner gimbals then stay at zero)
+ROLL_FREE = {"motorRoll.k_t": 0.0, "bearingRoll.d": 0.0, "bearingRoll.tau_c": 0.0, "bearingRoll.tau_s": 0.0,
+             "rollGimbal.rz": 0.0, "pitchGimbal.rz": 0.0, "azimuthGimbal.rz": 0.0}
+
+
+@pytest.fixture(scope="module")
+def three_axis(fmus):
+    return fmus["ThreeAxisPlatform"]
+
+
+def test_roll_impact_rebound_and_penetration_match_kelvin_voigt(three_axis):
+    """The free roll gimbal (carrying the others) at 0.5 rad/s between its stops: each impact returns
+    it at e times its speed, lasts the closed-form contact time and goes no deeper than the
+    closed-form penetration; the inner gimbals do not move."""
+    w0 = 0.5
+    t_rel, _, v_rel, x_max = _kelvin_voigt(0.0, w0, J=J_ROLL)
+    e = -v_rel / w0
+    t, y = _run(three_axis, 1.5, {**ROLL_FREE, "rollGimbal.gd0": w0}, out=ROLL_OUT)
+    w, gamma = y["rollGimbal.gd"], y["rollGimbal.gamma"]
+    free = y["stopRoll.tau"] == 0
+    flights = np.split(w[free], np.flatnonzero(np.diff(np.flatnonzero(free)) > 1) + 1)
+    assert len(flights) >= 3
+    for k, flight in enumerate(flights):
+        np.testing.assert_allclose(flight, w0 * (-e) ** k, rtol=1e-6)
+    # the first impact, at w0: never past the limit by more than the closed form's deepest point
+    # (1e-9 rad of integration error); the 1 ms samples come within 1 % of it
+    first = np.flatnonzero(~free)[: np.argmax(np.diff(np.flatnonzero(~free)) > 1) + 1]
+    assert abs(len(first) * H - t_rel) <= 1.01 * H
+    assert np.max(gamma) - LIMIT <= x_max + 1e-9
+    assert np.max(gamma[first]) - LIMIT > 0.99 * x_max
+    assert np.max(np.abs(gamma)) - LIMIT <= x_max + 1e-9      # later impacts are slower
+    np.testing.assert_array_equal(y["pitchGimbal.gamma"], 0.0)
+    np.testing.assert_array_equal(y["azimuthGimbal.gamma"], 0.0)
+
+
+def test_roll_motor_drives_the_gimbal_into_its_stop_and_the_stop_holds_it(three_axis):
+    """+6 V on the roll motor from rest at 0 (stall torque k_t V/R = 3 N.m, smooth friction): the gimbal
+    runs into the +5 deg stop and comes to rest at the static deflection, where the bumper balances
+    the motor and the bodies' imbalance. On the way it overshoots the limit by no more than a
+    bumper spring stopping the impact speed under the motor's full torque allows."""
+    u, kt, r = 6.0, 1.5, 3.0
+    imbalance = 15 * 0.005 + 12 * 0.001 + 45 * 0.002          # sum of m rz of the three bodies, kg.m
+    t, y = _run(three_axis, 3.0, {"bearingRoll.stickSlip": False}, lambda t: {"u_roll": u}, out=ROLL_OUT)
+    tau_m = kt * u / r
+    gamma_eq = brentq(lambda g: C_STOP * (g - LIMIT) - tau_m + imbalance * G * np.sin(g), LIMIT, 2 * LIMIT)
+    np.testing.assert_allclose(y["rollGimbal.gamma"][t > 2.5], gamma_eq, rtol=1e-9)  # first impact at 0.5 s
+    v_impact = np.max(y["rollGimbal.gd"][y["rollGimbal.gamma"] <= LIMIT])
+    bound = tau_m / C_STOP + np.sqrt((tau_m / C_STOP) ** 2 + J_ROLL * v_impact**2 / C_STOP)
+    assert v_impact > 0.1                                     # a real impact, not a creep into contact
+    assert np.max(y["rollGimbal.gamma"]) - LIMIT <= bound
+    assert np.max(y["rollGimbal.gamma"]) - LIMIT > tau_m / C_STOP  # the impact does dig in deeper

@@ -1,19 +1,24 @@
 """The FMUs built by `fmus` from the library: validation, and results against the reference files.
 
 The reference results (modelica/StabilizedPlatform/Resources/Reference) come from independent
-implementations (see make_references.py).  Inputs are held over each communication step, as in
-the references, so the remaining difference is the FMU's own integration error.
+implementations (see make_references.py).  Inputs are held over each communication step, or
+extrapolated with their derivative inputs (``theta_b`` with ``der(theta_b)``), as in the references,
+so the remaining difference is the FMU's own integration error.
 """
 
 from __future__ import annotations
 
+import csv
+
 import numpy as np
 import pytest
-from fmpy import read_csv, simulate_fmu
+from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
+import reference_models as refm
 import sp_frontend as fe
 from reference_models import SMOOTH_NO_STOPS
+from tests.fmus.drive import Driven
 
 REF = fe.LIBRARY / "Resources" / "Reference"
 
@@ -33,6 +38,14 @@ def test_fmi3_fmu_validates_and_reproduces_fmi2(fmus, fmus3, name):
     _, res3 = _run(fmus3, name, starts, inputs)
     for n in res2.dtype.names:  # one runtime, one generated model: the versions differ only in API
         np.testing.assert_array_equal(res3[n], res2[n])
+
+
+def read_csv(path):
+    """A reference CSV as a structured array; its names may hold commas (``der(theta_b,2)``), quoted."""
+    with open(path, newline="") as f:
+        names = next(csv.reader(f))
+    data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+    return np.rec.fromarrays(data.T, names=names)
 
 
 def _opt(name):
@@ -68,7 +81,10 @@ def test_pitch_axis_fmu_against_independent_reference(fmus):
 def test_three_axis_fmu_against_frontend_reference(fmus):
     opt = _opt("ThreeAxisPlatform")
     smooth = {f"bearing{axis}.stickSlip": False for axis in ("Roll", "Pitch", "Azimuth")}  # as the front end runs it
-    ref, res = _run(fmus, "ThreeAxisPlatform", {**{k: float(opt[k]) for k in ("roll0", "pitch0", "azimuth0")}, **smooth})
+    # the reference starts the roll gimbal at 0.1 rad, past its 5 deg stop: disabled, as for the PitchAxis
+    no_stop = {"stopRoll.c": 0.0, "stopRoll.d": 0.0}
+    ref, res = _run(fmus, "ThreeAxisPlatform", {**{k: float(opt[k]) for k in ("roll0", "pitch0", "azimuth0")},
+                                                **smooth, **no_stop})
     _compare(ref, res, 1e-5)
 
 
@@ -76,3 +92,29 @@ def test_disturbance_fmu_gusts_against_exact_discretization(fmus):
     inputs = read_csv(str(REF / "AircraftDisturbance_in.csv"))
     ref, res = _run(fmus, "AircraftDisturbance", {"h_noise": 0.01}, inputs)
     _compare(ref, res, 1e-4)
+
+
+def test_pitch_axis_follows_the_exact_base_motion_when_given_its_derivatives(fmus):
+    """Base motion alone (2 deg at 1.3 rad/s), 10 s in 1 ms Co-Simulation steps, theta_b set with
+    der(theta_b) and der(theta_b,2) at each communication point: the FMU extrapolates them inside the
+    step, so its frame angle stays within 5e-7 rad of a solve_ivp run of the same equations under the
+    exact base motion (with theta_b held over each step the gap is 4.5e-5 rad)."""
+    A, W, h = np.radians(2.0), 1.3, 1e-3
+    zero = dict.fromkeys(refm.pitch_scenario(0.0), 0.0)
+
+    def base(t):
+        return {**zero, "theta_b": A * np.sin(W * t), "der(theta_b)": A * W * np.cos(W * t),
+                "der(theta_b,2)": -A * W**2 * np.sin(W * t)}
+
+    t = np.arange(10001) * h
+    want = refm.simulate_pitch(t, inputs=base)["theta"]
+    d = Driven(fmus["PitchAxis"], "cs", SMOOTH_NO_STOPS, tolerance=1e-10)
+    got = [d.get(["theta"])[0]]
+    for tk in t[:-1]:
+        for name in ("theta_b", "der(theta_b)", "der(theta_b,2)"):
+            d.set(name, base(tk)[name])
+        d.fmu.doStep(tk, h)
+        got.append(d.get(["theta"])[0])
+    d.free()
+    assert np.ptp(want) > 0.06                     # the frame really moves with the base
+    assert np.max(np.abs(np.array(got) - want)) < 5e-7

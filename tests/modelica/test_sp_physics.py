@@ -198,7 +198,7 @@ def test_three_axis_base_tilt_and_lever_arm():
 
 
 def _three_axis_free(**extra):
-    p = {}
+    p = {"stopRoll.c": 0.0, "stopRoll.d": 0.0}  # free: the roll stop out of the way too
     for axis in ("Roll", "Pitch", "Azimuth"):
         p[f"motor{axis}.k_t"] = 0.0
         for c in ("d", "tau_c", "tau_s"):
@@ -241,8 +241,8 @@ def test_three_axis_moving_base_keeps_inner_axisymmetric_rate():
 
     def u(t):
         ang, rate, acc = A * np.sin(W * t), A * W * np.cos(W * t), -A * W**2 * np.sin(W * t)
-        return {"p_b": rate[0], "q_b": rate[1], "r_b": rate[2], "dp_b": acc[0], "dq_b": acc[1],
-                "dr_b": acc[2], "phi_b": ang[0], "theta_b": ang[1], "psi_b": ang[2]}
+        return {"p_b": rate[0], "q_b": rate[1], "r_b": rate[2], "der(p_b)": acc[0], "der(q_b)": acc[1],
+                "der(r_b)": acc[2], "phi_b": ang[0], "theta_b": ang[1], "psi_b": ang[2]}
 
     tt = np.linspace(0, 3.0, 7)
     t, X, y = ev.simulate(3.0, u=u, t_eval=tt, outputs=["azimuthGimbal.w[3]", "rollGimbal.gamma"],

@@ -4,20 +4,21 @@ from __future__ import annotations
 
 import re
 
+import numpy as np
 import pytest
 
 import sp_frontend as fe
 
 SYSTEMS = {
     "PitchAxis": dict(
-        inputs={"u", "tau_d", "theta_b", "q_b", "dq_b", "ax_b", "az_b", "n_ax", "n_az", "n_bx",
-                "n_bz", "n_gyro", "n_enc", "n_pos"},
+        inputs={"u", "tau_d", "theta_b", "der(theta_b)", "der(theta_b,2)", "ax_b", "az_b", "n_ax", "n_az",
+                "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"},
         outputs={"f_x", "f_z", "theta_acc", "w_gyro", "phi_enc", "theta_pos", "theta", "w", "i_m"},
         states={"i_m", "frame.phi", "frame.w_rel", "acc.b_rw[1]", "acc.b_rw[2]", "acc.b_rw[3]"},
     ),
     "ThreeAxisPlatform": dict(
         inputs={"u_roll", "u_pitch", "u_azimuth", "phi_b", "theta_b", "psi_b", "p_b", "q_b", "r_b",
-                "dp_b", "dq_b", "dr_b", "ax_b", "ay_b", "az_b"}
+                "der(p_b)", "der(q_b)", "der(r_b)", "ax_b", "ay_b", "az_b"}
         | {f"{n}[{i}]" for n in ("n_acc", "n_accb", "n_gyro", "n_enc", "n_pos") for i in (1, 2, 3)},
         outputs={"roll", "pitch", "yaw"}
         | {f"{n}[{i}]" for n in ("f", "w_gyro", "enc", "pos", "i_m") for i in (1, 2, 3)},
@@ -79,9 +80,25 @@ def test_experiment_annotation(name, library_path):
     assert float(keys["StopTime"]) > float(keys["StartTime"]) == 0
 
 
-def test_disturbance_outputs_feed_platform_inputs_one_to_one():
+# the platforms' derivative inputs and the AircraftDisturbance outputs the scenarios feed them from
+DERIVATIVE_FEEDS = {"der(theta_b)": "q_b", "der(theta_b,2)": "dq_b",
+                    "der(p_b)": "dp_b", "der(q_b)": "dq_b", "der(r_b)": "dr_b"}
+
+
+def test_disturbance_outputs_feed_every_platform_base_input():
     dist = {v.name for v in fe.flat_and_system("StabilizedPlatform.Systems.AircraftDisturbance")[0].variables
             if v.causality == "output"}
     for name in ("PitchAxis", "ThreeAxisPlatform"):
         base = {n for n in SYSTEMS[name]["inputs"] if n.endswith("_b")}
         assert base <= dist, base - dist
+        fed = {DERIVATIVE_FEEDS[n] for n in SYSTEMS[name]["inputs"] if n.startswith("der(")}
+        assert fed <= dist, fed - dist
+
+
+def test_disturbance_rate_outputs_are_derivatives_of_its_rate_outputs():
+    """What the scenarios feed into der(p_b), der(q_b), der(r_b) is the derivative of p_b, q_b, r_b (states)."""
+    ev = fe.Evaluator("StabilizedPlatform.Systems.AircraftDisturbance")
+    x = np.random.default_rng(3).normal(0.0, 0.1, len(ev.states))
+    v, dx = ev.values(0.0, x, {}), ev.rhs(0.0, x, {})
+    for axis in ("p", "q", "r"):
+        assert v[f"d{axis}_b"] == pytest.approx(dx[ev.states.index(f"{axis}_b")], rel=1e-12, abs=1e-15)

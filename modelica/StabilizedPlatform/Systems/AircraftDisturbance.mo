@@ -84,6 +84,8 @@ equation
   ay_b = aircraft.ay + vibY.a;
   az_b = aircraft.az + vibZ.a;
   annotation(experiment(StartTime=0, StopTime=60, Tolerance=1e-6, Interval=0.001),
-    Documentation(info="<html><p>Outputs are named like the PitchAxis and ThreeAxisPlatform base inputs, so a
-scenario wires them one to one. Equations and parameters: <code>docs/modelica/AircraftDisturbance.md</code>.</p></html>"));
+    Documentation(info="<html><p>Outputs are named like the PitchAxis and ThreeAxisPlatform base inputs; the rates
+and accelerations feed the platforms' derivative inputs (q_b, dq_b to der(theta_b), der(theta_b,2) of the
+PitchAxis; dp_b, dq_b, dr_b to der(p_b), der(q_b), der(r_b)). Equations and parameters:
+<code>docs/modelica/AircraftDisturbance.md</code>.</p></html>"));
 end AircraftDisturbance;

@@ -6,8 +6,6 @@ model PitchAxis "Pitch frame of the stabilized platform on a moving aircraft bas
   Interfaces.RealInput u(unit="V") "Motor voltage (power-amplifier output)";
   Interfaces.RealInput tau_d(unit="N.m") "External disturbance torque on the frame (cables, air loads)";
   Interfaces.RealInput theta_b(unit="rad") "Base (aircraft) pitch angle";
-  Interfaces.RealInput q_b(unit="rad/s") "Base pitch rate";
-  Interfaces.RealInput dq_b(unit="rad/s2") "Base pitch angular acceleration";
   Interfaces.RealInput ax_b(unit="m/s2") "Base acceleration along the aircraft x axis at the gimbal centre (gravity excluded)";
   Interfaces.RealInput az_b(unit="m/s2") "Base acceleration along the aircraft z axis (down) at the gimbal centre (gravity excluded)";
   Interfaces.RealInput n_ax(unit="1") "Unit white noise: accelerometer x measurement noise";
@@ -50,8 +48,8 @@ equation
   connect(stop.flange_b, frame.flange);
   connect(encoder.flange, frame.flange);
   connect(frame.theta_b, theta_b);
-  connect(frame.w_b, q_b);
-  connect(frame.dw_b, dq_b);
+  frame.w_b = der(theta_b);
+  frame.dw_b = der(der(theta_b));
   connect(frame.ax_b, ax_b);
   connect(frame.az_b, az_b);
   connect(frame.tau_ext, tau_d);

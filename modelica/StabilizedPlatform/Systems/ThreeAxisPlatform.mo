@@ -5,6 +5,8 @@ model ThreeAxisPlatform "Three-gimbal platform (roll outer, pitch middle, azimut
   parameter Real roll0(unit="rad") = 0 "Initial roll-gimbal angle";
   parameter Real pitch0(unit="rad") = 0 "Initial pitch-gimbal angle";
   parameter Real azimuth0(unit="rad") = 0 "Initial azimuth-gimbal angle";
+  parameter Real roll_min(unit="rad") = -0.0872664625997165 "Lower roll end stop (-5 deg, the paper's limit position)";
+  parameter Real roll_max(unit="rad") = 0.0872664625997165 "Upper roll end stop (+5 deg)";
   Interfaces.RealInput u_roll(unit="V") "Roll motor voltage";
   Interfaces.RealInput u_pitch(unit="V") "Pitch motor voltage";
   Interfaces.RealInput u_azimuth(unit="V") "Azimuth motor voltage";
@@ -14,9 +16,6 @@ model ThreeAxisPlatform "Three-gimbal platform (roll outer, pitch middle, azimut
   Interfaces.RealInput p_b(unit="rad/s") "Base body roll rate";
   Interfaces.RealInput q_b(unit="rad/s") "Base body pitch rate";
   Interfaces.RealInput r_b(unit="rad/s") "Base body yaw rate";
-  Interfaces.RealInput dp_b(unit="rad/s2") "Base body roll acceleration";
-  Interfaces.RealInput dq_b(unit="rad/s2") "Base body pitch acceleration";
-  Interfaces.RealInput dr_b(unit="rad/s2") "Base body yaw acceleration";
   Interfaces.RealInput ax_b(unit="m/s2") "Acceleration of the gimbal centre, base x (gravity excluded)";
   Interfaces.RealInput ay_b(unit="m/s2") "Acceleration of the gimbal centre, base y";
   Interfaces.RealInput az_b(unit="m/s2") "Acceleration of the gimbal centre, base z (down)";
@@ -53,6 +52,9 @@ model ThreeAxisPlatform "Three-gimbal platform (roll outer, pitch middle, azimut
   Components.BearingFriction bearingRoll(tau_c=0.4, tau_s=0.5) "Roll-axis bearing friction";
   Components.BearingFriction bearingPitch "Pitch-axis bearing friction";
   Components.BearingFriction bearingAzimuth(tau_c=0.2, tau_s=0.3, d=0.3) "Azimuth-axis bearing friction";
+  // no azimuth stop: the azimuth gimbal turns the camera against the aircraft's drift (crab) angle,
+  // tens of degrees in a crosswind, and turns without limit (slip rings)
+  Components.EndStop stopRoll(phi_min=roll_min, phi_max=roll_max) "Roll-axis end stops";
   Sensors.Accelerometer acc(h_noise=h_noise, r1=0.05, r2=0.05, r3=-0.10) "Levelling accelerometer on the pitch frame";
   Sensors.RateGyro gyroX(h_noise=h_noise) "Gyro x on the azimuth frame";
   Sensors.RateGyro gyroY(h_noise=h_noise) "Gyro y on the azimuth frame";
@@ -74,9 +76,11 @@ equation
   rollGimbal.w_p[1] = p_b;
   rollGimbal.w_p[2] = q_b;
   rollGimbal.w_p[3] = r_b;
-  rollGimbal.dw_p[1] = dp_b;
-  rollGimbal.dw_p[2] = dq_b;
-  rollGimbal.dw_p[3] = dr_b;
+  // the base angular acceleration is the derivative of the base rate input (the importer supplies
+  // der(p_b), der(q_b), der(r_b); in Co-Simulation they also extrapolate the rates inside a step)
+  rollGimbal.dw_p[1] = der(p_b);
+  rollGimbal.dw_p[2] = der(q_b);
+  rollGimbal.dw_p[3] = der(r_b);
   rollGimbal.f_p[1] = ax_b - g*dn_b[1];
   rollGimbal.f_p[2] = ay_b - g*dn_b[2];
   rollGimbal.f_p[3] = az_b - g*dn_b[3];
@@ -121,6 +125,8 @@ equation
   connect(motorRoll.flange, rollGimbal.flange);
   connect(bearingRoll.flange_a, fixRoll.flange);
   connect(bearingRoll.flange_b, rollGimbal.flange);
+  connect(stopRoll.flange_a, fixRoll.flange);
+  connect(stopRoll.flange_b, rollGimbal.flange);
   connect(encRoll.flange, rollGimbal.flange);
   connect(motorPitch.support, fixPitch.flange);
   connect(motorPitch.flange, pitchGimbal.flange);
