@@ -1,6 +1,6 @@
 """Load the StabilizedPlatform library through the `modelica` front end and run it in Python.
 
-Two things the front end does not do for us, done here and nowhere else:
+What the front end does not do for us, done here and nowhere else:
 
 * ``load_library``: `modelica.lang.parse` accepts and *discards* a ``within`` clause, and
   `flatten([...programs], "Lib.Sub.Model")` looks classes up only by nesting, so a library
@@ -111,11 +111,16 @@ def _derivative_input(node, inputs: dict[str, object], found: dict[str, object])
 def input_derivatives(flat):
     """``flat`` with ``der(u)`` of each input ``u`` an input of its own, named ``der(u)``.
 
+    Parameters
+    ----------
+    flat : FlatModel
+        A model as the front end flattens it.
+
     Returns
     -------
     FlatModel
         The restated model: every ``der(u)`` in its equations a reference to the new input,
-        declared after the model's own variables, unit that of ``u`` per second.
+        declared after the model's own variables (unit: ``u``'s per second).
     """
     inputs = {v.name: v for v in flat.variables if v.causality == "input"}
     found: dict[str, object] = {}
