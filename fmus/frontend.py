@@ -25,6 +25,7 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.branchwise import solve_branchwise
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -192,6 +193,12 @@ def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> 
                                      f"write each branch as 'v = expression' for the same variables", file, line)
 
 
+def _guarded(flat: FlatModel) -> FlatModel:
+    """``flat`` with :func:`guard_discontinuities` applied to both sides of every equation."""
+    return replace(flat, equations=tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
+                                         for e in flat.equations))
+
+
 def _flatten(program: ir.Program, model: str) -> FlatModel:
     """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
     try:
@@ -252,17 +259,17 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     _refuse_unsupported(flat, sources, model)
     flat, input_derivatives = companion_inputs(flat)
     flat, discrete = split(flat, sources, model)
-    if guard:
-        equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
-                          for e in flat.equations)
-        flat = replace(flat, equations=equations)
     if not flat.is_balanced():
         unknowns = [v.name for v in flat.unknowns]
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
                          f"{len(unknowns)} unknowns", file, line)
+    # the self-check verifies the code against the flat equations as they were before solve_branchwise
+    solvable = solve_branchwise(flat, sources, model)
+    if guard:
+        flat, solvable = _guarded(flat), _guarded(solvable)
     try:
-        system = causalize(flat)
+        system = causalize(solvable)
     except CausalizationError as exc:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)

@@ -117,6 +117,20 @@ def _ball(t, g=9.81, e=0.8):
     return h, v
 
 
+def _cubic_root(q):
+    """The real root of a**3 + a = q (Cardano: the discriminant is positive)."""
+    s = np.sqrt(q ** 2 / 4 + 1 / 27)
+    return np.cbrt(q / 2 + s) + np.cbrt(q / 2 - s)
+
+
+def _switched_decay(t, t1=0.5):
+    """x, y of der(x) = -x, y = der(x) until t1, then y = 1, der(x) = 1 - x; x(0) = 1."""
+    t = np.asarray(t, float)
+    x1 = math.exp(-t1)
+    x = np.where(t < t1, np.exp(-t), 1 - (1 - x1) * np.exp(-(t - t1)))
+    return x, np.where(t < t1, -np.exp(-t), 1.0)
+
+
 def _matrix(name: str, entries: list) -> dict:
     """Expected outputs ``name[i]`` / ``name[i,j]`` from nested lists of numbers or formulas in ``t``."""
     table = np.array(entries, dtype=object)
@@ -182,6 +196,18 @@ EXPECTED: dict[str, Expect] = {
     "ForIterators": Expect({f"b[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j) for i in (1, 2) for j in (1, 2, 3)}),
     "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
     "Ch08.IfResidual": Expect({"a": lambda t: np.where(t < 0.5, 1, 2 - t), "b": lambda t: np.where(t < 0.5, 1 + t, 2)}),
+    "Ch08.IfResidualForm": Expect({"a": lambda t: np.where(t < 0.5, 1, 2 - t),
+                                   "b": lambda t: np.where(t < 0.5, 1 + t, 2)}),
+    "Ch08.IfThreeUnknowns": Expect({"a": lambda t: np.where(t < 0.5, 1, (2 + t) / 2),
+                                    "b": lambda t: np.where(t < 0.5, 1 + t, (2 - t) / 2),
+                                    "c": lambda t: np.where(t < 0.5, 2 + t, 2)}),
+    "Ch08.IfNewtonBranch": Expect({"a": lambda t: np.where(t < 0.5, 1, _cubic_root(2 + t)),
+                                   "b": lambda t: np.where(t < 0.5, 1 + t, 2)}, tol=1e-9),
+    "Ch08.IfParameterResidual": Expect({"a": lambda t: 3 * t, "b": lambda t: 3 * t + 1,
+                                        "y": lambda t: np.where(t < 0.5, 3 * t, 3 * t + 1)}),
+    "Ch08.IfElseifResidual": Expect({"a": lambda t: np.where(t < 0.3, 1, np.where(t < 0.6, t - 2, 3)),
+                                     "b": lambda t: np.where(t < 0.3, 1 + t, np.where(t < 0.6, 2, 3 * t))}),
+    "Ch08.IfStateDerivative": Expect({"x": lambda t: _switched_decay(t)[0], "y": lambda t: _switched_decay(t)[1]}),
     "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
                            "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),
     "Ch08.AssertOk": Expect({"x": lambda t: exp(-t)}),

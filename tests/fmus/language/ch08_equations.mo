@@ -123,11 +123,11 @@ package Ch08
     end if;
   end IfResidual;
 
-  model IfResidualForm "if-equation whose branches have different left-hand sides: the residual form, which the front end tears by dividing by zero"
+  model IfResidualForm "if-equation whose branches have different left-hand sides (the residual form): solved branch by branch"
     Real a;
     Real b;
   equation
-    if time < 0.5 then // unsupported: zero in one branch
+    if time < 0.5 then
       a = 1;
       b = a + time;
     else
@@ -200,4 +200,123 @@ package Ch08
       x[i] = i;
     end for;
   end ForUnknownRange;
+  model IfThreeUnknowns "branches with different left-hand sides for three unknowns, a simultaneous pair in one"
+    Real a;
+    Real b;
+    Real c;
+  equation
+    if time < 0.5 then
+      a = 1;
+      b = a + time;
+      c = a + b;
+    else
+      0 = c - 2;
+      0 = a + b - c;
+      0 = a - b - time;
+    end if;
+  end IfThreeUnknowns;
+
+  model IfNewtonBranch "one branch nonlinear: solved by Newton there, explicitly in the other"
+    Real a(start = 1);
+    Real b;
+  equation
+    if time < 0.5 then
+      a = 1;
+      b = a + time;
+    else
+      b = 2;
+      0 = a ^ 3 + a - b - time;
+    end if;
+  end IfNewtonBranch;
+
+  model IfParameterResidual "parameter conditions, different left-hand sides, beside a time-varying if-equation"
+    parameter Boolean swap = true;
+    parameter Real k = 3;
+    Real a;
+    Real b;
+    Real y;
+  equation
+    if swap then
+      0 = a - k * time;
+      b = a + 1;
+    else
+      a = 1;
+      0 = b - a;
+    end if;
+    if time < 0.5 then
+      y = a;
+    else
+      y = b;
+    end if;
+  end IfParameterResidual;
+
+  model IfElseifResidual "elseif: three branches determining different variables first"
+    Real a;
+    Real b;
+  equation
+    if time < 0.3 then
+      a = 1;
+      b = a + time;
+    elseif time < 0.6 then
+      b = 2;
+      0 = a + b - time;
+    else
+      0 = a - 3;
+      0 = b - a * time;
+    end if;
+  end IfElseifResidual;
+
+  model IfStateDerivative "der(x) given by a different equation in each branch"
+    Real x(start = 1, fixed = true);
+    Real y;
+  equation
+    if time < 0.5 then
+      der(x) = -x;
+      y = der(x);
+    else
+      0 = y - 1;
+      0 = der(x) + x - y;
+    end if;
+  end IfStateDerivative;
+
+  model IfSingularBranch "a branch whose equations do not determine the unknowns"
+    Real a;
+    Real b;
+  equation
+    if time < 0.5 then // unsupported: singular
+      a = 1;
+      b = 2;
+    else
+      0 = a + b - 1;
+      0 = 2 * a + 2 * b - time;
+    end if;
+  end IfSingularBranch;
+
+  model IfConditionOnUnknown "the condition reads a variable its branches determine"
+    Real a;
+    Real b;
+  equation
+    if a > 0.5 then // unsupported: condition
+      a = 1;
+      b = a + time;
+    else
+      b = 2;
+      0 = a - b + time;
+    end if;
+  end IfConditionOnUnknown;
+
+  model IfElseifCount "elseif branches with different left-hand sides and unequal equation counts"
+    Real a;
+    Real b;
+  equation
+    b = time;
+    if time < 0.3 then // invalid: same number of plain equations
+      a = 1;
+    elseif time < 0.6 then
+      0 = a - b;
+      0 = b - time;
+    else
+      0 = a + b;
+    end if;
+  end IfElseifCount;
 end Ch08;

@@ -1,0 +1,340 @@
+"""Blocks coupled through an if-equation whose branches determine different variables, solved branch by branch.
+
+:mod:`fmus.rewrite` states an if-equation with a time-varying condition as one equation per
+position, ``0 = if c then l1 - r1 else l2 - r2`` where the left-hand sides differ. The front
+end would tear such an equation by dividing by a coefficient that is zero in one branch
+(``if c then 1 else 0``). This pass, between :func:`fmus.events.split` and causalization,
+finds the block of equations each such equation is coupled with (our own matching and
+strongly connected components over the equations' unknowns, all branches together), and:
+
+* for every mode (one branch chosen in each if-chain of the block), solves the block's
+  equations with those branches for the block's unknowns: eliminating one unknown at a
+  time where an equation is linear in it (with a coefficient that is not zero in that
+  mode), the rest left as residuals for the Newton loop of the translator;
+* replaces the block by ``v = if c then e1 else e2`` for each unknown solved explicitly in
+  every mode, and ``0 = if c then v - e1 else g(v, ...)`` for the others, so that in every
+  mode the equations say what that mode's branches say, and no branch divides by zero.
+
+The conditions stay in the equations as written, so time-varying ones remain relations with
+event indicators (:mod:`fmus.events`). A block whose conditions read its own unknowns, or
+whose system is singular in some mode, is refused at the if-equation's line. The self-check
+verifies the compiled code against the flat equations as written before this pass.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import re
+from dataclasses import dataclass, replace
+
+import numpy as np
+from modelica.ir import nodes as ir
+from modelica.ir.derive import d_dx, simplify, sub
+from modelica.ir.evaluate import EvaluationError, evaluate
+from modelica.ir.flat import FlatModel
+from modelica.ir.rewrite import contains, names, substitute
+
+from fmus.errors import ModelError
+from fmus.piecewise import vanishes_in_a_branch
+from fmus.rewrite import _map
+from fmus.source import Sources
+
+__all__ = ["solve_branchwise"]
+
+_MAX_MODES = 16  # branch combinations of one block; more is refused rather than expanded
+_ZERO = ir.IntLiteral(0)
+_HEADER = re.compile(r"\s*(?:else)?if\b")
+
+
+@dataclass(frozen=True)
+class _Equation:
+    """One flat equation as residuals: one per branch of its if-chain, or one when it has none."""
+
+    index: int
+    span: ir.Span | None
+    conditions: tuple[ir.Expr, ...]
+    residuals: tuple[ir.Expr, ...]
+
+
+def _chain(expr: ir.Expr) -> tuple[list[ir.Expr], list[ir.Expr]]:
+    """``if c1 then v1 elseif c2 then v2 else v3`` as ([c1, c2], [v1, v2, v3])."""
+    conditions, values = [], []
+    while isinstance(expr, ir.IfExpr):
+        conditions.append(expr.condition)
+        values.append(expr.then)
+        expr = expr.otherwise
+    return conditions, values + [expr]
+
+
+def _equation(index: int, eq: ir.Equal) -> _Equation:
+    conditions, values = _chain(eq.rhs)
+    if conditions:
+        residuals = [simplify(sub(eq.lhs, v)) for v in values]
+    else:
+        conditions, values = _chain(eq.lhs)
+        residuals = [simplify(sub(v, eq.rhs)) for v in values]
+    return _Equation(index, eq.span, tuple(conditions), tuple(residuals))
+
+
+def _der_refs(node: ir.Expr, calls: dict[str, ir.Expr]) -> ir.Expr:
+    """``der(x)`` as a variable named ``der(x)`` (an unknown like any other here), noted in ``calls``."""
+    def visit(n: object) -> object | None:
+        if isinstance(n, ir.Call) and n.name == "der" and len(n.args) == 1 and isinstance(n.args[0], ir.Ref):
+            name = f"der({n.args[0].name})"
+            calls[name] = n
+            return ir.Ref((name,))
+        return None
+    return _map(node, visit)
+
+
+def _refs(node: ir.Expr) -> list[ir.Ref]:
+    found: list[ir.Ref] = []
+    _map(node, lambda n: found.append(n) if isinstance(n, ir.Ref) else None)
+    return found
+
+
+def _originals(node: ir.Expr, refs: dict[str, ir.Expr]) -> ir.Expr:
+    """``node`` with each variable (``der(x)`` included) written as in the flat equations."""
+    return _map(node, lambda n: refs.get(n.name) if isinstance(n, ir.Ref) else None)
+
+
+def _unknowns_in(node: ir.Expr, unknowns: set[str]) -> set[str]:
+    return set(names(node)) & unknowns
+
+
+def _switching(eq: _Equation, own: set[str]) -> bool:
+    """Whether the branches of ``eq`` read different ones of the unknowns ``own``."""
+    return len({frozenset(_unknowns_in(r, own)) for r in eq.residuals}) > 1
+
+
+def _match(incidence: list[set[str]]) -> dict[int, str]:
+    """A maximum matching of equations to unknowns (augmenting paths)."""
+    owner: dict[str, int] = {}
+
+    def augment(k: int, seen: set[str]) -> bool:
+        for name in sorted(incidence[k]):
+            if name not in seen:
+                seen.add(name)
+                if name not in owner or augment(owner[name], seen):
+                    owner[name] = k
+                    return True
+        return False
+
+    for k in range(len(incidence)):
+        augment(k, set())
+    return {k: name for name, k in owner.items()}
+
+
+def _components(edges: dict[int, list[int]]) -> list[list[int]]:
+    """Strongly connected components of a directed graph (Tarjan, iterative)."""
+    index: dict[int, int] = {}
+    low: dict[int, int] = {}
+    stack: list[int] = []
+    on_stack: set[int] = set()
+    out: list[list[int]] = []
+    for root in edges:
+        if root in index:
+            continue
+        work = [(root, iter(edges[root]))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, rest = work[-1]
+            nxt = next(rest, None)
+            if nxt is None:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        top = stack.pop()
+                        on_stack.discard(top)
+                        component.append(top)
+                        if top == node:
+                            break
+                    out.append(component)
+            elif nxt not in index:
+                index[nxt] = low[nxt] = len(index)
+                stack.append(nxt)
+                on_stack.add(nxt)
+                work.append((nxt, iter(edges[nxt])))
+            elif nxt in on_stack:
+                low[node] = min(low[node], index[nxt])
+    return out
+
+
+def _generic(names_: set[str]) -> dict[str, float]:
+    """Generic, distinct values: a coincidental zero is unlikely."""
+    return {name: math.pi / (3 + k) + 0.1 * k for k, name in enumerate(sorted(names_))}
+
+
+def _value(expr: ir.Expr, env: dict[str, float]) -> float | None:
+    try:
+        value = evaluate(expr, env)
+    except (EvaluationError, ArithmeticError, ValueError, TypeError):
+        return None
+    return float(value) if isinstance(value, int | float) else None
+
+
+class _Singular(Exception):
+    pass
+
+
+def _singular(residuals: list[ir.Expr], unknowns: list[str]) -> bool:
+    """The Jacobian at a generic point is rank deficient (False when it cannot be evaluated)."""
+    env = _generic(set().union(*(names(r) for r in residuals)) | set(unknowns))
+    jac = [[_value(d_dx(r, u), env) for u in unknowns] for r in residuals]
+    if any(v is None for row in jac for v in row):
+        return False
+    return np.linalg.matrix_rank(np.array(jac, float)) < len(unknowns)
+
+
+def _pivot(residuals: list[ir.Expr], pending: list[str]) -> tuple[int, str, ir.Expr] | None:
+    """An equation and an unknown it is linear in, with a coefficient free of the pending unknowns
+    and not zero; a constant coefficient first."""
+    best = None
+    for k, r in enumerate(residuals):
+        for name in pending:
+            if not contains(r, name):
+                continue
+            slope = simplify(d_dx(r, name))
+            if any(contains(slope, p) for p in pending) or vanishes_in_a_branch(slope):
+                continue
+            number = _value(slope, _generic(set(names(slope))))
+            if number is None or number == 0:
+                continue
+            constant = not list(names(slope))
+            if constant:
+                return k, name, slope
+            best = best or (k, name, slope)
+    return best
+
+
+def _solve(residuals: list[ir.Expr], unknowns: list[str]) -> tuple[dict[str, ir.Expr], list[ir.Expr], list[str]]:
+    """Eliminate what comes out linearly: (explicit solutions, residuals left, their unknowns)."""
+    if _singular(residuals, unknowns):
+        raise _Singular
+    residuals, pending, solved = list(residuals), list(unknowns), {}
+    while (found := _pivot(residuals, pending)) is not None:
+        k, name, slope = found
+        value = simplify(sub(ir.RealLiteral(0.0), ir.Binary("/", substitute(residuals[k], {name: _ZERO}), slope)))
+        del residuals[k]
+        pending.remove(name)
+        residuals = [simplify(substitute(r, {name: value})) for r in residuals]
+        solved = {n: simplify(substitute(e, {name: value})) for n, e in solved.items()}
+        solved[name] = value
+    return solved, residuals, pending
+
+
+def _select(switches: list[tuple[ir.Expr, ...]], values: dict[tuple[int, ...], ir.Expr]) -> ir.Expr:
+    """One expression choosing ``values[mode]`` by the switches' conditions."""
+    distinct = list(dict.fromkeys(values.values()))
+    if len(distinct) == 1:
+        return distinct[0]
+    conditions = switches[0]
+    arms = [_select(switches[1:], {m[1:]: v for m, v in values.items() if m[0] == k})
+            for k in range(len(conditions) + 1)]
+    result = arms[-1]
+    for condition, arm in zip(reversed(conditions), reversed(arms[:-1])):
+        result = ir.IfExpr(condition, arm, result)
+    return result
+
+
+class _Refusal:
+    """A refusal at the ``if`` (or ``elseif``) line of the if-equation an equation was restated from."""
+
+    def __init__(self, sources: Sources, model: str) -> None:
+        self.sources, self.model = sources, model
+
+    def __call__(self, eq: _Equation, message: str) -> ModelError:
+        if eq.span is None:
+            return ModelError(message, *self.sources.locate(self.model.split(".")[-1]))
+        # the restated equations carry the span of the first branch's equations: the header is above them
+        lines = self.sources.texts.get(eq.span.file, "").splitlines()
+        header = next((k for k in range(eq.span.line, 0, -1) if _HEADER.match(lines[k - 1])), eq.span.line) \
+            if len(lines) >= eq.span.line else eq.span.line
+        return ModelError(message, eq.span.file, header)
+
+
+def _block(eqs: list[_Equation], unknowns: list[str], refuse: _Refusal) -> list[ir.Equal]:
+    """The block's equations restated, solved per mode (see the module docstring)."""
+    own = set(unknowns)
+    first = next(e for e in eqs if _switching(e, own))
+    for e in eqs:
+        reads = set().union(*(_unknowns_in(c, own) for c in e.conditions))
+        if reads and len(e.residuals) > 1:
+            raise refuse(e, f"the condition of this if-equation reads {sorted(reads)[0]!r}, which the equations of "
+                            f"its branches determine: only conditions that do not depend on the variables being "
+                            f"solved can be translated when the branches determine different variables")
+    switches = list(dict.fromkeys(e.conditions for e in eqs if e.conditions))
+    modes = list(itertools.product(*(range(len(s) + 1) for s in switches)))
+    if len(modes) > _MAX_MODES:
+        raise refuse(first, f"{len(modes)} combinations of if-branches in one system of equations: at most "
+                            f"{_MAX_MODES} are solved branch by branch")
+    solutions = {}
+    for mode in modes:
+        chosen = [e.residuals[mode[switches.index(e.conditions)]] if e.conditions else e.residuals[0] for e in eqs]
+        try:
+            solutions[mode] = _solve(chosen, unknowns)
+        except _Singular:
+            which = ", ".join(f"branch {k + 1}" for k in mode)
+            raise refuse(first, f"the equations of this if-equation are singular in {which}: with the equations "
+                                f"they are coupled with, they do not determine {', '.join(sorted(unknowns))}") from None
+    newton = [u for u in unknowns if any(u in left for _, _, left in solutions.values())]
+    out = [ir.Equal(ir.Ref((u,)), _select(switches, {m: s[0][u] for m, s in solutions.items()}), first.span)
+           for u in unknowns if u not in newton]
+    for k, u in enumerate(newton):
+        values = {}
+        for mode, (solved, left, pending) in solutions.items():
+            rows = iter(left)
+            column = [sub(ir.Ref((v,)), solved[v]) if v in solved else next(rows) for v in newton]
+            values[mode] = simplify(column[k])
+        out.append(ir.Equal(_ZERO, _select(switches, values), first.span))
+    return out
+
+
+def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> FlatModel:
+    """``flat`` with each block coupled through an if-equation whose branches determine different
+    variables solved branch by branch (see the module docstring); unchanged if there is none.
+
+    Parameters
+    ----------
+    flat : FlatModel
+        The continuous part of the model (:func:`fmus.events.split`).
+    sources : Sources
+        For locating refusals.
+    model : str
+        The model's qualified name.
+
+    Raises
+    ------
+    ModelError
+        A condition that reads the unknowns its branches determine, a mode in which the block
+        is singular, or too many modes; at the if-equation's line.
+    """
+    states = set(flat.states)
+    unknowns = {v.name for v in flat.unknowns if v.name not in states} | {f"der({s})" for s in states}
+    refs: dict[str, ir.Expr] = {}
+    eqs = [_equation(k, replace(e, lhs=_der_refs(e.lhs, refs), rhs=_der_refs(e.rhs, refs)))
+           for k, e in enumerate(flat.equations)]
+    if not any(_switching(e, unknowns) for e in eqs):
+        return flat
+    incidence = [set().union(*(_unknowns_in(r, unknowns) for r in e.residuals),
+                             *(_unknowns_in(c, unknowns) for c in e.conditions)) for e in eqs]
+    matched = _match(incidence)
+    producer = {name: k for k, name in matched.items()}
+    edges = {k: [producer[n] for n in sorted(incidence[k]) if n in producer and producer[n] != k] for k in matched}
+    refs.update({r.name: r for e in flat.equations for side in (e.lhs, e.rhs) for r in _refs(side)})
+    refuse = _Refusal(sources, model)
+    equations = list(flat.equations)
+    for component in _components(edges):
+        if not any(_switching(eqs[k], {matched[j] for j in component}) for k in component):
+            continue
+        members = sorted(component)
+        restated = _block([eqs[k] for k in members], [matched[k] for k in members], refuse)
+        for k, new in zip(members, restated):
+            equations[k] = replace(new, lhs=_originals(new.lhs, refs), rhs=_originals(new.rhs, refs))
+    return replace(flat, equations=tuple(equations))
