@@ -30,7 +30,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from modelica.ir import nodes as ir
-from modelica.ir.derive import d_dx, simplify, sub
+from modelica.ir.derive import d_dx, div, neg, simplify, sub
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
 from modelica.ir.rewrite import contains, names, substitute
@@ -40,7 +40,7 @@ from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import _map
 from fmus.source import Sources
 
-__all__ = ["solve_branchwise"]
+__all__ = ["Switch", "solve_branchwise"]
 
 _MAX_MODES = 16  # branch combinations of one block; more is refused rather than expanded
 _ZERO = ir.IntLiteral(0)
@@ -193,24 +193,19 @@ def _singular(residuals: list[ir.Expr], unknowns: list[str]) -> bool:
 
 
 def _pivot(residuals: list[ir.Expr], pending: list[str]) -> tuple[int, str, ir.Expr] | None:
-    """An equation and an unknown it is linear in, with a coefficient free of the pending unknowns
-    and not zero; a constant coefficient first."""
-    best = None
+    """An equation and an unknown it is linear in, with a coefficient free of the pending unknowns and
+    not zero; a constant coefficient first, then the equation with the fewest pending unknowns."""
+    candidates = []
     for k, r in enumerate(residuals):
-        for name in pending:
-            if not contains(r, name):
-                continue
+        reads = [name for name in pending if contains(r, name)]
+        for name in reads:
             slope = simplify(d_dx(r, name))
             if any(contains(slope, p) for p in pending) or vanishes_in_a_branch(slope):
                 continue
             number = _value(slope, _generic(set(names(slope))))
-            if number is None or number == 0:
-                continue
-            constant = not list(names(slope))
-            if constant:
-                return k, name, slope
-            best = best or (k, name, slope)
-    return best
+            if number is not None and number != 0:
+                candidates.append(((bool(list(names(slope))), len(reads)), k, name, slope))
+    return min(candidates, key=lambda c: c[0])[1:] if candidates else None
 
 
 def _solve(residuals: list[ir.Expr], unknowns: list[str]) -> tuple[dict[str, ir.Expr], list[ir.Expr], list[str]]:
@@ -220,7 +215,7 @@ def _solve(residuals: list[ir.Expr], unknowns: list[str]) -> tuple[dict[str, ir.
     residuals, pending, solved = list(residuals), list(unknowns), {}
     while (found := _pivot(residuals, pending)) is not None:
         k, name, slope = found
-        value = simplify(sub(ir.RealLiteral(0.0), ir.Binary("/", substitute(residuals[k], {name: _ZERO}), slope)))
+        value = simplify(neg(div(substitute(residuals[k], {name: _ZERO}), slope)))
         del residuals[k]
         pending.remove(name)
         residuals = [simplify(substitute(r, {name: value})) for r in residuals]
@@ -243,24 +238,42 @@ def _select(switches: list[tuple[ir.Expr, ...]], values: dict[tuple[int, ...], i
     return result
 
 
-class _Refusal:
-    """A refusal at the ``if`` (or ``elseif``) line of the if-equation an equation was restated from."""
+@dataclass(frozen=True)
+class Switch:
+    """The conditions of one if-chain solved branch by branch, and the line of its ``if``."""
+
+    conditions: tuple[ir.Expr, ...]
+    file: str
+    line: int
+
+    @property
+    def branches(self) -> int:
+        return len(self.conditions) + 1
+
+
+class _Locator:
+    """Where an equation's if-equation begins: its ``if`` (or ``elseif``) line."""
 
     def __init__(self, sources: Sources, model: str) -> None:
         self.sources, self.model = sources, model
 
-    def __call__(self, eq: _Equation, message: str) -> ModelError:
+    def __call__(self, eq: _Equation) -> tuple[str, int]:
         if eq.span is None:
-            return ModelError(message, *self.sources.locate(self.model.split(".")[-1]))
+            return self.sources.locate(self.model.split(".")[-1])
         # the restated equations carry the span of the first branch's equations: the header is above them
-        lines = self.sources.texts.get(eq.span.file, "").splitlines()
-        header = next((k for k in range(eq.span.line, 0, -1) if _HEADER.match(lines[k - 1])), eq.span.line) \
-            if len(lines) >= eq.span.line else eq.span.line
-        return ModelError(message, eq.span.file, header)
+        lines = self.sources.texts.get(eq.span.file, "").splitlines()[:eq.span.line]
+        header = next((k + 1 for k in range(len(lines) - 1, -1, -1) if _HEADER.match(lines[k])), eq.span.line)
+        return eq.span.file, header
+
+    def refuse(self, eq: _Equation, message: str) -> ModelError:
+        return ModelError(message, *self(eq))
 
 
-def _block(eqs: list[_Equation], unknowns: list[str], refuse: _Refusal) -> list[ir.Equal]:
-    """The block's equations restated, solved per mode (see the module docstring)."""
+def _block(eqs: list[_Equation], unknowns: list[str],
+           locate: _Locator) -> tuple[list[ir.Equal], list[tuple[tuple[ir.Expr, ...], tuple[str, int]]]]:
+    """The block's equations restated, solved per mode (see the module docstring), and its switches
+    (conditions and where they are)."""
+    refuse = locate.refuse
     own = set(unknowns)
     first = next(e for e in eqs if _switching(e, own))
     for e in eqs:
@@ -293,10 +306,10 @@ def _block(eqs: list[_Equation], unknowns: list[str], refuse: _Refusal) -> list[
             column = [sub(ir.Ref((v,)), solved[v]) if v in solved else next(rows) for v in newton]
             values[mode] = simplify(column[k])
         out.append(ir.Equal(_ZERO, _select(switches, values), first.span))
-    return out
+    return out, [(c, locate(next(e for e in eqs if e.conditions == c))) for c in switches]
 
 
-def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> FlatModel:
+def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, tuple[Switch, ...]]:
     """``flat`` with each block coupled through an if-equation whose branches determine different
     variables solved branch by branch (see the module docstring); unchanged if there is none.
 
@@ -308,6 +321,13 @@ def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> FlatModel
         For locating refusals.
     model : str
         The model's qualified name.
+
+    Returns
+    -------
+    FlatModel
+        The model to causalize.
+    tuple of Switch
+        The if-chains solved branch by branch (the self-check verifies each of their branches).
 
     Raises
     ------
@@ -321,20 +341,23 @@ def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> FlatModel
     eqs = [_equation(k, replace(e, lhs=_der_refs(e.lhs, refs), rhs=_der_refs(e.rhs, refs)))
            for k, e in enumerate(flat.equations)]
     if not any(_switching(e, unknowns) for e in eqs):
-        return flat
+        return flat, ()
     incidence = [set().union(*(_unknowns_in(r, unknowns) for r in e.residuals),
                              *(_unknowns_in(c, unknowns) for c in e.conditions)) for e in eqs]
     matched = _match(incidence)
     producer = {name: k for k, name in matched.items()}
     edges = {k: [producer[n] for n in sorted(incidence[k]) if n in producer and producer[n] != k] for k in matched}
     refs.update({r.name: r for e in flat.equations for side in (e.lhs, e.rhs) for r in _refs(side)})
-    refuse = _Refusal(sources, model)
+    locate = _Locator(sources, model)
+    switches: dict[tuple[ir.Expr, ...], Switch] = {}
     equations = list(flat.equations)
     for component in _components(edges):
         if not any(_switching(eqs[k], {matched[j] for j in component}) for k in component):
             continue
         members = sorted(component)
-        restated = _block([eqs[k] for k in members], [matched[k] for k in members], refuse)
+        restated, found = _block([eqs[k] for k in members], [matched[k] for k in members], locate)
         for k, new in zip(members, restated):
             equations[k] = replace(new, lhs=_originals(new.lhs, refs), rhs=_originals(new.rhs, refs))
-    return replace(flat, equations=tuple(equations))
+        for conditions, where in found:
+            switches.setdefault(conditions, Switch(tuple(_originals(c, refs) for c in conditions), *where))
+    return replace(flat, equations=tuple(equations)), tuple(switches.values())

@@ -25,7 +25,7 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
-from fmus.branchwise import solve_branchwise
+from fmus.branchwise import Switch, solve_branchwise
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -71,6 +71,8 @@ class Frontend:
     discrete: Discrete
     input_derivatives: dict[str, str]
     """Companion input ``der(u)`` → the input ``u`` it is the derivative of."""
+    switches: tuple[Switch, ...] = ()
+    """If-chains solved branch by branch (:mod:`fmus.branchwise`): the self-check covers each branch."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -265,7 +267,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
                          f"{len(unknowns)} unknowns", file, line)
     # the self-check verifies the code against the flat equations as they were before solve_branchwise
-    solvable = solve_branchwise(flat, sources, model)
+    solvable, switches = solve_branchwise(flat, sources, model)
     if guard:
         flat, solvable = _guarded(flat), _guarded(solvable)
     try:
@@ -274,4 +276,5 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise _located(sources, str(exc), model, model) from None
     _refuse_switching_modes(system, sources, model)
     _refuse_piecewise_division(system, sources, model)
-    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives)
+    return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
+                    switches)

@@ -38,6 +38,7 @@ from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatVariable
 from modelica.lang import unparse_equation, unparse_expr
 
+from fmus.branchwise import Switch
 from fmus.errors import ModelError
 from fmus.eventcode import event_functions
 from fmus.exprs import subexpressions
@@ -105,6 +106,10 @@ class Model:
     """The model's ``assert``s, in the order of ``gm_assert``'s outputs."""
     weak_relations: list[int] = field(default_factory=list)
     """Per event indicator: 1 for ``>=``/``<=`` (true at zero), 0 for ``>``/``<``."""
+    switches: list[Switch] = field(default_factory=list)
+    """If-chains solved branch by branch, in the order of ``check``'s ``branch`` output."""
+    boolean_parameters: list[int] = field(default_factory=list)
+    """Indices in ``p`` of the Boolean parameters (the self-check takes both values)."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -449,7 +454,8 @@ def translate(fe: Frontend) -> Model:
              "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
-                 dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations])
+                 dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
+                 list(fe.switches), [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]])
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:
@@ -567,7 +573,8 @@ def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,
 
     Independent of the causalized graph: every flat variable is its own symbol, so the
     self-check feeds it numbers computed by the generated C code.
-    Returns ``check(t, p, x, dx, u, w, dv, d) → (lhs, rhs)`` and one label per equation.
+    Returns ``check(t, p, x, dx, u, w, dv, d) → (lhs, rhs, branch)`` and one label per equation;
+    ``branch`` is the index of the branch taken in each of ``fe.switches``.
     """
     t = ca.SX.sym("t")
     groups = {k: ca.SX.sym(k, n) for k, n in
@@ -590,6 +597,15 @@ def _flat_check(fe: Frontend, params, states, inputs, local_vars, der_names,
         where = f"{span.file}:{span.line}" if span else "(connect)"
         labels.append(f"{where}: {" ".join(unparse_equation(eq)).strip()}")
     order = ["p", "x", "dx", "u", "w", "dv", "d"]
-    fn = ca.Function("check", [t] + [groups[k] for k in order], [ca.vertcat(*lhs), ca.vertcat(*rhs)],
-                     ["t"] + order, ["lhs", "rhs"])
+    branches = [_branch(fe, switch, env, ders.__getitem__) for switch in fe.switches]
+    fn = ca.Function("check", [t] + [groups[k] for k in order], [ca.vertcat(*lhs), ca.vertcat(*rhs), _column(branches)],
+                     ["t"] + order, ["lhs", "rhs", "branch"])
     return fn, labels
+
+
+def _branch(fe: Frontend, switch: Switch, env: Mapping[str, ca.SX], der) -> ca.SX:
+    """The index of the branch of ``switch`` that holds (0 for the first)."""
+    index = ca.SX(len(switch.conditions))
+    for k in reversed(range(len(switch.conditions))):
+        index = ca.if_else(_sx(fe, switch.conditions[k], env, None, der), k, index)
+    return index
