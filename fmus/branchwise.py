@@ -49,12 +49,12 @@ _HEADER = re.compile(r"\s*(?:else)?if\b")
 
 @dataclass(frozen=True)
 class _Equation:
-    """One flat equation as residuals: one per branch of its if-chain, or one when it has none."""
+    """One flat equation as residuals: one per branch of its if-chain (one when it has none), and whole."""
 
-    index: int
     span: ir.Span | None
     conditions: tuple[ir.Expr, ...]
     residuals: tuple[ir.Expr, ...]
+    whole: ir.Expr
 
 
 def _chain(expr: ir.Expr) -> tuple[list[ir.Expr], list[ir.Expr]]:
@@ -67,14 +67,14 @@ def _chain(expr: ir.Expr) -> tuple[list[ir.Expr], list[ir.Expr]]:
     return conditions, values + [expr]
 
 
-def _equation(index: int, eq: ir.Equal) -> _Equation:
+def _equation(eq: ir.Equal) -> _Equation:
     conditions, values = _chain(eq.rhs)
     if conditions:
         residuals = [simplify(sub(eq.lhs, v)) for v in values]
     else:
         conditions, values = _chain(eq.lhs)
         residuals = [simplify(sub(v, eq.rhs)) for v in values]
-    return _Equation(index, eq.span, tuple(conditions), tuple(residuals))
+    return _Equation(eq.span, tuple(conditions), tuple(residuals), simplify(sub(eq.lhs, eq.rhs)))
 
 
 def _der_refs(node: ir.Expr, calls: dict[str, ir.Expr]) -> ir.Expr:
@@ -276,36 +276,37 @@ def _block(eqs: list[_Equation], unknowns: list[str],
     refuse = locate.refuse
     own = set(unknowns)
     first = next(e for e in eqs if _switching(e, own))
+    forced = []  # the equations whose branch each mode chooses: their conditions do not read the block's unknowns
     for e in eqs:
         reads = set().union(*(_unknowns_in(c, own) for c in e.conditions))
-        if reads and len(e.residuals) > 1:
+        if reads and _switching(e, own):
             raise refuse(e, f"the condition of this if-equation reads {sorted(reads)[0]!r}, which the equations of "
                             f"its branches determine: only conditions that do not depend on the variables being "
                             f"solved can be translated when the branches determine different variables")
-    switches = list(dict.fromkeys(e.conditions for e in eqs if e.conditions))
+        forced.append(bool(e.conditions) and not reads)
+    switches = list(dict.fromkeys(e.conditions for e, f in zip(eqs, forced) if f))
     modes = list(itertools.product(*(range(len(s) + 1) for s in switches)))
     if len(modes) > _MAX_MODES:
         raise refuse(first, f"{len(modes)} combinations of if-branches in one system of equations: at most "
                             f"{_MAX_MODES} are solved branch by branch")
     solutions = {}
     for mode in modes:
-        chosen = [e.residuals[mode[switches.index(e.conditions)]] if e.conditions else e.residuals[0] for e in eqs]
+        chosen = [e.residuals[mode[switches.index(e.conditions)]] if f else e.whole for e, f in zip(eqs, forced)]
         try:
             solutions[mode] = _solve(chosen, unknowns)
         except _Singular:
             which = ", ".join(f"branch {k + 1}" for k in mode)
             raise refuse(first, f"the equations of this if-equation are singular in {which}: with the equations "
                                 f"they are coupled with, they do not determine {', '.join(sorted(unknowns))}") from None
-    newton = [u for u in unknowns if any(u in left for _, _, left in solutions.values())]
+    newton = [u for u in unknowns if any(u in pending for _, _, pending in solutions.values())]
     out = [ir.Equal(ir.Ref((u,)), _select(switches, {m: s[0][u] for m, s in solutions.items()}), first.span)
            for u in unknowns if u not in newton]
-    for k, u in enumerate(newton):
-        values = {}
-        for mode, (solved, left, pending) in solutions.items():
-            rows = iter(left)
-            column = [sub(ir.Ref((v,)), solved[v]) if v in solved else next(rows) for v in newton]
-            values[mode] = simplify(column[k])
-        out.append(ir.Equal(_ZERO, _select(switches, values), first.span))
+    columns = {}  # per mode, one residual per Newton unknown: its explicit solution, else a residual left
+    for mode, (solved, left, _) in solutions.items():
+        rows = iter(left)
+        columns[mode] = [simplify(sub(ir.Ref((v,)), solved[v])) if v in solved else next(rows) for v in newton]
+    out += [ir.Equal(_ZERO, _select(switches, {m: c[k] for m, c in columns.items()}), first.span)
+            for k in range(len(newton))]
     return out, [(c, locate(next(e for e in eqs if e.conditions == c))) for c in switches]
 
 
@@ -338,8 +339,7 @@ def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> tuple[Fla
     states = set(flat.states)
     unknowns = {v.name for v in flat.unknowns if v.name not in states} | {f"der({s})" for s in states}
     refs: dict[str, ir.Expr] = {}
-    eqs = [_equation(k, replace(e, lhs=_der_refs(e.lhs, refs), rhs=_der_refs(e.rhs, refs)))
-           for k, e in enumerate(flat.equations)]
+    eqs = [_equation(replace(e, lhs=_der_refs(e.lhs, refs), rhs=_der_refs(e.rhs, refs))) for e in flat.equations]
     if not any(_switching(e, unknowns) for e in eqs):
         return flat, ()
     incidence = [set().union(*(_unknowns_in(r, unknowns) for r in e.residuals),

@@ -10,6 +10,10 @@
 * The discrete part (``when``, discrete variables) is split off before causalization
   (:mod:`fmus.events`); ``der(u)`` of an input becomes a companion input first
   (:mod:`fmus.input_derivatives`).
+* If-equations whose branches determine different variables are solved branch by branch
+  before causalization (:mod:`fmus.branchwise`); the front end's tearing would divide by a
+  coefficient that is zero in one branch. The Frontend keeps the flat model as it was before,
+  for the self-check.
 * Constructs we cannot translate are refused here, with file and line.
 """
 
