@@ -4,8 +4,9 @@
 position, ``0 = if c then l1 - r1 else l2 - r2`` where the left-hand sides differ. The front
 end would tear such an equation by dividing by a coefficient that is zero in one branch
 (``if c then 1 else 0``). This pass, between :func:`fmus.events.split` and causalization,
-finds the block of equations each such equation is coupled with (our own matching and
-strongly connected components over the equations' unknowns, all branches together), and:
+finds the block of equations each such equation is coupled with (a maximum matching and the
+strongly connected components of scipy's graph routines, over the equations' unknowns in all
+branches together), and:
 
 * for every mode (one branch chosen in each if-chain of the block), solves the block's
   equations with those branches for the block's unknowns: eliminating one unknown at a
@@ -30,6 +31,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 from modelica.ir import nodes as ir
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components, maximum_bipartite_matching
 from modelica.ir.derive import d_dx, div, neg, simplify, sub
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flat import FlatModel
@@ -108,67 +111,29 @@ def _switching(eq: _Equation, own: set[str]) -> bool:
     return len({frozenset(_unknowns_in(r, own)) for r in eq.residuals}) > 1
 
 
-def _match(incidence: list[set[str]]) -> dict[int, str]:
-    """A maximum matching of equations to unknowns (augmenting paths)."""
-    owner: dict[str, int] = {}
-
-    def augment(k: int, seen: set[str]) -> bool:
-        for name in sorted(incidence[k]):
-            if name not in seen:
-                seen.add(name)
-                if name not in owner or augment(owner[name], seen):
-                    owner[name] = k
-                    return True
-        return False
-
-    for k in range(len(incidence)):
-        augment(k, set())
-    return {k: name for name, k in owner.items()}
-
-
-def _components(edges: dict[int, list[int]]) -> list[list[int]]:
-    """Strongly connected components of a directed graph (Tarjan, iterative)."""
-    index: dict[int, int] = {}
-    low: dict[int, int] = {}
-    stack: list[int] = []
-    on_stack: set[int] = set()
-    out: list[list[int]] = []
-    for root in edges:
-        if root in index:
-            continue
-        work = [(root, iter(edges[root]))]
-        index[root] = low[root] = len(index)
-        stack.append(root)
-        on_stack.add(root)
-        while work:
-            node, rest = work[-1]
-            nxt = next(rest, None)
-            if nxt is None:
-                work.pop()
-                if work:
-                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
-                if low[node] == index[node]:
-                    component = []
-                    while True:
-                        top = stack.pop()
-                        on_stack.discard(top)
-                        component.append(top)
-                        if top == node:
-                            break
-                    out.append(component)
-            elif nxt not in index:
-                index[nxt] = low[nxt] = len(index)
-                stack.append(nxt)
-                on_stack.add(nxt)
-                work.append((nxt, iter(edges[nxt])))
-            elif nxt in on_stack:
-                low[node] = min(low[node], index[nxt])
-    return out
+def _blocks(incidence: list[set[str]]) -> list[tuple[list[int], list[str]]]:
+    """The blocks of the equations: (equations, the unknowns matched to them) of each strongly connected
+    component of the dependency graph, under a maximum matching of equations to unknowns."""
+    ordered = sorted(set().union(*incidence))
+    columns = {name: j for j, name in enumerate(ordered)}
+    rows = [k for k, found in enumerate(incidence) for _ in found]
+    cols = [columns[name] for found in incidence for name in found]
+    graph = csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(len(incidence), len(columns)))
+    matched = maximum_bipartite_matching(graph, perm_type="column")
+    producer = {j: k for k, j in enumerate(matched) if j >= 0}
+    produced = csr_matrix((np.ones(len(producer)), (list(producer), list(producer.values()))),
+                          shape=(len(columns), len(incidence)))
+    # equation k depends on equation m when it reads the unknown m is matched to
+    _, labels = connected_components(graph @ produced, directed=True, connection="strong")
+    groups: dict[int, list[int]] = {}
+    for k in (k for k in range(len(incidence)) if matched[k] >= 0):
+        groups.setdefault(int(labels[k]), []).append(k)
+    return [(members, [ordered[matched[k]] for k in members]) for members in groups.values()]
 
 
-def _generic(names_: set[str]) -> dict[str, float]:
+def _generic(variables: set[str]) -> dict[str, float]:
     """Generic, distinct values: a coincidental zero is unlikely."""
-    return {name: math.pi / (3 + k) + 0.1 * k for k, name in enumerate(sorted(names_))}
+    return {name: math.pi / (3 + k) + 0.1 * k for k, name in enumerate(sorted(variables))}
 
 
 def _value(expr: ir.Expr, env: dict[str, float]) -> float | None:
@@ -344,18 +309,14 @@ def solve_branchwise(flat: FlatModel, sources: Sources, model: str) -> tuple[Fla
         return flat, ()
     incidence = [set().union(*(_unknowns_in(r, unknowns) for r in e.residuals),
                              *(_unknowns_in(c, unknowns) for c in e.conditions)) for e in eqs]
-    matched = _match(incidence)
-    producer = {name: k for k, name in matched.items()}
-    edges = {k: [producer[n] for n in sorted(incidence[k]) if n in producer and producer[n] != k] for k in matched}
     refs.update({r.name: r for e in flat.equations for side in (e.lhs, e.rhs) for r in _refs(side)})
     locate = _Locator(sources, model)
     switches: dict[tuple[ir.Expr, ...], Switch] = {}
     equations = list(flat.equations)
-    for component in _components(edges):
-        if not any(_switching(eqs[k], {matched[j] for j in component}) for k in component):
+    for members, own in _blocks(incidence):
+        if not any(_switching(eqs[k], set(own)) for k in members):
             continue
-        members = sorted(component)
-        restated, found = _block([eqs[k] for k in members], [matched[k] for k in members], locate)
+        restated, found = _block([eqs[k] for k in members], own, locate)
         for k, new in zip(members, restated):
             equations[k] = replace(new, lhs=_originals(new.lhs, refs), rhs=_originals(new.rhs, refs))
         for conditions, where in found:
