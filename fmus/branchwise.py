@@ -48,6 +48,7 @@ __all__ = ["Switch", "solve_branchwise"]
 _MAX_MODES = 16  # branch combinations of one block; more is refused rather than expanded
 _ZERO = ir.IntLiteral(0)
 _HEADER = re.compile(r"\s*(?:else)?if\b")
+_IF = re.compile(r"\bif\b")
 
 
 @dataclass(frozen=True)
@@ -225,8 +226,10 @@ class _Locator:
     def __call__(self, eq: _Equation) -> tuple[str, int]:
         if eq.span is None:
             return self.sources.locate(self.model.split(".")[-1])
-        # the restated equations carry the span of the first branch's equations: the header is above them
         lines = self.sources.texts.get(eq.span.file, "").splitlines()[:eq.span.line]
+        if len(lines) < eq.span.line or _IF.search(lines[-1]):  # an if-expression written in the equation
+            return eq.span.file, eq.span.line
+        # a restated if-equation carries the span of its first branch's equations: the header is above them
         header = next((k + 1 for k in range(len(lines) - 1, -1, -1) if _HEADER.match(lines[k])), eq.span.line)
         return eq.span.file, header
 
@@ -245,7 +248,7 @@ def _block(eqs: list[_Equation], unknowns: list[str],
     for e in eqs:
         reads = set().union(*(_unknowns_in(c, own) for c in e.conditions))
         if reads and _switching(e, own):
-            raise refuse(e, f"the condition of this if-equation reads {sorted(reads)[0]!r}, which the equations of "
+            raise refuse(e, f"the condition of this 'if' reads {sorted(reads)[0]!r}, which the equations of "
                             f"its branches determine: only conditions that do not depend on the variables being "
                             f"solved can be translated when the branches determine different variables")
         forced.append(bool(e.conditions) and not reads)

@@ -10,10 +10,10 @@
 * The discrete part (``when``, discrete variables) is split off before causalization
   (:mod:`fmus.events`); ``der(u)`` of an input becomes a companion input first
   (:mod:`fmus.input_derivatives`).
-* If-equations whose branches determine different variables are solved branch by branch
-  before causalization (:mod:`fmus.branchwise`); the front end's tearing would divide by a
-  coefficient that is zero in one branch. The Frontend keeps the flat model as it was before,
-  for the self-check.
+* Where the front end's tearing divides by a coefficient that is zero in one branch of an
+  if-equation (its branches determine different variables), or refuses such a block, the
+  blocks coupled through if-equations are solved branch by branch (:mod:`fmus.branchwise`)
+  and causalized again. The Frontend keeps the flat model as it was before, for the self-check.
 * Constructs we cannot translate are refused here, with file and line.
 """
 
@@ -180,12 +180,12 @@ def _refuse_switching_modes(system: System, sources: Sources, model: str) -> Non
                 f"({sets}): dynamic state selection is not supported", file, line)
 
 
-def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> None:
+def _piecewise_division(system: System, sources: Sources, model: str) -> ModelError | None:
     """The front end solving for a variable whose coefficient is zero in one branch of an ``if``.
 
     Its tearing isolates a variable from an equation where it appears in one branch only
     (``0 = if c then a - 1 else a - b + t`` solved for ``b``) by dividing by
-    ``if c then 0 else 1``: not finite in that branch. Refused at the condition's line.
+    ``if c then 0 else 1``: not finite in that branch. The refusal is at the condition's line.
     """
     for block in system.blocks:
         solved = ([(block.unknowns[0], block.assignment)] if block.assignment is not None else []) + list(block.torn)
@@ -194,9 +194,20 @@ def _refuse_piecewise_division(system: System, sources: Sources, model: str) -> 
                 if isinstance(node, ir.Binary) and node.op == "/" and vanishes_in_a_branch(node.rhs):
                     spans = [n.span for n in subexpressions(node.rhs) if isinstance(n, ir.Ref) and n.span]
                     file, line = (spans[0].file, spans[0].line) if spans else sources.locate(name, model)
-                    raise ModelError(f"{name!r} would be solved from an equation whose coefficient of it is zero in one "
-                                     f"branch of an if (an if-equation whose branches determine different variables): "
-                                     f"write each branch as 'v = expression' for the same variables", file, line)
+                    return ModelError(f"{name!r} would be solved from an equation whose coefficient of it is zero in "
+                                      f"one branch of an if (an if-equation whose branches determine different "
+                                      f"variables): write each branch as 'v = expression' for the same variables",
+                                      file, line)
+    return None
+
+
+def _causalize(flat: FlatModel, sources: Sources, model: str) -> tuple[System | None, ModelError | None]:
+    """The front end's causalization, or why it cannot be used (its refusal, a piecewise division)."""
+    try:
+        system = causalize(flat)
+    except CausalizationError as exc:
+        return None, _located(sources, str(exc), model, model)
+    return system, _piecewise_division(system, sources, model)
 
 
 def _guarded(flat: FlatModel) -> FlatModel:
@@ -270,15 +281,19 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
                          f"{len(unknowns)} unknowns", file, line)
-    # the self-check verifies the code against the flat equations as they were before solve_branchwise
-    solvable, switches = solve_branchwise(flat, sources, model)
+    unguarded = flat
     if guard:
-        flat, solvable = _guarded(flat), _guarded(solvable)
-    try:
-        system = causalize(solvable)
-    except CausalizationError as exc:
-        raise _located(sources, str(exc), model, model) from None
+        flat = _guarded(flat)
+    system, refusal = _causalize(flat, sources, model)
+    switches = ()
+    if refusal is not None:
+        # the self-check verifies the code against the flat equations as they were before solve_branchwise
+        solvable, switches = solve_branchwise(unguarded, sources, model)
+        if not switches:
+            raise refusal
+        system, refusal = _causalize(_guarded(solvable) if guard else solvable, sources, model)
+        if refusal is not None:
+            raise refusal
     _refuse_switching_modes(system, sources, model)
-    _refuse_piecewise_division(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
                     switches)
