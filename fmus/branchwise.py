@@ -3,8 +3,9 @@
 :mod:`fmus.rewrite` states an if-equation with a time-varying condition as one equation per
 position, ``0 = if c then l1 - r1 else l2 - r2`` where the left-hand sides differ. The front
 end would tear such an equation by dividing by a coefficient that is zero in one branch
-(``if c then 1 else 0``). This pass, between :func:`fmus.events.split` and causalization,
-finds the block of equations each such equation is coupled with (a maximum matching and the
+(``if c then 1 else 0``). When it does (or refuses such a block), :mod:`fmus.frontend` runs
+this pass on the continuous part (:func:`fmus.events.split`) and causalizes again. It finds
+the block of equations each such equation is coupled with (a maximum matching and the
 strongly connected components of scipy's graph routines, over the equations' unknowns in all
 branches together), and:
 
