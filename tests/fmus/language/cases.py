@@ -117,6 +117,11 @@ def _ball(t, g=9.81, e=0.8):
     return h, v
 
 
+def _swapped_at_half() -> dict:
+    """a, b of ``a = 1; b = a + t`` before t = 0.5, ``b = 2; a = b - t`` after."""
+    return {"a": lambda t: np.where(t < 0.5, 1, 2 - t), "b": lambda t: np.where(t < 0.5, 1 + t, 2)}
+
+
 def _cubic_root(q):
     """The real root of a**3 + a = q (Cardano: the discriminant is positive)."""
     s = np.sqrt(q ** 2 / 4 + 1 / 27)
@@ -195,9 +200,9 @@ EXPECTED: dict[str, Expect] = {
                            **{f"b[{i},{j}]": (lambda i, j: lambda t: i - j + 0 * t)(i, j) for i in (1, 2) for j in (1, 2)}}),
     "ForIterators": Expect({f"b[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j) for i in (1, 2) for j in (1, 2, 3)}),
     "Ch08.IfParameter": Expect({"x": lambda t: exp(-t)}),
-    "Ch08.IfResidual": Expect({"a": lambda t: np.where(t < 0.5, 1, 2 - t), "b": lambda t: np.where(t < 0.5, 1 + t, 2)}),
-    "Ch08.IfResidualForm": Expect({"a": lambda t: np.where(t < 0.5, 1, 2 - t),
-                                   "b": lambda t: np.where(t < 0.5, 1 + t, 2)}),
+    "Ch08.IfResidual": Expect(_swapped_at_half()),
+    "Ch08.IfResidualForm": Expect(_swapped_at_half()),
+    "Ch08.IfBooleanCondition": Expect(_swapped_at_half()),
     "Ch08.IfThreeUnknowns": Expect({"a": lambda t: np.where(t < 0.5, 1, (2 + t) / 2),
                                     "b": lambda t: np.where(t < 0.5, 1 + t, (2 - t) / 2),
                                     "c": lambda t: np.where(t < 0.5, 2 + t, 2)}),

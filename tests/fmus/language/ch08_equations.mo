@@ -279,6 +279,21 @@ package Ch08
     end if;
   end IfStateDerivative;
 
+  model IfBooleanCondition "a Boolean variable switches branches with different left-hand sides"
+    Boolean late;
+    Real a;
+    Real b;
+  equation
+    late = time > 0.5;
+    if not late then
+      a = 1;
+      b = a + time;
+    else
+      b = 2;
+      0 = a - b + time;
+    end if;
+  end IfBooleanCondition;
+
   model IfSingularBranch "a branch whose equations do not determine the unknowns"
     Real a;
     Real b;

@@ -20,6 +20,12 @@ from tests.fmus.language.cases import all_cases
 CASES = {c.model: c for c in all_cases()}
 
 
+def _line(case, text: str) -> int:
+    """The first line of the case holding ``text``."""
+    lines = case.path.read_text().splitlines()
+    return next(k for k in range(case.first, case.last + 1) if text in lines[k - 1])
+
+
 @pytest.mark.parametrize("k", [0.5, 2.0])
 def test_parameter_condition_takes_the_other_branch_when_set(tmp_path, k):
     """swap = false at run time: a = 1, then b = a, in the branch the default never takes."""
@@ -27,6 +33,17 @@ def test_parameter_condition_takes_the_other_branch_when_set(tmp_path, k):
     fmu = build([case.path], case.model, tmp_path)
     t, y = simulate_cs(fmu, 1.0, 1 / 37, ["a", "b", "y"], start_values={"swap": False, "k": k})
     assert np.allclose(y, 1.0, rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("model", ["Ch08.IfResidualForm", "Ch08.IfThreeUnknowns", "Ch08.IfNewtonBranch",
+                                   "Ch08.IfParameterResidual", "Ch08.IfElseifResidual", "Ch08.IfStateDerivative",
+                                   "Ch08.IfBooleanCondition"])
+def test_the_cases_are_solved_branch_by_branch(model):
+    """The front end alone tears each of them through a piecewise coefficient: their results in
+    test_language.py are this pass's."""
+    case = CASES[model]
+    switches = analyse(load([case.path]), case.model).switches
+    assert [(s.file, s.line) for s in switches] == [(str(case.path), _line(case, "if "))]
 
 
 def test_no_equation_divides_by_a_piecewise_coefficient():

@@ -12,7 +12,8 @@ from tests.fmus.language.cases import EXPECTED, all_cases
 
 CASES = {c.model: c for c in all_cases()}
 EVENTS = ["Ch08.BouncingBall", "Ch08.WhenCounter", "Ch08.Sampled", "Ch04.BooleanVariable", "Ch08.IfTime",
-          "Ch03.SteppingBuiltins", "Ch08.IfStateDerivative", "Ch08.IfElseifResidual"]
+          "Ch03.SteppingBuiltins", "Ch08.IfStateDerivative", "Ch08.IfElseifResidual",
+          "Ch08.IfBooleanCondition"]
 
 
 @pytest.fixture(scope="module")
@@ -44,7 +45,8 @@ def _event_times(model):
     return {"Ch08.BouncingBall": [np.sqrt(2 / 9.81)], "Ch08.WhenCounter": [np.log(2)],
             "Ch08.Sampled": list(np.arange(0, 1.01, 0.1)), "Ch04.BooleanVariable": [0.5],
             "Ch08.IfTime": [0.5, 0.8], "Ch03.SteppingBuiltins": _stepping_jumps(),
-            "Ch08.IfStateDerivative": [0.5], "Ch08.IfElseifResidual": [0.3, 0.6]}[model]
+            "Ch08.IfStateDerivative": [0.5], "Ch08.IfElseifResidual": [0.3, 0.6],
+            "Ch08.IfBooleanCondition": [0.5]}[model]
 
 
 def _stepping_jumps():
