@@ -215,6 +215,7 @@ class Switch:
 
     @property
     def branches(self) -> int:
+        """How many branches the chain has (the last one the ``else``)."""
         return len(self.conditions) + 1
 
 
