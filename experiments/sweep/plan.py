@@ -2,8 +2,10 @@
 
 The key of a run hashes its parameters, seed, constants, stop time and metric definitions with the
 content of what it runs: the scenario file, every FMU it names and the source of its Python blocks
-(or, for a study function, the source of its module). Re-running a sweep skips the keys already in
-its table; changing the scenario, an FMU or a block changes the keys of its runs, so they run again.
+(or, for a study function, the source of its module), and the project's code, scenarios and built
+FMUs, which either may use (:func:`~experiments.sweep.shipping.project_hash`). Re-running a sweep
+skips the keys already in its table; changing any of these changes the keys of its runs, so they
+run again.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ import json
 from dataclasses import dataclass, field
 from typing import Any
 
-from experiments.sweep.shipping import sha256, source_hash
+from experiments.sweep.shipping import project_hash, sha256, source_hash
 from experiments.sweep.spec import Sweep
 
 __all__ = ["Plan", "plan_sweep"]
@@ -59,14 +61,14 @@ def plan_sweep(sw: Sweep) -> Plan:
                 fmus[name] = sha256(data)
                 plan.files[fmus[name]] = (".fmu", data)
         blocks = source_hash(_module_of(s.block) for s in sc.slaves.values() if s.block)
-        plan.content = {"scenario": scenario_digest, "fmus": fmus, "blocks": blocks}
+        plan.content = {"scenario": scenario_digest, "fmus": fmus, "blocks": blocks, "project": project_hash()}
         record = list(prepare(sw.scenario, stop_time=sw.stop_time, progress=False).record_names)
         record += [m.variable for m in sw.metrics.values() if m.variable not in record]
         base = {"kind": "scenario", "scenario": scenario_digest, "scenario_name": sw.scenario.name, "fmus": fmus,
                 "stop_time": sw.stop_time, "output": record, "timeseries": sw.timeseries,
                 "metrics": [(m.name, m.function, m.variable, m.options) for m in sw.metrics.values()]}
     else:
-        plan.content = {"run": sw.run, "module": source_hash([sw.run.partition(":")[0]])}
+        plan.content = {"run": sw.run, "module": source_hash([sw.run.partition(":")[0]]), "project": project_hash()}
         base = {"kind": "function", "run": sw.run}
     for point, seed in sw.runs():
         params = point if sw.scenario is not None else {**sw.constants, **point}

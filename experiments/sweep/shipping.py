@@ -17,7 +17,13 @@ from pathlib import Path
 
 from distributed.diagnostics.plugin import WorkerPlugin
 
-__all__ = ["sha256", "source_hash", "cache_dir", "cached_path", "ShipFiles"]
+__all__ = ["sha256", "source_hash", "project_hash", "cache_dir", "cached_path", "ShipFiles"]
+
+ROOT = Path(__file__).resolve().parents[2]
+# What a study function or a block may run besides its own module: our packages' code, the C of
+# compiled block steps, the scenarios, and the built FMUs (which stand for the Modelica sources).
+PROJECT_FILES = ("cosim/**/*.py", "cosim/**/*.c", "estimator/**/*.py", "experiments/**/*.py", "experiments/**/*.c",
+                 "experiments/**/*.toml", "fmus/build/*.fmu")
 
 
 def sha256(data: bytes | str) -> str:
@@ -36,6 +42,19 @@ def source_hash(modules: Iterable[str]) -> str:
             h.update(Path(inspect.getsourcefile(module)).read_bytes())
         except (TypeError, OSError):  # a built-in or compiled module: its name stands for it
             h.update(name.encode())
+    return h.hexdigest()
+
+
+def project_hash(root: Path = ROOT, patterns: Iterable[str] = PROJECT_FILES) -> str:
+    """Hash of the project files a run may depend on beyond its own module (:data:`PROJECT_FILES`).
+
+    A study function imports the estimators, the master and the FMUs; hashing only its own module
+    would keep the rows of an older FMU or filter. Outputs (``experiments/out``) are not inputs.
+    """
+    h = hashlib.sha256()
+    files = {f for pattern in patterns for f in root.glob(pattern) if "out" not in f.relative_to(root).parts[:2]}
+    for f in sorted(files):
+        h.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes())
     return h.hexdigest()
 
 

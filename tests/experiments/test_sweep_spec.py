@@ -130,6 +130,35 @@ def test_run_keys_follow_the_content_of_scenario_and_fmus(tmp_path):
     assert not set(keys()) & set(after_fmu)
 
 
+def test_study_function_keys_follow_the_project_it_runs(tmp_path, monkeypatch):
+    import zipfile
+
+    from experiments.sweep import plan, shipping
+
+    # a copy of the project's files that a study may use without naming them
+    for rel in ("estimator/kf.py", "experiments/out/old/report.py", "fmus/build/PitchAxis.fmu"):
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+    (tmp_path / "estimator/kf.py").write_text("GAIN = 1\n")
+    (tmp_path / "experiments/out/old/report.py").write_text("# an output, not an input\n")
+    (tmp_path / "fmus/build/PitchAxis.fmu").write_bytes((ROOT / "fmus/build/PitchAxis.fmu").read_bytes())
+    monkeypatch.setattr(plan, "project_hash", lambda: shipping.project_hash(tmp_path))
+    sweep = {"run": "tests.experiments.sweep_studies:quadratic", "constants": {"c": 0.0, "arm": "raw"},
+             "parameters": {"x": [1.0, 2.0]}}
+
+    def keys():
+        return {j["key"] for j in plan.plan_sweep(load_sweep(sweep)).jobs}
+
+    first = keys()
+    (tmp_path / "experiments/out/old/report.py").write_text("# rewritten by a study\n")
+    assert keys() == first
+    (tmp_path / "estimator/kf.py").write_text("GAIN = 2\n")  # the filter it runs changed
+    after_code = keys()
+    assert not after_code & first
+    with zipfile.ZipFile(tmp_path / "fmus/build/PitchAxis.fmu", "a") as z:  # the FMU it opens was rebuilt
+        z.writestr("documentation/note.txt", "rebuilt")
+    assert not keys() & after_code
+
+
 @pytest.mark.parametrize("path", sorted((ROOT / "experiments" / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
 def test_example_sweeps_are_valid(path):
     sw = load_sweep(path)
