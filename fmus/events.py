@@ -31,7 +31,7 @@ from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.stepping import discretize
 
-__all__ = ["Discrete", "split", "event_operators"]
+__all__ = ["Discrete", "split", "event_operators", "rewrite_equations"]
 
 _RELATIONS = frozenset({"<", "<=", ">", ">="})
 _STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})
@@ -94,6 +94,15 @@ def rewrite(node: ir.Expr, fn) -> ir.Expr:
             node = ir.Array(tuple(rewrite(a, fn) for a in items))
     new = fn(node)
     return node if new is None else new
+
+
+def rewrite_equations(flat: FlatModel, fn) -> FlatModel:
+    """``flat`` with :func:`rewrite` by ``fn`` applied to both sides of every plain (initial) equation."""
+    def both(eq: ir.Equation) -> ir.Equation:
+        return replace(eq, lhs=rewrite(eq.lhs, fn), rhs=rewrite(eq.rhs, fn)) if isinstance(eq, ir.Equal) else eq
+
+    return replace(flat, equations=tuple(both(e) for e in flat.equations),
+                   initial_equations=tuple(both(e) for e in flat.initial_equations))
 
 
 def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Expr:

@@ -35,6 +35,7 @@ from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
+from fmus.input_chain import through_inputs
 from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
@@ -211,6 +212,53 @@ def _flatten(program: ir.Program, model: str) -> FlatModel:
         raise
 
 
+def _causalize(flat: FlatModel, sources: Sources, model: str,
+               guard: bool) -> tuple[FlatModel, dict[str, str], Discrete, System]:
+    """Companion inputs, the discrete part split off, guards, then the front end's causalization."""
+    flat, input_derivatives = companion_inputs(flat)
+    flat, discrete = split(flat, sources, model)
+    if guard:
+        equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
+                          for e in flat.equations)
+        flat = replace(flat, equations=equations)
+    if not flat.is_balanced():
+        unknowns = [v.name for v in flat.unknowns]
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
+                         f"{len(unknowns)} unknowns", file, line)
+    try:
+        system = causalize(flat)
+    except CausalizationError as exc:
+        raise _located(sources, str(exc), model, model) from None
+    return flat, input_derivatives, discrete, system
+
+
+def _causalize_through_inputs(flat: FlatModel, sources: Sources, model: str,
+                              guard: bool) -> tuple[FlatModel, dict[str, str], Discrete, System]:
+    """:func:`_causalize`, again with ``der`` through inputs restated where the result needs it.
+
+    The states of the model as written say which ``der(v)`` the front end would take by
+    differentiating an equation that holds an input (:mod:`fmus.input_chain`); a model it
+    cannot causalize at all is retried with every such ``der`` restated (the front end
+    finds ``der(sin(u))`` singular), its own error kept if that does not help.
+    """
+    try:
+        causal = _causalize(flat, sources, model, guard)
+    except ModelError as exc:
+        chained = through_inputs(flat, (), sources, model)
+        if chained is flat:
+            raise
+        try:
+            return _causalize(chained, sources, model, guard)
+        except ModelError:
+            raise exc from None
+    system = causal[3]
+    states = set(system.states)
+    states |= {a for a, e in system.aliases.items() if isinstance(e, ir.Ref | ir.Unary) and set(names(e)) <= states}
+    chained = through_inputs(flat, states, sources, model)
+    return causal if chained is flat else _causalize(chained, sources, model, guard)
+
+
 def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     """Flatten and causalize ``model``, refusing what we cannot translate.
 
@@ -255,21 +303,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
-    flat, input_derivatives = companion_inputs(flat)
-    flat, discrete = split(flat, sources, model)
-    if guard:
-        equations = tuple(replace(e, lhs=guard_discontinuities(e.lhs), rhs=guard_discontinuities(e.rhs))
-                          for e in flat.equations)
-        flat = replace(flat, equations=equations)
-    if not flat.is_balanced():
-        unknowns = [v.name for v in flat.unknowns]
-        file, line = sources.locate(model.split(".")[-1])
-        raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
-                         f"{len(unknowns)} unknowns", file, line)
-    try:
-        system = causalize(flat)
-    except CausalizationError as exc:
-        raise _located(sources, str(exc), model, model) from None
+    flat, input_derivatives, discrete, system = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)
     _refuse_piecewise_division(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,

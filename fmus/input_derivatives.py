@@ -21,7 +21,7 @@ from dataclasses import replace
 from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel, FlatVariable
 
-from fmus.events import rewrite
+from fmus.events import rewrite_equations
 
 __all__ = ["companion_inputs", "companion_name"]
 
@@ -53,11 +53,7 @@ def companion_inputs(flat: FlatModel) -> tuple[FlatModel, dict[str, str]]:
             return ir.Ref((name,))
         return None
 
-    def both(eq: ir.Equal) -> ir.Equal:
-        return replace(eq, lhs=rewrite(eq.lhs, fn), rhs=rewrite(eq.rhs, fn))
-
-    equations = tuple(both(e) if isinstance(e, ir.Equal) else e for e in flat.equations)
-    initial = tuple(both(e) if isinstance(e, ir.Equal) else e for e in flat.initial_equations)
+    restated = rewrite_equations(flat, fn)
     if not companions:
         return flat, {}
     variables: list[FlatVariable] = []
@@ -71,4 +67,4 @@ def companion_inputs(flat: FlatModel) -> tuple[FlatModel, dict[str, str]]:
             added.add(name)
             pending.insert(0, FlatVariable(name=name, causality="input", unit=f"{v.unit}/s" if v.unit else "",
                                            comment=f"time derivative of the input {v.name}"))
-    return replace(flat, variables=tuple(variables), equations=equations, initial_equations=initial), companions
+    return replace(restated, variables=tuple(variables)), companions

@@ -9,6 +9,7 @@ import pytest
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
+from scipy.integrate import solve_ivp
 
 from cosim import Connection, Execution, System
 from cosim.slaves.factory import open_fmu
@@ -55,6 +56,26 @@ def test_frame_rate_follows_the_absolute_base_angle(fmu):
                        inputs=lambda t: {"phiBase": 0.2 * np.sin(2 * t), "der(phiBase)": 0.4 * np.cos(2 * t)},
                        t_eval=t_eval)
     assert np.max(np.abs(y[:, 0] - _lag(t, 0.2, 2.0, 4.0))) < 1e-8
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_connected_component_differentiates_the_input_through_the_connections(fmu, fmi):
+    """The coupling's der(phi_rel), phi_rel = frame angle - theta_b through connect equations: the companion
+    input der(theta_b) enters, against J phi'' = -c (phi - theta_b) - d (phi' - der(theta_b)) by scipy."""
+    path = fmu("InputDerivatives.MovingBase", fmi)
+    var = {v.name: v for v in read_model_description(str(path)).modelVariables}
+    assert var["der(theta_b)"].causality == "input" and var["der(theta_b)"].derivative is var["theta_b"]
+    c, d, J = 8.0, 2.0, 0.5
+    base, rate = (lambda t: 0.2 * np.sin(2 * t)), (lambda t: 0.4 * np.cos(2 * t))
+    t_eval = np.linspace(0, 3, 31)
+    t, y = simulate_me(path, 3.0, ["frame.phi", "frame.w", "coupling.w_rel", "phi"],
+                       inputs=lambda t: {"theta_b": base(t), "der(theta_b)": rate(t)}, t_eval=t_eval)
+    ref = solve_ivp(lambda t, x: [x[1], -(c * (x[0] - base(t)) + d * (x[1] - rate(t))) / J], (0, 3), [0, 0],
+                    t_eval=t_eval, rtol=1e-12, atol=1e-14).y
+    assert np.max(np.abs(y[:, 0] - ref[0])) < 1e-8
+    assert np.max(np.abs(y[:, 1] - ref[1])) < 1e-8
+    assert np.max(np.abs(y[:, 2] - (ref[1] - rate(t)))) < 1e-8
+    assert np.max(np.abs(y[:, 3] - (ref[0] - base(t)))) < 1e-8
 
 
 @pytest.mark.parametrize("how", ["setRealInputDerivatives", "companion"])

@@ -217,6 +217,10 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.AssertWarning": Expect({"x": lambda t: exp(-t)}),
     "Ch08.WhenCounter": Expect({"x": lambda t: exp(-t), "n": lambda t: (t > math.log(2)) * 1.0}),
     "Ch08.BouncingBall": Expect({"h": lambda t: _ball(t)[0], "v": lambda t: _ball(t)[1]}),
+    # u = 0.5 + 2t (Co-Simulation extrapolates u with der(u) = 2): 3 theta' = 2 der(u) - theta
+    "Ch08.DerThroughInput": Expect({"w": lambda t: 4 / 3 * np.exp(-t / 3) - 2, "theta": lambda t: 4 - 4 * np.exp(-t / 3)},
+                                   start={"der(u)": 2.0}, tol=1e-8),
+    "Ch08.DerThroughSine": Expect({"x": lambda t: np.sin(0.5 + 2 * t) - np.sin(0.5)}, start={"der(u)": 2.0}, tol=1e-8),
     "Ch08.Sampled": Expect({"d": lambda t: np.floor(10 * t + 1e-9) / 10}),
     "Ch08.WhenElsewhen": Expect({"mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 2)}),
     "Ch08.EdgeChangeInitial": Expect({"rising": lambda t: (t > 0.5) * 1.0, "changes": lambda t: (t > 0.5) * 1.0,

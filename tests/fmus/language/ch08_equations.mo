@@ -200,4 +200,42 @@ package Ch08
       x[i] = i;
     end for;
   end ForUnknownRange;
+  model DerThroughInput "der() of a variable defined from an input: the input's rate enters through the chain"
+    input Real u(start = 0.5);
+    Real theta(start = 0, fixed = true);
+    Real phi "theta relative to u";
+    output Real w;
+  equation
+    phi = theta - u;
+    w = der(phi);
+    der(theta) = -2 * w - theta;
+  end DerThroughInput;
+
+  model DerThroughSine "der() of sin(input): the chain rule, cos(u) der(u)"
+    input Real u(start = 0.5);
+    Real s;
+    Real x(start = 0, fixed = true);
+  equation
+    s = sin(u);
+    der(x) = der(s);
+  end DerThroughSine;
+
+  function ceiling "a runtime loop: compiled to C, no symbolic derivative"
+    input Real u;
+    output Real y;
+  algorithm
+    y := 0;
+    while y < u loop
+      y := y + 0.25 * u;
+    end while;
+  end ceiling;
+
+  model DerThroughCFunction "der() of a C function of an input"
+    input Real u(start = 0.5);
+    Real s;
+    Real x(start = 0, fixed = true);
+  equation
+    s = ceiling(u); // unsupported: derivative of input 'u' needed through an expression without a derivative
+    der(x) = der(s);
+  end DerThroughCFunction;
 end Ch08;
