@@ -240,12 +240,13 @@ def _causalize_through_inputs(flat: FlatModel, sources: Sources, model: str,
     The states of the model as written say which ``der(v)`` the front end would take by
     differentiating an equation that holds an input (:mod:`fmus.input_chain`); a model it
     cannot causalize at all is retried with every such ``der`` restated (the front end
-    finds ``der(sin(u))`` singular), its own error kept if that does not help.
+    finds ``der(sin(u))`` singular) with the variables of a fixed start value taken for the states, its
+    own error kept if that does not help.
     """
     try:
         causal = _causalize(flat, sources, model, guard)
     except ModelError as exc:
-        chained = through_inputs(flat, (), sources, model)
+        chained = through_inputs(flat, {v.name for v in flat.variables if v.fixed}, sources, model)
         if chained is flat:
             raise
         try:

@@ -5,28 +5,34 @@ equations, is a function of a top-level input (``w = der(phi_rel)`` with ``phi_r
 flange_b.phi - flange_a.phi`` and ``flange_a.phi`` connected to an input angle) needs that
 input's derivative. The front end substitutes the aliases and differentiates with the input
 held constant, so its ``der`` silently drops the input's rate. Before causalization we
-therefore replace such a ``der(v)`` by the time derivative of its definition, ``v = expr``
-written with ``v`` alone on one side (the written orientation says which side is computed
-from which), by the front end's own chain rule (:func:`modelica.ir.derive.d_dt`), recursively,
-until every ``der`` is of a state or of an input. ``der(u)`` of an input then becomes the
-companion input (:mod:`fmus.input_derivatives`). Each step differentiates an equation of the
-model, so the result is equivalent; the self-check verifies it like everything else.
+therefore replace such a ``der(v)`` by the time derivative of a definition of ``v``: an
+equation ``v = expr`` with ``v`` alone on one side, or one of ``+ - * /`` only in which ``v``
+has a numeric coefficient, solved for it. The front end's own chain rule
+(:func:`modelica.ir.derive.d_dt`, parameters and discrete variables constant) differentiates
+``expr``, and its ``der`` terms are restated in turn, never back through a variable on the way
+there, until they are of states, of inputs, or of variables not defined from an input.
+``der(u)`` of an input then becomes the companion input (:mod:`fmus.input_derivatives`). Each
+step differentiates an equation of the model, so the result is equivalent; the self-check
+verifies it like everything else.
 
-Only variables that are not states of the unchanged model's causalization are restated: a
-state is integrated, nothing differentiates an equation through it, and models that take no
-derivative through an input are left exactly as they were.
+Only variables that are not states of the unchanged model's causalization are restated (the
+variables with a fixed start value, where the front end cannot causalize it): a state is
+integrated, nothing differentiates an equation through it, and models that take no derivative
+through an input are left exactly as they were.
 """
 
 from __future__ import annotations
 
 from collections.abc import Collection
+
 from modelica.ir import nodes as ir
-from modelica.ir.derive import DerivativeError, d_dt, neg
+from modelica.ir.derive import ZERO, DerivativeError, d_dt, d_dx, div, neg, sub
 from modelica.ir.flat import FlatModel
 
 from fmus.errors import ModelError
 from fmus.events import rewrite, rewrite_equations
 from fmus.exprs import subexpressions
+from fmus.rewrite import map_tree
 from fmus.source import Sources
 
 __all__ = ["through_inputs"]
@@ -36,21 +42,45 @@ def _refs(expr: ir.Expr) -> set[str]:
     return {n.name for n in subexpressions(expr) if isinstance(n, ir.Ref)}
 
 
+def _arithmetic(expr: ir.Expr) -> bool:
+    """Only numbers, variables, ``+ - * /`` and negation: a constant coefficient of ``v`` makes it affine in ``v``."""
+    return all(isinstance(n, ir.Ref | ir.RealLiteral | ir.IntLiteral)
+               or (isinstance(n, ir.Binary) and n.op in ("+", "-", "*", "/"))
+               or (isinstance(n, ir.Unary) and n.op == "-") for n in subexpressions(expr))
+
+
+def _solved(residual: ir.Expr, name: str) -> ir.Expr | None:
+    """``name`` from ``residual = 0`` where its coefficient is a nonzero number, else None."""
+    coefficient = d_dx(residual, name)
+    if not isinstance(coefficient, ir.RealLiteral | ir.IntLiteral) or coefficient.value == 0:
+        return None
+    rest = map_tree(residual, lambda n: ZERO if isinstance(n, ir.Ref) and n.name == name else None)
+    return div(neg(rest), coefficient)
+
+
 def _definitions(flat: FlatModel) -> dict[str, list[tuple[ir.Expr, ir.Equal]]]:
-    """``v → [(expr, equation), ...]`` for every equation ``v = expr`` or ``-v = expr`` (either side), ``expr``
-    free of ``der``."""
+    """``v → [(expr, equation), ...]``: equations ``v = expr`` or ``-v = expr`` (either side), and arithmetic ones
+    solved for each ``v`` with a numeric coefficient; none with ``der`` in them."""
     out: dict[str, list[tuple[ir.Expr, ir.Equal]]] = {}
     for eq in flat.equations:
-        if not isinstance(eq, ir.Equal):
+        if not isinstance(eq, ir.Equal) or any(isinstance(n, ir.Call) and n.name == "der"
+                                               for side in (eq.lhs, eq.rhs) for n in subexpressions(side)):
             continue
+        alone = set()
         for side, other in ((eq.lhs, eq.rhs), (eq.rhs, eq.lhs)):
-            if any(isinstance(n, ir.Call) and n.name == "der" for n in subexpressions(other)):
-                continue
             match side:
                 case ir.Ref(name=name):
                     out.setdefault(name, []).append((other, eq))
+                    alone.add(name)
                 case ir.Unary(op="-", operand=ir.Ref(name=name)):
                     out.setdefault(name, []).append((neg(other), eq))
+                    alone.add(name)
+        residual = sub(eq.lhs, eq.rhs)
+        if _arithmetic(residual):
+            for name in sorted(_refs(residual) - alone):
+                solved = _solved(residual, name)
+                if solved is not None:
+                    out.setdefault(name, []).append((solved, eq))
     return out
 
 
@@ -101,8 +131,8 @@ def through_inputs(flat: FlatModel, states: Collection[str], sources: Sources, m
 
     def expand(name: str, stack: frozenset[str]) -> ir.Expr | None:
         for expr, eq in definitions[name]:
-            used = _refs(expr) & (inputs | moving - stack)
-            if not used:
+            used = _refs(expr) & (inputs | moving)
+            if not used or _refs(expr) & stack:  # back through an equation on the way here
                 continue
             try:
                 rate = d_dt(expr, constants)

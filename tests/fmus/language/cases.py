@@ -220,6 +220,9 @@ EXPECTED: dict[str, Expect] = {
     # u = 0.5 + 2t (Co-Simulation extrapolates u with der(u) = 2): 3 theta' = 2 der(u) - theta
     "Ch08.DerThroughInput": Expect({"w": lambda t: 4 / 3 * np.exp(-t / 3) - 2, "theta": lambda t: 4 - 4 * np.exp(-t / 3)},
                                    start={"der(u)": 2.0}, tol=1e-8),
+    # 2 theta' = der(u) - theta
+    "Ch08.DerThroughLinear": Expect({"w": lambda t: (np.exp(-t / 2) - 2) / 2, "theta": lambda t: 2 - 2 * np.exp(-t / 2)},
+                                    start={"der(u)": 2.0}, tol=1e-8),
     "Ch08.DerThroughSine": Expect({"x": lambda t: np.sin(0.5 + 2 * t) - np.sin(0.5)}, start={"der(u)": 2.0}, tol=1e-8),
     "Ch08.Sampled": Expect({"d": lambda t: np.floor(10 * t + 1e-9) / 10}),
     "Ch08.WhenElsewhen": Expect({"mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 2)}),

@@ -211,6 +211,17 @@ package Ch08
     der(theta) = -2 * w - theta;
   end DerThroughInput;
 
+  model DerThroughLinear "der() of a variable an equation determines linearly from an input, not written alone"
+    input Real u(start = 0.5);
+    Real theta(start = 0, fixed = true);
+    Real phi;
+    output Real w;
+  equation
+    theta = 2 * phi + u;
+    w = der(phi);
+    der(theta) = -2 * w - theta;
+  end DerThroughLinear;
+
   model DerThroughSine "der() of sin(input): the chain rule, cos(u) der(u)"
     input Real u(start = 0.5);
     Real s;
