@@ -40,6 +40,7 @@ from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
+from fmus.input_chain import through_inputs
 from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
@@ -204,7 +205,7 @@ def _piecewise_division(system: System, sources: Sources, model: str) -> ModelEr
     return None
 
 
-def _causalize(flat: FlatModel, sources: Sources, model: str) -> tuple[System | None, ModelError | None]:
+def _try_causalize(flat: FlatModel, sources: Sources, model: str) -> tuple[System | None, ModelError | None]:
     """The front end's causalization, or why it cannot be used (its refusal, a piecewise division)."""
     try:
         system = causalize(flat)
@@ -233,6 +234,60 @@ def _flatten(program: ir.Program, model: str) -> FlatModel:
             raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
                                f"the same number of plain equations in every branch, else included") from None
         raise
+
+
+def _causalize(flat: FlatModel, sources: Sources, model: str,
+               guard: bool) -> tuple[FlatModel, dict[str, str], Discrete, System, tuple[Switch, ...]]:
+    """Companion inputs, the discrete part split off, guards, then the front end's causalization,
+    branch by branch (:mod:`fmus.branchwise`) where it would tear through a piecewise coefficient."""
+    flat, input_derivatives = companion_inputs(flat)
+    flat, discrete = split(flat, sources, model)
+    if not flat.is_balanced():
+        unknowns = [v.name for v in flat.unknowns]
+        file, line = sources.locate(model.split(".")[-1])
+        raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
+                         f"{len(unknowns)} unknowns", file, line)
+    unguarded = flat
+    if guard:
+        flat = _guarded(flat)
+    system, refusal = _try_causalize(flat, sources, model)
+    switches = ()
+    if refusal is not None:
+        # the self-check verifies the code against the flat equations as they were before solve_branchwise
+        solvable, switches = solve_branchwise(unguarded, sources, model)
+        if not switches:
+            raise refusal
+        system, refusal = _try_causalize(_guarded(solvable) if guard else solvable, sources, model)
+        if refusal is not None:
+            raise refusal
+    return flat, input_derivatives, discrete, system, switches
+
+
+def _causalize_through_inputs(flat: FlatModel, sources: Sources, model: str,
+                              guard: bool) -> tuple[FlatModel, dict[str, str], Discrete, System, tuple[Switch, ...]]:
+    """:func:`_causalize`, again with ``der`` through inputs restated where the result needs it.
+
+    The states of the model as written say which ``der(v)`` the front end would take by
+    differentiating an equation that holds an input (:mod:`fmus.input_chain`); a model it
+    cannot causalize at all is retried with every such ``der`` restated (the front end
+    finds ``der(sin(u))`` singular) with the variables of a fixed start value taken for the states, its
+    own error kept if that does not help.
+    """
+    try:
+        causal = _causalize(flat, sources, model, guard)
+    except ModelError as exc:
+        chained = through_inputs(flat, {v.name for v in flat.variables if v.fixed}, sources, model)
+        if chained is flat:
+            raise
+        try:
+            return _causalize(chained, sources, model, guard)
+        except ModelError:
+            raise exc from None
+    system = causal[3]
+    states = set(system.states)
+    states |= {a for a, e in system.aliases.items() if isinstance(e, ir.Ref | ir.Unary) and set(names(e)) <= states}
+    chained = through_inputs(flat, states, sources, model)
+    return causal if chained is flat else _causalize(chained, sources, model, guard)
 
 
 def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
@@ -279,26 +334,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
-    flat, input_derivatives = companion_inputs(flat)
-    flat, discrete = split(flat, sources, model)
-    if not flat.is_balanced():
-        unknowns = [v.name for v in flat.unknowns]
-        file, line = sources.locate(model.split(".")[-1])
-        raise ModelError(f"model {model} is unbalanced: {len(flat.equations)} equations for "
-                         f"{len(unknowns)} unknowns", file, line)
-    unguarded = flat
-    if guard:
-        flat = _guarded(flat)
-    system, refusal = _causalize(flat, sources, model)
-    switches = ()
-    if refusal is not None:
-        # the self-check verifies the code against the flat equations as they were before solve_branchwise
-        solvable, switches = solve_branchwise(unguarded, sources, model)
-        if not switches:
-            raise refusal
-        system, refusal = _causalize(_guarded(solvable) if guard else solvable, sources, model)
-        if refusal is not None:
-            raise refusal
+    flat, input_derivatives, discrete, system, switches = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
                     c_functions, switches)
