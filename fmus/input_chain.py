@@ -10,7 +10,11 @@ equation ``v = expr`` with ``v`` alone on one side, or one of ``+ - * /`` only i
 has a numeric coefficient, solved for it. The front end's own chain rule
 (:func:`modelica.ir.derive.d_dt`, parameters and discrete variables constant) differentiates
 ``expr``, and its ``der`` terms are restated in turn, never back through a variable on the way
-there, until they are of states, of inputs, or of variables not defined from an input.
+there, until they are of states, of inputs, or of variables not defined from an input. Of a
+variable's definitions the first that leaves no ``der`` of a variable defined from an input behind
+is taken, else the first: in a connection set at an input angle, ``flange_a.phi`` of one element
+solved from its own ``phi_rel`` leads back (``der(phi_rel)`` is left), the set's alias leads on to
+the input; ``flange_b.phi``, solvable from ``phi_rel`` too, is an alias of the driven body's state.
 ``der(u)`` of an input then becomes the companion input (:mod:`fmus.input_derivatives`). Each
 step differentiates an equation of the model, so the result is equivalent; the self-check
 verifies it like everything else.
@@ -130,19 +134,30 @@ def through_inputs(flat: FlatModel, states: Collection[str], sources: Sources, m
         return min(seen & inputs)
 
     def expand(name: str, stack: frozenset[str]) -> ir.Expr | None:
+        first = None
         for expr, eq in definitions[name]:
             used = _refs(expr) & (inputs | moving)
-            if not used or _refs(expr) & stack:  # back through an equation on the way here
+            if _refs(expr) & stack:  # back through an equation on the way here
                 continue
             try:
                 rate = d_dt(expr, constants)
             except DerivativeError:
+                if not used:
+                    continue
                 file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(name, model)
                 raise ModelError(f"derivative of input {upstream(used)!r} needed through an expression without a "
                                  f"derivative (a function compiled to C, a relation): der({name})",
                                  file, line) from None
-            return rewrite(rate, lambda n: chain(n, stack | {name}))
-        return None
+            restated = rewrite(rate, lambda n: chain(n, stack | {name}))
+            if not unresolved(restated):
+                return restated
+            first = restated if first is None else first  # a way on led back: a later definition may not
+        return first
+
+    def unresolved(expr: ir.Expr) -> bool:
+        """A ``der`` of a variable defined from an input is left in ``expr`` (the front end may drop its rate)."""
+        return any(isinstance(n, ir.Call) and n.name == "der" and isinstance(n.args[0], ir.Ref)
+                   and n.args[0].name in moving for n in subexpressions(expr))
 
     def chain(node: ir.Expr, stack: frozenset[str]) -> ir.Expr | None:
         if (isinstance(node, ir.Call) and node.name == "der" and len(node.args) == 1

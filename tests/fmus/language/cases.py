@@ -82,7 +82,7 @@ def all_cases() -> list[Case]:
 
 
 HELPERS = {"Ch07.Filter", "Ch07.FixedClass", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
-           "Ch05.Nested.Gain"}
+           "Ch05.Nested.Gain", "Ch08.Damper", "Ch08.Support", "Ch08.Body"}
 
 exp = np.exp
 
@@ -254,6 +254,10 @@ EXPECTED: dict[str, Expect] = {
     # 2 theta' = der(u) - theta
     "Ch08.DerThroughLinear": Expect({"w": lambda t: (np.exp(-t / 2) - 2) / 2, "theta": lambda t: 2 - 2 * np.exp(-t / 2)},
                                     start={"der(u)": 2.0}, tol=1e-8),
+    # u = 0.5 + 2t: w' = -3 (w - der(u)), w(0) = 0
+    "Ch08.DerThroughSharedSupport": Expect({"w": lambda t: 2 - 2 * np.exp(-3 * t),
+                                            "theta": lambda t: 2 * t - 2 / 3 * (1 - np.exp(-3 * t))},
+                                           start={"der(u)": 2.0}, tol=1e-8),
     "Ch08.DerThroughSine": Expect({"x": lambda t: np.sin(0.5 + 2 * t) - np.sin(0.5)}, start={"der(u)": 2.0}, tol=1e-8),
     "Ch08.Sampled": Expect({"d": lambda t: np.floor(10 * t + 1e-9) / 10}),
     "Ch08.WhenElsewhen": Expect({"mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 2)}),

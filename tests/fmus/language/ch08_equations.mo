@@ -357,6 +357,63 @@ package Ch08
     der(theta) = -2 * w - theta;
   end DerThroughLinear;
 
+  connector Flange "angle and cut torque"
+    Real phi;
+    flow Real tau;
+  end Flange;
+
+  model Damper "viscous damper between two flanges, on their relative angle"
+    parameter Real d = 1;
+    Flange a;
+    Flange b;
+    Real phi_rel;
+    Real w_rel;
+  equation
+    phi_rel = b.phi - a.phi;
+    w_rel = der(phi_rel);
+    b.tau = d * w_rel;
+    a.tau = -b.tau;
+  end Damper;
+
+  model Support "a flange at the angle phi"
+    Flange a;
+    Real phi;
+  equation
+    a.phi = phi;
+  end Support;
+
+  model Body "a unit inertia on a flange"
+    Flange a;
+    Real theta(start = 0, fixed = true);
+    Real w(start = 0, fixed = true);
+  equation
+    a.phi = theta;
+    w = der(theta);
+    der(w) = a.tau;
+  end Body;
+
+  model DerThroughSharedSupport "der() through a connection set at an input angle shared by three dampers: each
+    damper's a.phi is also solvable from its own phi_rel, a dead end the chain must leave for the set's alias"
+    input Real u(start = 0.5);
+    output Real w;
+    output Real theta;
+    Support base;
+    Body body;
+    Damper d1;
+    Damper d2;
+    Damper d3;
+  equation
+    base.phi = u;
+    connect(d1.a, base.a);
+    connect(d2.a, base.a);
+    connect(d3.a, base.a);
+    connect(d1.b, body.a);
+    connect(d2.b, body.a);
+    connect(d3.b, body.a);
+    w = body.w;
+    theta = body.theta;
+  end DerThroughSharedSupport;
+
   model DerThroughSine "der() of sin(input): the chain rule, cos(u) der(u)"
     input Real u(start = 0.5);
     Real s;
