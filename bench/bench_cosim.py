@@ -25,13 +25,14 @@ import io
 import math
 import os
 import pstats
-import re
 import statistics
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
+
+from bench.docs import fmt, spread, write_block
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
@@ -42,14 +43,6 @@ SENSOR_NOISE = ["n_ax", "n_az", "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"]
 TURBULENCE = ["n_u", "n_v", "n_w", "n_p", "n_vx", "n_vy", "n_vz"]
 DOCS = ROOT / "docs" / "cosim.md"
 REPEATS = 5
-
-
-def _median(values: list[float]) -> dict:
-    return {"median": statistics.median(values), "min": min(values), "max": max(values), "n": len(values)}
-
-
-def _fmt(d: dict, digits: int = 1) -> str:
-    return f"{d['median']:.{digits}f} ({d['min']:.{digits}f}–{d['max']:.{digits}f})"
 
 
 def _open_cs(name: str):
@@ -174,7 +167,7 @@ def _loop(label: str, scenario, hand_steps: int) -> tuple[dict, str]:
     # slave's step, in C for the slaves the kernel steps
     per_base = {k: 1e6 * v["time"] / median_run.steps for k, v in median_run.per_slave.items()}
     us_per_step = 1e6 * median_run.wall_time / median_run.steps
-    res = {"native": _median(fast), "native_cpu": _median(fast_cpu), "python": _median(slow), "hand_fmpy": _median(hand),
+    res = {"native": spread(fast), "native_cpu": spread(fast_cpu), "python": spread(slow), "hand_fmpy": spread(hand),
            "per_slave_us": per_base,
            "per_call_us": {k: v["us_per_step"] for k, v in median_run.per_slave.items()},
            "calls": {k: v["steps"] for k, v in median_run.per_slave.items()},
@@ -182,9 +175,9 @@ def _loop(label: str, scenario, hand_steps: int) -> tuple[dict, str]:
     ratio = res["native"]["median"] / res["hand_fmpy"]["median"]
     slow_calls = [f"{k} {res['per_call_us'][k]:.1f} us per call at 1/{median_run.steps // n} of the steps"
                   for k, n in res["calls"].items() if 0 < n < median_run.steps]
-    line = (f"{label} at 1 kHz: real-time factor {_fmt(res['native'])}x (target >= 100x; by the process's CPU "
-            f"time {_fmt(res['native_cpu'])}x); Python path "
-            f"{_fmt(res['python'])}x; hand-written fmpy loop {_fmt(res['hand_fmpy'])}x (master/hand {ratio:.2f}); "
+    line = (f"{label} at 1 kHz: real-time factor {fmt(res['native'])}x (target >= 100x; by the process's CPU "
+            f"time {fmt(res['native_cpu'])}x); Python path "
+            f"{fmt(res['python'])}x; hand-written fmpy loop {fmt(res['hand_fmpy'])}x (master/hand {ratio:.2f}); "
             f"{us_per_step:.1f} us/step (median run), per slave per base step: "
             + ", ".join(f"{k} {v:.2f}" for k, v in per_base.items())
             + f"; master {res['master_us_per_step']:.2f}" + (f" ({'; '.join(slow_calls)})" if slow_calls else ""))
@@ -214,18 +207,18 @@ def _me_vs_cs() -> tuple[dict, str]:
                 refused[key] = str(exc)
                 continue
             per[key].append(r.statistics.per_slave["platform"]["us_per_step"])
-    res = {k: _median(v) if v else None for k, v in per.items()}
+    res = {k: spread(v) if v else None for k, v in per.items()}
     res["refused"] = refused
     res["ratio_dopri5"] = res["me-dopri5"]["median"] / res["cs"]["median"] if res["me-dopri5"] else math.nan
     res["ratio_cvode"] = res["me-cvode"]["median"] / res["cs"]["median"]
     res["ratio_lsoda"] = res["me-lsoda"]["median"] / res["cs"]["median"]
-    dopri5 = (f"{_fmt(res['me-dopri5'], 2)} = {res['ratio_dopri5']:.2f}x CS (target <= 3x)" if res["me-dopri5"]
+    dopri5 = (f"{fmt(res['me-dopri5'], 2)} = {res['ratio_dopri5']:.2f}x CS (target <= 3x)" if res["me-dopri5"]
               else f"refused ({refused.get('me-dopri5')})")
-    line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {_fmt(res['cs'], 2)}, "
+    line = (f"PitchAxis in the example loop, us per step of the platform slave: CS {fmt(res['cs'], 2)}, "
             f"ME with DOPRI5 (compiled loop, step size kept, events handed to Python) {dopri5}, "
-            f"ME with CVode (persistent; C callbacks when the loop is built) {_fmt(res['me-cvode'], 2)} = "
+            f"ME with CVode (persistent; C callbacks when the loop is built) {fmt(res['me-cvode'], 2)} = "
             f"{res['ratio_cvode']:.1f}x CS, "
-            f"ME with LSODA (restarted every step) {_fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
+            f"ME with LSODA (restarted every step) {fmt(res['me-lsoda'], 2)} = {res['ratio_lsoda']:.1f}x CS")
     return res, line
 
 
@@ -286,10 +279,10 @@ def run() -> dict:
         hand.append(1e6 * _hand_pair(n, h))
         r = cosim.simulate(_pair_scenario(n, h), progress=False)
         master.append(1e6 * r.statistics.wall_time / r.statistics.steps)
-    out["pair"] = {"hand_us_per_step": _median(hand), "master_us_per_step": _median(master),
+    out["pair"] = {"hand_us_per_step": spread(hand), "master_us_per_step": spread(master),
                    "ratio": statistics.median(master) / statistics.median(hand)}
     summary.append(f"master vs hand-written fmpy loop (AircraftDisturbance -> PitchAxis, 5 links, CS, 1 kHz): "
-                   f"{_fmt(out['pair']['master_us_per_step'])} vs {_fmt(out['pair']['hand_us_per_step'])} us/step, "
+                   f"{fmt(out['pair']['master_us_per_step'])} vs {fmt(out['pair']['hand_us_per_step'])} us/step, "
                    f"ratio {out['pair']['ratio']:.2f}")
     # 2. the levelling loops
     out["example"], line = _loop("pitch_levelling.toml (2 CS FMUs + PID + 2 noise blocks)", SCENARIO, 5000)
@@ -336,19 +329,19 @@ def docs_table(res: dict) -> str:
     pair, ex, st, me = res["pair"], res["example"], res["study"], res["me_vs_cs"]
     rows = [
         ("master vs hand-written fmpy loop, AircraftDisturbance → PitchAxis (CS, 1 kHz), µs/step",
-         f"{_fmt(pair['master_us_per_step'])} vs {_fmt(pair['hand_us_per_step'])}, ratio {pair['ratio']:.2f}"),
+         f"{fmt(pair['master_us_per_step'])} vs {fmt(pair['hand_us_per_step'])}, ratio {pair['ratio']:.2f}"),
         ("`pitch_levelling.toml` at 1 kHz, real-time factor (wall clock; by CPU time)",
-         f"{_fmt(ex['native'])}×; {_fmt(ex['native_cpu'])}× (Python path {_fmt(ex['python'])}×; hand-written fmpy loop "
-         f"{_fmt(ex['hand_fmpy'])}×)"),
+         f"{fmt(ex['native'])}×; {fmt(ex['native_cpu'])}× (Python path {fmt(ex['python'])}×; hand-written fmpy loop "
+         f"{fmt(ex['hand_fmpy'])}×)"),
         ("its cost per base step, µs: the total, each slave's share, the master's", _breakdown(ex)),
         ("the study's loop (`levelling.toml` + 50 Hz ADC + our AKF at 50 Hz), real-time factor (wall clock; by CPU time)",
-         f"{_fmt(st['native'])}×; {_fmt(st['native_cpu'])}× (Python path {_fmt(st['python'])}×; hand-written fmpy "
-         f"loop {_fmt(st['hand_fmpy'])}×)"),
+         f"{fmt(st['native'])}×; {fmt(st['native_cpu'])}× (Python path {fmt(st['python'])}×; hand-written fmpy "
+         f"loop {fmt(st['hand_fmpy'])}×)"),
         ("its cost per base step, µs: the total, each slave's share, the master's", _breakdown(st)),
         ("PitchAxis step in the loop, µs: CS / ME DOPRI5 / ME CVode / ME LSODA",
-         f"{_fmt(me['cs'], 2)} / "
-         + (f"{_fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS)" if me["me-dopri5"] else "refused (no compiled loop)")
-         + f" / {_fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {_fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),
+         f"{fmt(me['cs'], 2)} / "
+         + (f"{fmt(me['me-dopri5'], 2)} ({me['ratio_dopri5']:.2f}× CS)" if me["me-dopri5"] else "refused (no compiled loop)")
+         + f" / {fmt(me['me-cvode'], 2)} ({me['ratio_cvode']:.0f}× CS) / {fmt(me['me-lsoda'], 2)} ({me['ratio_lsoda']:.0f}× CS)"),
         ("`--real-time`, 2 s", f"achieved factor {res['real_time']['factor']:.3f}; {res['real_time']['misses']} deadline misses"),
     ]
     if "convergence" in res:
@@ -364,15 +357,9 @@ def docs_table(res: dict) -> str:
     return "\n".join(lines)
 
 
-_MARK = re.compile(r"(<!-- bench:cosim -->\n).*?(\n<!-- /bench:cosim -->)", re.S)
-
-
 def write_docs(res: dict, path: Path = DOCS) -> None:
     """Replace the generated block of ``docs/cosim.md`` with :func:`docs_table`."""
-    text = path.read_text()
-    if not _MARK.search(text):
-        return
-    path.write_text(_MARK.sub(lambda m: m.group(1) + docs_table(res) + m.group(2), text))
+    write_block(path, "cosim", docs_table(res))
 
 
 if __name__ == "__main__":

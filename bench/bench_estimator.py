@@ -1,17 +1,20 @@
 """Estimator benchmark: ``filter(zs)`` on one hour at 50 Hz, and the per-update cost as a block.
 
 The baseline is a plain filterpy ``KalmanFilter`` predict/update loop on the same model and
-data, timed in the same process; ratios are baseline time / our time.
+data, timed in the same process; ratios are baseline time / our time, of the medians over
+:data:`REPEATS` runs. The table of ``docs/estimator.md`` is rewritten from these results.
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
 import numpy as np
 from filterpy.kalman import KalmanFilter as FilterpyKF
 from statsmodels.tsa.arima_process import arma_generate_sample
 
+from bench.docs import fmt, spread, write_block
 from estimator.adaptive import FILTERS
 from estimator.blocks import AdaptiveKalmanBlock, KalmanFilterBlock, SageHusaBlock
 from estimator.statespace import arima_state_space
@@ -19,6 +22,8 @@ from estimator.statespace import arima_state_space
 RATE, SECONDS = 50.0, 3600
 AR, MA, SIGMA2, R = (0.6, -0.4, 0.3), (0.5,), 1e-4, 1e-2
 BLOCK_SAMPLES = 20_000
+REPEATS = 5
+DOCS = Path(__file__).resolve().parents[1] / "docs" / "estimator.md"
 
 
 def _data(n: int) -> np.ndarray:
@@ -28,63 +33,79 @@ def _data(n: int) -> np.ndarray:
     return y + np.sqrt(R) * rng.standard_normal(n)
 
 
-def _best_of(fn, repeats: int = 3) -> float:
+def _repeated(fn) -> dict:
+    """:func:`~bench.docs.spread` of the seconds ``fn()`` takes over :data:`REPEATS` calls."""
     times = []
-    for _ in range(repeats):
+    for _ in range(REPEATS):
         start = time.perf_counter()
         fn()
         times.append(time.perf_counter() - start)
-    return min(times)
+    return spread(times)
 
 
-def _filterpy(model, zs) -> tuple[float, np.ndarray]:
+def _filterpy(model, zs) -> np.ndarray:
     kf = FilterpyKF(dim_x=model.n, dim_z=1)
     kf.F, kf.H, kf.Q, kf.R = model.A, model.C[None, :], model.Q, np.array([[model.R]])
     kf.x, kf.P = model.x0[:, None].copy(), model.P0.copy()
     out = np.empty(zs.size)
-    start = time.perf_counter()
     for k, z in enumerate(zs):
         kf.predict()
         kf.update(z)
         out[k] = kf.x[0, 0]
-    return time.perf_counter() - start, out
+    return out
+
+
+def _block_steps(block_cls, model, zs) -> None:
+    block = block_cls(model=model)
+    block.initialize(0.0)
+    dt = 1.0 / RATE
+    for k in range(BLOCK_SAMPLES):
+        block.set("z", zs[k])
+        block.step(k * dt, dt)
 
 
 def run() -> dict:
     n = int(RATE * SECONDS)
     zs = _data(n)
     model = arima_state_space(AR, MA, SIGMA2, d=1, r=R, dt=1.0 / RATE)
-    base_time, base_est = _filterpy(model, zs)
-    results = {"samples": n, "state_dim": model.n, "model": "ARIMA(3,1,1) + white noise",
-               "filterpy_loop_s": base_time, "filterpy_per_update_us": 1e6 * base_time / n, "filters": {}}
-    summary = [f"baseline filterpy KalmanFilter loop: {base_time:.2f} s for {n} samples "
-               f"({1e6 * base_time / n:.1f} us/update)"]
+    base = _repeated(lambda: _filterpy(model, zs))
+    base_s, base_us = base["median"], 1e6 * base["median"] / n
+    results = {"samples": n, "state_dim": model.n, "model": "ARIMA(3,1,1) + white noise", "repeats": REPEATS,
+               "filterpy_loop_s": base, "filterpy_per_update_us": base_us, "filters": {}}
+    summary = [f"baseline filterpy KalmanFilter loop: {fmt(base, 2)} s for {n} samples ({base_us:.1f} us/update)"]
     for name, cls in FILTERS.items():
-        seconds = _best_of(lambda: cls.from_model(model).filter(zs))
-        entry = {"filter_s": seconds, "ratio_vs_filterpy": base_time / seconds, "under_1s": seconds < 1.0}
+        seconds = _repeated(lambda: cls.from_model(model).filter(zs))
+        entry = {"filter_s": seconds, "ratio_vs_filterpy": base_s / seconds["median"],
+                 "under_1s": seconds["median"] < 1.0}
         if name == "kf":
-            entry["max_abs_diff_vs_filterpy"] = float(np.max(np.abs(cls.from_model(model).filter(zs).estimate - base_est)))
+            diff = np.max(np.abs(cls.from_model(model).filter(zs).estimate - _filterpy(model, zs)))
+            entry["max_abs_diff_vs_filterpy"] = float(diff)
+            summary.append(f"kf vs filterpy on the same data: max |estimate difference| {diff:.1e}")
         results["filters"][name] = entry
-        if name == "kf":
-            summary.append(f"kf vs filterpy on the same data: max |estimate difference| "
-                           f"{entry['max_abs_diff_vs_filterpy']:.1e}")
-        summary.append(f"{name}: filter(zs) {seconds:.3f} s for {n} samples (target < 1 s), "
-                       f"{base_time / seconds:.0f}x faster than the filterpy loop")
+        summary.append(f"{name}: filter(zs) {fmt(seconds, 3)} s for {n} samples (target < 1 s), "
+                       f"{entry['ratio_vs_filterpy']:.0f}x faster than the filterpy loop")
     for block_cls in (KalmanFilterBlock, SageHusaBlock, AdaptiveKalmanBlock):
-        block = block_cls(model=model)
-        block.initialize(0.0)
-        dt = 1.0 / RATE
-        start = time.perf_counter()
-        for k in range(BLOCK_SAMPLES):
-            block.set("z", zs[k])
-            block.step(k * dt, dt)
-        per_update = 1e6 * (time.perf_counter() - start) / BLOCK_SAMPLES
+        t = _repeated(lambda: _block_steps(block_cls, model, zs))
+        per_update = {k: 1e6 * v / BLOCK_SAMPLES if k != "n" else v for k, v in t.items()}
         results["filters"][block_cls.filter_class.name]["block_per_update_us"] = per_update
-        filterpy_us = 1e6 * base_time / n
-        summary.append(f"{block_cls.__name__}: {per_update:.1f} us per set+step vs {filterpy_us:.1f} us for one "
-                       f"filterpy predict+update (ratio ours/filterpy {per_update / filterpy_us:.2f})")
+        summary.append(f"{block_cls.__name__}: {fmt(per_update)} us per set+step vs {base_us:.1f} us for one "
+                       f"filterpy predict+update (ratio ours/filterpy {per_update['median'] / base_us:.2f})")
     results["summary"] = summary
+    write_block(DOCS, "estimator", docs_table(results))
     return results
+
+
+def docs_table(res: dict) -> str:
+    """The benchmark table of ``docs/estimator.md`` from a :func:`run` result."""
+    base = res["filterpy_loop_s"]
+    lines = [f"Generated by `python -m bench estimator` ({time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; "
+             f"{res['model']}, n = {res['state_dim']}, {res['samples']:,} samples = 1 h at 50 Hz; median (min–max) of "
+             f"{res['repeats']} runs on a shared 2-core machine):", "",
+             f"| | filter(zs), s | vs filterpy loop ({fmt(base, 2)} s) | block set+step, µs |", "|---|---|---|---|"]
+    lines += [f"| {name} | {fmt(f['filter_s'], 3)} | {f['ratio_vs_filterpy']:.0f}× faster | "
+              f"{fmt(f['block_per_update_us'])} |" for name, f in res["filters"].items()]
+    lines += ["", f"filterpy: {res['filterpy_per_update_us']:.1f} µs per predict+update in the same run."]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
