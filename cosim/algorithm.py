@@ -51,6 +51,8 @@ class _Entry:
     in_handle: Any = None
     in_names: list[str] = field(default_factory=list)   # the Real inputs of in_handle
     plan: list[tuple[int, float, float]] = field(default_factory=list)   # (V index, gain, offset)
+    der_handle: Any = None   # the input derivatives that derivative connections set
+    der_plan: list[tuple[int, float, float]] = field(default_factory=list)   # as plan, for der_handle
     slow: list[tuple] = field(default_factory=list)   # (source, name, target name, converter, connection)
     out_handle: Any = None
     out_names: list[str] = field(default_factory=list)
@@ -119,9 +121,13 @@ class FixedStepAlgorithm:
         self._V_addr = ctypes.addressof(self.V)
         pos = {e.slave.name: e for e in self.entries}
         for e in self.entries:
-            reals = []
+            reals, ders = [], []
             for c in by_target[e.slave.name]:
                 src = pos[c.source_slave]
+                if c.derivative:  # Real to Real (cosim.system): the value table's fast path
+                    ders.append((c.target_variable, c.derivative))
+                    e.der_plan.append((src.out_off + src.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
+                    continue
                 if self._fast(c):
                     reals.append(c.target_variable)
                     e.plan.append((src.out_off + src.out_names.index(c.source_variable), float(c.gain), float(c.offset)))
@@ -131,6 +137,8 @@ class FixedStepAlgorithm:
                     e.slave.set_input_interpolation(c.target_variable, sysm.interpolation_mode(c))
             e.in_handle = e.slave.real_handle(reals) if reals else None
             e.in_names = reals
+            if ders:
+                e.der_handle = e.slave.derivative_handle(*zip(*ders))
         self._native_ok = native_ok
         self.loops_by_first = {members[0]: [pos[n] for n in members] for members, _ in sysm.loops}
         self.loop_solvers = {members[0]: LoopSolver(self, self.loops_by_first[members[0]], labels, self.loop_options)
@@ -219,6 +227,15 @@ class FixedStepAlgorithm:
             spec.input = ctypes.addressof(buf)
         spec.n_out, spec.out = len(e.out_names), e.out_off
         e.native, e.keep = spec, (src, gain, offset, buf)
+        if e.der_plan:  # derivative connections: set after the values (only FMI 2 Co-Simulation takes them)
+            vr, order, values, n = e.der_handle
+            der_src = (ctypes.c_int64 * n)(*[i for i, _, _ in e.der_plan])
+            der_gain = (ctypes.c_double * n)(*[g for _, g, _ in e.der_plan])
+            der_offset = (ctypes.c_double * n)(*[o for _, _, o in e.der_plan])
+            spec.n_der = n
+            spec.vr_der, spec.der_order, spec.der_in = map(ctypes.addressof, (vr, order, values))
+            spec.der_src, spec.der_gain, spec.der_offset = map(ctypes.addressof, (der_src, der_gain, der_offset))
+            e.keep += (der_src, der_gain, der_offset)
 
     def publish(self, e: _Entry) -> None:
         """Copy a slave's published outputs into the value table."""
@@ -252,9 +269,12 @@ class FixedStepAlgorithm:
         self._build_runs()
 
     def _transfer(self, e: _Entry) -> None:
+        """Set a slave's connected inputs (then their derivatives) from the value table."""
+        V = self.V
         if e.plan:
-            V = self.V
             e.slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
+        if e.der_plan:
+            e.slave.set_input_derivatives(e.der_handle, [V[i] * g + o for i, g, o in e.der_plan])
         if e.slow:
             self._transfer_slow(e)
 
@@ -323,10 +343,7 @@ class FixedStepAlgorithm:
         if due:
             t0 = time.perf_counter_ns()
             slave = e.slave
-            if e.plan:
-                slave.set_reals(e.in_handle, [V[i] * g + o for i, g, o in e.plan])
-            if e.slow:
-                self._transfer_slow(e)
+            self._transfer(e)
             try:
                 ok = slave.do_step(t_start, e.dt_ns)
             except SlaveError as exc:

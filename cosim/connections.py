@@ -1,4 +1,9 @@
-"""Connections ``from = "a.y"`` → ``to = "b.u"``, with optional gain and offset."""
+"""Connections ``from = "a.y"`` → ``to = "b.u"``, with optional gain and offset.
+
+A connection with ``derivative = n`` carries the ``n``-th time derivative of the input instead of
+its value (``fmi2SetRealInputDerivatives``): a Co-Simulation FMU that can interpolate its inputs
+then extrapolates the input with it inside each step instead of holding it.
+"""
 
 from __future__ import annotations
 
@@ -32,6 +37,9 @@ class Connection:
     interpolation : {None, "linear", "hold"}
         How a Model Exchange input treats the value inside its steps; None chooses from the
         source's variability (continuous → linear, otherwise hold).
+    derivative : int
+        0: the input's value; ``n >= 1``: its ``n``-th time derivative at the communication
+        point (the source is, e.g., the rate of an angle the value connection carries).
     where : str or None
         Location in the scenario file (``"file.toml:12"``) for error messages.
     """
@@ -42,6 +50,7 @@ class Connection:
     offset: float = 0.0
     interpolation: str | None = None
     where: str | None = None
+    derivative: int = 0
 
     @property
     def source_slave(self) -> str:
@@ -58,3 +67,9 @@ class Connection:
     @property
     def target_variable(self) -> str:
         return split_ref(self.target, self.where)[1]
+
+    @property
+    def label(self) -> str:
+        """``"a.y -> b.u"`` (``"a.y -> d1 b.u"`` for a derivative), for messages."""
+        order = f"d{self.derivative} " if self.derivative else ""
+        return f"{self.source} -> {order}{self.target}"

@@ -35,7 +35,7 @@ _LOOPS = {f.name for f in fields(LoopOptions)}
 _SERIAL = ("serial", "like", "baudrate", "link_timeout")   # a device instead of an FMU (cosim.hil)
 _SLAVE = {"fmu", "block", "interface", "parameters", "step_size", "step_multiple", "direct_feedthrough", "solver",
           "tolerance", "debug_logging", *_SERIAL}
-_CONNECTION = {"from", "to", "gain", "offset", "interpolation"}
+_CONNECTION = {"from", "to", "gain", "offset", "interpolation", "derivative"}
 _EVENT = {"time", "variable", "value"}
 _OUTPUTS = {"variables", "plot", "interval"}
 
@@ -127,8 +127,12 @@ class Scenario:
             for key in ("from", "to"):
                 if key not in c:
                     raise ScenarioError(f"connection needs '{key} = \"slave.variable\"'", where)
+            order = c.get("derivative", 0)
+            if isinstance(order, bool) or not isinstance(order, int) or order < 0:
+                raise ScenarioError(f"derivative must be a whole number >= 0 (1: the input's first time derivative), "
+                                    f"got {order!r}", where)
             conns.append(Connection(c["from"], c["to"], float(c.get("gain", 1.0)), float(c.get("offset", 0.0)),
-                                    c.get("interpolation"), where))
+                                    c.get("interpolation"), where, order))
         events = []
         for i, e in enumerate(data.get("events", [])):
             where = w("events", i, "variable", value=e.get("variable"))

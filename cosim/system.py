@@ -123,7 +123,7 @@ class System:
                     f"causality mismatch: {c.target!r} is {dst.causality!r}, a connection must end at an input"
                     f"{suggest(dst.name, ins)}", c.where)
             try:
-                self.converters[c.target] = connection_converter(src.declared_type, dst.declared_type, dst.item_values)
+                convert = connection_converter(src.declared_type, dst.declared_type, dst.item_values)
             except ConversionError as exc:
                 raise ScenarioError(f"type mismatch: {c.source!r} is {src.declared_type}, {c.target!r} is "
                                     f"{dst.declared_type}: {exc}", c.where) from None
@@ -132,12 +132,33 @@ class System:
                                     f"{c.target!r} is {dst.declared_type}", c.where)
             if c.interpolation not in (None, "linear", "hold"):
                 raise ScenarioError(f"interpolation must be 'linear' or 'hold', got {c.interpolation!r}", c.where)
-            if c.target in seen:
-                first = seen[c.target]
+            if c.derivative:
+                self._check_derivative(c, src, dst_slave, dst)
+            else:
+                self.converters[c.target] = convert
+            key = (c.target, c.derivative)
+            if key in seen:
+                first = seen[key]
                 at = f" (first at {first.where})" if first.where else ""
-                raise ScenarioError(f"input {c.target!r} is connected twice: from {first.source!r}{at} and from {c.source!r}", c.where)
-            seen[c.target] = c
-        self.driven = seen
+                what = f"derivative {c.derivative} of input" if c.derivative else "input"
+                raise ScenarioError(f"{what} {c.target!r} is connected twice: from {first.source!r}{at} and from {c.source!r}", c.where)
+            seen[key] = c
+        #: the connection driving each input's value (derivative connections are not in it)
+        self.driven = {target: c for (target, order), c in seen.items() if not order}
+
+    @staticmethod
+    def _check_derivative(c: Connection, src: Variable, dst_slave: Slave, dst: Variable) -> None:
+        """A derivative connection joins Real variables and ends at a slave that takes input derivatives."""
+        if src.type != "Real" or dst.type != "Real":
+            raise ScenarioError(f"derivative connection {c.label}: derivatives need Real variables; {c.source!r} is "
+                                f"{src.declared_type}, {c.target!r} is {dst.declared_type}", c.where)
+        if c.interpolation is not None:
+            raise ScenarioError(f"derivative connection {c.label}: 'interpolation' applies to values only", c.where)
+        most = dst_slave.max_input_derivative_order()
+        if c.derivative > most:
+            why = dst_slave.input_derivatives_refused() if not most else f"it takes derivatives up to order {most}"
+            raise ScenarioError(f"derivative connection {c.label}: slave {dst_slave.name!r} cannot take derivative "
+                                f"{c.derivative} of its inputs: {why}", c.where)
 
     def feedthrough_inputs(self, slave: Slave) -> frozenset[str]:
         """Direct-feedthrough inputs of a slave after the scenario's override."""

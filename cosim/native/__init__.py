@@ -20,14 +20,14 @@ import tempfile
 from pathlib import Path
 
 __all__ = ["load", "load_step", "Entry", "K_FMU2", "K_FMU3", "K_NOISE", "K_ME2", "K_ME3", "K_BLOCK",
-           "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL", "AT_EVENT", "EV_STATE", "EV_TIME", "EV_STEP", "EV_TERMINATE"]
+           "AT_SET", "AT_STEP", "AT_GET", "AT_REFILL", "AT_EVENT", "AT_SET_DER", "EV_STATE", "EV_TIME", "EV_STEP", "EV_TERMINATE"]
 
 log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
 K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3, K_BLOCK = 0, 1, 2, 3, 4, 5
 HOLD, INTERPOLATE, EXTRAPOLATE = 0, 1, 2
-AT_SET, AT_STEP, AT_GET, AT_REFILL, AT_EVENT = 1, 2, 3, 4, 5
+AT_SET, AT_STEP, AT_GET, AT_REFILL, AT_EVENT, AT_SET_DER = 1, 2, 3, 4, 5, 6
 #: why a Model Exchange entry stopped at an event (``Entry.event``, bits)
 EV_STATE, EV_TIME, EV_STEP, EV_TERMINATE = 1, 2, 4, 8
 
@@ -47,7 +47,9 @@ class Entry(ctypes.Structure):
                 ("h_next", _d), ("rtol", _d), ("atol", _d), ("dt_prev", _d), ("max_step", _d),
                 ("rhs", _i64), ("rejected", _i64), ("t0", _d), ("get_ind", _vp), ("nz", _i32), ("pad3", _i32),
                 ("ind", _vp), ("completed", _vp), ("t_event", _d), ("t_cur", _d),
-                ("event", _i32), ("resume", _i32), ("fresh", _i32), ("pad4", _i32), ("accepted", _i64)]
+                ("event", _i32), ("resume", _i32), ("fresh", _i32), ("pad4", _i32), ("accepted", _i64),
+                ("n_der", _i32), ("pad5", _i32), ("set_der", _vp), ("vr_der", _vp), ("der_order", _vp),
+                ("der_src", _vp), ("der_gain", _vp), ("der_offset", _vp), ("der_in", _vp)]
 
 
 _lib: ctypes.CDLL | None = None

@@ -19,6 +19,7 @@ typedef int (*set2_fn)(void *, const uint32_t *, size_t, const double *);
 typedef int (*get2_fn)(void *, const uint32_t *, size_t, double *);
 typedef int (*set3_fn)(void *, const uint32_t *, size_t, const double *, size_t);
 typedef int (*get3_fn)(void *, const uint32_t *, size_t, double *, size_t);
+typedef int (*setder2_fn)(void *, const uint32_t *, size_t, const int32_t *, const double *);
 typedef int (*step2_fn)(void *, double, double, int);
 typedef int (*step3_fn)(void *, double, double, bool, bool *, bool *, bool *, double *);
 typedef int (*time_fn)(void *, double);
@@ -29,7 +30,7 @@ typedef int (*completed2_fn)(void *, int, int *, int *);
 typedef int (*completed3_fn)(void *, bool, bool *, bool *);
 
 enum { K_FMU2 = 0, K_FMU3 = 1, K_NOISE = 2, K_ME2 = 3, K_ME3 = 4, K_BLOCK = 5 };
-enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5 };
+enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5, AT_SET_DER = 6 };
 /* why a Model Exchange entry stopped at an event (Entry.event, bits) */
 enum { EV_STATE = 1, EV_TIME = 2, EV_STEP = 4, EV_TERMINATE = 8 };
 #define ME_EVENT 100  /* dopri5's result at an event for Python: above every FMI status */
@@ -80,6 +81,15 @@ typedef struct {
     double t_event, t_cur;
     int32_t event, resume, fresh, pad4;
     int64_t accepted;
+    /* FMI 2 Co-Simulation: the input derivatives of derivative connections (after the values),
+     * gathered from V like the inputs, set with fmi2SetRealInputDerivatives (set_der) */
+    int32_t n_der, pad5;
+    void *set_der;
+    const uint32_t *vr_der;
+    const int32_t *der_order;
+    const int64_t *der_src;
+    const double *der_gain, *der_offset;
+    double *der_in;
 } Entry;
 
 static int64_t now_ns(void) {
@@ -371,6 +381,11 @@ int kernel_step(Entry *e, int32_t n, int32_t start, double *V, double t, double 
             for (i = 0; i < x->n_in; i++) x->in[i] = V[x->src[i]] * x->gain[i] + x->offset[i];
             if (x->kind == K_FMU2) {
                 if (x->n_in && (st = ((set2_fn)x->set)(x->c, x->vr_in, (size_t)x->n_in, x->in)) > 1) goto set_failed;
+                if (x->n_der) {
+                    for (i = 0; i < x->n_der; i++) x->der_in[i] = V[x->der_src[i]] * x->der_gain[i] + x->der_offset[i];
+                    st = ((setder2_fn)x->set_der)(x->c, x->vr_der, (size_t)x->n_der, x->der_order, x->der_in);
+                    if (st > 1) { x->at = AT_SET_DER; x->status = st; return j; }
+                }
                 if ((st = ((step2_fn)x->step)(x->c, t, h, 1)) > 1) { x->at = AT_STEP; x->status = st; return j; }
                 if (x->n_out && (st = ((get2_fn)x->get)(x->c, x->vr_out, (size_t)x->n_out, V + x->out)) > 1) goto get_failed;
             } else {

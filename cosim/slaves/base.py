@@ -146,6 +146,22 @@ class Slave(ABC):
         Slaves that cannot use it (Co-Simulation FMUs, blocks) hold their inputs.
         """
 
+    def max_input_derivative_order(self) -> int:
+        """Highest order of input derivatives :meth:`set_input_derivatives` takes (0: none)."""
+        return 0
+
+    def input_derivatives_refused(self) -> str:
+        """Why this slave takes no input derivatives (for the scenario's error message)."""
+        return f"a {type(self).__name__} holds its inputs over each step"
+
+    def derivative_handle(self, names: Sequence[str], orders: Sequence[int]) -> Any:
+        """Prepare setting derivative ``orders[i]`` of the Real inputs ``names[i]``; an opaque handle."""
+        raise NotImplementedError(f"{type(self).__name__} takes no input derivatives")
+
+    def set_input_derivatives(self, handle: Any, values: Sequence[float]) -> None:
+        """Set the input derivatives of a handle from :meth:`derivative_handle` for the next step."""
+        raise NotImplementedError(f"{type(self).__name__} takes no input derivatives")
+
     # --- the compiled inner loop (cosim.native) ---------------------------------------------
     def native_kind(self) -> int | None:
         """``cosim.native.K_*`` when this slave can step inside the compiled loop, else None."""

@@ -55,6 +55,7 @@ class CoSimulationSlave(FmuSlave):
         dll = self.fmu.dll
         if self.fmi_version == 2:
             self._do_step_fn = dll.fmi2DoStep
+            self._set_derivatives = dll.fmi2SetRealInputDerivatives if self.max_input_derivative_order() else None
         else:
             self._do_step_fn = dll.fmi3DoStep
             self._flags = [ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double()]
@@ -111,6 +112,29 @@ class CoSimulationSlave(FmuSlave):
             terminate, early, last = f[1].value, f[2].value, f[3].value
         raise self._error(f"more than {MAX_EARLY_RETURNS} early returns in one step", "fmi3DoStep")
 
+    # --- input derivatives (FMI 2 canInterpolateInputs) -------------------------------------
+    def max_input_derivative_order(self) -> int:
+        # FMI 2 bounds no order; the FMU refuses an order it cannot use, with its own message
+        return 2**31 - 1 if self.fmi_version == 2 and self.md.coSimulation.canInterpolateInputs else 0
+
+    def input_derivatives_refused(self) -> str:
+        if self.fmi_version == 3:
+            return "FMI 3 has no function to set input derivatives (fmi2SetRealInputDerivatives has no FMI 3 successor)"
+        return "its model description does not declare canInterpolateInputs"
+
+    def derivative_handle(self, names, orders):
+        n = len(names)
+        vr = (ctypes.c_uint * n)(*[self._sv[x].valueReference for x in names])
+        order = (ctypes.c_int * n)(*orders)
+        return vr, order, (ctypes.c_double * n)(), n
+
+    def set_input_derivatives(self, handle, values) -> None:
+        vr, order, buf, n = handle
+        buf[:] = values
+        status = self._set_derivatives(self._c, vr, n, order, buf)
+        if status > 1:
+            raise self._error(f"fmi2SetRealInputDerivatives returned {STATUS[status]}", "setRealInputDerivatives", status)
+
     # --- the compiled inner loop ------------------------------------------------------------
     def native_kind(self) -> int | None:
         from cosim import native
@@ -127,6 +151,8 @@ class CoSimulationSlave(FmuSlave):
         e.kind = self.native_kind()
         e.c = self._c if isinstance(self._c, int) else self._c.value
         e.set, e.get, e.step = addr(self._set_real), addr(self._get_real), addr(self._do_step_fn)
+        if self.fmi_version == 2 and self._set_derivatives is not None:
+            e.set_der = addr(self._set_derivatives)
         e.vr_in = ctypes.addressof(in_handle[0]) if in_handle is not None else None
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         return e
@@ -139,6 +165,9 @@ class CoSimulationSlave(FmuSlave):
         if entry.at == native.AT_SET:
             raise self._error(f"fmi{self.fmi_version}Set{'Real' if self.fmi_version == 2 else 'Float64'} returned "
                               f"{STATUS[entry.status]}", "setReal", entry.status)
+        if entry.at == native.AT_SET_DER:
+            raise self._error(f"fmi2SetRealInputDerivatives returned {STATUS[entry.status]}", "setRealInputDerivatives",
+                              entry.status)
         if entry.at == native.AT_GET:
             raise self._error(f"fmi{self.fmi_version}Get{'Real' if self.fmi_version == 2 else 'Float64'} returned "
                               f"{STATUS[entry.status]}", "getReal", entry.status)

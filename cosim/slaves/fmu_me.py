@@ -119,6 +119,10 @@ class ModelExchangeSlave(FmuSlave):
         entries = [getattr(self, k, None) for k in ("_cv_entry", "_dopri")]
         return self._py_rhs + sum(e.rhs for e in entries if e is not None)
 
+    def input_derivatives_refused(self) -> str:
+        return ("a Model Exchange input is interpolated from its values (the connection's 'interpolation'); "
+                "derivative connections are for FMI 2 Co-Simulation FMUs")
+
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
             self._mode[self._input_index[name]] = mode

@@ -1,0 +1,120 @@
+"""Derivative connections: an input's slope set with fmi2SetRealInputDerivatives, in the compiled
+loop and in Python, against the exact discretization of a ramped input; and their refusals."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.linalg
+
+import cosim
+from cosim import Connection, Execution, PythonBlock, ScenarioError, SlaveError, System
+from cosim.algorithm import FixedStepAlgorithm
+from cosim.slaves.factory import open_fmu
+from cosim.slaves.python_block import BlockSlave
+
+MS = 1_000_000
+H, N = 1e-3, 500
+W = 2 * np.pi
+
+
+class Force(PythonBlock):
+    """F = 5 sin(2 pi t) and its rate, sampled at each step's start."""
+
+    outputs = {"F": 0.0, "dF": 0.0}
+    direct_feedthrough = False
+
+    def step(self, t, dt):
+        self["F"] = 5.0 * np.sin(W * t)
+        self["dF"] = 5.0 * W * np.cos(W * t)
+
+
+def exact(slope: bool) -> np.ndarray:
+    """x, v of Mass1 (m1 x'' = -k1 x - d1 x' + F) under F_k + dF_k (t - t_k) on each step (dF = 0
+    without ``slope``): the matrix exponential of the states with F and dF appended."""
+    a = np.zeros((4, 4))
+    a[0, 1], a[1, :3], a[2, 3] = 1.0, (-10.0, -0.2, 1.0), 1.0
+    ad = scipy.linalg.expm(a * H)
+    x, out = np.array([0.1, 0.0, 0.0, 0.0]), [np.array([0.1, 0.0])]
+    for k in range(N):
+        x[2], x[3] = 5.0 * np.sin(W * k * H), 5.0 * W * np.cos(W * k * H) if slope else 0.0
+        x = ad @ x
+        out.append(x[:2].copy())
+    return np.array(out)
+
+
+def run(fmu, conns, monkeypatch, use_native, interface="cs"):
+    mass = open_fmu("m", fmu, interface, tolerance=1e-10)
+    algs = []
+
+    def make(system):
+        algs.append(FixedStepAlgorithm(system, use_native=use_native))
+        return algs[-1]
+
+    monkeypatch.setattr("cosim.execution.FixedStepAlgorithm", make)
+    sysm = System([BlockSlave("f", Force()), mass], conns, MS, feedthrough={"m": False})
+    r = Execution(sysm, 0, N * MS, outputs=["m.x1", "m.v1"]).run()
+    return np.column_stack([r["m.x1"], r["m.v1"]]), algs[0]
+
+
+RATE = [Connection("f.F", "m.F"), Connection("f.dF", "m.F", derivative=1)]
+
+
+def test_the_slope_reaches_the_fmu_in_the_compiled_loop_and_in_python(fmu_dir, monkeypatch):
+    """With the rate connected as F's derivative the Co-Simulation FMU ramps F inside each step: it
+    matches the ramped discretization to its integrator's tolerance (5e-16 measured), and not the
+    held one, 5.8e-4 away in x. The compiled loop gives the Python path's numbers bit for bit."""
+    fast, alg = run(fmu_dir["Mass1"], RATE, monkeypatch, use_native=True)
+    slow, _ = run(fmu_dir["Mass1"], RATE, monkeypatch, use_native=False)
+    assert fast.tobytes() == slow.tobytes()
+    if cosim.native.load() is not None:
+        assert [e.native is not None for e in alg.entries] == [False, True]   # the FMU stepped in C
+    ramped, held = exact(slope=True), exact(slope=False)
+    assert np.max(np.abs(fast - ramped)) < 1e-9
+    assert np.max(np.abs(ramped - held)[:, 0]) > 1e-4
+    plain, _ = run(fmu_dir["Mass1"], RATE[:1], monkeypatch, use_native=True)
+    assert np.max(np.abs(plain - held)) < 1e-9       # without it, F is held over each step
+
+
+def test_an_order_the_fmu_cannot_use_fails_with_its_message(fmu_dir, monkeypatch):
+    with pytest.raises(SlaveError, match="only order 1 is supported"):
+        run(fmu_dir["Mass1"], [RATE[0], Connection("f.dF", "m.F", derivative=2)], monkeypatch, use_native=True)
+
+
+@pytest.mark.parametrize("target, interface, why", [
+    ("Mass13", "cs", "FMI 3 has no function to set input derivatives"),
+    ("Mass1", "me", "Model Exchange input is interpolated"),
+])
+def test_slaves_that_cannot_take_derivatives_are_refused(fmu_dir, monkeypatch, target, interface, why):
+    with pytest.raises(ScenarioError, match=f"derivative connection f.dF -> d1 m.F: slave 'm' cannot take derivative "
+                                            f"1 of its inputs: .*{why}"):
+        run(fmu_dir[target], RATE, monkeypatch, use_native=True, interface=interface)
+
+
+class Gain(PythonBlock):
+    inputs = {"u": 0.0}
+    outputs = {"y": 0.0}
+
+    def step(self, t, dt):
+        self["y"] = 2.0 * self["u"]
+
+
+def test_a_python_block_target_is_refused():
+    with pytest.raises(ScenarioError, match="slave 'g' cannot take derivative 1 .* holds its inputs"):
+        System([BlockSlave("f", Force()), BlockSlave("g", Gain())], [Connection("f.dF", "g.u", derivative=1)], MS)
+
+
+def test_scenario_files_name_a_bad_derivative(tmp_path, fmu_dir):
+    mass = fmu_dir["Mass1"]
+    for bad, message in (("-1", "derivative must be a whole number >= 0"), ("1.5", "derivative must be a whole number"),
+                         ('1\ninterpolation = "hold"', "'interpolation' applies to values only")):
+        path = tmp_path / "s.toml"
+        path.write_text(f'[experiment]\nstop_time = 0.01\nstep_size = 0.001\n\n[slaves.a]\nfmu = "{mass}"\n\n'
+                        f'[slaves.b]\nfmu = "{mass}"\n\n[[connections]]\nfrom = "a.x1"\nto = "b.F"\n'
+                        f"derivative = {bad}\n")
+        with pytest.raises(ScenarioError, match=message) as info:
+            cosim.simulate(cosim.load_scenario(path), progress=False)
+        assert "s.toml:" in str(info.value)
+    twice = [Connection("f.dF", "m.F", derivative=1), Connection("f.F", "m.F", derivative=1)]
+    with pytest.raises(ScenarioError, match="derivative 1 of input 'm.F' is connected twice"):
+        System([BlockSlave("f", Force()), open_fmu("m", mass, "cs")], twice, MS)
