@@ -19,7 +19,7 @@ import logging
 import shutil
 import tempfile
 import zipfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -331,5 +331,10 @@ def load_ssp(path: str | Path) -> Scenario:
     data = {"title": extra.get("title", root.get("name") or pkg.path.stem), "slaves": slaves, "experiment": experiment,
             **{k: extra[k] for k in ("seed", "events", "outputs") if k in extra}}
     scenario = Scenario.from_dict(data, path=pkg.path)
-    scenario.connections = connections
+    modes = extra.get("interpolation", {})
+    where = f"{pkg.path.name}:SystemStructure.ssd ({ANNOTATION})"
+    scenario.connections = ([replace(c, interpolation=modes.get(c.target)) for c in connections]
+                            + [Connection(d["from"], d["to"], float(d.get("gain", 1.0)), float(d.get("offset", 0.0)),
+                                          where=where, derivative=int(d["derivative"]))
+                               for d in extra.get("derivative_connections", [])])
     return scenario

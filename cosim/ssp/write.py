@@ -60,7 +60,8 @@ class _Writer:
             for slave, var in ((c.source_slave, c.source_variable), (c.target_slave, c.target_variable)):
                 if var not in self.uses[slave]:
                     self.uses[slave].append(var)
-            self.route(c)
+            if not c.derivative:  # an SSD connection carries a value: derivatives go into the annotation
+                self.route(c)
 
     def system(self, path: list[str]) -> _System:
         s = self.root
@@ -162,6 +163,13 @@ def save_ssp(scenario: Scenario, path: str | Path) -> Path:
     extra = {"title": scenario.title, "seed": scenario.seed, "experiment": experiment, "slaves": extra_slaves}
     if scenario.outputs is not None:
         extra["outputs"] = {"variables": scenario.outputs, **({"plot": scenario.plot} if scenario.plot else {})}
+    derivatives = [{"from": c.source, "to": c.target, "derivative": c.derivative, "gain": c.gain, "offset": c.offset}
+                   for c in scenario.connections if c.derivative]
+    if derivatives:
+        extra["derivative_connections"] = derivatives
+    interpolation = {c.target: c.interpolation for c in scenario.connections if c.interpolation}
+    if interpolation:
+        extra["interpolation"] = interpolation
     if scenario.events:
         extra["events"] = [{"time": e.time_ns / 1e9, "variable": e.variable, "value": e.value} for e in scenario.events]
     times = "".join(f' {attr}="{getattr(scenario, key)!r}"' for key, attr in (("start_time", "startTime"), ("stop_time", "stopTime"))

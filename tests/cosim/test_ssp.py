@@ -44,6 +44,22 @@ def test_round_trip_gives_the_same_scenario_and_results(cfmus, tmp_path):
     assert r2.info["events_applied"] == [(0.5, "a.c", 2.0)]
 
 
+def test_round_trip_keeps_derivative_connections_and_interpolation(fmu_dir, tmp_path):
+    """An SSD connection carries a value: a derivative connection and an input's interpolation travel
+    in the scenario annotation, and the package gives the scenario's results bit for bit."""
+    f = str(fmu_dir["Mass1"])
+    sc = cosim.Scenario.from_dict({
+        "experiment": {"stop_time": 0.2, "step_size": 0.01},
+        "slaves": {"a": {"fmu": f}, "b": {"fmu": f}, "c": {"fmu": f, "interface": "me"}},
+        "connections": [{"from": "a.x1", "to": "b.F", "gain": 3.0}, {"from": "a.v1", "to": "b.F", "derivative": 1, "gain": 3.0},
+                        {"from": "a.x1", "to": "c.F", "interpolation": "hold"}]})
+    again = load_ssp(save_ssp(sc, tmp_path / "d.ssp"))
+    key = lambda c: (c.source, c.target, c.gain, c.derivative, c.interpolation)  # noqa: E731
+    assert sorted(map(key, again.connections)) == sorted(map(key, sc.connections))
+    r1, r2 = cosim.simulate(sc, progress=False), cosim.simulate(again, progress=False)
+    assert r1.names == r2.names and r1.data.tobytes() == r2.data.tobytes()
+
+
 def test_cli_runs_and_exports_ssp(cfmus, tmp_path, capsys):
     toml = tmp_path / "gain.toml"
     toml.write_text(f'[experiment]\nstop_time = 0.5\nstep_size = 0.1\n[slaves.g]\nfmu = "{cfmus["Gain"]}"\n'
