@@ -227,13 +227,15 @@ class FixedStepAlgorithm:
             spec.input = ctypes.addressof(buf)
         spec.n_out, spec.out = len(e.out_names), e.out_off
         e.native, e.keep = spec, (src, gain, offset, buf)
-        if e.der_plan:  # derivative connections: set after the values (only FMI 2 Co-Simulation takes them)
-            vr, order, values, n = e.der_handle
+        if e.der_plan:  # derivative connections (FMI 2 Co-Simulation: set after the values; ME: the ramps' rates)
+            vr, order, values, n = e.slave.native_derivatives(e.der_handle, e.in_names)
             der_src = (ctypes.c_int64 * n)(*[i for i, _, _ in e.der_plan])
             der_gain = (ctypes.c_double * n)(*[g for _, g, _ in e.der_plan])
             der_offset = (ctypes.c_double * n)(*[o for _, _, o in e.der_plan])
             spec.n_der = n
-            spec.vr_der, spec.der_order, spec.der_in = map(ctypes.addressof, (vr, order, values))
+            spec.vr_der, spec.der_order = map(ctypes.addressof, (vr, order))
+            if values is not None:  # else the slave's entry has its own
+                spec.der_in = ctypes.addressof(values)
             spec.der_src, spec.der_gain, spec.der_offset = map(ctypes.addressof, (der_src, der_gain, der_offset))
             e.keep += (der_src, der_gain, der_offset)
 

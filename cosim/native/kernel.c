@@ -34,7 +34,7 @@ enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5, AT_SET_
 /* why a Model Exchange entry stopped at an event (Entry.event, bits) */
 enum { EV_STATE = 1, EV_TIME = 2, EV_STEP = 4, EV_TERMINATE = 8 };
 #define ME_EVENT 100  /* dopri5's result at an event for Python: above every FMI status */
-enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2 };
+enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2, SLOPE = 3 };
 
 /* keep in step with cosim/native/__init__.py (_Entry) */
 typedef struct {
@@ -61,7 +61,7 @@ typedef struct {
     int32_t nx, pad2;
     double *x;               /* the states, kept between steps (block: its state) */
     double *work;            /* 12 nx doubles: k1..k7, x_new, x_trial, dense output (block: its n_out outputs) */
-    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE */
+    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE (the rate in der_in) */
     double *prev;            /* per input: the value of the previous step */
     double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
     double h_next, rtol, atol, dt_prev, max_step;
@@ -81,8 +81,9 @@ typedef struct {
     double t_event, t_cur;
     int32_t event, resume, fresh, pad4;
     int64_t accepted;
-    /* FMI 2 Co-Simulation: the input derivatives of derivative connections (after the values),
-     * gathered from V like the inputs, set with fmi2SetRealInputDerivatives (set_der) */
+    /* The input derivatives of derivative connections, gathered from V like the inputs. FMI 2
+     * Co-Simulation: der_in[k] for vr_der[k], set with fmi2SetRealInputDerivatives (set_der) after
+     * the values. Model Exchange: der_in holds a rate per input, vr_der[k] the input it goes to */
     int32_t n_der, pad5;
     void *set_der;
     const uint32_t *vr_der;
@@ -306,9 +307,11 @@ static int me_step(Entry *x, double *V, double t, double h) {
     int32_t i;
     int st;
     if (!x->resume) {
+        for (i = 0; i < x->n_der; i++) x->der_in[x->vr_der[i]] = V[x->der_src[i]] * x->der_gain[i] + x->der_offset[i];
         for (i = 0; i < x->n_in; i++) {
             double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
-            if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
+            if (x->mode[i] == SLOPE) { x->a[i] = u; x->b[i] = x->der_in[i]; }
+            else if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
             else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
             else { x->a[i] = u; x->b[i] = 0.0; }
             x->prev[i] = u;

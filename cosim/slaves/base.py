@@ -162,6 +162,11 @@ class Slave(ABC):
         """Set the input derivatives of a handle from :meth:`derivative_handle` for the next step."""
         raise NotImplementedError(f"{type(self).__name__} takes no input derivatives")
 
+    def native_derivatives(self, handle: Any, names: Sequence[str]) -> tuple:
+        """For the compiled loop: ``(where, orders, values, n)`` ctypes arrays of a derivative handle
+        for the slave's kernel entry with inputs ``names`` (``values`` None: the entry has its own)."""
+        return handle
+
     # --- the compiled inner loop (cosim.native) ---------------------------------------------
     def native_kind(self) -> int | None:
         """``cosim.native.K_*`` when this slave can step inside the compiled loop, else None."""

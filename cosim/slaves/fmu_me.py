@@ -10,7 +10,10 @@ connected continuous input the algorithm chooses (see :meth:`cosim.system.System
     the source steps after this slave (a loop), so the value belongs to the start:
     :math:`u(t) = u_k + (u_k - u_{k-1})(t - t_k)/h_{k-1}` (hold on the first step);
 ``hold``
-    discrete inputs (a controller's zero-order hold) and inputs set by events.
+    discrete inputs (a controller's zero-order hold) and inputs set by events;
+``slope``
+    a derivative connection gives the input's rate at the step's start (order 1):
+    :math:`u(t) = u_k + u'_k (t - t_k)`.
 
 With either linear rule the coupling error is second order in the step (first order with
 hold, as in Co-Simulation).
@@ -55,7 +58,7 @@ __all__ = ["ModelExchangeSlave"]
 log = logging.getLogger(__name__)
 
 _METHODS = ("CVode", "DOPRI5", *SCIPY_METHODS)
-_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2}  # cosim.native HOLD, INTERPOLATE, EXTRAPOLATE
+_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2, "slope": 3}  # cosim.native HOLD, ..., SLOPE
 #: events allowed inside one communication step before the slave gives up (a Zeno model)
 MAX_EVENTS_PER_STEP = 10000
 
@@ -95,6 +98,9 @@ class ModelExchangeSlave(FmuSlave):
         self._inputs = [n for n, v in self.variables.items() if v.causality == "input" and v.type == "Real"]
         self._input_index = {n: i for i, n in enumerate(self._inputs)}
         self._mode = ["hold"] * len(self._inputs)
+        # the inputs' rates (slope mode), shared with the slave's own DOPRI5 entry
+        self._slope_c = (ctypes.c_double * max(len(self._inputs), 1))()
+        self._slope = np.ctypeslib.as_array(self._slope_c)[: len(self._inputs)]
         self.nx = len(self.md.derivatives)
         self.nz = int(self.md.numberOfEventIndicators or 0)
         me = self.md.modelExchange
@@ -119,9 +125,25 @@ class ModelExchangeSlave(FmuSlave):
         entries = [getattr(self, k, None) for k in ("_cv_entry", "_dopri")]
         return self._py_rhs + sum(e.rhs for e in entries if e is not None)
 
-    def input_derivatives_refused(self) -> str:
-        return ("a Model Exchange input is interpolated from its values (the connection's 'interpolation'); "
-                "derivative connections are for FMI 2 Co-Simulation FMUs")
+    # --- input derivatives: the slope mode --------------------------------------------------
+    def max_input_derivative_order(self) -> int:
+        return 1
+
+    def derivative_handle(self, names, orders):
+        idx = np.array([self._input_index[n] for n in names], dtype=np.intp)
+        for i in idx:  # the rate, not the values' difference, ramps the input inside each step
+            self._mode[i] = "slope"
+        self._by_mode = None
+        return idx
+
+    def set_input_derivatives(self, handle, values) -> None:
+        self._slope[handle] = values
+
+    def native_derivatives(self, handle, names):
+        """The kernel's side of :meth:`derivative_handle` for an entry with inputs ``names``: each
+        derivative's position among them (the kernel writes the rate there, then ramps with it)."""
+        at = (ctypes.c_uint * len(handle))(*[list(names).index(self._inputs[i]) for i in handle])
+        return at, (ctypes.c_int * len(handle))(*([1] * len(handle))), None, len(handle)
 
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
@@ -276,7 +298,7 @@ class ModelExchangeSlave(FmuSlave):
         are computed once, and the few inputs are handled as Python floats.
         """
         if self._by_mode is None:
-            self._by_mode = {m: [i for i, x in enumerate(self._mode) if x == m] for m in ("hold", "interpolate", "extrapolate")}
+            self._by_mode = {m: [i for i, x in enumerate(self._mode) if x == m] for m in _MODES}
         latest, before = self._u_latest.tolist(), self._u_before.tolist()   # a few inputs: plain floats are quicker
         held, ii, ee = self._by_mode["hold"], self._by_mode["interpolate"], self._by_mode["extrapolate"]
         jumped = any(latest[i] != before[i] for i in held)
@@ -288,6 +310,8 @@ class ModelExchangeSlave(FmuSlave):
         if self._dt_prev:
             for i in ee:
                 b[i] = (latest[i] - before[i]) / self._dt_prev
+        for i in self._by_mode["slope"]:
+            b[i] = float(self._slope[i])
         self._ua, self._ub, self._t0 = a, b, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)
@@ -448,6 +472,12 @@ class ModelExchangeSlave(FmuSlave):
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
         self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b]
+        if names is self._inputs:  # the slave's own entry: the rates Python sets (slope mode)
+            e.der_in = ctypes.addressof(self._slope_c)
+        else:  # in the kernel's group: the rates of the derivative connections, which it gathers
+            rates = (ctypes.c_double * max(n, 1))()
+            e.der_in = ctypes.addressof(rates)
+            self._dp_keep.append(rates)
         if names is self._inputs:  # the slave's own entry: inputs from a private table
             self._dp_in = (ctypes.c_double * max(n, 1))()
             src = (ctypes.c_int64 * max(n, 1))(*range(n))

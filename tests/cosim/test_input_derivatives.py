@@ -43,8 +43,8 @@ def exact(slope: bool) -> np.ndarray:
     return np.array(out)
 
 
-def run(fmu, conns, monkeypatch, use_native, interface="cs"):
-    mass = open_fmu("m", fmu, interface, tolerance=1e-10)
+def run(fmu, conns, monkeypatch, use_native, interface="cs", solver=None):
+    mass = open_fmu("m", fmu, interface, tolerance=1e-10, **({"solver": solver} if solver else {}))
     algs = []
 
     def make(system):
@@ -76,19 +76,36 @@ def test_the_slope_reaches_the_fmu_in_the_compiled_loop_and_in_python(fmu_dir, m
     assert np.max(np.abs(plain - held)) < 1e-9       # without it, F is held over each step
 
 
+# measured: CVode 8.8e-8 (it steps across the rate's jumps at the communication points), DOPRI5 3.4e-15
+@pytest.mark.parametrize("solver, tol", [({"method": "CVode", "rtol": 1e-10, "atol": 1e-13}, 3e-7),
+                                         ({"method": "DOPRI5", "rtol": 1e-10, "atol": 1e-13}, 1e-12)])
+def test_model_exchange_ramps_the_input_with_the_given_rate(fmu_dir, monkeypatch, solver, tol):
+    """Model Exchange: the rate replaces the values' difference as the slope of the input inside
+    the step. DOPRI5 steps in the kernel's group and on its own (Python path) alike."""
+    fast, alg = run(fmu_dir["Mass1"], RATE, monkeypatch, True, "me", solver)
+    slow, _ = run(fmu_dir["Mass1"], RATE, monkeypatch, False, "me", solver)
+    ramped = exact(slope=True)
+    err = max(np.max(np.abs(fast - ramped)), np.max(np.abs(slow - ramped)))
+    assert err < tol, err   # the held force is 2.2e-3 away in v
+    if solver["method"] == "DOPRI5":
+        assert fast.tobytes() == slow.tobytes()
+        if cosim.native.load() is not None:
+            assert [e.native is not None for e in alg.entries] == [False, True]
+
+
 def test_an_order_the_fmu_cannot_use_fails_with_its_message(fmu_dir, monkeypatch):
     with pytest.raises(SlaveError, match="only order 1 is supported"):
         run(fmu_dir["Mass1"], [RATE[0], Connection("f.dF", "m.F", derivative=2)], monkeypatch, use_native=True)
 
 
-@pytest.mark.parametrize("target, interface, why", [
-    ("Mass13", "cs", "FMI 3 has no function to set input derivatives"),
-    ("Mass1", "me", "Model Exchange input is interpolated"),
+@pytest.mark.parametrize("target, interface, order, why", [
+    ("Mass13", "cs", 1, "FMI 3 has no function to set input derivatives"),
+    ("Mass1", "me", 2, "it takes derivatives up to order 1"),
 ])
-def test_slaves_that_cannot_take_derivatives_are_refused(fmu_dir, monkeypatch, target, interface, why):
-    with pytest.raises(ScenarioError, match=f"derivative connection f.dF -> d1 m.F: slave 'm' cannot take derivative "
-                                            f"1 of its inputs: .*{why}"):
-        run(fmu_dir[target], RATE, monkeypatch, use_native=True, interface=interface)
+def test_slaves_that_cannot_take_derivatives_are_refused(fmu_dir, monkeypatch, target, interface, order, why):
+    with pytest.raises(ScenarioError, match=f"derivative connection f.dF -> d{order} m.F: slave 'm' cannot take "
+                                            f"derivative {order} of its inputs: .*{why}"):
+        run(fmu_dir[target], [RATE[0], Connection("f.dF", "m.F", derivative=order)], monkeypatch, True, interface)
 
 
 class Gain(PythonBlock):
