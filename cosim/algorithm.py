@@ -237,7 +237,7 @@ class FixedStepAlgorithm:
             if values is not None:  # else the slave's entry has its own
                 spec.der_in = ctypes.addressof(values)
             spec.der_src, spec.der_gain, spec.der_offset = map(ctypes.addressof, (der_src, der_gain, der_offset))
-            e.keep += (der_src, der_gain, der_offset)
+            e.keep += (vr, order, der_src, der_gain, der_offset)
 
     def publish(self, e: _Entry) -> None:
         """Copy a slave's published outputs into the value table."""
