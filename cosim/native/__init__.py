@@ -26,7 +26,7 @@ log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
 K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3, K_BLOCK = 0, 1, 2, 3, 4, 5
-HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE = 0, 1, 2, 3
+HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE, SLOPE_END = 0, 1, 2, 3, 4
 AT_SET, AT_STEP, AT_GET, AT_REFILL, AT_EVENT, AT_SET_DER = 1, 2, 3, 4, 5, 6
 #: why a Model Exchange entry stopped at an event (``Entry.event``, bits)
 EV_STATE, EV_TIME, EV_STEP, EV_TERMINATE = 1, 2, 4, 8

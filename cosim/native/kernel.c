@@ -34,7 +34,7 @@ enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5, AT_SET_
 /* why a Model Exchange entry stopped at an event (Entry.event, bits) */
 enum { EV_STATE = 1, EV_TIME = 2, EV_STEP = 4, EV_TERMINATE = 8 };
 #define ME_EVENT 100  /* dopri5's result at an event for Python: above every FMI status */
-enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2, SLOPE = 3 };
+enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2, SLOPE = 3, SLOPE_END = 4 };
 
 /* keep in step with cosim/native/__init__.py (_Entry) */
 typedef struct {
@@ -61,7 +61,7 @@ typedef struct {
     int32_t nx, pad2;
     double *x;               /* the states, kept between steps (block: its state) */
     double *work;            /* 12 nx doubles: k1..k7, x_new, x_trial, dense output (block: its n_out outputs) */
-    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE (the rate in der_in) */
+    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE(_END): the rate in der_in */
     double *prev;            /* per input: the value of the previous step */
     double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
     double h_next, rtol, atol, dt_prev, max_step;
@@ -311,6 +311,7 @@ static int me_step(Entry *x, double *V, double t, double h) {
         for (i = 0; i < x->n_in; i++) {
             double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
             if (x->mode[i] == SLOPE) { x->a[i] = u; x->b[i] = x->der_in[i]; }
+            else if (x->mode[i] == SLOPE_END) { x->b[i] = x->der_in[i]; x->a[i] = u - x->b[i] * h; }
             else if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
             else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
             else { x->a[i] = u; x->b[i] = 0.0; }

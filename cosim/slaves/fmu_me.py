@@ -12,8 +12,9 @@ connected continuous input the algorithm chooses (see :meth:`cosim.system.System
 ``hold``
     discrete inputs (a controller's zero-order hold) and inputs set by events;
 ``slope``
-    a derivative connection gives the input's rate at the step's start (order 1):
-    :math:`u(t) = u_k + u'_k (t - t_k)`.
+    a derivative connection gives the input's rate (order 1), which replaces the values'
+    difference: :math:`u(t) = u_k + u'_k (t - t_k)`, or, where the value belongs to the end of
+    the step (an interpolated input), :math:`u(t) = u_{k+1} + u'_{k+1} (t - t_{k+1})`.
 
 With either linear rule the coupling error is second order in the step (first order with
 hold, as in Co-Simulation).
@@ -58,7 +59,7 @@ __all__ = ["ModelExchangeSlave"]
 log = logging.getLogger(__name__)
 
 _METHODS = ("CVode", "DOPRI5", *SCIPY_METHODS)
-_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2, "slope": 3}  # cosim.native HOLD, ..., SLOPE
+_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2, "slope": 3, "slope_end": 4}  # cosim.native HOLD, ..., SLOPE_END
 #: events allowed inside one communication step before the slave gives up (a Zeno model)
 MAX_EVENTS_PER_STEP = 10000
 
@@ -132,7 +133,7 @@ class ModelExchangeSlave(FmuSlave):
     def derivative_handle(self, names, orders):
         idx = np.array([self._input_index[n] for n in names], dtype=np.intp)
         for i in idx:  # the rate, not the values' difference, ramps the input inside each step
-            self._mode[i] = "slope"
+            self._mode[i] = "slope_end" if self._mode[i] == "interpolate" else "slope"
         self._by_mode = None
         return idx
 
@@ -312,6 +313,9 @@ class ModelExchangeSlave(FmuSlave):
                 b[i] = (latest[i] - before[i]) / self._dt_prev
         for i in self._by_mode["slope"]:
             b[i] = float(self._slope[i])
+        for i in self._by_mode["slope_end"]:
+            b[i] = float(self._slope[i])
+            a[i] = latest[i] - b[i] * dt
         self._ua, self._ub, self._t0 = a, b, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)

@@ -29,21 +29,33 @@ class Force(PythonBlock):
         self["dF"] = 5.0 * W * np.cos(W * t)
 
 
-def exact(slope: bool) -> np.ndarray:
+class EndForce(Force):
+    """The same signals at each step's end, as samples of a continuous signal (as an FMU's outputs)."""
+
+    continuous_outputs = ("F", "dF")
+
+    def step(self, t, dt):
+        super().step(t + dt, dt)
+
+
+def exact(slope: bool, end: bool = False) -> np.ndarray:
     """x, v of Mass1 (m1 x'' = -k1 x - d1 x' + F) under F_k + dF_k (t - t_k) on each step (dF = 0
-    without ``slope``): the matrix exponential of the states with F and dF appended."""
+    without ``slope``; with ``end``, the line through F and dF at the step's end): the matrix
+    exponential of the states with F and dF appended."""
     a = np.zeros((4, 4))
     a[0, 1], a[1, :3], a[2, 3] = 1.0, (-10.0, -0.2, 1.0), 1.0
     ad = scipy.linalg.expm(a * H)
     x, out = np.array([0.1, 0.0, 0.0, 0.0]), [np.array([0.1, 0.0])]
     for k in range(N):
-        x[2], x[3] = 5.0 * np.sin(W * k * H), 5.0 * W * np.cos(W * k * H) if slope else 0.0
+        t = (k + end) * H
+        x[3] = 5.0 * W * np.cos(W * t) if slope else 0.0
+        x[2] = 5.0 * np.sin(W * t) - end * H * x[3]
         x = ad @ x
         out.append(x[:2].copy())
     return np.array(out)
 
 
-def run(fmu, conns, monkeypatch, use_native, interface="cs", solver=None):
+def run(fmu, conns, monkeypatch, use_native, interface="cs", solver=None, source=Force):
     mass = open_fmu("m", fmu, interface, tolerance=1e-10, **({"solver": solver} if solver else {}))
     algs = []
 
@@ -52,7 +64,7 @@ def run(fmu, conns, monkeypatch, use_native, interface="cs", solver=None):
         return algs[-1]
 
     monkeypatch.setattr("cosim.execution.FixedStepAlgorithm", make)
-    sysm = System([BlockSlave("f", Force()), mass], conns, MS, feedthrough={"m": False})
+    sysm = System([BlockSlave("f", source()), mass], conns, MS, feedthrough={"m": False})
     r = Execution(sysm, 0, N * MS, outputs=["m.x1", "m.v1"]).run()
     return np.column_stack([r["m.x1"], r["m.v1"]]), algs[0]
 
@@ -91,6 +103,9 @@ def test_model_exchange_ramps_the_input_with_the_given_rate(fmu_dir, monkeypatch
         assert fast.tobytes() == slow.tobytes()
         if cosim.native.load() is not None:
             assert [e.native is not None for e in alg.entries] == [False, True]
+    # values at the step's end (the source steps first, as an FMU's outputs): the line through them
+    end, _ = run(fmu_dir["Mass1"], RATE, monkeypatch, True, "me", solver, EndForce)
+    assert np.max(np.abs(end - exact(slope=True, end=True))) < tol
 
 
 def test_an_order_the_fmu_cannot_use_fails_with_its_message(fmu_dir, monkeypatch):
