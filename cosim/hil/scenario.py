@@ -14,6 +14,7 @@ parameters naming a channel it does not have are refused before the run, with th
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Mapping
 from typing import Any
 
@@ -23,6 +24,8 @@ from cosim.hil.slave import SerialSlave, check_references
 from cosim.system import suggest
 
 __all__ = ["open_serial_slave", "use_serial"]
+
+log = logging.getLogger(__name__)
 
 
 def open_serial_slave(spec: Any, scenario: Any) -> SerialSlave:
@@ -90,13 +93,21 @@ def _check(slave: SerialSlave, spec: Any, scenario: Any) -> None:
 
 
 def use_serial(scenario: Any, ports: Mapping[str, str]) -> None:
-    """Swap FMU slaves for devices (``--hil platform=/dev/ttyUSB0``): the FMU becomes ``like``."""
+    """Swap FMU slaves for devices (``--hil platform=/dev/ttyUSB0``): the FMU becomes ``like``.
+
+    A device takes values only, so the derivative connections into a swapped slave (the rates its
+    FMU ramped its inputs with inside a step) are dropped, each named in a warning.
+    """
     for name, port in ports.items():
         spec = scenario.slaves.get(name)
         if spec is None or spec.fmu is None:
             fmus = [n for n, s in scenario.slaves.items() if s.fmu is not None]
             raise ScenarioError(f"--hil {name}={port}: the scenario has no FMU slave {name!r}{suggest(name, fmus)}")
         spec.serial, spec.fmu = {"serial": port, "like": spec.fmu}, None
+        for c in [c for c in scenario.connections if c.derivative and c.target_slave == name]:
+            log.warning("--hil %s: derivative connection %s%s dropped: a device holds its inputs between ticks",
+                        name, c.label, f" ({c.where})" if c.where else "")
+            scenario.connections.remove(c)
 
 
 def parse_hil(items: list[str]) -> dict[str, str]:
