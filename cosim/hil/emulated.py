@@ -22,7 +22,7 @@ import numpy as np
 
 from cosim.api import prepare
 from cosim.hil.delay import DelayedInputs
-from cosim.hil.scenario import use_serial
+from cosim.hil.scenario import use_serial, values_only
 from cosim.hil.slave import LATE_FLAG
 from cosim.scenario import Scenario, load_scenario
 
@@ -161,11 +161,13 @@ def compare_levelling(scenario: str | Path | Scenario, fmu_args: tuple[str, ...]
 
     The emulator is started here on a pty with ``--log`` (plus ``fmu_args``, e.g. ``("--rate", "200")``).
     ``link_timeout`` is longer than a real link's default (0.5 s): on a shared machine the
-    emulator, a process like any other, can be starved of the CPU for that long.
+    emulator, a process like any other, can be starved of the CPU for that long. The device takes
+    values only, so none of the runs has the derivative connections into ``slave``.
     """
     import tempfile
 
-    base = load_scenario(scenario) if not isinstance(scenario, Scenario) else scenario
+    base = copy.deepcopy(load_scenario(scenario) if not isinstance(scenario, Scenario) else scenario)
+    values_only(base, slave)
     variable = variable or f"{slave}.theta"
     spec = base.slaves[slave]
     results = {"fmu": prepare(base, stop_time=stop_time, progress=False).run()}

@@ -23,7 +23,7 @@ from cosim.hil.link import LinkError
 from cosim.hil.slave import SerialSlave, check_references
 from cosim.system import suggest
 
-__all__ = ["open_serial_slave", "use_serial"]
+__all__ = ["open_serial_slave", "use_serial", "values_only"]
 
 log = logging.getLogger(__name__)
 
@@ -104,10 +104,15 @@ def use_serial(scenario: Any, ports: Mapping[str, str]) -> None:
             fmus = [n for n, s in scenario.slaves.items() if s.fmu is not None]
             raise ScenarioError(f"--hil {name}={port}: the scenario has no FMU slave {name!r}{suggest(name, fmus)}")
         spec.serial, spec.fmu = {"serial": port, "like": spec.fmu}, None
-        for c in [c for c in scenario.connections if c.derivative and c.target_slave == name]:
-            log.warning("--hil %s: derivative connection %s%s dropped: a device holds its inputs between ticks",
-                        name, c.label, f" ({c.where})" if c.where else "")
-            scenario.connections.remove(c)
+        values_only(scenario, name)
+
+
+def values_only(scenario: Any, name: str) -> None:
+    """Drop the derivative connections into slave ``name``, each named in a warning (as a device takes them)."""
+    for c in [c for c in scenario.connections if c.derivative and c.target_slave == name]:
+        log.warning("--hil %s: derivative connection %s%s dropped: a device holds its inputs between ticks",
+                    name, c.label, f" ({c.where})" if c.where else "")
+        scenario.connections.remove(c)
 
 
 def parse_hil(items: list[str]) -> dict[str, str]:
