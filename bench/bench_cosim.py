@@ -37,8 +37,8 @@ from bench.docs import fmt, spread, write_block
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
 BUILD = ROOT / "fmus" / "build"
-#: AircraftDisturbance output -> PitchAxis input (the base rate and acceleration are der() of the base angle)
-LINKS = {"theta_b": "theta_b", "q_b": "der(theta_b)", "dq_b": "der(theta_b,2)", "ax_b": "ax_b", "az_b": "az_b"}
+#: AircraftDisturbance output -> PitchAxis input (the base rate is der() of the base angle)
+LINKS = {"theta_b": "theta_b", "q_b": "der(theta_b)", "ax_b": "ax_b", "az_b": "az_b"}
 SENSOR_NOISE = ["n_ax", "n_az", "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"]
 TURBULENCE = ["n_u", "n_v", "n_w", "n_p", "n_vx", "n_vy", "n_vz"]
 DOCS = ROOT / "docs" / "cosim.md"

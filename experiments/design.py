@@ -4,7 +4,7 @@ Run as ``python -m experiments.design --out DIR`` or call :func:`design`. Steps:
 
 1. **Linearize** the ``PitchAxis`` FMU about level (:func:`linearize`): A, B, C, D from its
    directional derivatives (``fmi2GetDirectionalDerivative``, exact Jacobians), states
-   ``i_m, frame.phi, frame.w_rel``, input ``u``, outputs ``w_gyro, theta_acc, theta``. Coulomb and
+   ``i_m, frame.theta, w``, input ``u``, outputs ``w_gyro, theta_acc, theta``. Coulomb and
    Stribeck friction are set to 0 for the design model: their smoothed ``tanh`` has a slope of
    ``tau_s/w_eps`` = 200 N·m·s/rad at rest, a linearization valid only below 2 mrad/s; the
    integrators reject them as a disturbance. The accelerometer output keeps its lever arm, so
@@ -53,7 +53,7 @@ log = logging.getLogger(__name__)
 PITCH_AXIS = Path(__file__).resolve().parents[1] / "fmus" / "build" / "PitchAxis.fmu"
 #: FMU parameters of the design model (and of the small-amplitude check against it).
 DESIGN_PARAMETERS = {"bearing.tau_c": 0.0, "bearing.tau_s": 0.0}
-_STATES = ("i_m", "frame.phi", "frame.w_rel")
+_STATES = ("i_m", "frame.theta", "w")
 _OUTPUTS = ("w_gyro", "theta_acc", "theta")
 #: Control step (the controller's slave step) and the converter period, s.
 CONTROL_STEP, ADC_PERIOD = 1e-3, 0.02
@@ -129,7 +129,7 @@ def linearize(fmu: Path = PITCH_AXIS, *, parameters: dict | None = None, states=
     Returns
     -------
     control.StateSpace
-        By default states ``i_m, frame.phi, frame.w_rel``; input ``u`` [V]; outputs ``w_gyro``
+        By default states ``i_m, frame.theta, w``; input ``u`` [V]; outputs ``w_gyro``
         [rad/s], ``theta_acc``, ``theta`` [rad].
     """
     from fmpy import extract, read_model_description

@@ -21,7 +21,7 @@ BITS_PER_BYTE = 10  # start + 8 data + stop
 CONFIGURATIONS = (
     ("pitch axis, real platform: u; f_x, f_z, w_gyro, phi_enc, i_m", 1, 5),
     ("three-axis platform: 3 motors; 3 accel, 3 gyro, 3 encoders, 3 currents", 3, 12),
-    ("PitchAxis emulator: all 14 FMU inputs; all 9 outputs", 14, 9),
+    ("PitchAxis emulator: all 13 FMU inputs; all 9 outputs", 13, 9),
 )
 
 

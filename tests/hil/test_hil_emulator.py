@@ -101,7 +101,7 @@ def test_record_writes_telemetry_that_estimator_identify_reads(emulator, tmp_pat
     out = tmp_path / "static.csv"
     assert hil_main(["record", "--port", emu.port, "--duration", "0.6", "--out", str(out), "--no-progress"]) == 0
     df = pd.read_csv(out)
-    assert list(df.columns[:2]) == ["time", "i_m"] and "theta_acc" in df and "status" in df
+    assert df.columns[0] == "time" and {"i_m", "theta_acc", "status"} <= set(df.columns)
     ticks = np.diff(np.round(df["time"] / 1e-3))  # consecutive ticks (a host stall may drop a few)
     assert len(df) == 600 and (ticks >= 1).all() and (ticks == 1).mean() > 0.95
     assert df["theta_acc"].std() > 0  # the emulator's own sensor noise: a static record, not a constant
@@ -165,15 +165,15 @@ def test_emulator_serves_a_serial_port(pitch_axis):
 
 
 def test_emulated_line_confirms_the_link_budget(emulator):
-    """At 115200 baud the emulator's 14 + 9 channels need 10.07 ms per step (docs/hil-protocol.md):
-    at 50 Hz a command makes the next tick, at 100 Hz it cannot (one-tick limit: 99 Hz)."""
+    """At 115200 baud the emulator's 13 + 9 channels need 9.72 ms per step (docs/hil-protocol.md):
+    at 50 Hz a command makes the next tick, at 125 Hz it cannot (one-tick limit: 103 Hz)."""
     import cosim
     from cosim.hil.budget import budget
     from cosim.slaves.function import FunctionSlave
 
-    assert 50 < budget(14, 9, 115200).max_rate_one_tick < 100
+    assert 50 < budget(13, 9, 115200).max_rate_one_tick < 125
     p50 = {}
-    for rate in (50, 100):
+    for rate in (50, 125):
         emu = emulator("--rate", str(rate), "--baudrate", "115200", "--watchdog", "1000")
         gen = FunctionSlave("gen", outputs={"u": lambda t, dt, v: 1.0}, direct_feedthrough=False)
         r = cosim.simulate({"experiment": {"stop_time": 1.0, "step_size": 1 / rate},
@@ -183,6 +183,6 @@ def test_emulated_line_confirms_the_link_budget(emulator):
         p50[rate] = s["latency_p50_ms"] * rate / 1e3  # in ticks
         late = s["late_commands"] / r.statistics.steps
         assert late < 0.5 if rate == 50 else late > 0.5
-    # the round trip: one tick by design at 50 Hz, two at 100 Hz, where each command misses its
+    # the round trip: one tick by design at 50 Hz, two at 125 Hz, where each command misses its
     # tick (at least 1.55 ticks: the wire alone; host load only adds)
-    assert 0.75 < p50[50] < 1.5 and 1.55 < p50[100] < 2.5
+    assert 0.75 < p50[50] < 1.5 and 1.55 < p50[125] < 2.5

@@ -44,7 +44,7 @@ def pitch(h=0.001, T=5.0):
     from scipy.integrate import solve_ivp
 
     phi0 = np.radians(-5.0)
-    x = np.array([0.0, phi0, 0.0, 0.0, 0.0])
+    x = ref.pitch_start(u[0], phi0)
     outs = [ref.pitch_rhs(t[0], x, u[0])[1]]
     for k in range(len(t) - 1):                   # exact per step
         inputs = extrapolated(u[k], t[k])
@@ -61,7 +61,7 @@ def pitch(h=0.001, T=5.0):
 
 def three_axis(T=2.0):
     par = {"roll0": 0.1, "pitch0": -0.05, "azimuth0": 0.3}
-    ev = fe.Evaluator("StabilizedPlatform.Systems.ThreeAxisPlatform", parameters=par)
+    ev = fe.Evaluator("StabilizedPlatform.Systems.ThreeAxisPlatform", parameters={**par, **ref.ROLL_NO_STOP})
     t = np.linspace(0, T, 41)
     names = ["rollGimbal.gamma", "pitchGimbal.gamma", "azimuthGimbal.gamma", "roll", "pitch", "f[1]", "f[3]"]
     _, _, y = ev.simulate(T, t_eval=t, outputs=names, rtol=1e-10, atol=1e-12)

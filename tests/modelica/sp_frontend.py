@@ -21,7 +21,12 @@ What the front end does not do for us, done here and nowhere else:
 * ``der(u)`` of an input ``u``: the front end takes it for an unknown nothing determines.
   ``input_derivatives`` restates each as an input of its own, named as the compiled FMUs
   name it (``der(u)``, ``der(u,2)`` for ``der(der(u))``), so the caller supplies the
-  derivative with the other inputs.
+  derivative with the other inputs.  ``der(v)`` of a variable defined from an input
+  (``bearing.w_rel = der(phi_rel)`` with the bearing's support at the input angle
+  ``theta_b``) the front end differentiates with the input held constant; it is first
+  restated by the compiler's chain-rule pass (:func:`fmus.input_chain.through_inputs`), which
+  this interpreter therefore shares with the FMUs: the hand-derived references
+  (``reference_models.py``) are what check it.
 """
 
 from __future__ import annotations
@@ -37,7 +42,9 @@ from modelica.ir import nodes as ir
 from modelica.lang import parse
 from modelica.sim import causalize, flatten
 
+from fmus.input_chain import through_inputs
 from fmus.input_derivatives import companion_name  # the FMUs' names of derivative inputs
+from fmus.source import load
 
 LIBRARY = Path(__file__).resolve().parents[2] / "modelica" / "StabilizedPlatform"
 
@@ -132,12 +139,16 @@ def input_derivatives(flat):
 def flat_and_system(model: str, extra: str | None = None):
     """Flatten and causalize ``model`` (``extra``: additional source text, e.g. a test model).
 
-    The flat model has ``der(u)`` of its inputs restated as inputs (:func:`input_derivatives`).
+    The flat model has ``der(v)`` through inputs restated (:func:`fmus.input_chain.through_inputs`,
+    given the states the front end picks for the model as written), then ``der(u)`` of its inputs
+    restated as inputs (:func:`input_derivatives`).
     """
     programs = [load_library()]
     if extra is not None:
         programs.append(parse(extra, "<test model>"))
-    flat = input_derivatives(flatten(programs, model))
+    flat = flatten(programs, model)
+    states = causalize(input_derivatives(flat)).states
+    flat = input_derivatives(through_inputs(flat, states, load([LIBRARY]), model))
     return flat, causalize(flat)
 
 
@@ -255,7 +266,16 @@ class Evaluator:
             raise ValueError(f"unresolved parameters {sorted(missing)}")
         return values
 
-    def start(self) -> np.ndarray:
+    def start(self, u: dict[str, float] | None = None) -> np.ndarray:
+        """Initial states: from the initial equations ``x = expr``, else the start values.
+
+        Parameters
+        ----------
+        u : dict, optional
+            Inputs at the start (others 0): an initial equation may read them (a frame started
+            relative to its moving base).
+        """
+        env = dict(self._p) | dict.fromkeys(self.inputs, 0.0) | (u or {})
         x0 = []
         initial = {}
         for eq in self.system.initial_equations:
@@ -264,7 +284,7 @@ class Evaluator:
         for name in self.states:
             var = self.flat[name]
             expr = initial.get(name, var.start)
-            x0.append(0.0 if expr is None else float(_ev(render(expr), dict(self._p))))
+            x0.append(0.0 if expr is None else float(_ev(render(expr), env)))
         return np.array(x0)
 
     # -- evaluation -----------------------------------------------------------------------
@@ -327,7 +347,7 @@ class Evaluator:
         """solve_ivp over ``rhs``; ``u(t) -> dict`` gives the inputs. Returns (t, X, {name: y})."""
         from scipy.integrate import solve_ivp
 
-        x0 = self.start() if x0 is None else np.asarray(x0, float)
+        x0 = self.start(u(0.0) if u else None) if x0 is None else np.asarray(x0, float)
         fun = (lambda t, x: self.rhs(t, x, u(t) if u else None))
         sol = solve_ivp(fun, (0.0, t_end), x0, method=method, rtol=rtol, atol=atol,
                         t_eval=t_eval, max_step=max_step)

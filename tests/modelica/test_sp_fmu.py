@@ -17,7 +17,7 @@ from fmpy.validation import validate_fmu
 
 import reference_models as refm
 import sp_frontend as fe
-from reference_models import SMOOTH_NO_STOPS
+from reference_models import ROLL_NO_STOP, SMOOTH_NO_STOPS
 from tests.fmus.drive import Driven
 
 REF = fe.LIBRARY / "Resources" / "Reference"
@@ -41,7 +41,7 @@ def test_fmi3_fmu_validates_and_reproduces_fmi2(fmus, fmus3, name):
 
 
 def read_csv(path):
-    """A reference CSV as a structured array; its names may hold commas (``der(theta_b,2)``), quoted."""
+    """A reference CSV as a structured array; its names may hold commas (``der(u,2)``), quoted."""
     with open(path, newline="") as f:
         names = next(csv.reader(f))
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
@@ -81,10 +81,8 @@ def test_pitch_axis_fmu_against_independent_reference(fmus):
 def test_three_axis_fmu_against_frontend_reference(fmus):
     opt = _opt("ThreeAxisPlatform")
     smooth = {f"bearing{axis}.stickSlip": False for axis in ("Roll", "Pitch", "Azimuth")}  # as the front end runs it
-    # the reference starts the roll gimbal at 0.1 rad, past its 5 deg stop: disabled, as for the PitchAxis
-    no_stop = {"stopRoll.c": 0.0, "stopRoll.d": 0.0}
     ref, res = _run(fmus, "ThreeAxisPlatform", {**{k: float(opt[k]) for k in ("roll0", "pitch0", "azimuth0")},
-                                                **smooth, **no_stop})
+                                                **smooth, **ROLL_NO_STOP})
     _compare(ref, res, 1e-5)
 
 
@@ -94,27 +92,43 @@ def test_disturbance_fmu_gusts_against_exact_discretization(fmus):
     _compare(ref, res, 1e-4)
 
 
-def test_pitch_axis_follows_the_exact_base_motion_when_given_its_derivatives(fmus):
-    """Base motion alone (2 deg at 1.3 rad/s), 10 s in 1 ms Co-Simulation steps, theta_b set with
-    der(theta_b) and der(theta_b,2) at each communication point: the FMU extrapolates them inside the
-    step, so its frame angle stays within 5e-7 rad of a solve_ivp run of the same equations under the
-    exact base motion (with theta_b held over each step the gap is 4.5e-5 rad)."""
+def _exact_base_lag(fmu, rate_slope):
+    """Max |theta| error of the PitchAxis FMU under base motion alone (2 deg at 1.3 rad/s), 10 s in 1 ms
+    Co-Simulation steps, against a solve_ivp run of the same equations under the exact base motion, and
+    the frame's swing (rad). ``theta_b`` and ``der(theta_b)`` are set at each communication point; with
+    ``rate_slope`` the base acceleration too, as the slope of ``der(theta_b)``
+    (``fmi2SetRealInputDerivatives``, order 1), so the FMU extrapolates the rate inside the step as well."""
     A, W, h = np.radians(2.0), 1.3, 1e-3
     zero = dict.fromkeys(refm.pitch_scenario(0.0), 0.0)
 
     def base(t):
-        return {**zero, "theta_b": A * np.sin(W * t), "der(theta_b)": A * W * np.cos(W * t),
-                "der(theta_b,2)": -A * W**2 * np.sin(W * t)}
+        return {**zero, "theta_b": A * np.sin(W * t), "der(theta_b)": A * W * np.cos(W * t)}
 
     t = np.arange(10001) * h
     want = refm.simulate_pitch(t, inputs=base)["theta"]
-    d = Driven(fmus["PitchAxis"], "cs", SMOOTH_NO_STOPS, tolerance=1e-10)
+    # the base inputs before initialization: the frame starts at rest relative to the moving base
+    d = Driven(fmu, "cs", {**SMOOTH_NO_STOPS, "theta_b": base(0.0)["theta_b"], "der(theta_b)": base(0.0)["der(theta_b)"]},
+               tolerance=1e-10)
     got = [d.get(["theta"])[0]]
     for tk in t[:-1]:
-        for name in ("theta_b", "der(theta_b)", "der(theta_b,2)"):
+        for name in ("theta_b", "der(theta_b)"):
             d.set(name, base(tk)[name])
+        if rate_slope:
+            d.fmu.setRealInputDerivatives([d.vr["der(theta_b)"]], [1], [-A * W**2 * np.sin(W * tk)])
         d.fmu.doStep(tk, h)
         got.append(d.get(["theta"])[0])
     d.free()
-    assert np.ptp(want) > 0.06                     # the frame really moves with the base
-    assert np.max(np.abs(np.array(got) - want)) < 5e-7
+    return np.max(np.abs(np.array(got) - want)), np.ptp(want)
+
+
+def test_pitch_axis_follows_the_exact_base_motion_when_given_its_derivatives(fmus):
+    """The absolute states see the base only through the relative motion: friction and back EMF take
+    the base rate der(theta_b). Given its slope (the base acceleration) the FMU extrapolates it inside
+    each step and the frame stays within 3e-8 rad of the exact base motion's (9.8e-9 measured; the
+    relative states, extrapolated with der(theta_b,2), gave 2.7e-7). With der(theta_b) only set, as
+    the scenarios do, the rate is held over each step, as bad as holding theta_b: 4.5e-5 (bound 6e-5)."""
+    err, swing = _exact_base_lag(fmus["PitchAxis"], rate_slope=True)
+    assert swing > 0.06                            # the frame really moves with the base
+    assert err < 3e-8
+    held, _ = _exact_base_lag(fmus["PitchAxis"], rate_slope=False)
+    assert err * 1000 < held < 6e-5

@@ -22,7 +22,7 @@ def test_pitch_axis_matches_hand_derived_equations():
     tt = np.linspace(0.0, 5.0, 51)
     names = ["theta", "w", "i_m", "f_x", "f_z", "theta_acc", "w_gyro", "phi_enc", "theta_pos"]
     _, _, got = ev.simulate(5.0, u=ref.pitch_scenario, t_eval=tt, outputs=names)
-    want = ref.simulate_pitch(tt, x0=(0.0, phi0, 0.0, 0.0, 0.0))
+    want = ref.simulate_pitch(tt, phi0=phi0)
     for name in names:
         scale = max(1.0, np.max(np.abs(want[name])))
         np.testing.assert_allclose(got[name], want[name], atol=1e-7 * scale, err_msg=name)

@@ -11,10 +11,10 @@ import sp_frontend as fe
 
 SYSTEMS = {
     "PitchAxis": dict(
-        inputs={"u", "tau_d", "theta_b", "der(theta_b)", "der(theta_b,2)", "ax_b", "az_b", "n_ax", "n_az",
+        inputs={"u", "tau_d", "theta_b", "der(theta_b)", "ax_b", "az_b", "n_ax", "n_az",
                 "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"},
         outputs={"f_x", "f_z", "theta_acc", "w_gyro", "phi_enc", "theta_pos", "theta", "w", "i_m"},
-        states={"i_m", "frame.phi", "frame.w_rel", "acc.b_rw[1]", "acc.b_rw[2]", "acc.b_rw[3]"},
+        states={"i_m", "frame.theta", "w", "acc.b_rw[1]", "acc.b_rw[2]", "acc.b_rw[3]"},  # absolute angle and rate
     ),
     "ThreeAxisPlatform": dict(
         inputs={"u_roll", "u_pitch", "u_azimuth", "phi_b", "theta_b", "psi_b", "p_b", "q_b", "r_b",
@@ -81,8 +81,7 @@ def test_experiment_annotation(name, library_path):
 
 
 # the platforms' derivative inputs and the AircraftDisturbance outputs the scenarios feed them from
-DERIVATIVE_FEEDS = {"der(theta_b)": "q_b", "der(theta_b,2)": "dq_b",
-                    "der(p_b)": "dp_b", "der(q_b)": "dq_b", "der(r_b)": "dr_b"}
+DERIVATIVE_FEEDS = {"der(theta_b)": "q_b", "der(p_b)": "dp_b", "der(q_b)": "dq_b", "der(r_b)": "dr_b"}
 
 
 def test_disturbance_outputs_feed_every_platform_base_input():

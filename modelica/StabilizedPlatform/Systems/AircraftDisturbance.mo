@@ -85,7 +85,7 @@ equation
   az_b = aircraft.az + vibZ.a;
   annotation(experiment(StartTime=0, StopTime=60, Tolerance=1e-6, Interval=0.001),
     Documentation(info="<html><p>Outputs are named like the PitchAxis and ThreeAxisPlatform base inputs; the rates
-and accelerations feed the platforms' derivative inputs (q_b, dq_b to der(theta_b), der(theta_b,2) of the
-PitchAxis; dp_b, dq_b, dr_b to der(p_b), der(q_b), der(r_b)). Equations and parameters:
+and accelerations feed the platforms' derivative inputs (q_b to der(theta_b) of the PitchAxis; dp_b,
+dq_b, dr_b to der(p_b), der(q_b), der(r_b) of the ThreeAxisPlatform). Equations and parameters:
 <code>docs/modelica/AircraftDisturbance.md</code>.</p></html>"));
 end AircraftDisturbance;

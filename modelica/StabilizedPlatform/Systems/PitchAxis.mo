@@ -27,7 +27,7 @@ model PitchAxis "Pitch frame of the stabilized platform on a moving aircraft bas
   Sources.SignalVoltage amplifier "Motor drive (ideal voltage amplifier)";
   Components.Ground ground "Electrical ground";
   Components.TorqueMotor motor "Pitch torque motor (direct drive)";
-  Components.Fixed base "Outer gimbal (roll frame) side of the pitch axis";
+  Components.MovingSupport base "Outer gimbal (roll frame) side of the pitch axis, moving with the base pitch angle";
   Components.BearingFriction bearing "Pitch-axis bearing friction";
   Components.EndStop stop "Pitch-axis end stops at the limit positions (+-5 deg)";
   Components.GimbalFrame frame(phi0=phi0, g=g) "Pitch frame with payload";
@@ -47,9 +47,10 @@ equation
   connect(stop.flange_a, base.flange);
   connect(stop.flange_b, frame.flange);
   connect(encoder.flange, frame.flange);
+  connect(encoder.support, base.flange);
+  connect(base.phi_b, theta_b);
   connect(frame.theta_b, theta_b);
   frame.w_b = der(theta_b);
-  frame.dw_b = der(der(theta_b));
   connect(frame.ax_b, ax_b);
   connect(frame.az_b, az_b);
   connect(frame.tau_ext, tau_d);

@@ -128,16 +128,19 @@ equation
   connect(stopRoll.flange_a, fixRoll.flange);
   connect(stopRoll.flange_b, rollGimbal.flange);
   connect(encRoll.flange, rollGimbal.flange);
+  connect(encRoll.support, fixRoll.flange);
   connect(motorPitch.support, fixPitch.flange);
   connect(motorPitch.flange, pitchGimbal.flange);
   connect(bearingPitch.flange_a, fixPitch.flange);
   connect(bearingPitch.flange_b, pitchGimbal.flange);
   connect(encPitch.flange, pitchGimbal.flange);
+  connect(encPitch.support, fixPitch.flange);
   connect(motorAzimuth.support, fixAzimuth.flange);
   connect(motorAzimuth.flange, azimuthGimbal.flange);
   connect(bearingAzimuth.flange_a, fixAzimuth.flange);
   connect(bearingAzimuth.flange_b, azimuthGimbal.flange);
   connect(encAzimuth.flange, azimuthGimbal.flange);
+  connect(encAzimuth.support, fixAzimuth.flange);
   // sensors
   connect(acc.f_O, pitchGimbal.f);
   connect(acc.w, pitchGimbal.w);
