@@ -39,6 +39,8 @@ SCENARIO = ROOT / "experiments" / "scenarios" / "pitch_levelling.toml"
 BUILD = ROOT / "fmus" / "build"
 #: AircraftDisturbance output -> PitchAxis input (the base rate is der() of the base angle)
 LINKS = {"theta_b": "theta_b", "q_b": "der(theta_b)", "ax_b": "ax_b", "az_b": "az_b"}
+#: AircraftDisturbance output -> the PitchAxis input it is the time derivative of (derivative = 1)
+SLOPES = {"dq_b": "der(theta_b)"}
 SENSOR_NOISE = ["n_ax", "n_az", "n_bx", "n_bz", "n_gyro", "n_enc", "n_pos"]
 TURBULENCE = ["n_u", "n_v", "n_w", "n_p", "n_vx", "n_vy", "n_vz"]
 DOCS = ROOT / "docs" / "cosim.md"
@@ -81,10 +83,12 @@ def _hand_pair(n_steps: int, h: float) -> float:
     (air, avr), (plat, pvr) = _open_cs("AircraftDisturbance"), _open_cs("PitchAxis")
     _initialized(air, plat)
     out_vr, in_vr = [avr[n] for n in LINKS], [pvr[n] for n in LINKS.values()]
+    slope_out, slope_in, order = [avr[n] for n in SLOPES], [pvr[n] for n in SLOPES.values()], [1] * len(SLOPES)
 
     def step(k: int, t: float) -> None:
         air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         plat.setReal(in_vr, air.getReal(out_vr))
+        plat.setRealInputDerivatives(slope_in, order, air.getReal(slope_out))
         plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
 
     return _timed((air, plat), step, n_steps, h)
@@ -102,6 +106,7 @@ def _hand_levelling(n_steps: int, h: float) -> float:
     rng = np.random.default_rng(1)
     noise_p, noise_a = rng.standard_normal((n_steps, 7)), rng.standard_normal((n_steps, 7))
     link_out = [avr[n] for n in LINKS]
+    slope_out, slope_in, order = [avr[n] for n in SLOPES], [pvr[n] for n in SLOPES.values()], [1] * len(SLOPES)
     air_in = [avr[n] for n in TURBULENCE]
     plat_in = [pvr[n] for n in SENSOR_NOISE] + [pvr[n] for n in LINKS.values()] + [pvr["u"]]
     meas = [pvr["theta_acc"], pvr["w_gyro"]]
@@ -110,6 +115,7 @@ def _hand_levelling(n_steps: int, h: float) -> float:
         air.setReal(air_in, noise_a[k].tolist())
         air.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         plat.setReal(plat_in, noise_p[k].tolist() + air.getReal(link_out) + [pid["u"]])
+        plat.setRealInputDerivatives(slope_in, order, air.getReal(slope_out))
         plat.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         pid["measurement"], pid["rate"] = plat.getReal(meas)
         pid.step(t, h)
@@ -121,7 +127,8 @@ def _pair_scenario(n_steps: int, h: float) -> dict:
     return {"experiment": {"stop_time": n_steps * h, "step_size": h, "output_interval": n_steps * h},
             "slaves": {"air": {"fmu": str(BUILD / "AircraftDisturbance.fmu")},
                        "plat": {"fmu": str(BUILD / "PitchAxis.fmu"), "direct_feedthrough": list(LINKS.values())}},
-            "connections": [{"from": f"air.{a}", "to": f"plat.{p}"} for a, p in LINKS.items()],
+            "connections": [{"from": f"air.{a}", "to": f"plat.{p}"} for a, p in LINKS.items()]
+            + [{"from": f"air.{a}", "to": f"plat.{p}", "derivative": 1} for a, p in SLOPES.items()],
             "outputs": {"variables": ["plat.theta"]}}
 
 

@@ -169,6 +169,8 @@ def test_cli_hil_flag_runs_the_shipped_scenario(emulator, tmp_path):
            "--out", str(tmp_path), "--no-progress"]
     p = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT, timeout=60)
     assert p.returncode == 0, p.stderr
+    # the device takes values only: the base acceleration the FMU ramped its rate with is dropped, by name
+    assert "derivative connection aircraft.dq_b -> d1 platform.der(theta_b)" in p.stderr and "dropped" in p.stderr
     stats = json.loads((tmp_path / "pitch_levelling.json").read_text())["statistics"]["per_slave"]["platform"]
     assert stats["corrupt_frames"] == 0 and stats["latency_samples"] > 0 and "late_frames" in stats
     assert "corrupt_frames 0" in p.stdout

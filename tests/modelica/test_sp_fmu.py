@@ -17,6 +17,9 @@ from fmpy.validation import validate_fmu
 
 import reference_models as refm
 import sp_frontend as fe
+from cosim import Connection, Execution, PythonBlock, System
+from cosim.slaves.factory import open_fmu
+from cosim.slaves.python_block import BlockSlave
 from reference_models import ROLL_NO_STOP, SMOOTH_NO_STOPS
 from tests.fmus.drive import Driven
 
@@ -92,43 +95,80 @@ def test_disturbance_fmu_gusts_against_exact_discretization(fmus):
     _compare(ref, res, 1e-4)
 
 
-def _exact_base_lag(fmu, rate_slope):
-    """Max |theta| error of the PitchAxis FMU under base motion alone (2 deg at 1.3 rad/s), 10 s in 1 ms
-    Co-Simulation steps, against a solve_ivp run of the same equations under the exact base motion, and
-    the frame's swing (rad). ``theta_b`` and ``der(theta_b)`` are set at each communication point; with
-    ``rate_slope`` the base acceleration too, as the slope of ``der(theta_b)``
-    (``fmi2SetRealInputDerivatives``, order 1), so the FMU extrapolates the rate inside the step as well."""
-    A, W, h = np.radians(2.0), 1.3, 1e-3
+BASE_A, BASE_W, BASE_H = np.radians(2.0), 1.3, 1e-3   # base motion alone: 2 deg at 1.3 rad/s, 1 ms steps
+BASE_T = np.arange(10001) * BASE_H                    # 10 s
+
+
+def _base(t):
+    """The PitchAxis inputs under the base motion alone (all others 0)."""
     zero = dict.fromkeys(refm.pitch_scenario(0.0), 0.0)
+    return {**zero, "theta_b": BASE_A * np.sin(BASE_W * t), "der(theta_b)": BASE_A * BASE_W * np.cos(BASE_W * t)}
 
-    def base(t):
-        return {**zero, "theta_b": A * np.sin(W * t), "der(theta_b)": A * W * np.cos(W * t)}
 
-    t = np.arange(10001) * h
-    want = refm.simulate_pitch(t, inputs=base)["theta"]
-    # the base inputs before initialization: the frame starts at rest relative to the moving base
-    d = Driven(fmu, "cs", {**SMOOTH_NO_STOPS, "theta_b": base(0.0)["theta_b"], "der(theta_b)": base(0.0)["der(theta_b)"]},
-               tolerance=1e-10)
+def _base_acceleration(t):
+    return -BASE_A * BASE_W**2 * np.sin(BASE_W * t)
+
+
+#: the frame starts at rest relative to the moving base: the base inputs before initialization
+_START = {**SMOOTH_NO_STOPS, "theta_b": _base(0.0)["theta_b"], "der(theta_b)": _base(0.0)["der(theta_b)"]}
+
+
+def _lag(theta):
+    """Max |theta| error against a solve_ivp run of the same equations under the exact base motion, and
+    the frame's swing (rad)."""
+    want = refm.simulate_pitch(BASE_T, inputs=_base)["theta"]
+    return np.max(np.abs(np.asarray(theta) - want)), np.ptp(want)
+
+
+def _exact_base_lag(fmu, rate_slope):
+    """The PitchAxis FMU in Co-Simulation driven by hand: ``theta_b`` and ``der(theta_b)`` set at each
+    communication point; with ``rate_slope`` the base acceleration too, as the slope of
+    ``der(theta_b)`` (``fmi2SetRealInputDerivatives``, order 1), so the FMU extrapolates the rate
+    inside the step as well. Returns :func:`_lag`."""
+    d = Driven(fmu, "cs", _START, tolerance=1e-10)
     got = [d.get(["theta"])[0]]
-    for tk in t[:-1]:
+    for tk in BASE_T[:-1]:
         for name in ("theta_b", "der(theta_b)"):
-            d.set(name, base(tk)[name])
+            d.set(name, _base(tk)[name])
         if rate_slope:
-            d.fmu.setRealInputDerivatives([d.vr["der(theta_b)"]], [1], [-A * W**2 * np.sin(W * tk)])
-        d.fmu.doStep(tk, h)
+            d.fmu.setRealInputDerivatives([d.vr["der(theta_b)"]], [1], [_base_acceleration(tk)])
+        d.fmu.doStep(tk, BASE_H)
         got.append(d.get(["theta"])[0])
     d.free()
-    return np.max(np.abs(np.array(got) - want)), np.ptp(want)
+    return _lag(got)
 
 
 def test_pitch_axis_follows_the_exact_base_motion_when_given_its_derivatives(fmus):
     """The absolute states see the base only through the relative motion: friction and back EMF take
     the base rate der(theta_b). Given its slope (the base acceleration) the FMU extrapolates it inside
     each step and the frame stays within 3e-8 rad of the exact base motion's (9.8e-9 measured; the
-    relative states, extrapolated with der(theta_b,2), gave 2.7e-7). With der(theta_b) only set, as
-    the scenarios do, the rate is held over each step, as bad as holding theta_b: 4.5e-5 (bound 6e-5)."""
+    relative states, extrapolated with der(theta_b,2), gave 2.7e-7). With der(theta_b) only set the
+    rate is held over each step, as bad as holding theta_b: 4.5e-5 (bound 6e-5)."""
     err, swing = _exact_base_lag(fmus["PitchAxis"], rate_slope=True)
     assert swing > 0.06                            # the frame really moves with the base
     assert err < 3e-8
     held, _ = _exact_base_lag(fmus["PitchAxis"], rate_slope=False)
     assert err * 1000 < held < 6e-5
+
+
+class _BaseMotion(PythonBlock):
+    """The aircraft's base signals, sampled at each step's start (the values of the hand-driven run)."""
+
+    outputs = {"theta_b": 0.0, "q_b": 0.0, "dq_b": 0.0}
+    direct_feedthrough = False
+
+    def step(self, t, dt):
+        b = _base(t)
+        self["theta_b"], self["q_b"], self["dq_b"] = b["theta_b"], b["der(theta_b)"], _base_acceleration(t)
+
+
+def test_the_master_gives_the_platform_the_base_acceleration_as_the_rate_slope(fmus):
+    """The scenarios' connections (q_b into der(theta_b), dq_b as its derivative) in the master give
+    the hand-driven run's lag, 9.8e-9 rad (4.5e-5 without the derivative connection)."""
+    platform = open_fmu("platform", fmus["PitchAxis"], "cs", tolerance=1e-10, start_values=_START)
+    conns = [Connection("base.theta_b", "platform.theta_b"), Connection("base.q_b", "platform.der(theta_b)"),
+             Connection("base.dq_b", "platform.der(theta_b)", derivative=1)]
+    sysm = System([BlockSlave("base", _BaseMotion()), platform], conns, round(BASE_H * 1e9), feedthrough={"platform": False})
+    r = Execution(sysm, 0, round(BASE_T[-1] * 1e9), outputs=["platform.theta"]).run()
+    err, _ = _lag(r["platform.theta"])
+    assert err < 3e-8
