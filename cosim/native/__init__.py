@@ -26,7 +26,7 @@ log = logging.getLogger(__name__)
 
 SOURCE = Path(__file__).with_name("kernel.c")
 K_FMU2, K_FMU3, K_NOISE, K_ME2, K_ME3, K_BLOCK = 0, 1, 2, 3, 4, 5
-HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE, SLOPE_END = 0, 1, 2, 3, 4
+HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE, HERMITE = 0, 1, 2, 3, 4
 AT_SET, AT_STEP, AT_GET, AT_REFILL, AT_EVENT, AT_SET_DER = 1, 2, 3, 4, 5, 6
 #: why a Model Exchange entry stopped at an event (``Entry.event``, bits)
 EV_STATE, EV_TIME, EV_STEP, EV_TERMINATE = 1, 2, 4, 8
@@ -49,7 +49,8 @@ class Entry(ctypes.Structure):
                 ("ind", _vp), ("completed", _vp), ("t_event", _d), ("t_cur", _d),
                 ("event", _i32), ("resume", _i32), ("fresh", _i32), ("pad4", _i32), ("accepted", _i64),
                 ("n_der", _i32), ("pad5", _i32), ("set_der", _vp), ("vr_der", _vp), ("der_order", _vp),
-                ("der_src", _vp), ("der_gain", _vp), ("der_offset", _vp), ("der_in", _vp)]
+                ("der_src", _vp), ("der_gain", _vp), ("der_offset", _vp), ("der_in", _vp),
+                ("c2", _vp), ("c3", _vp), ("prev_rate", _vp)]
 
 
 _lib: ctypes.CDLL | None = None

@@ -34,7 +34,7 @@ enum { AT_SET = 1, AT_STEP = 2, AT_GET = 3, AT_REFILL = 4, AT_EVENT = 5, AT_SET_
 /* why a Model Exchange entry stopped at an event (Entry.event, bits) */
 enum { EV_STATE = 1, EV_TIME = 2, EV_STEP = 4, EV_TERMINATE = 8 };
 #define ME_EVENT 100  /* dopri5's result at an event for Python: above every FMI status */
-enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2, SLOPE = 3, SLOPE_END = 4 };
+enum { HOLD = 0, INTERPOLATE = 1, EXTRAPOLATE = 2, SLOPE = 3, HERMITE = 4 };
 
 /* keep in step with cosim/native/__init__.py (_Entry) */
 typedef struct {
@@ -61,9 +61,9 @@ typedef struct {
     int32_t nx, pad2;
     double *x;               /* the states, kept between steps (block: its state) */
     double *work;            /* 12 nx doubles: k1..k7, x_new, x_trial, dense output (block: its n_out outputs) */
-    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE(_END): the rate in der_in */
+    const int32_t *mode;     /* per input: HOLD, INTERPOLATE, EXTRAPOLATE, SLOPE, HERMITE (rates in der_in) */
     double *prev;            /* per input: the value of the previous step */
-    double *a, *b;           /* per input: u(t) = a + b (t - t0) over this step */
+    double *a, *b;           /* per input: u(t) = a + s (b + s (c2 + s c3)), s = t - t0, over this step */
     double h_next, rtol, atol, dt_prev, max_step;
     int64_t rhs, rejected;
     /* CVode's callbacks (kernel_rhs, kernel_roots): the step's start and the indicator function */
@@ -91,6 +91,8 @@ typedef struct {
     const int64_t *der_src;
     const double *der_gain, *der_offset;
     double *der_in;
+    double *c2, *c3;         /* Model Exchange, per input: the cubic's coefficients (HERMITE; else 0) */
+    double *prev_rate;       /* Model Exchange, per input: the rate of the previous step (HERMITE) */
 } Entry;
 
 static int64_t now_ns(void) {
@@ -100,7 +102,8 @@ static int64_t now_ns(void) {
 }
 
 static int set_inputs(Entry *x, double t, double t0) {
-    for (int32_t i = 0; i < x->n_in; i++) x->in[i] = x->a[i] + x->b[i] * (t - t0);
+    double s = t - t0;
+    for (int32_t i = 0; i < x->n_in; i++) x->in[i] = x->a[i] + s * (x->b[i] + s * (x->c2[i] + s * x->c3[i]));
     if (!x->n_in) return 0;
     if (x->kind == K_ME2) return ((set2_fn)x->set)(x->c, x->vr_in, (size_t)x->n_in, x->in);
     return ((set3_fn)x->set)(x->c, x->vr_in, (size_t)x->n_in, x->in, (size_t)x->n_in);
@@ -310,8 +313,15 @@ static int me_step(Entry *x, double *V, double t, double h) {
         for (i = 0; i < x->n_der; i++) x->der_in[x->vr_der[i]] = V[x->der_src[i]] * x->der_gain[i] + x->der_offset[i];
         for (i = 0; i < x->n_in; i++) {
             double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
+            x->c2[i] = x->c3[i] = 0.0;
             if (x->mode[i] == SLOPE) { x->a[i] = u; x->b[i] = x->der_in[i]; }
-            else if (x->mode[i] == SLOPE_END) { x->b[i] = x->der_in[i]; x->a[i] = u - x->b[i] * h; }
+            else if (x->mode[i] == HERMITE) {  /* the cubic through p, u with the rates m0, m1 */
+                double m0 = x->prev_rate[i], m1 = x->der_in[i], du = (u - p) / h;
+                x->a[i] = p; x->b[i] = m0;
+                x->c2[i] = (3.0 * du - 2.0 * m0 - m1) / h;
+                x->c3[i] = (m0 + m1 - 2.0 * du) / (h * h);
+                x->prev_rate[i] = m1;
+            }
             else if (x->mode[i] == INTERPOLATE) { x->a[i] = p; x->b[i] = (u - p) / h; }
             else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
             else { x->a[i] = u; x->b[i] = 0.0; }

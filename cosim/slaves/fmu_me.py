@@ -11,10 +11,11 @@ connected continuous input the algorithm chooses (see :meth:`cosim.system.System
     :math:`u(t) = u_k + (u_k - u_{k-1})(t - t_k)/h_{k-1}` (hold on the first step);
 ``hold``
     discrete inputs (a controller's zero-order hold) and inputs set by events;
-``slope``
-    a derivative connection gives the input's rate (order 1), which replaces the values'
-    difference: :math:`u(t) = u_k + u'_k (t - t_k)`, or, where the value belongs to the end of
-    the step (an interpolated input), :math:`u(t) = u_{k+1} + u'_{k+1} (t - t_{k+1})`.
+``slope``, ``hermite``
+    a derivative connection gives the input's rate (order 1): where the value belongs to the
+    step's start, :math:`u(t) = u_k + u'_k (t - t_k)`; where it belongs to the end (an
+    interpolated input), the cubic through :math:`u_k, u'_k, u_{k+1}, u'_{k+1}` (Hermite),
+    fourth order in the step where linear interpolation is second.
 
 With either linear rule the coupling error is second order in the step (first order with
 hold, as in Co-Simulation).
@@ -59,7 +60,7 @@ __all__ = ["ModelExchangeSlave"]
 log = logging.getLogger(__name__)
 
 _METHODS = ("CVode", "DOPRI5", *SCIPY_METHODS)
-_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2, "slope": 3, "slope_end": 4}  # cosim.native HOLD, ..., SLOPE_END
+_MODES = {"hold": 0, "interpolate": 1, "extrapolate": 2, "slope": 3, "hermite": 4}  # cosim.native HOLD, ..., HERMITE
 #: events allowed inside one communication step before the slave gives up (a Zeno model)
 MAX_EVENTS_PER_STEP = 10000
 
@@ -102,6 +103,7 @@ class ModelExchangeSlave(FmuSlave):
         # the inputs' rates (slope mode), shared with the slave's own DOPRI5 entry
         self._slope_c = (ctypes.c_double * max(len(self._inputs), 1))()
         self._slope = np.ctypeslib.as_array(self._slope_c)[: len(self._inputs)]
+        self._slope_before = np.zeros(len(self._inputs))   # the rates of the previous communication point
         self.nx = len(self.md.derivatives)
         self.nz = int(self.md.numberOfEventIndicators or 0)
         me = self.md.modelExchange
@@ -133,11 +135,12 @@ class ModelExchangeSlave(FmuSlave):
     def derivative_handle(self, names, orders):
         idx = np.array([self._input_index[n] for n in names], dtype=np.intp)
         for i in idx:  # the rate, not the values' difference, ramps the input inside each step
-            self._mode[i] = "slope_end" if self._mode[i] == "interpolate" else "slope"
+            self._mode[i] = "hermite" if self._mode[i] == "interpolate" else "slope"
         self._by_mode = None
         return idx
 
     def set_input_derivatives(self, handle, values) -> None:
+        self._slope_before[handle] = self._slope[handle]
         self._slope[handle] = values
 
     def native_derivatives(self, handle, names):
@@ -217,6 +220,8 @@ class ModelExchangeSlave(FmuSlave):
                 self._cv_entry = self._kernel_entry(self._inputs, None)
                 self._cv_a = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.a))
                 self._cv_b = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.b))
+                self._cv_c2 = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.c2))
+                self._cv_c3 = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.c3))
                 c_fns = (ctypes.cast(lib.kernel_rhs, ctypes.c_void_p).value, ctypes.cast(lib.kernel_roots, ctypes.c_void_p).value,
                          ctypes.addressof(self._cv_entry))
             return CVodeIntegrator(self._rhs, self._indicators, self.nx, self.nz, t0, x0, rtol=self.rtol,
@@ -288,8 +293,8 @@ class ModelExchangeSlave(FmuSlave):
 
     # --- integration ------------------------------------------------------------------------
     def _input_polynomial(self, t0: float, dt: float) -> bool:
-        """Coefficients u(t) = a + b (t - t0) for the inputs of this step; returns True when a held
-        input changed at ``t0``.
+        """Coefficients u(t) = a + s (b + s (c + s d)), s = t - t0, for the inputs of this step (c and
+        d only for Hermite inputs); returns True when a held input changed at ``t0``.
 
         A held input's change is a jump of the right-hand side, across which CVode's history
         (order, step size, error estimates) is invalid: CVode restarts there instead of failing
@@ -313,15 +318,19 @@ class ModelExchangeSlave(FmuSlave):
                 b[i] = (latest[i] - before[i]) / self._dt_prev
         for i in self._by_mode["slope"]:
             b[i] = float(self._slope[i])
-        for i in self._by_mode["slope_end"]:
-            b[i] = float(self._slope[i])
-            a[i] = latest[i] - b[i] * dt
-        self._ua, self._ub, self._t0 = a, b, t0
+        c, d = [0.0] * len(latest), [0.0] * len(latest)
+        for i in self._by_mode["hermite"]:  # the operations of kernel.c's me_step, in its order
+            m0, m1 = float(self._slope_before[i]), float(self._slope[i])
+            du = (latest[i] - before[i]) / dt
+            a[i], b[i] = before[i], m0
+            c[i] = (3.0 * du - 2.0 * m0 - m1) / dt
+            d[i] = (m0 + m1 - 2.0 * du) / (dt * dt)
+        self._ua, self._ub, self._uc, self._ud, self._t0 = a, b, c, d, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)
-            self._cv_a[:n], self._cv_b[:n] = a, b
+            self._cv_a[:n], self._cv_b[:n], self._cv_c2[:n], self._cv_c3[:n] = a, b, c, d
             self._cv_entry.t0 = t0
-        ramped = tuple(i for i, slope in enumerate(b) if slope != 0.0)
+        ramped = tuple(i for i in range(len(b)) if b[i] != 0.0 or c[i] != 0.0 or d[i] != 0.0)
         self._ramped = ramped
         if ramped not in self._ramp_handles:
             self._ramp_handles[ramped] = super().real_handle([self._inputs[i] for i in ramped]) if ramped else None
@@ -332,8 +341,8 @@ class ModelExchangeSlave(FmuSlave):
 
     def _set_inputs_at(self, t: float) -> None:
         if self._h_ramp is not None:
-            a, b, dt = self._ua, self._ub, t - self._t0
-            super().set_reals(self._h_ramp, [a[i] + b[i] * dt for i in self._ramped])
+            a, b, c, d, s = self._ua, self._ub, self._uc, self._ud, t - self._t0
+            super().set_reals(self._h_ramp, [a[i] + s * (b[i] + s * (c[i] + s * d[i])) for i in self._ramped])
 
     def _rhs(self, t: float, x: int, dx: int) -> None:
         c = self._c
@@ -442,11 +451,13 @@ class ModelExchangeSlave(FmuSlave):
                            "(a model chattering at an event?)")
 
     # --- DOPRI5: Dormand-Prince in the compiled inner loop --------------------------------
-    def _kernel_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None):
+    def _kernel_entry(self, names: Sequence[str], out_handle: Any, prev_values: np.ndarray | None = None,
+                      prev_rates: np.ndarray | None = None):
         """A kernel entry for this FMU with the inputs ``names``: DOPRI5 steps it (states shared by
         all its entries), CVode calls its right-hand side and indicators (``kernel_rhs``, ``kernel_roots``).
 
-        ``prev_values``: the inputs of the previous communication point (default: the latest set)."""
+        ``prev_values``, ``prev_rates``: the inputs and their rates of the previous communication
+        point (default: the latest set)."""
         from cosim import native
 
         dll, v = self.fmu.dll, self.fmi_version
@@ -461,6 +472,9 @@ class ModelExchangeSlave(FmuSlave):
         prev_values = self._u_latest if prev_values is None else prev_values
         prev = (ctypes.c_double * max(n, 1))(*[prev_values[self._input_index[x]] for x in names])
         a, b = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
+        c2, c3 = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
+        prev_rates = self._slope if prev_rates is None else prev_rates
+        prev_rate = (ctypes.c_double * max(n, 1))(*[prev_rates[self._input_index[x]] for x in names])
         e = native.Entry(kind=native.K_ME2 if v == 2 else native.K_ME3, c=self._c, n_in=n, nx=self.nx)
         e.set, e.get = addr(self._set_real), addr(self._get_real)
         e.set_time = addr(dll.fmi2SetTime if v == 2 else dll.fmi3SetTime)
@@ -473,9 +487,10 @@ class ModelExchangeSlave(FmuSlave):
         e.t_event = self._next_event if self._next_event is not None else np.inf
         e.fresh = 1
         e.vr_in, e.mode, e.prev, e.a, e.b = map(ctypes.addressof, (vr, mode, prev, a, b))
+        e.c2, e.c3, e.prev_rate = map(ctypes.addressof, (c2, c3, prev_rate))
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
-        self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b]
+        self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b, c2, c3, prev_rate]
         if names is self._inputs:  # the slave's own entry: the rates Python sets (slope mode)
             e.der_in = ctypes.addressof(self._slope_c)
         else:  # in the kernel's group: the rates of the derivative connections, which it gathers
@@ -541,7 +556,7 @@ class ModelExchangeSlave(FmuSlave):
         from cosim import native
 
         if self._dopri is None:  # this step's inputs are set already: the previous ones are in _u_before
-            self._dopri = self._kernel_entry(self._inputs, None, self._u_before)
+            self._dopri = self._kernel_entry(self._inputs, None, self._u_before, self._slope_before)
         e, step = self._dopri, native.load().kernel_step
         self._dp_in[: len(self._inputs)] = self._u_latest.tolist()
         # t and h exactly as the algorithm passes them to the kernel (t1 - t0 would round differently)

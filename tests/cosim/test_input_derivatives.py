@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.integrate
 import scipy.linalg
 
 import cosim
@@ -25,31 +26,38 @@ class Force(PythonBlock):
     direct_feedthrough = False
 
     def step(self, t, dt):
-        self["F"] = 5.0 * np.sin(W * t)
-        self["dF"] = 5.0 * W * np.cos(W * t)
+        self["F"], self["dF"] = _force(t)
 
 
 class EndForce(Force):
     """The same signals at each step's end, as samples of a continuous signal (as an FMU's outputs)."""
 
     continuous_outputs = ("F", "dF")
+    outputs = {"F": 0.0, "dF": 5.0 * W}   # at t = 0, before the first step
 
     def step(self, t, dt):
         super().step(t + dt, dt)
 
 
-def exact(slope: bool, end: bool = False) -> np.ndarray:
-    """x, v of Mass1 (m1 x'' = -k1 x - d1 x' + F) under F_k + dF_k (t - t_k) on each step (dF = 0
-    without ``slope``; with ``end``, the line through F and dF at the step's end): the matrix
-    exponential of the states with F and dF appended."""
-    a = np.zeros((4, 4))
-    a[0, 1], a[1, :3], a[2, 3] = 1.0, (-10.0, -0.2, 1.0), 1.0
+def _force(t):
+    return 5.0 * np.sin(W * t), 5.0 * W * np.cos(W * t)
+
+
+def exact(mode: str) -> np.ndarray:
+    """x, v of Mass1 (m1 x'' = -k1 x - d1 x' + F) with F on each step [t_k, t_k + h] a polynomial in
+    s = t - t_k: ``"held"`` F_k, ``"slope"`` F_k + F'_k s, ``"hermite"`` the cubic through F_k, F'_k,
+    F_k+1, F'_k+1. Exact: the matrix exponential of the states with F and its derivatives appended."""
+    a = np.zeros((6, 6))
+    a[0, 1], a[1, :3], a[2, 3], a[3, 4], a[4, 5] = 1.0, (-10.0, -0.2, 1.0), 1.0, 1.0, 1.0
     ad = scipy.linalg.expm(a * H)
-    x, out = np.array([0.1, 0.0, 0.0, 0.0]), [np.array([0.1, 0.0])]
+    x, out = np.array([0.1, 0.0, 0.0, 0.0, 0.0, 0.0]), [np.array([0.1, 0.0])]
     for k in range(N):
-        t = (k + end) * H
-        x[3] = 5.0 * W * np.cos(W * t) if slope else 0.0
-        x[2] = 5.0 * np.sin(W * t) - end * H * x[3]
+        (f0, m0), (f1, m1) = _force(k * H), _force((k + 1) * H)
+        c2 = c3 = 0.0
+        if mode == "hermite":
+            du = (f1 - f0) / H
+            c2, c3 = (3.0 * du - 2.0 * m0 - m1) / H, (m0 + m1 - 2.0 * du) / H**2
+        x[2:] = f0, (m0 if mode != "held" else 0.0), 2.0 * c2, 6.0 * c3
         x = ad @ x
         out.append(x[:2].copy())
     return np.array(out)
@@ -81,7 +89,7 @@ def test_the_slope_reaches_the_fmu_in_the_compiled_loop_and_in_python(fmu_dir, m
     assert fast.tobytes() == slow.tobytes()
     if cosim.native.load() is not None:
         assert [e.native is not None for e in alg.entries] == [False, True]   # the FMU stepped in C
-    ramped, held = exact(slope=True), exact(slope=False)
+    ramped, held = exact("slope"), exact("held")
     assert np.max(np.abs(fast - ramped)) < 1e-9
     assert np.max(np.abs(ramped - held)[:, 0]) > 1e-4
     plain, _ = run(fmu_dir["Mass1"], RATE[:1], monkeypatch, use_native=True)
@@ -96,16 +104,24 @@ def test_model_exchange_ramps_the_input_with_the_given_rate(fmu_dir, monkeypatch
     the step. DOPRI5 steps in the kernel's group and on its own (Python path) alike."""
     fast, alg = run(fmu_dir["Mass1"], RATE, monkeypatch, True, "me", solver)
     slow, _ = run(fmu_dir["Mass1"], RATE, monkeypatch, False, "me", solver)
-    ramped = exact(slope=True)
+    ramped = exact("slope")
     err = max(np.max(np.abs(fast - ramped)), np.max(np.abs(slow - ramped)))
     assert err < tol, err   # the held force is 2.2e-3 away in v
     if solver["method"] == "DOPRI5":
         assert fast.tobytes() == slow.tobytes()
         if cosim.native.load() is not None:
             assert [e.native is not None for e in alg.entries] == [False, True]
-    # values at the step's end (the source steps first, as an FMU's outputs): the line through them
+    # values at the step's end (the source steps first, as an FMU's outputs): the Hermite cubic, and
+    # closer to the continuous force's solution than interpolating the values alone (DOPRI5, measured:
+    # 2.9e-12 against 3.8e-6 in v)
     end, _ = run(fmu_dir["Mass1"], RATE, monkeypatch, True, "me", solver, EndForce)
-    assert np.max(np.abs(end - exact(slope=True, end=True))) < tol
+    assert np.max(np.abs(end - exact("hermite"))) < tol
+    if solver["method"] == "DOPRI5":
+        t = np.arange(N + 1) * H
+        true = scipy.integrate.solve_ivp(lambda t, y: [y[1], -10.0 * y[0] - 0.2 * y[1] + _force(t)[0]], (0.0, t[-1]),
+                                         [0.1, 0.0], method="DOP853", t_eval=t, rtol=1e-12, atol=1e-14).y.T
+        interpolated, _ = run(fmu_dir["Mass1"], RATE[:1], monkeypatch, True, "me", solver, EndForce)
+        assert np.max(np.abs(end - true)) < 1e-3 * np.max(np.abs(interpolated - true))
 
 
 def test_an_order_the_fmu_cannot_use_fails_with_its_message(fmu_dir, monkeypatch):
