@@ -50,7 +50,7 @@ class Entry(ctypes.Structure):
                 ("event", _i32), ("resume", _i32), ("fresh", _i32), ("pad4", _i32), ("accepted", _i64),
                 ("n_der", _i32), ("pad5", _i32), ("set_der", _vp), ("vr_der", _vp), ("der_order", _vp),
                 ("der_src", _vp), ("der_gain", _vp), ("der_offset", _vp), ("der_in", _vp),
-                ("c2", _vp), ("c3", _vp), ("prev_rate", _vp)]
+                ("c2", _vp), ("c3", _vp), ("prev_rate", _vp), ("rate_from", _vp)]
 
 
 _lib: ctypes.CDLL | None = None

@@ -93,6 +93,7 @@ typedef struct {
     double *der_in;
     double *c2, *c3;         /* Model Exchange, per input: the cubic's coefficients (HERMITE; else 0) */
     double *prev_rate;       /* Model Exchange, per input: the rate of the previous step (HERMITE) */
+    const int32_t *rate_from;  /* Model Exchange, per input: the input whose value is its rate (der(u)), or -1 */
 } Entry;
 
 static int64_t now_ns(void) {
@@ -312,6 +313,10 @@ static int me_step(Entry *x, double *V, double t, double h) {
     if (!x->resume) {
         for (i = 0; i < x->n_der; i++) x->der_in[x->vr_der[i]] = V[x->der_src[i]] * x->der_gain[i] + x->der_offset[i];
         for (i = 0; i < x->n_in; i++) {
+            int32_t j = x->rate_from[i];
+            if (j >= 0) x->der_in[i] = V[x->src[j]] * x->gain[j] + x->offset[j];
+        }
+        for (i = 0; i < x->n_in; i++) {
             double u = V[x->src[i]] * x->gain[i] + x->offset[i], p = x->prev[i];
             x->c2[i] = x->c3[i] = 0.0;
             if (x->mode[i] == SLOPE) { x->a[i] = u; x->b[i] = x->der_in[i]; }
@@ -326,6 +331,12 @@ static int me_step(Entry *x, double *V, double t, double h) {
             else if (x->mode[i] == EXTRAPOLATE && x->dt_prev > 0) { x->a[i] = u; x->b[i] = (u - p) / x->dt_prev; }
             else { x->a[i] = u; x->b[i] = 0.0; }
             x->prev[i] = u;
+        }
+        /* der(u) of a Hermite u (with no rate of its own) is the cubic's derivative: the two agree */
+        for (i = 0; i < x->n_in; i++) {
+            int32_t j = x->rate_from[i];
+            if (j < 0 || x->mode[i] != HERMITE || x->mode[j] == SLOPE || x->mode[j] == HERMITE) continue;
+            x->a[j] = x->b[i]; x->b[j] = 2.0 * x->c2[i]; x->c2[j] = 3.0 * x->c3[i]; x->c3[j] = 0.0;
         }
         x->t_cur = t;
     }

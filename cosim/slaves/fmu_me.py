@@ -15,7 +15,9 @@ connected continuous input the algorithm chooses (see :meth:`cosim.system.System
     a derivative connection gives the input's rate (order 1): where the value belongs to the
     step's start, :math:`u(t) = u_k + u'_k (t - t_k)`; where it belongs to the end (an
     interpolated input), the cubic through :math:`u_k, u'_k, u_{k+1}, u'_{k+1}` (Hermite),
-    fourth order in the step where linear interpolation is second.
+    fourth order in the step where linear interpolation is second. An input ``u`` whose
+    companion input ``der(u)`` (its ``derivative`` attribute) is connected too takes the
+    companion's values as its rates, and ``der(u)`` follows the cubic's derivative.
 
 With either linear rule the coupling error is second order in the step (first order with
 hold, as in Co-Simulation).
@@ -104,6 +106,12 @@ class ModelExchangeSlave(FmuSlave):
         self._slope_c = (ctypes.c_double * max(len(self._inputs), 1))()
         self._slope = np.ctypeslib.as_array(self._slope_c)[: len(self._inputs)]
         self._slope_before = np.zeros(len(self._inputs))   # the rates of the previous communication point
+        # an input u whose rate is another input, der(u) (its ``derivative`` attribute), by index
+        svs = {v.name: v for v in self.md.modelVariables}
+        self._companion = {self._input_index[v.derivative.name]: self._input_index[n] for n, v in svs.items()
+                           if n in self._input_index and v.derivative is not None and v.derivative.name in self._input_index}
+        self._connected: set[int] = set()   # inputs a value connection drives
+        self._rate_from: dict[int, int] = {}   # inputs ramped with their companion's values (_resolve_modes)
         self.nx = len(self.md.derivatives)
         self.nz = int(self.md.numberOfEventIndicators or 0)
         me = self.md.modelExchange
@@ -136,8 +144,20 @@ class ModelExchangeSlave(FmuSlave):
         idx = np.array([self._input_index[n] for n in names], dtype=np.intp)
         for i in idx:  # the rate, not the values' difference, ramps the input inside each step
             self._mode[i] = "hermite" if self._mode[i] == "interpolate" else "slope"
+            self._rate_from.pop(int(i), None)
         self._by_mode = None
         return idx
+
+    def _resolve_modes(self) -> None:
+        """Ramp an input ``u`` whose companion ``der(u)`` is connected too with the companion's
+        values as its rates, as the FMU's own Co-Simulation does (a derivative connection of ``u``
+        comes first). Where ``u`` is a Hermite cubic, ``der(u)`` without a rate of its own follows
+        the cubic's derivative, so the two agree inside the step. Once the connections are known."""
+        for i, j in self._companion.items():
+            if i in self._rate_from or self._mode[i] in ("slope", "hermite") or not {i, j} <= self._connected:
+                continue
+            self._mode[i] = "hermite" if self._mode[i] == "interpolate" else "slope"
+            self._rate_from[i] = j
 
     def set_input_derivatives(self, handle, values) -> None:
         self._slope_before[handle] = self._slope[handle]
@@ -151,7 +171,10 @@ class ModelExchangeSlave(FmuSlave):
 
     def set_input_interpolation(self, name: str, mode: str) -> None:
         if name in self._input_index:
-            self._mode[self._input_index[name]] = mode
+            i = self._input_index[name]
+            self._mode[i] = mode
+            self._connected.add(i)
+            self._rate_from.pop(i, None)
             self._by_mode = None
 
     # --- life cycle -------------------------------------------------------------------------
@@ -304,8 +327,12 @@ class ModelExchangeSlave(FmuSlave):
         are computed once, and the few inputs are handled as Python floats.
         """
         if self._by_mode is None:
+            self._resolve_modes()
             self._by_mode = {m: [i for i, x in enumerate(self._mode) if x == m] for m in _MODES}
         latest, before = self._u_latest.tolist(), self._u_before.tolist()   # a few inputs: plain floats are quicker
+        rate, rate_before = self._slope.tolist(), self._slope_before.tolist()
+        for i, j in self._rate_from.items():
+            rate[i], rate_before[i] = latest[j], before[j]
         held, ii, ee = self._by_mode["hold"], self._by_mode["interpolate"], self._by_mode["extrapolate"]
         jumped = any(latest[i] != before[i] for i in held)
         self.input_jumps += jumped
@@ -317,14 +344,18 @@ class ModelExchangeSlave(FmuSlave):
             for i in ee:
                 b[i] = (latest[i] - before[i]) / self._dt_prev
         for i in self._by_mode["slope"]:
-            b[i] = float(self._slope[i])
+            b[i] = rate[i]
         c, d = [0.0] * len(latest), [0.0] * len(latest)
         for i in self._by_mode["hermite"]:  # the operations of kernel.c's me_step, in its order
-            m0, m1 = float(self._slope_before[i]), float(self._slope[i])
+            m0, m1 = rate_before[i], rate[i]
             du = (latest[i] - before[i]) / dt
             a[i], b[i] = before[i], m0
             c[i] = (3.0 * du - 2.0 * m0 - m1) / dt
             d[i] = (m0 + m1 - 2.0 * du) / (dt * dt)
+        for i in self._by_mode["hermite"]:  # der(u), with no rate of its own, as the cubic's derivative
+            j = self._rate_from.get(i)
+            if j is not None and self._mode[j] not in ("slope", "hermite"):
+                a[j], b[j], c[j], d[j] = b[i], 2.0 * c[i], 3.0 * d[i], 0.0
         self._ua, self._ub, self._uc, self._ud, self._t0 = a, b, c, d, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)
@@ -467,14 +498,20 @@ class ModelExchangeSlave(FmuSlave):
             self._dp_x = (ctypes.c_double * nx)(*self._x)
             self._dp_work = (ctypes.c_double * (12 * nx))()
             self._dp_ind = (ctypes.c_double * max(2 * self.nz, 1))()
+        self._resolve_modes()
+        idx = [self._input_index[x] for x in names]
         vr = (ctypes.c_uint * max(n, 1))(*[self._sv[x].valueReference for x in names])
-        mode = (ctypes.c_int32 * max(n, 1))(*[_MODES[self._mode[self._input_index[x]]] for x in names])
+        mode = (ctypes.c_int32 * max(n, 1))(*[_MODES[self._mode[i]] for i in idx])
         prev_values = self._u_latest if prev_values is None else prev_values
-        prev = (ctypes.c_double * max(n, 1))(*[prev_values[self._input_index[x]] for x in names])
+        prev = (ctypes.c_double * max(n, 1))(*[prev_values[i] for i in idx])
         a, b = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
         c2, c3 = (ctypes.c_double * max(n, 1))(), (ctypes.c_double * max(n, 1))()
         prev_rates = self._slope if prev_rates is None else prev_rates
-        prev_rate = (ctypes.c_double * max(n, 1))(*[prev_rates[self._input_index[x]] for x in names])
+        prev_rate = (ctypes.c_double * max(n, 1))(*[prev_values[self._rate_from[i]] if i in self._rate_from
+                                                    else prev_rates[i] for i in idx])
+        # the position among names of the companion whose value is each input's rate, or -1
+        rate_from = (ctypes.c_int32 * max(n, 1))(*[idx.index(self._rate_from[i]) if i in self._rate_from else -1
+                                                   for i in idx])
         e = native.Entry(kind=native.K_ME2 if v == 2 else native.K_ME3, c=self._c, n_in=n, nx=self.nx)
         e.set, e.get = addr(self._set_real), addr(self._get_real)
         e.set_time = addr(dll.fmi2SetTime if v == 2 else dll.fmi3SetTime)
@@ -487,10 +524,10 @@ class ModelExchangeSlave(FmuSlave):
         e.t_event = self._next_event if self._next_event is not None else np.inf
         e.fresh = 1
         e.vr_in, e.mode, e.prev, e.a, e.b = map(ctypes.addressof, (vr, mode, prev, a, b))
-        e.c2, e.c3, e.prev_rate = map(ctypes.addressof, (c2, c3, prev_rate))
+        e.c2, e.c3, e.prev_rate, e.rate_from = map(ctypes.addressof, (c2, c3, prev_rate, rate_from))
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
-        self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b, c2, c3, prev_rate]
+        self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b, c2, c3, prev_rate, rate_from]
         if names is self._inputs:  # the slave's own entry: the rates Python sets (slope mode)
             e.der_in = ctypes.addressof(self._slope_c)
         else:  # in the kernel's group: the rates of the derivative connections, which it gathers

@@ -32,7 +32,7 @@ def fmu_dir(tmp_path_factory):
     fmus = pytest.importorskip("fmus")
     out = tmp_path_factory.mktemp("fmus")
     built = {}
-    for name in ("Mass1", "Mass2Coupling", "TwoMasses", "Failing"):
+    for name in ("Mass1", "Mass2Coupling", "TwoMasses", "Failing", "Follower"):
         built[name] = fmus.build([MODELS / f"{name}.mo"], name, out / "fmi2", fmi_version=2)
     for name in ("Mass1", "Mass2Coupling", "TwoMasses"):
         built[name + "3"] = fmus.build([MODELS / f"{name}.mo"], name, out / "fmi3", fmi_version=3)

@@ -124,6 +124,24 @@ def test_model_exchange_ramps_the_input_with_the_given_rate(fmu_dir, monkeypatch
         assert np.max(np.abs(end - true)) < 1e-3 * np.max(np.abs(interpolated - true))
 
 
+@pytest.mark.parametrize("method, tol", [("CVode", 1e-8), ("DOPRI5", 1e-13)])
+def test_an_input_and_its_companion_der_input_agree_inside_the_step(fmu_dir, method, tol):
+    """Follower's der(x) = der(u) keeps x - u at 0 only if der(u) is the derivative of u inside every
+    step: u is the Hermite cubic through the values and companion values, der(u) its derivative.
+    Measured: CVode 1.2e-9 (its tolerance), DOPRI5 5e-16; each interpolated linearly (as before)
+    1.6e-5 with either."""
+    solver = {"method": method, "rtol": 1e-10, "atol": 1e-13}
+
+    def drift(conns):
+        follower = open_fmu("m", fmu_dir["Follower"], "me", solver=solver)
+        sysm = System([BlockSlave("f", EndForce()), follower], conns, MS, feedthrough={"m": False})
+        return np.max(np.abs(Execution(sysm, 0, N * MS, outputs=["m.e"]).run()["m.e"]))
+
+    assert drift([Connection("f.F", "m.u"), Connection("f.dF", "m.der(u)")]) < tol
+    # der(u) left unconnected: u is interpolated from its values, and der(u) = 0 is no rate of it
+    assert drift([Connection("f.F", "m.u")]) > 1.0
+
+
 def test_an_order_the_fmu_cannot_use_fails_with_its_message(fmu_dir, monkeypatch):
     with pytest.raises(SlaveError, match="only order 1 is supported"):
         run(fmu_dir["Mass1"], [RATE[0], Connection("f.dF", "m.F", derivative=2)], monkeypatch, use_native=True)
