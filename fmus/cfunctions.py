@@ -32,7 +32,9 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+import itertools
 import json
+import math
 import os
 import re
 import subprocess
@@ -65,6 +67,7 @@ _C_CALLS = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "a
             "log10": "log10", "sqrt": "sqrt", "abs": "fabs", "min": "fmin", "max": "fmax", "floor": "floor",
             "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div"}
 _BINARY_CALLS = {"atan2", "min", "max", "rem", "mod", "div"}
+_ELEMENTWISE = {"+", "-", "*", "/", ".+", ".-", ".*", "./"}
 _C_BINARY = {"+": "+", "-": "-", "*": "*", "/": "/", "<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==",
              "<>": "!=", "and": "&&", "or": "||"}
 _TYPES = {"Real", "Integer", "Boolean"}
@@ -84,6 +87,12 @@ extern char rt_fn_error[512]; /* reported by the runtime (runtime.c) */
 static int gm_fail(const char *why) {{
     if (!rt_fn_error[0]) snprintf(rt_fn_error, sizeof rt_fn_error, "%s", why);
     return 1;
+}}
+/* 0-based offset of the 1-based index i along a dimension of n elements; -1 (the call fails) out of range */
+static long gm_at(double i, long n, const char *where) {{
+    if (i >= 1 && i <= n && i == floor(i)) return (long)i - 1;
+    if (!rt_fn_error[0]) snprintf(rt_fn_error, sizeof rt_fn_error, "%s: index %.17g out of range 1:%ld", where, i, n);
+    return -1;
 }}
 static double gm_sign(double x) {{ return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0; }}
 static double gm_mod(double x, double y) {{ return x - floor(x / y) * y; }}
@@ -105,16 +114,51 @@ class _Routine:
     where: tuple[str, int]      # file:line of the declaration (recursion depth messages)
     scope: str                  # the class names are looked up from
     defaults: dict[str, ir.Expr] = field(default_factory=dict)
+    shapes: dict[str, tuple[int, ...]] = field(default_factory=dict)  # the arrays' sizes (scalars absent)
 
     @functools.cached_property
     def ident(self) -> str:
         """The C name: the class's, with a hash of the routine (two builds in one process never collide)."""
-        digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body)).encode())
+        digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body,
+                                    self.shapes)).encode())
         return PREFIX + self.qualified.replace(".", "_") + "_" + digest.hexdigest()[:8]
 
-    def call_name(self, output: int) -> str:
-        """Name of a call that reads output ``output`` (0-based)."""
-        return f"{self.ident}__o{output + 1}"
+    def width(self, name: str) -> int:
+        """Number of scalars in variable ``name`` (1 for a scalar)."""
+        return math.prod(self.shapes.get(name, ()))
+
+    def slot(self, output: int) -> int:
+        """Position of output ``output``'s first element among the external's scalar results."""
+        return sum(self.width(n) for n in self.outputs[:output])
+
+    def call_name(self, slot: int) -> str:
+        """Name of a call that reads the external's scalar result ``slot`` (0-based)."""
+        return f"{self.ident}__o{slot + 1}"
+
+    def spread(self, args: tuple[ir.Expr, ...]) -> tuple[ir.Expr, ...]:
+        """The arguments (in input order) as the external's scalar arguments: arrays element by element."""
+        return tuple(e for name, a in zip(self.inputs, args, strict=True)
+                     for e in _elements(a, self.shapes.get(name, ()), f"input {name!r} of {self.qualified!r}"))
+
+
+def _elements(value: ir.Expr, shape: tuple[int, ...], what: str) -> list[ir.Expr]:
+    """``value`` given for an array of ``shape``, element by element (row-major); ValueError if it cannot be.
+
+    A variable becomes its subscripted elements (whether it has that size is checked on the flat
+    model, :func:`_check_sizes`), an array literal its entries.
+    """
+    if not shape:
+        return [value]
+    if isinstance(value, ir.Ref):
+        return [ir.Subscript(value, tuple(ir.IntLiteral(i + 1) for i in index))
+                for index in itertools.product(*(range(n) for n in shape))]
+    rows = value.elements if isinstance(value, ir.Array) else (
+        tuple(ir.Array(r) for r in value.rows) if isinstance(value, ir.Matrix) and len(shape) == 2 else None)
+    if rows is None:
+        raise ValueError(f"{what} is an array: it takes a variable or an array literal in a function translated to C")
+    if len(rows) != shape[0]:
+        raise ValueError(f"{what} has {shape[0]} elements along dimension 1, the value given {len(rows)}")
+    return [e for r in rows for e in _elements(r, shape[1:], what)]
 
 
 class _Refusal(Exception):
@@ -222,12 +266,18 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
                        qualified, "extends")
     if len(cls.algorithms) != 1:
         raise _Refusal(f"function {qualified!r} needs exactly one algorithm section", qualified, cls.name)
-    inputs, outputs, local, defaults = [], [], [], {}
+    inputs, outputs, local, defaults, shapes = [], [], [], {}, {}
     for c in cls.components:
-        if c.type_name not in _TYPES or c.dimensions:
-            raise _Refusal(f"function {qualified!r}: {c.type_name}{'[...]' if c.dimensions else ''} {c.name!r} is not "
-                           f"supported in a function translated to C (Real, Integer and Boolean scalars are)",
+        if c.type_name not in _TYPES:
+            raise _Refusal(f"function {qualified!r}: {c.type_name} {c.name!r} is not supported in a function "
+                           f"translated to C (Real, Integer and Boolean scalars and arrays are)",
                            qualified, c.name, c.span)
+        if not all(isinstance(d, ir.IntLiteral) and d.value >= 1 for d in c.dimensions):
+            raise _Refusal(f"function {qualified!r}: the size of array {c.name!r} is not an integer literal: a "
+                           f"function translated to C takes only sizes known at translation time",
+                           qualified, c.name, c.span)
+        if c.dimensions:
+            shapes[c.name] = tuple(d.value for d in c.dimensions)
         if c.causality == "input":
             inputs.append(c.name)
             if c.modification.value is not None:
@@ -239,7 +289,7 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
     if not outputs:
         raise _Refusal(f"function {qualified!r} declares no output", qualified, cls.name)
     return _Routine(qualified, inputs, outputs, local, cls.algorithms[0], sources.locate(cls.name, qualified),
-                    qualified, defaults)
+                    qualified, defaults, shapes)
 
 
 def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) -> _Routine:
@@ -295,7 +345,14 @@ class _Renamer:
         target = _resolve(self.index, self.scope, call.name)
         return self.by_class.get(target) if target is not None else None
 
-    def call(self, call: ir.Call, output: int = 0) -> ir.Call:
+    def refused(self, call: ir.Call, message: str, args: tuple[ir.Expr, ...] = (),
+                span: ir.Span | None = None) -> ir.Call:
+        """A call standing for a refusal at ``span`` or ``call``'s line (raised only if the flat model keeps it)."""
+        span = span or _span_in(call)
+        where = (span.file, span.line) if span else self.found.sources.locate(call.name.split(".")[-1], self.scope)
+        return ir.Call(self.found.refuse(ModelError(message, *where)), args)
+
+    def call(self, call: ir.Call, slot: int = 0) -> ir.Call:
         routine = self.routine(call)
         args = tuple(self.expr(a) for a in call.args)
         named = tuple((k, self.expr(v)) for k, v in call.named)
@@ -304,26 +361,51 @@ class _Renamer:
         if isinstance(routine, str):  # a function we refuse: its calls carry the refusal
             return ir.Call(routine, args)
         try:
-            return ir.Call(routine.call_name(output), _arguments(routine, dataclasses.replace(call, args=args,
-                                                                                             named=named)))
+            return ir.Call(routine.call_name(slot),
+                           routine.spread(_arguments(routine, dataclasses.replace(call, args=args, named=named))))
         except ValueError as exc:
-            span = _span_in(call)
-            where = (span.file, span.line) if span else self.found.sources.locate(call.name.split(".")[-1], self.scope)
-            return ir.Call(self.found.refuse(ModelError(str(exc), *where)), args)
+            return self.refused(call, str(exc), args)
+
+    def scalar(self, call: ir.Call) -> ir.Call:
+        """A call inside an expression, which reads the first output: a scalar."""
+        routine = self.routine(call)
+        if isinstance(routine, _Routine) and routine.outputs[0] in routine.shapes:
+            return self.refused(call, f"the first output of {routine.qualified!r} is an array, used in an expression: "
+                                      f"a function translated to C gives arrays only to equations 'v = f(...)' and "
+                                      f"'(..., v, ...) = f(...)' with v a variable")
+        return self.call(call)
 
     def expr(self, node: object) -> object:
-        return map_tree(node, lambda n: self.call(n) if isinstance(n, ir.Call) else None)
+        return map_tree(node, lambda n: self.scalar(n) if isinstance(n, ir.Call) else None)
 
     def equation(self, eq: ir.Equation) -> tuple[ir.Equation, ...]:
-        routine = self.routine(eq.call) if isinstance(eq, ir.CallEquation) else None
-        if routine is None:
+        if isinstance(eq, ir.CallEquation):
+            call, targets = eq.call, eq.targets
+        elif isinstance(eq, ir.Equal) and isinstance(eq.rhs, ir.Call):  # 'v = f(x)': v may take an array output
+            call, targets = eq.rhs, (eq.lhs,)
+        else:
             return (self.expr(eq),)
-        if isinstance(routine, _Routine) and len(eq.targets) > len(routine.outputs):
-            where = (eq.span.file, eq.span.line) if eq.span else self.found.sources.locate(eq.call.name, self.scope)
-            refusal = self.found.refuse(ModelError(f"{len(eq.targets)} results of {routine.qualified!r}, which has "
-                                                   f"{len(routine.outputs)} outputs", *where))
-            return (ir.Equal(ir.IntLiteral(0), ir.Call(refusal, ())),)
-        return tuple(ir.Equal(t, self.call(eq.call, k), eq.span) for k, t in enumerate(eq.targets) if t is not None)
+        routine = self.routine(call)
+        if routine is None or (isinstance(eq, ir.Equal) and not (isinstance(routine, _Routine)
+                                                                and routine.outputs[0] in routine.shapes)):
+            return (self.expr(eq),)
+        if isinstance(routine, str):
+            return tuple(ir.Equal(t, self.call(call), eq.span) for t in targets if t is not None)
+        if len(targets) > len(routine.outputs):
+            refusal = self.refused(call, f"{len(targets)} results of {routine.qualified!r}, which has "
+                                         f"{len(routine.outputs)} outputs", span=eq.span)
+            return (ir.Equal(ir.IntLiteral(0), refusal),)
+        out = []
+        for k, t in enumerate(targets):
+            if t is None:
+                continue
+            name = routine.outputs[k]
+            try:
+                scalars = _elements(t, routine.shapes.get(name, ()), f"output {name!r} of {routine.qualified!r}")
+            except ValueError as exc:
+                return (ir.Equal(ir.IntLiteral(0), self.refused(call, str(exc), span=eq.span)),)
+            out += [ir.Equal(e, self.call(call, routine.slot(k) + j), eq.span) for j, e in enumerate(scalars)]
+        return tuple(out)
 
 
 def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctions]:
@@ -416,7 +498,12 @@ def _c_text(text: str) -> str:
 
 
 class _Emitter:
-    """The C of one routine. Every variable is a C double; reading one before it is assigned is refused."""
+    """The C of one routine: a scalar is a C double, an array a C array of doubles (row-major).
+
+    Reading a scalar before every path assigns it is refused. An array that is not an input
+    carries a mask of the elements assigned so far, checked where it is read (which elements a
+    loop assigns is known only at run time): reading an unassigned element fails the call.
+    """
 
     def __init__(self, found: CFunctions, routine: _Routine) -> None:
         self.found, self.r = found, routine
@@ -443,6 +530,14 @@ class _Emitter:
         found = (self.callee(n) for n in nodes((self.r.body, self.r.locals)) if isinstance(n, ir.Call))
         return {r.ident for r in found if r is not None}
 
+    def temp(self, stem: str) -> str:
+        self.counter += 1
+        return f"gm_{stem}{self.counter}"
+
+    def mask(self, name: str) -> str | None:
+        """C name of array ``name``'s mask of assigned elements (None for a scalar or an input: always assigned)."""
+        return "m" + self.names[name][1:] if name in self.r.shapes and name not in self.r.inputs else None
+
     # expressions ---------------------------------------------------------------------
 
     def expr(self, node: ir.Expr, defined: set[str]) -> str:
@@ -451,6 +546,8 @@ class _Emitter:
                 return repr(float(v))
             case ir.BoolLiteral(value=v):
                 return "1.0" if v else "0.0"
+            case ir.Ref(name=name) if name in self.r.shapes:
+                raise self.refuse(f"uses the array {name!r} where a scalar is needed", node, name)
             case ir.Ref(name=name):
                 if name not in self.names:
                     raise self.refuse(f"reads {name!r}, which is not an input, output or local of the function",
@@ -458,6 +555,11 @@ class _Emitter:
                 if name not in defined:
                     raise self.refuse(f"reads {name!r} before assigning it", node, name)
                 return self.names[name]
+            case ir.Subscript(base=ir.Ref(name=name)):
+                return self.read(name, *self.offset(node, defined), node)
+            case ir.Call(name="size", args=(ir.Ref(name=name), ir.IntLiteral(value=k)), named=()) if (
+                    0 < k <= len(self.r.shapes.get(name, ()))):
+                return repr(float(self.r.shapes[name][k - 1]))  # sizes are known at translation time
             case ir.Binary(op="^" | ".^", lhs=a, rhs=b):
                 return f"pow({self.expr(a, defined)}, {self.expr(b, defined)})"
             case ir.Binary(op=op, lhs=a, rhs=b) if op.lstrip(".") in _C_BINARY:
@@ -474,27 +576,127 @@ class _Emitter:
                                                               and len(args) == (2 if name in _BINARY_CALLS else 1)):
                 return f"{_C_CALLS[name]}({', '.join(self.expr(a, defined) for a in args)})"
             case ir.Call() if self.callee(node) is not None:
-                return self.call(node, defined, [None])[0]
+                return self.call(node, defined, [None])
             case _:
                 what = node.name if isinstance(node, ir.Call) else type(node).__name__
                 raise self.refuse(f"'{what}' is not supported in a function translated to C", node, what)
 
-    def call(self, call: ir.Call, defined: set[str], targets: list[str | None]) -> list[str]:
-        """A call of a C routine as a GNU C statement expression (a failure returns from the caller)."""
+    def offset(self, node: ir.Subscript, defined: set[str]) -> tuple[str, str]:
+        """C statements checking the indices of ``node`` (out of range the call fails), and the element's offset."""
+        name = node.base.name
+        shape = self.r.shapes.get(name)
+        if shape is None:
+            raise self.refuse(f"subscripts {name!r}, which is not an array of the function", node, name)
+        if len(node.indices) != len(shape) or any(isinstance(i, ir.Colon | ir.Range) for i in node.indices):
+            raise self.refuse(f"{name!r} has {len(shape)} dimension(s): only one element at a time, with "
+                              f"{len(shape)} index(es), is supported (no slices)", node, name)
+        where = _c_text(f"{self.where(node, name)}: {name} in {self.r.qualified}")
+        head, failed, at = [], [], ""
+        for j, (index, n) in enumerate(zip(node.indices, shape)):
+            if isinstance(index, ir.IntLiteral):
+                if not 0 < index.value <= n:
+                    raise self.refuse(f"index {index.value} of {name!r} is out of range 1:{n}", node, name)
+                k = str(index.value - 1)
+            else:
+                k = self.temp("k")
+                head.append(f"long {k} = gm_at({self.expr(index, defined)}, {n}, {where});")
+                failed.append(f"{k} < 0")
+            at = k if j == 0 else (str(int(at) * n + int(k)) if (at + k).isdigit() else f"({at}) * {n} + {k}")
+        if failed:
+            head.append(f"if ({' || '.join(failed)}) return 1;")
+        return " ".join(head), at
+
+    def read(self, name: str, head: str, at: str, node: object) -> str:
+        """Element ``at`` of array ``name``, after the statements ``head``; the call fails if it is unassigned."""
+        mask = self.mask(name)
+        if mask is not None:
+            unset = _c_text(f"{self.where(node, name)}: {self.r.qualified} reads an element of {name!r} before "
+                            f"assigning it")
+            head = f"{head} if (!{mask}[{at}]) return gm_fail({unset});"
+        return f"({{ {head} {self.names[name]}[{at}]; }})" if head else f"{self.names[name]}[{at}]"
+
+    def is_array(self, node: ir.Expr) -> bool:
+        match node:
+            case ir.Ref(name=name):
+                return name in self.r.shapes
+            case ir.Array() | ir.Matrix():
+                return True
+            case ir.Binary(lhs=a, rhs=b):
+                return self.is_array(a) or self.is_array(b)
+            case ir.Unary(operand=a):
+                return self.is_array(a)
+        return False
+
+    def values(self, node: ir.Expr, shape: tuple[int, ...], defined: set[str]) -> list[str]:
+        """C expressions of the elements (row-major) of ``node``, an array value of ``shape``."""
+        if not shape:
+            return [self.expr(node, defined)]
+        match node:
+            case ir.Array(elements=entries) if len(entries) == shape[0]:
+                return [v for e in entries for v in self.values(e, shape[1:], defined)]
+            case ir.Matrix(rows=rows) if len(shape) == 2 and len(rows) == shape[0]:
+                return [v for row in rows for v in self.values(ir.Array(row), shape[1:], defined)]
+            case ir.Ref(name=name) if self.r.shapes.get(name) == shape:
+                return [self.read(name, "", str(k), node) for k in range(math.prod(shape))]
+            case ir.Unary(op="-" | "+" as op, operand=a):
+                return [f"({op}{v})" for v in self.values(a, shape, defined)]
+            case ir.Binary(op=op, lhs=a, rhs=b) if op in _ELEMENTWISE:
+                c = _C_BINARY[op.lstrip(".")]
+                match self.is_array(a), self.is_array(b):
+                    case True, True if op not in ("*", "/"):  # '*' of two arrays is a matrix product
+                        return [f"({x} {c} {y})" for x, y in zip(self.values(a, shape, defined),
+                                                                 self.values(b, shape, defined))]
+                    case True, False if op not in ("+", "-"):
+                        y = self.expr(b, defined)
+                        return [f"({x} {c} {y})" for x in self.values(a, shape, defined)]
+                    case False, True if op not in ("+", "-", "/"):
+                        x = self.expr(a, defined)
+                        return [f"({x} {c} {y})" for y in self.values(b, shape, defined)]
+            case ir.Subscript():
+                self.offset(node, defined)  # refuses a slice (one element is not an array)
+        raise self.refuse(f"not translated as an array of size {list(shape)} (supported: array literals, arrays of "
+                          f"that size, and their element-wise +, -, scalar * and /)", node, _word(node))
+
+    def call(self, call: ir.Call, defined: set[str], targets: list[str | None]) -> str:
+        """A call of a C routine as GNU C (a failure returns from the caller); ``[None]``: its first output's value."""
         routine = self.callee(call)
         try:
-            args = [self.expr(a, defined) for a in _arguments(routine, call)]
+            args = _arguments(routine, call)
         except ValueError as exc:
             raise self.refuse(str(exc), call, call.name.split(".")[-1]) from None
         if len(targets) > len(routine.outputs):
             raise self.refuse(f"{len(targets)} results of {routine.qualified!r}, which has {len(routine.outputs)} "
                               f"outputs", call, call.name.split(".")[-1])
-        outs = ", ".join(f"&gm_o[{k}]" for k in range(len(routine.outputs)))
-        head = f"double gm_o[{len(routine.outputs)}]; if ({routine.ident}_body({', '.join([*args, outs])}, depth + 1)) return 1;"
+        head, passed = [], []
+        for name, a in zip(routine.inputs, args):
+            if name in routine.shapes:
+                array = self.temp("a")
+                head.append(f"double {array}[{routine.width(name)}] = "
+                            f"{{{', '.join(self.values(a, routine.shapes[name], defined))}}};")
+                passed.append(array)
+            else:
+                passed.append(self.expr(a, defined))
+        outs = [f"&gm_o[{routine.slot(k)}]" for k in range(len(routine.outputs))]
+        head.append(f"double gm_o[{routine.slot(len(routine.outputs))}]; "
+                    f"if ({routine.ident}_body({', '.join([*passed, *outs])}, depth + 1)) return 1;")
         if targets == [None]:
-            return [f"({{ {head} gm_o[0]; }})"]
-        assign = " ".join(f"{t} = gm_o[{k}];" for k, t in enumerate(targets) if t is not None)
-        return [f"{{ {head} {assign} }}"]
+            if routine.outputs[0] in routine.shapes:
+                raise self.refuse(f"the first output of {routine.qualified!r} is an array, used where a scalar is "
+                                  f"needed", call, call.name.split(".")[-1])
+            return f"({{ {' '.join(head)} gm_o[0]; }})"
+        for k, target in enumerate(targets):
+            if target is None:
+                continue
+            output, slot = routine.outputs[k], routine.slot(k)
+            if routine.shapes.get(output) != self.r.shapes.get(target):
+                raise self.refuse(f"output {output!r} of {routine.qualified!r} and {target!r} differ in size",
+                                  call, target)
+            if target in self.r.shapes:
+                head.append(f"for (long gm_j = 0; gm_j < {routine.width(output)}; gm_j++) {{ "
+                            f"{self.names[target]}[gm_j] = gm_o[{slot} + gm_j]; {self.mask(target)}[gm_j] = 1; }}")
+            else:
+                head.append(f"{self.names[target]} = gm_o[{slot}];")
+        return f"{{ {' '.join(head)} }}"
 
     # statements ----------------------------------------------------------------------
 
@@ -510,6 +712,13 @@ class _Emitter:
             raise self.refuse(f"assignment to {what!r} is not supported (only to outputs and locals)", node, what)
         return name
 
+    def store(self, name: str, values: list[str]) -> str:
+        """C assigning a whole array; every value is computed first (``a := {a[2], a[1]}`` swaps)."""
+        new = self.temp("t")
+        return (f"{{ double {new}[{len(values)}] = {{{', '.join(values)}}}; "
+                f"for (long gm_j = 0; gm_j < {len(values)}; gm_j++) {{ {self.names[name]}[gm_j] = {new}[gm_j]; "
+                f"{self.mask(name)}[gm_j] = 1; }} }}")
+
     def block(self, statements: tuple[ir.Statement, ...], defined: set[str],
               indent: str) -> tuple[list[str], set[str] | None]:
         """C lines of the statements, and the variables assigned after them (None: they never fall through)."""
@@ -518,14 +727,31 @@ class _Emitter:
             if defined is None:
                 break  # after a break or return: never runs
             match s:
+                case ir.Assign(target=ir.Subscript(base=base) as target, value=value):
+                    name = self.target(base)
+                    head, at = self.offset(target, defined)
+                    lines.append(f"{indent}{{ {head} {self.names[name]}[{at}] = {self.expr(value, defined)}; "
+                                 f"{self.mask(name)}[{at}] = 1; }}")
                 case ir.Assign(target=target, value=value):
                     name = self.target(target)
-                    lines.append(f"{indent}{self.names[name]} = {self.expr(value, defined)};")
-                    defined = defined | {name}
+                    if name in self.r.shapes:
+                        lines.append(indent + self.store(name, self.values(value, self.r.shapes[name], defined)))
+                    else:
+                        lines.append(f"{indent}{self.names[name]} = {self.expr(value, defined)};")
+                        defined = defined | {name}
                 case ir.CallStatement(targets=targets, call=call) if self.callee(call) is not None:
                     names = [self.target(t) if t is not None else None for t in targets]
-                    lines.append(indent + self.call(call, defined, [self.names[n] if n else None for n in names])[0])
+                    lines.append(indent + self.call(call, defined, names))
                     defined = defined | {n for n in names if n}
+                case ir.Assert(condition=condition, message=message, level=level):
+                    if not isinstance(message, ir.StringLiteral):
+                        raise self.refuse("an assert message that is not a string literal is not supported", s,
+                                          "assert")
+                    if level is not None and not (isinstance(level, ir.Ref) and level.parts[-1] == "error"):
+                        raise self.refuse("only assert level AssertionLevel.error is supported", s, "assert")
+                    text = _c_text(f"{self.where(condition, 'assert')}: assert failed in {self.r.qualified}: "
+                                   f"{message.value}")
+                    lines.append(f"{indent}if (!{self.expr(condition, defined)}) return gm_fail({text});")
                 case ir.IfStatement(branches=branches, otherwise=otherwise):
                     after: list[set[str] | None] = []
                     for k, b in enumerate(branches):
@@ -570,28 +796,31 @@ class _Emitter:
                     self.returns, defined = True, None
                 case _:
                     kind = type(s).__name__
-                    raise self.refuse(f"statement {kind} is not supported", s, {"When": "when", "Assert": "assert",
+                    raise self.refuse(f"statement {kind} is not supported", s, {"When": "when",
                                                                                 "Reinit": "reinit"}.get(kind, kind))
         return lines, defined
 
     def returned(self, defined: set[str], node: object) -> None:
-        missing = [n for n in self.r.outputs if n not in defined]
+        missing = [n for n in self.r.outputs if n not in defined and n not in self.r.shapes]  # arrays: masks
         if missing:
             raise self.refuse(f"may end without assigning {missing[0]!r}", node, missing[0])
 
     def emit(self) -> str:
         """The C definition of the routine (its body, and the CasADi calling convention)."""
         r = self.r
-        params = [f"double in{k}" for k in range(len(r.inputs))] + [f"double *out{k}" for k in range(len(r.outputs))]
         depth = _c_text(f"{r.where[0]}:{r.where[1]}: {r.qualified} called deeper than {DEPTH_CAP} levels "
                         f"(recursion that does not end?)")
-        lines = [f"static int {r.ident}_body({', '.join([*params, 'int depth'])}) {{"]
-        lines += [f"    double {self.names[n]} = in{k};" for k, n in enumerate(r.inputs)]
-        lines += [f"    double {self.names[n]} = NAN;" for n, _ in r.locals]
+        lines = [f"static int {r.ident}_body({', '.join([*self.parameters(), 'int depth'])}) {{"]
+        lines += [f"    const double *{self.names[n]} = in{k};" if n in r.shapes else f"    double {self.names[n]} = in{k};"
+                  for k, n in enumerate(r.inputs)]
+        lines += [f"    double {self.names[n]}[{r.width(n)}]; unsigned char {self.mask(n)}[{r.width(n)}] = {{0}};"
+                  if n in r.shapes else f"    double {self.names[n]} = NAN;" for n, _ in r.locals]
         lines.append(f"    if (depth > GM_DEPTH_CAP) return gm_fail({depth});")
         defined = set(r.inputs)
         for name, binding in r.locals:
-            if binding is not None:
+            if binding is not None and name in r.shapes:
+                lines.append("    " + self.store(name, self.values(binding, r.shapes[name], defined)))
+            elif binding is not None:
                 lines.append(f"    {self.names[name]} = {self.expr(binding, defined)};")
                 defined.add(name)
         body, after = self.block(r.body, defined, "    ")
@@ -600,25 +829,53 @@ class _Emitter:
             self.returned(after, r.body)
         if self.returns:
             lines.append("gm_done:")
-        lines += [f"    *out{k} = {self.names[n]};" for k, n in enumerate(r.outputs)]
+        for k, n in enumerate(r.outputs):
+            if n in r.shapes:
+                file, line = self.found.sources.locate(n, r.scope)
+                unset = _c_text(f"{file}:{line}: {r.qualified} ended without assigning every element of {n!r}")
+                lines.append(f"    for (long gm_j = 0; gm_j < {r.width(n)}; gm_j++) {{ if (!{self.mask(n)}[gm_j]) "
+                             f"return gm_fail({unset}); out{k}[gm_j] = {self.names[n]}[gm_j]; }}")
+            else:
+                lines.append(f"    *out{k} = {self.names[n]};")
         lines += ["    return 0;", "}", ""]
-        unpack = [f"arg[{k}] ? arg[{k}][0] : 0.0" for k in range(len(r.inputs))]
-        outs = ", ".join(f"&o[{k}]" for k in range(len(r.outputs)))
+        # the external's arguments and results are the scalars, arrays element by element
+        unpack, passed, at = [], [], 0
+        for k, n in enumerate(r.inputs):
+            if n in r.shapes:
+                unpack += [f"    double a{k}[{r.width(n)}];",
+                           f"    for (int j = 0; j < {r.width(n)}; j++) a{k}[j] = arg[{at} + j] ? arg[{at} + j][0] : 0.0;"]
+                passed.append(f"a{k}")
+            else:
+                passed.append(f"arg[{at}] ? arg[{at}][0] : 0.0")
+            at += r.width(n)
+        results = r.slot(len(r.outputs))
+        passed += [f"&o[{r.slot(k)}]" for k in range(len(r.outputs))]
         lines += [f"int {r.ident}(const casadi_real **arg, casadi_real **res, casadi_int *iw, casadi_real *w, int mem) {{",
-                  f"    double o[{len(r.outputs)}];",
+                  f"    double o[{results}];",
                   "    (void)iw; (void)w; (void)mem;",
-                  f"    if ({r.ident}_body({', '.join([*unpack, outs, '0'])})) return 1;",
-                  f"    for (int k = 0; k < {len(r.outputs)}; k++) if (res[k]) res[k][0] = o[k];",
+                  *unpack,
+                  f"    if ({r.ident}_body({', '.join([*passed, '0'])})) return 1;",
+                  f"    for (int k = 0; k < {results}; k++) if (res[k]) res[k][0] = o[k];",
                   "    return 0;", "}",
                   "#ifdef GM_EXPORT",
-                  f"casadi_int {r.ident}_n_in(void) {{ return {len(r.inputs)}; }}",
-                  f"casadi_int {r.ident}_n_out(void) {{ return {len(r.outputs)}; }}",
+                  f"casadi_int {r.ident}_n_in(void) {{ return {at}; }}",
+                  f"casadi_int {r.ident}_n_out(void) {{ return {results}; }}",
                   "#endif", ""]
         return "\n".join(lines)
 
+    def parameters(self) -> list[str]:
+        """The C parameters of the body: inputs (an array as a pointer to its elements), then the outputs."""
+        r = self.r
+        return ([f"const double *in{k}" if n in r.shapes else f"double in{k}" for k, n in enumerate(r.inputs)]
+                + [f"double *out{k}" for k in range(len(r.outputs))])
+
     def declaration(self) -> str:
-        params = ["double"] * len(self.r.inputs) + ["double *"] * len(self.r.outputs) + ["int"]
-        return f"static int {self.r.ident}_body({', '.join(params)});"
+        return f"static int {self.r.ident}_body({', '.join([*self.parameters(), 'int depth'])});"
+
+
+def _word(node: object) -> str:
+    """A name written in ``node`` (to locate a refusal when no reference in it has a position)."""
+    return next((n.name for n in nodes(node) if isinstance(n, ir.Ref | ir.Call)), type(node).__name__)
 
 
 def _library(text: str) -> Path:
@@ -638,6 +895,44 @@ def _library(text: str) -> Path:
         raise BuildError(f"C compilation of the functions translated to C failed:\n{done.stderr[-4000:]}")
     os.replace(partial, target)
     return target
+
+
+def _check_sizes(sources: Sources, routines: list[_Routine], flat: FlatModel) -> None:
+    """Refuses a variable given for an array input or output of a C function that is larger than it.
+
+    Before flattening, a variable ``x`` given for an array of size ``n`` became ``x[1]``, ...,
+    ``x[n]`` (:func:`_elements`); a missing element is an unknown name to the flattener, but an
+    element beyond (``x[n + 1]``, along any dimension) would be dropped without a word: refused.
+    An array literal whose last entry is ``x[n]`` of a larger ``x`` is refused too (never wrong).
+    """
+    names = {v.name for v in flat.variables}
+    by_ident = {r.ident: r for r in routines}
+
+    def check(given: ir.Expr, shape: tuple[int, ...], what: str, span: ir.Span | None) -> None:
+        last = re.fullmatch(r"(.+)\[([\d,]+)\]", given.name) if isinstance(given, ir.Ref) else None
+        if last is None or tuple(int(i) for i in last[2].split(",")) != shape:
+            return
+        for j in range(len(shape)):
+            beyond = ",".join(str(n + (i == j)) for i, n in enumerate(shape))
+            if f"{last[1]}[{beyond}]" in names:
+                where = (span.file, span.line) if span else sources.locate(last[1], None)
+                raise ModelError(f"{last[1]!r} is larger than {what}, of size {list(shape)}", *where)
+
+    for eq in (*flat.equations, *flat.initial_equations):
+        for call in (n for n in nodes(eq) if isinstance(n, ir.Call)):
+            ident, _, slot = call.name.rpartition("__o")
+            r = by_ident.get(ident)
+            if r is None:
+                continue
+            at = 0
+            for name in r.inputs:
+                at += r.width(name)
+                if name in r.shapes:
+                    check(call.args[at - 1], r.shapes[name], f"input {name!r} of {r.qualified}", eq.span)
+            if isinstance(eq, ir.Equal) and eq.rhs is call:
+                k = next(k for k in range(len(r.outputs)) if int(slot) <= r.slot(k + 1))
+                if r.outputs[k] in r.shapes and int(slot) == r.slot(k + 1):
+                    check(eq.lhs, r.shapes[r.outputs[k]], f"output {r.outputs[k]!r} of {r.qualified}", eq.span)
 
 
 def c_source(found: CFunctions, flat: FlatModel) -> str:
@@ -670,10 +965,11 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
         raise _located(found.sources, exc) from None
     if not routines:
         return ""
+    _check_sizes(found.sources, routines, flat)
     text = "\n".join([_PRELUDE, *(e.declaration() for e in emitters), "", *bodies])
     library = str(_library(text))
     for r in routines:
         function = ca.external(r.ident, library, {"enable_fd": True, "fd_method": "central"})
-        for k in range(len(r.outputs)):
+        for k in range(r.slot(len(r.outputs))):
             register_external(r.call_name(k), function, k)
     return text

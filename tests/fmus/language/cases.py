@@ -171,6 +171,9 @@ def _terms(n: float) -> list[float]:
     return [n - k for k in range(math.floor(n))] if n >= 1 else []
 
 
+_STEPS = (0.2, 0.4, 0.6, 0.8, 1.1)
+"""The array Ch12.IndexAtRunTime searches."""
+
 _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + int(2.7) + math.floor(-1.5)
              + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
              + math.log(1) + math.log10(100))
@@ -318,5 +321,11 @@ EXPECTED: dict[str, Expect] = {
                                         "p": _each(lambda t: math.prod(_terms(3 + 2 * t)))}),
     "Ch12.LoopInDerivative": Expect({"x": lambda t: (2 - t / 2) ** 2}),
     "Ch12.CountToCap": Expect({"y": lambda t: np.maximum(0, np.ceil(2e6 * (t - 0.5)))}),
+    "Ch12.SortArray": Expect({f"w[{k + 1}]": (lambda k: lambda t: np.sort(
+        [np.sin(5 * t), t, 1 - t, 0.5 * np.cos(3 * t)], axis=0)[k])(k) for k in range(4)}),
+    "Ch12.PowerIteration": Expect({"y": lambda t: (3 + np.sqrt(1 + 4 * t ** 2)) / 2}),
+    "Ch12.IndexAtRunTime": Expect({"k": _each(lambda t: 1 + sum(v <= t for v in _STEPS)),
+                                   "s": _each(lambda t: sum(v for v in _STEPS if v <= t))}),
+    "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -292,4 +292,163 @@ package Ch12
   equation
     y = countTo(2e6 * (time - 0.5));
   end CountToCap;
+
+  function sort "insertion sort: a while loop whose trip count depends on the values"
+    input Real v[4];
+    output Real w[4];
+  protected
+    Integer j;
+    Real x;
+  algorithm
+    w := v;
+    for i in 2:size(v, 1) loop
+      x := w[i];
+      j := i - 1;
+      while j >= 1 and w[j] > x loop
+        w[j + 1] := w[j];
+        j := j - 1;
+      end while;
+      w[j + 1] := x;
+    end for;
+  end sort;
+
+  model SortArray "an array in and out of a function translated to C, indexed at run time"
+    Real x[4] = {sin(5 * time), time, 1 - time, 0.5 * cos(3 * time)};
+    Real w[4];
+  equation
+    w = sort(x);
+  end SortArray;
+
+  function dominant "dominant eigenvalue of a symmetric matrix, by power iteration until it settles"
+    input Real A[2, 2];
+    output Real lambda;
+  protected
+    Real x[2] = {1, 1};
+    Real y[2];
+    Real previous;
+  algorithm
+    lambda := 0;
+    previous := 1;
+    while abs(lambda - previous) > 1e-13 loop
+      previous := lambda;
+      for i in 1:2 loop
+        y[i] := A[i, 1] * x[1] + A[i, 2] * x[2];
+      end for;
+      lambda := (x[1] * y[1] + x[2] * y[2]) / (x[1] ^ 2 + x[2] ^ 2);
+      x := y / sqrt(y[1] ^ 2 + y[2] ^ 2);
+    end while;
+  end dominant;
+
+  model PowerIteration "a matrix input, local arrays with a binding, whole-array arithmetic"
+    Real y;
+  equation
+    y = dominant({{2, time}, {time, 1}});
+  end PowerIteration;
+
+  function firstAbove "position of the first element of v above x (past the end, v[k] fails the call)"
+    input Real v[5];
+    input Real x;
+    output Integer k;
+    output Real s "sum of the elements before it";
+  algorithm
+    k := 1;
+    s := 0;
+    while v[k] <= x loop
+      s := s + v[k];
+      k := k + 1;
+    end while;
+  end firstAbove;
+
+  model IndexAtRunTime "a subscript known only at run time: past the end from t = 1.1 on (test_cfunctions.py)"
+    Real k;
+    Real s;
+  equation
+    (k, s) = firstAbove({0.2, 0.4, 0.6, 0.8, 1.1}, time);
+  end IndexAtRunTime;
+
+  model ArgumentTooLarge "an array variable larger than the function's input"
+    Real x[6] = {0.2, 0.4, 0.6, 0.8, 1.1, time};
+    Real k;
+    Real s;
+  equation
+    (k, s) = firstAbove(x, time); // invalid: is larger than input 'v'
+  end ArgumentTooLarge;
+
+  function root "Newton's square root, for x >= 0 only"
+    input Real x;
+    output Real r;
+  algorithm
+    assert(x >= 0, "root needs x >= 0");
+    r := max(x, 1);
+    while abs(r * r - x) > 1e-12 * max(x, 1) loop
+      r := (r + x / r) / 2;
+    end while;
+  end root;
+
+  model AssertInFunction "an assert in a function translated to C: violated from t = 1.2 on (test_cfunctions.py)"
+    Real y;
+  equation
+    y = root(1.2 - time);
+  end AssertInFunction;
+
+  model OpenSize "an array input of a size known only from the call, in a function translated to C"
+    function total
+      input Real v[:]; // unsupported: not an integer literal
+      output Real s;
+    algorithm
+      s := if size(v, 1) > 0 then v[1] + total(v[2:size(v, 1)]) else 0;
+    end total;
+    Real y;
+  equation
+    y = total({time, 1});
+  end OpenSize;
+
+  model Slice "a slice in a function translated to C"
+    function below
+      input Real v[3];
+      output Real n;
+    protected
+      Real w[2];
+    algorithm
+      w := v[2:3]; // unsupported: no slices
+      n := 0;
+      while n < w[1] loop
+        n := n + 1;
+      end while;
+    end below;
+    Real y;
+  equation
+    y = below({1, 2 * time, 3});
+  end Slice;
+
+  model ConstantIndexOutOfRange "a constant subscript beyond the array's size"
+    function count
+      input Real v[3];
+      output Real n;
+    algorithm
+      n := 0;
+      while n < v[4] loop // invalid: out of range
+        n := n + 1;
+      end while;
+    end count;
+    Real y;
+  equation
+    y = count({1, 2, 10 * time});
+  end ConstantIndexOutOfRange;
+
+  model WarningAssert "an assert of level warning in a function translated to C"
+    function count
+      input Real u;
+      output Real n;
+    algorithm
+      assert(u < 100, "large u", AssertionLevel.warning); // unsupported: only assert level AssertionLevel.error
+      n := 0;
+      while n < u loop
+        n := n + 1;
+      end while;
+    end count;
+    Real y;
+  equation
+    y = count(10 * time);
+  end WarningAssert;
 end Ch12;

@@ -67,6 +67,61 @@ end Deep;
     assert f"{source}:2: Deep.down called deeper than {DEPTH_CAP} levels" in log[-1][1], log[-1][1]
 
 
+def _fails_from(path, stop: float) -> str:
+    """The message of the FMU's failing Co-Simulation step, which must be the one reaching ``stop``."""
+    log: list = []
+    d = Driven(path, "cs", log=log)
+    h = 1 / 37
+    with pytest.raises(FMICallException) as info:
+        for k in range(80):
+            d.fmu.doStep(k * h, h)
+    assert info.value.status == 3  # fmi2Error
+    assert k * h < stop <= (k + 1) * h + 1e-12
+    return log[-1][1]
+
+
+def test_an_index_out_of_range_at_run_time_is_an_fmi_error_naming_its_line(tmp_path):
+    case = CASES["Ch12.IndexAtRunTime"]  # from t = 1.1 on, the loop reads v[6]
+    message = _fails_from(build([case.path], case.model, tmp_path), 1.1)
+    where = f"{case.path}:{_line(case, 'while v[k] <= x loop', 'function firstAbove')}:"
+    assert where in message and "index 6 out of range 1:5" in message, message
+
+
+def test_a_violated_assert_in_a_c_function_is_an_fmi_error_with_its_message(tmp_path):
+    case = CASES["Ch12.AssertInFunction"]  # root(1.2 - time)
+    message = _fails_from(build([case.path], case.model, tmp_path), 1.2)
+    where = f"{case.path}:{_line(case, 'assert(x >= 0', 'function root')}:"
+    assert where in message and "root needs x >= 0" in message, message
+
+
+def test_an_array_output_left_partly_unassigned_fails_the_call(tmp_path):
+    source = tmp_path / "unset.mo"
+    source.write_text("""package U
+  function half "assigns w[2] only for u < 0.8"
+    input Real u;
+    output Real w[2];
+  protected
+    Real n = 0;
+  algorithm
+    while n < u loop
+      n := n + 0.25;
+    end while;
+    w[1] := n;
+    if u < 0.8 then
+      w[2] := 2 * n;
+    end if;
+  end half;
+  model Model
+    Real w[2];
+  equation
+    w = half(time);
+  end Model;
+end U;
+""")
+    message = _fails_from(build([source], "U.Model", tmp_path), 0.8)
+    assert f"{source}:4: U.half ended without assigning every element of 'w'" in message, message
+
+
 @pytest.mark.parametrize("model", ["Ch12.LoopInDerivative", "Ch12.Recursion", "Ch11.WhileOnVariable"])
 def test_fmi3_and_model_exchange(tmp_path, model):
     case, expect = CASES[model], EXPECTED[model]
@@ -85,8 +140,8 @@ def test_fmi3_and_model_exchange(tmp_path, model):
 def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
     source = tmp_path / "arrays.mo"
     source.write_text("""package A
-  function total "a recursive function of an array"
-    input Real v[2];
+  function total "a recursive function of an array whose size only the call knows"
+    input Real v[:];
     input Integer n;
     output Real s;
   algorithm
@@ -118,7 +173,7 @@ end A;
     with pytest.raises(ModelError) as info:
         build([source], "A.Model", tmp_path)
     assert (info.value.file, info.value.line) == (str(source), 3)
-    assert "not supported in a function translated to C" in info.value.message
+    assert "only sizes known at translation time" in info.value.message
     with pytest.raises(ModelError, match="3 results of 'A.fib', which has 1 outputs") as info:
         build([source], "A.ThreeResults", tmp_path)
     line = source.read_text().splitlines().index("    (a, b, c) = fib(3);") + 1
