@@ -7,8 +7,8 @@ they become C instead:
 
 * a **function** that is recursive, or holds such a loop, is emitted as a C function (together
   with every user function it calls), and every call of it is renamed
-  ``gm_fn_<name>_<hash>__o<k>`` (its ``k``-th output), a name the front end does not inline;
-  ``(a, b) = f(x)`` becomes one equation per output;
+  ``gm_fn_<name>_<hash>__o<k>`` (its ``k``-th scalar result), a name the front end does not
+  inline; ``(a, b) = f(x)`` becomes one equation per output (per element of an array output);
 * a **model's algorithm section** holding such a loop becomes a C function of the variables it
   reads (and ``time``), and the section one equation ``v = gm_fn_...__o<k>(...)`` per
   variable it assigns.
@@ -22,9 +22,16 @@ below 2^53). At run time a ``while`` loop that exceeds :data:`WHILE_CAP` iterati
 call chain deeper than :data:`DEPTH_CAP`, makes the call fail: the FMU returns
 ``fmi2Error``/``fmi3Error`` and logs the ``.mo`` file:line.
 
-What the C emission cannot translate faithfully (arrays, records, ``assert``, ``when``,
-names that are not the function's own, a read before any assignment) is refused with
-file:line when the model uses it; a class the model does not use is never refused.
+Arrays whose sizes are integer literals are C arrays of doubles (row-major); the external's
+arguments and results are their elements (:meth:`_Routine.spread`, one equation per element
+of an array output), so the rest of the pipeline sees scalars only. A subscript computed at
+run time out of range, an array element read before it is assigned, and a violated
+``assert`` (level error) fail the call the same way.
+
+What the C emission cannot translate faithfully (records, sizes not known at translation
+time, slices, ``when``, warning-level ``assert``, names that are not the function's own, a
+scalar read before any assignment) is refused with file:line when the model uses it; a class
+the model does not use is never refused.
 """
 
 from __future__ import annotations
@@ -732,6 +739,9 @@ class _Emitter:
                     head, at = self.offset(target, defined)
                     lines.append(f"{indent}{{ {head} {self.names[name]}[{at}] = {self.expr(value, defined)}; "
                                  f"{self.mask(name)}[{at}] = 1; }}")
+                case ir.Assign(target=ir.Ref(name=name) as target, value=ir.Call() as call) if (
+                        name in self.r.shapes and self.callee(call) is not None):  # an array output: 'a := f(x)'
+                    lines.append(indent + self.call(call, defined, [self.target(target)]))
                 case ir.Assign(target=target, value=value):
                     name = self.target(target)
                     if name in self.r.shapes:
@@ -918,7 +928,8 @@ def _check_sizes(sources: Sources, routines: list[_Routine], flat: FlatModel) ->
                 where = (span.file, span.line) if span else sources.locate(last[1], None)
                 raise ModelError(f"{last[1]!r} is larger than {what}, of size {list(shape)}", *where)
 
-    for eq in (*flat.equations, *flat.initial_equations):
+    bindings = (ir.Equal(ir.Ref((v.name,)), v.binding) for v in flat.variables if v.binding is not None)
+    for eq in (*flat.equations, *flat.initial_equations, *bindings):
         for call in (n for n in nodes(eq) if isinstance(n, ir.Call)):
             ident, _, slot = call.name.rpartition("__o")
             r = by_ident.get(ident)
