@@ -324,6 +324,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.SortArray": Expect({f"w[{k + 1}]": (lambda k: lambda t: np.sort(
         [np.sin(5 * t), t, 1 - t, 0.5 * np.cos(3 * t)], axis=0)[k])(k) for k in range(4)}),
     "Ch12.PowerIteration": Expect({"y": lambda t: (3 + np.sqrt(1 + 4 * t ** 2)) / 2}),
+    "Ch12.ArrayRecursion": Expect(_matrix("w", ["t", "3 * t", "3 * t + 1"])),
     "Ch12.IndexAtRunTime": Expect({"k": _each(lambda t: 1 + sum(v <= t for v in _STEPS)),
                                    "s": _each(lambda t: sum(v for v in _STEPS if v <= t))}),
     "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),

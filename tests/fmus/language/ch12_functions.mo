@@ -345,6 +345,25 @@ package Ch12
     y = dominant({{2, time}, {time, 1}});
   end PowerIteration;
 
+  function partialSums "w[k] = v[1] + ... + v[k] up to k = n (beyond, w[k] = v[k]), by recursion"
+    input Real v[3];
+    input Integer n;
+    output Real w[3];
+  algorithm
+    if n <= 1 then
+      w := v;
+    else
+      w := partialSums(v, n - 1);
+      w[n] := w[n - 1] + v[n];
+    end if;
+  end partialSums;
+
+  model ArrayRecursion "a recursive function whose array output its C body assigns from its own call"
+    Real w[3];
+  equation
+    w = partialSums({time, 2 * time, 1}, 3);
+  end ArrayRecursion;
+
   function firstAbove "position of the first element of v above x (past the end, v[k] fails the call)"
     input Real v[5];
     input Real x;
