@@ -17,7 +17,8 @@ The emitted C (:func:`c_source`) is compiled into the FMU, where CasADi's genera
 it as an external function (derivatives by central finite differences), and into a shared
 library loaded with ``casadi.external`` so that the translator and the self-check evaluate
 the very same code. Relations in the C code generate no events (a function's body is
-evaluated as under ``noEvent``). Values are C doubles (Integer and Boolean too: exact
+evaluated as under ``noEvent``, the language's default for functions; ``GenerateEvents = true``
+is refused). Values are C doubles (Integer and Boolean too: exact
 below 2^53). At run time a ``while`` loop that exceeds :data:`WHILE_CAP` iterations, or a
 call chain deeper than :data:`DEPTH_CAP`, makes the call fail: the FMU returns
 ``fmi2Error``/``fmi3Error`` and logs the ``.mo`` file:line.
@@ -273,6 +274,12 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
                        qualified, "extends")
     if len(cls.algorithms) != 1:
         raise _Refusal(f"function {qualified!r} needs exactly one algorithm section", qualified, cls.name)
+    events = cls.annotation.entries.get("GenerateEvents") if cls.annotation is not None else None
+    if events is not None and not (isinstance(events.value, ir.BoolLiteral) and not events.value.value):
+        # its relations would have to generate events (MLS 12.7.1), which the C code cannot
+        raise _Refusal(f"function {qualified!r} has annotation GenerateEvents: its relations cannot generate events "
+                       f"from a function translated to C (recursive, or with a loop whose trip count is known only "
+                       f"during the simulation)", qualified, "GenerateEvents")
     inputs, outputs, local, defaults, shapes = [], [], [], {}, {}
     for c in cls.components:
         if c.type_name not in _TYPES:

@@ -470,4 +470,20 @@ package Ch12
   equation
     y = count(10 * time);
   end WarningAssert;
+
+  model GenerateEventsInC "a function that asks for events (MLS 12.7.1) but must be translated to C"
+    function halve
+      input Real u;
+      output Real y;
+    algorithm
+      y := u;
+      while y > 1 loop
+        y := y / 2;
+      end while;
+      annotation(GenerateEvents = true); // unsupported: cannot generate events from a function translated to C
+    end halve;
+    Real y;
+  equation
+    y = halve(1 + 10 * time);
+  end GenerateEventsInC;
 end Ch12;
