@@ -276,7 +276,7 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
         raise _Refusal(f"function {qualified!r} needs exactly one algorithm section", qualified, cls.name)
     events = cls.annotation.entries.get("GenerateEvents") if cls.annotation is not None else None
     if events is not None and not (isinstance(events.value, ir.BoolLiteral) and not events.value.value):
-        # its relations would have to generate events (MLS 12.7.1), which the C code cannot
+        # its relations would have to generate events, which the C code cannot
         raise _Refusal(f"function {qualified!r} has annotation GenerateEvents: its relations cannot generate events "
                        f"from a function translated to C (recursive, or with a loop whose trip count is known only "
                        f"during the simulation)", qualified, "GenerateEvents")
