@@ -19,7 +19,7 @@ from cosim.errors import SlaveError
 from cosim.hil.emulated import Comparison, compare_levelling, retimed
 from cosim.scenario import load_scenario
 
-__all__ = ["run"]
+__all__ = ["run", "readme_block"]
 
 
 def _row(rate: float, c: Comparison) -> dict[str, Any]:
@@ -158,4 +158,29 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
     (out / "report.md").write_text("\n".join(lines) + "\n")
     (out / "results.json").write_text(json.dumps({"runs": {str(k): v for k, v in by_rate.items()}, "failed": failed}, indent=2))
     summary += [f"stopped by the link: {f}" for f in failed]
-    return {"runs": by_rate, "failed": failed, "report": str(out / "report.md"), "summary": summary}
+    return {"runs": by_rate, "failed": failed, "report": str(out / "report.md"), "summary": summary,
+            "max_on_time_hil_replay": worst, "repeats": repeats}
+
+
+def readme_block(result: dict) -> str:
+    """The README's HIL figures from :func:`run`'s result: the table and what the latency explains."""
+    by_rate = result["runs"]
+    loads = [x for rows in by_rate.values() for r in rows for x in r["load_average"]]
+    lines = [f"Measured with the emulator ({result['repeats']} runs per rate on the {os.cpu_count()}-core machine at "
+             f"1-minute load average {min(loads):.1f}–{max(loads):.1f}, median (min–max); RMS of θ in rad):", "",
+             "| rate | real-time factor | late telemetry % | late commands % | latency p50 ms | latency p99 ms "
+             "| HIL − FMU | device − FMU | one tick late − FMU |", "|---|---|---|---|---|---|---|---|---|"]
+    design, late = [], []
+    for rate, rows in by_rate.items():
+        pct = 100 / rows[0]["steps"]
+        lines.append(f"| {rate:g} Hz | {_fmt(_spread(rows, 'real_time_factor'), '.4f')} "
+                     f"| {_fmt(_spread(rows, 'late_frames'), '.1f', pct)} | {_fmt(_spread(rows, 'late_commands'), '.1f', pct)} "
+                     f"| {_fmt(_spread(rows, 'latency_ms', 'p50'), '.3f')} | {_fmt(_spread(rows, 'latency_ms', 'p99'), '.2f')} "
+                     f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_replay_fmu'))} "
+                     f"| {_fmt(_spread(rows, 'rms_delayed_fmu'))} |")
+        design.append(f"{_spread(rows, 'rms_delayed_fmu')[0]:.3g} rad at {rate:g} Hz")
+        late.append(f"{_spread(rows, 'late_commands')[0] * pct:.1f} % of the commands at {rate:g} Hz")
+    lines += ["", f"Where telemetry was on time the host's record equals the device's trajectory to within "
+              f"{result['max_on_time_hil_replay']:.2g} rad; the latency by design accounts for {' and '.join(design)}; "
+              f"late commands here: {', '.join(late)}."]
+    return "\n".join(lines)
