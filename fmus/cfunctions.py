@@ -123,6 +123,7 @@ class _Routine:
     scope: str                  # the class names are looked up from
     defaults: dict[str, ir.Expr] = field(default_factory=dict)
     shapes: dict[str, tuple[int, ...]] = field(default_factory=dict)  # the arrays' sizes (scalars absent)
+    sized: dict[str, tuple[ir.Expr, ...]] = field(default_factory=dict)  # arrays whose sizes the calls decide
 
     @functools.cached_property
     def ident(self) -> str:
@@ -143,10 +144,82 @@ class _Routine:
         """Name of a call that reads the external's scalar result ``slot`` (0-based)."""
         return f"{self.ident}__o{slot + 1}"
 
+    def specialize(self, given: dict[str, tuple[int, ...] | None]) -> _Routine:
+        """This routine with every size known: an open input's from its argument's (``given``), the rest computed.
+
+        Parameters
+        ----------
+        given : dict
+            Input name -> the size of the argument given for it (None: not known at translation time),
+            for every input in :attr:`sized`.
+
+        Returns
+        -------
+        _Routine
+            The routine itself when its sizes are all integer literals; else a copy without
+            :attr:`sized`, whose :attr:`shapes` (hence C name) hold the sizes.
+
+        Raises
+        ------
+        ValueError
+            An argument's size unknown or not the declared one, or a size below 1.
+        """
+        shapes = dict(self.shapes)
+        for name in sorted(self.sized, key=lambda n: n not in self.inputs):  # inputs first: the rest read them
+            dims = self.sized[name]
+            if name not in self.inputs:
+                shape = tuple(_size(d, shapes) for d in dims)
+            elif given[name] is None:
+                raise ValueError(f"the size of the argument for input {name!r} of {self.qualified!r} is not known at "
+                                 f"translation time (an array literal's is, and a variable's declared with integer "
+                                 f"literals in the calling class)")
+            elif len(given[name]) != len(dims) or any(not isinstance(d, ir.Colon) and _size(d, shapes) != n
+                                                      for d, n in zip(dims, given[name])):
+                raise ValueError(f"the argument for input {name!r} of {self.qualified!r} has size {list(given[name])}, "
+                                 f"not the declared one")
+            else:
+                shape = given[name]
+            if min(shape) < 1:
+                raise ValueError(f"array {name!r} of {self.qualified!r} would have size {list(shape)}: a function "
+                                 f"translated to C takes sizes of at least 1")
+            shapes[name] = shape
+        return dataclasses.replace(self, shapes=shapes, sized={}) if self.sized else self
+
     def spread(self, args: tuple[ir.Expr, ...]) -> tuple[ir.Expr, ...]:
         """The arguments (in input order) as the external's scalar arguments: arrays element by element."""
         return tuple(e for name, a in zip(self.inputs, args, strict=True)
                      for e in _elements(a, self.shapes.get(name, ()), f"input {name!r} of {self.qualified!r}"))
+
+
+def _size(dim: ir.Expr, shapes: dict[str, tuple[int, ...]]) -> int:
+    """Value of an array dimension: integer literals, ``size(a, k)`` of an array in ``shapes``, and ``+ - *`` of them."""
+    match dim:
+        case ir.IntLiteral(value=v):
+            return v
+        case ir.Call(name="size", args=(ir.Ref(name=a), ir.IntLiteral(value=k)), named=()) if (
+                a in shapes and 0 < k <= len(shapes[a])):
+            return shapes[a][k - 1]
+        case ir.Binary(op="+" | "-" | "*" as op, lhs=a, rhs=b):
+            x, y = _size(a, shapes), _size(b, shapes)
+            return x + y if op == "+" else x - y if op == "-" else x * y
+    raise ValueError("a size not known at translation time")
+
+
+def _shape(value: ir.Expr, variable) -> tuple[int, ...] | None:
+    """Size of the array ``value`` as :func:`_elements` and :meth:`_Emitter.values` read it; None if unknown.
+
+    ``variable`` gives a reference's size (None if unknown). An array literal's depth is its
+    nesting of literals: the entries of the innermost are scalars.
+    """
+    match value:
+        case ir.Array(elements=(first, *_) as entries):
+            inner = _shape(first, variable) if isinstance(first, ir.Array | ir.Matrix) else ()
+            return None if inner is None else (len(entries), *inner)
+        case ir.Matrix(rows=rows) if rows:
+            return len(rows), len(rows[0])
+        case ir.Ref():
+            return variable(value)
+    return None
 
 
 def _elements(value: ir.Expr, shape: tuple[int, ...], what: str) -> list[ir.Expr]:
@@ -192,6 +265,34 @@ class CFunctions:
         name = f"{PREFIX}refused_{len(self.refusals)}"
         self.refusals[name] = error
         return name
+
+    def instance(self, routine: _Routine, call: ir.Call, variable) -> _Routine:
+        """The routine ``call`` calls: ``routine`` specialized to its arguments' sizes (:meth:`_Routine.specialize`).
+
+        Parameters
+        ----------
+        routine : _Routine
+            The called function's routine, open sizes and all.
+        call : modelica.ir.Call
+            The call, in a model or in a C-translated body.
+        variable : callable
+            A reference given as an argument -> its size (``()`` for a scalar, None if unknown).
+
+        Returns
+        -------
+        _Routine
+            Registered under its C name, which holds the sizes (one C function per set of sizes).
+
+        Raises
+        ------
+        ValueError
+            Arguments that do not fit, or sizes not known at translation time.
+        """
+        if not routine.sized:
+            return routine
+        given = {n: _shape(a, variable) for n, a in zip(routine.inputs, _arguments(routine, call)) if n in routine.sized}
+        specialized = routine.specialize(given)
+        return self.routines.setdefault(specialized.ident, specialized)
 
     def used(self, flat_calls: set[str]) -> list[_Routine]:
         """The routines a flat model calls, and every routine they call; refuses a refused call it makes."""
@@ -280,18 +381,27 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
         raise _Refusal(f"function {qualified!r} has annotation GenerateEvents: its relations cannot generate events "
                        f"from a function translated to C (recursive, or with a loop whose trip count is known only "
                        f"during the simulation)", qualified, "GenerateEvents")
-    inputs, outputs, local, defaults, shapes = [], [], [], {}, {}
+    inputs, outputs, local, defaults, shapes, sized = [], [], [], {}, {}, {}
+    ranks = {c.name: (1,) * len(c.dimensions) for c in cls.components if c.dimensions}  # any sizes of those ranks
     for c in cls.components:
         if c.type_name not in _TYPES:
             raise _Refusal(f"function {qualified!r}: {c.type_name} {c.name!r} is not supported in a function "
                            f"translated to C (Real, Integer and Boolean scalars and arrays are)",
                            qualified, c.name, c.span)
-        if not all(isinstance(d, ir.IntLiteral) and d.value >= 1 for d in c.dimensions):
-            raise _Refusal(f"function {qualified!r}: the size of array {c.name!r} is not an integer literal: a "
-                           f"function translated to C takes only sizes known at translation time",
-                           qualified, c.name, c.span)
-        if c.dimensions:
-            shapes[c.name] = tuple(d.value for d in c.dimensions)
+        if all(isinstance(d, ir.IntLiteral) and d.value >= 1 for d in c.dimensions):
+            if c.dimensions:
+                shapes[c.name] = tuple(d.value for d in c.dimensions)
+        else:
+            sized[c.name] = tuple(c.dimensions)
+            try:  # only the form is checked here: each call gives the sizes (specialize)
+                for d in c.dimensions:
+                    if not (isinstance(d, ir.Colon) and c.causality == "input"):
+                        _size(d, ranks)
+            except ValueError:
+                raise _Refusal(f"function {qualified!r}: the size of array {c.name!r} is not known at translation "
+                               f"time: a function translated to C takes only sizes known at translation time "
+                               f"(integer literals, ':' for an input, size(a, k) of an array and + - * of them)",
+                               qualified, c.name, c.span) from None
         if c.causality == "input":
             inputs.append(c.name)
             if c.modification.value is not None:
@@ -303,7 +413,7 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
     if not outputs:
         raise _Refusal(f"function {qualified!r} declares no output", qualified, cls.name)
     return _Routine(qualified, inputs, outputs, local, cls.algorithms[0], sources.locate(cls.name, qualified),
-                    qualified, defaults, shapes)
+                    qualified, defaults, shapes, sized)
 
 
 def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) -> _Routine:
@@ -356,15 +466,32 @@ class _Renamer:
         self.found, self.index, self.by_class, self.scope = found, index, by_class, scope
 
     def routine(self, call: ir.Call) -> _Routine | str | None:
+        """The routine ``call`` calls, for its arguments' sizes, or the call name of its refusal (None: not C)."""
         target = _resolve(self.index, self.scope, call.name)
-        return self.by_class.get(target) if target is not None else None
+        routine = self.by_class.get(target) if target is not None else None
+        if not isinstance(routine, _Routine):
+            return routine
+        try:
+            return self.found.instance(routine, call, self.declared)
+        except ValueError as exc:
+            return self.refusal(call, str(exc))
+
+    def declared(self, ref: ir.Ref) -> tuple[int, ...] | None:
+        """Size of a variable of the class declared with integer literals (the flat model checks it, :func:`_check_sizes`)."""
+        c = next((c for c in self.index[self.scope].components if c.name == ref.name), None)
+        if c is None or not all(isinstance(d, ir.IntLiteral) for d in c.dimensions):
+            return None
+        return tuple(d.value for d in c.dimensions)
+
+    def refusal(self, call: ir.Call, message: str, span: ir.Span | None = None) -> str:
+        """A call name standing for a refusal at ``span`` or ``call``'s line (raised only if the flat model keeps it)."""
+        span = span or _span_in(call)
+        where = (span.file, span.line) if span else self.found.sources.locate(call.name.split(".")[-1], self.scope)
+        return self.found.refuse(ModelError(message, *where))
 
     def refused(self, call: ir.Call, message: str, args: tuple[ir.Expr, ...] = (),
                 span: ir.Span | None = None) -> ir.Call:
-        """A call standing for a refusal at ``span`` or ``call``'s line (raised only if the flat model keeps it)."""
-        span = span or _span_in(call)
-        where = (span.file, span.line) if span else self.found.sources.locate(call.name.split(".")[-1], self.scope)
-        return ir.Call(self.found.refuse(ModelError(message, *where)), args)
+        return ir.Call(self.refusal(call, message, span), args)
 
     def call(self, call: ir.Call, slot: int = 0) -> ir.Call:
         routine = self.routine(call)
@@ -470,7 +597,8 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                     todo.append(by_class[target])
                 except _Refusal as exc:
                     by_class[target] = found.refuse(_located(sources, exc))
-    found.routines = {r.ident: r for r in (*by_class.values(), *sections.values()) if isinstance(r, _Routine)}
+    found.routines = {r.ident: r for r in (*by_class.values(), *sections.values())
+                      if isinstance(r, _Routine) and not r.sized}  # the others by their calls' sizes
     found.by_class, found.index = by_class, index
 
     def rebuild(cls: ir.Class, qualified: str) -> ir.Class:
@@ -537,7 +665,11 @@ class _Emitter:
         routine = self.found.by_class[target]
         if isinstance(routine, str):
             raise self.found.refusals[routine]
-        return routine
+        try:  # the sizes pass along: an own array's size is known here
+            return self.found.instance(routine, call, lambda ref: self.r.shapes.get(
+                ref.name, () if ref.name in self.names else None))
+        except ValueError as exc:
+            raise self.refuse(str(exc), call, call.name.split(".")[-1]) from None
 
     def callees(self) -> set[str]:
         """Idents of the routines this one calls."""
