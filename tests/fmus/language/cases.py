@@ -327,6 +327,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.ArrayRecursion": Expect(_matrix("w", ["t", "3 * t", "3 * t + 1"])),
     "Ch12.IndexAtRunTime": Expect({"k": _each(lambda t: 1 + sum(v <= t for v in _STEPS)),
                                    "s": _each(lambda t: sum(v for v in _STEPS if v <= t))}),
+    "Ch12.OpenSize": Expect({"y": lambda t: t + 1}),
+    "Ch12.OpenSizes": Expect({**_matrix("w", ["t", "t + 2", "4 * t + 2"]), **_matrix("u", ["1", "1 + t"]),
+                              "m": lambda t: (4 * t + 2) / 3}),
     "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -410,17 +410,60 @@ package Ch12
     y = root(1.2 - time);
   end AssertInFunction;
 
-  model OpenSize "an array input of a size known only from the call, in a function translated to C"
-    function total
-      input Real v[:]; // unsupported: not an integer literal
-      output Real s;
-    algorithm
-      s := if size(v, 1) > 0 then v[1] + total(v[2:size(v, 1)]) else 0;
-    end total;
+  function total "v[k] + ... + v[end], by recursion"
+    input Real v[:];
+    input Integer k = 1;
+    output Real s;
+  algorithm
+    s := if k > size(v, 1) then 0 else v[k] + total(v, k + 1);
+  end total;
+
+  model OpenSize "an array input of a size known only from the call: its C translation takes the call's size"
     Real y;
   equation
     y = total({time, 1});
   end OpenSize;
+
+  function cumulative "w[k] = v[1] + ... + v[k]: an output sized by the input"
+    input Real v[:];
+    output Real w[size(v, 1)];
+  protected
+    Integer k;
+  algorithm
+    w[1] := v[1];
+    k := 2;
+    while k <= size(v, 1) loop
+      w[k] := w[k - 1] + v[k];
+      k := k + 1;
+    end while;
+  end cumulative;
+
+  function mean "a local sized from the input, passed on to another function translated to C"
+    input Real v[:];
+    output Real m;
+  protected
+    Real padded[size(v, 1) + 1];
+    Integer k;
+  algorithm
+    padded[size(v, 1) + 1] := 0;
+    k := 1;
+    while k <= size(v, 1) loop
+      padded[k] := v[k];
+      k := k + 1;
+    end while;
+    m := total(padded) / size(v, 1);
+  end mean;
+
+  model OpenSizes "one function of an open size called with two sizes, sizes passed on between C functions"
+    Real x[3] = {time, 2, 3 * time};
+    Real w[3];
+    Real u[2];
+    Real m;
+  equation
+    w = cumulative(x);
+    u = cumulative({1, time});
+    m = mean(x);
+  end OpenSizes;
 
   model Slice "a slice in a function translated to C"
     function below

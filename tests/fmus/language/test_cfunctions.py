@@ -140,17 +140,19 @@ def test_fmi3_and_model_exchange(tmp_path, model):
 def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
     source = tmp_path / "arrays.mo"
     source.write_text("""package A
-  function total "a recursive function of an array whose size only the call knows"
-    input Real v[:];
+  function ramp "a recursive function of an array whose size is an input's value: known only at run time"
     input Integer n;
-    output Real s;
+    output Real w[n];
   algorithm
-    s := if n < 1 then 0 else v[n] + total(v, n - 1);
-  end total;
+    if n > 0 then
+      w[1:n - 1] := ramp(n - 1);
+      w[n] := n;
+    end if;
+  end ramp;
   model Model
-    Real y;
+    Real w[2];
   equation
-    y = total({time, 2}, 2);
+    w = ramp(2);
   end Model;
   function fib
     input Integer n;
@@ -165,6 +167,20 @@ def test_what_c_cannot_translate_is_refused_where_it_is_written(tmp_path):
   equation
     (a, b, c) = fib(3);
   end ThreeResults;
+  function total
+    input Real v[:];
+    input Integer k = 1;
+    output Real s;
+  algorithm
+    s := if k > size(v, 1) then 0 else v[k] + total(v, k + 1);
+  end total;
+  model SizeByParameter "the flat model would know it, the call's translation does not"
+    parameter Integer n = 2;
+    Real x[n] = {time, 1};
+    Real y;
+  equation
+    y = total(x);
+  end SizeByParameter;
   model Unused "refusals in what the model does not use do not matter"
     Real y = time;
   end Unused;
@@ -172,10 +188,14 @@ end A;
 """)
     with pytest.raises(ModelError) as info:
         build([source], "A.Model", tmp_path)
-    assert (info.value.file, info.value.line) == (str(source), 3)
+    assert (info.value.file, info.value.line) == (str(source), 4)
     assert "only sizes known at translation time" in info.value.message
     with pytest.raises(ModelError, match="3 results of 'A.fib', which has 1 outputs") as info:
         build([source], "A.ThreeResults", tmp_path)
     line = source.read_text().splitlines().index("    (a, b, c) = fib(3);") + 1
+    assert (info.value.file, info.value.line) == (str(source), line)
+    with pytest.raises(ModelError, match="size of the argument for input 'v' of 'A.total' is not known") as info:
+        build([source], "A.SizeByParameter", tmp_path)
+    line = source.read_text().splitlines().index("    y = total(x);") + 1
     assert (info.value.file, info.value.line) == (str(source), line)
     assert build([source], "A.Unused", tmp_path).exists()
