@@ -23,16 +23,22 @@ below 2^53). At run time a ``while`` loop that exceeds :data:`WHILE_CAP` iterati
 call chain deeper than :data:`DEPTH_CAP`, makes the call fail: the FMU returns
 ``fmi2Error``/``fmi3Error`` and logs the ``.mo`` file:line.
 
-Arrays whose sizes are integer literals are C arrays of doubles (row-major); the external's
+Arrays are C arrays of doubles (row-major) of sizes known at translation time; the external's
 arguments and results are their elements (:meth:`_Routine.spread`, one equation per element
-of an array output), so the rest of the pipeline sees scalars only. A subscript computed at
-run time out of range, an array element read before it is assigned, and a violated
-``assert`` (level error) fail the call the same way.
+of an array output), so the rest of the pipeline sees scalars only. An input of open size
+(``input Real v[:]``) takes its size from each call's argument (an array literal, or a
+variable the calling class declares with integer literals): the function is specialized per
+set of argument sizes (:meth:`_Routine.specialize`, one C function each, the sizes in its
+hashed name), and the sizes of outputs and locals written with ``size(v, k)`` follow; a call
+from one C function to another passes its own sizes on. A subscript computed at run time out
+of range, an array element read before it is assigned, and a violated ``assert`` (level
+error) fail the call the same way.
 
 What the C emission cannot translate faithfully (records, sizes not known at translation
-time, slices, ``when``, warning-level ``assert``, names that are not the function's own, a
-scalar read before any assignment) is refused with file:line when the model uses it; a class
-the model does not use is never refused.
+time, such as an input's value or an argument the call's class does not size with literals,
+slices, ``when``, warning-level ``assert``, names that are not the function's own, a scalar
+read before any assignment) is refused with file:line when the model uses it; a class the
+model does not use is never refused.
 """
 
 from __future__ import annotations
