@@ -53,6 +53,7 @@ import os
 import re
 import subprocess
 import tempfile
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -162,8 +163,7 @@ class _Routine:
         Returns
         -------
         _Routine
-            The routine itself when its sizes are all integer literals; else a copy without
-            :attr:`sized`, whose :attr:`shapes` (hence C name) hold the sizes.
+            A copy without :attr:`sized`, whose :attr:`shapes` (hence C name) hold every size.
 
         Raises
         ------
@@ -189,7 +189,7 @@ class _Routine:
                 raise ValueError(f"array {name!r} of {self.qualified!r} would have size {list(shape)}: a function "
                                  f"translated to C takes sizes of at least 1")
             shapes[name] = shape
-        return dataclasses.replace(self, shapes=shapes, sized={}) if self.sized else self
+        return dataclasses.replace(self, shapes=shapes, sized={})
 
     def spread(self, args: tuple[ir.Expr, ...]) -> tuple[ir.Expr, ...]:
         """The arguments (in input order) as the external's scalar arguments: arrays element by element."""
@@ -198,7 +198,7 @@ class _Routine:
 
 
 def _size(dim: ir.Expr, shapes: dict[str, tuple[int, ...]]) -> int:
-    """Value of an array dimension: integer literals, ``size(a, k)`` of an array in ``shapes``, and ``+ - *`` of them."""
+    """Value of an array dimension: integer literals, ``size(a, k)`` of an array in ``shapes``, ``+ - *`` of them."""
     match dim:
         case ir.IntLiteral(value=v):
             return v
@@ -211,7 +211,7 @@ def _size(dim: ir.Expr, shapes: dict[str, tuple[int, ...]]) -> int:
     raise ValueError("a size not known at translation time")
 
 
-def _shape(value: ir.Expr, variable) -> tuple[int, ...] | None:
+def _shape(value: ir.Expr, variable: Callable[[ir.Ref], tuple[int, ...] | None]) -> tuple[int, ...] | None:
     """Size of the array ``value`` as :func:`_elements` and :meth:`_Emitter.values` read it; None if unknown.
 
     ``variable`` gives a reference's size (None if unknown). An array literal's depth is its
@@ -272,7 +272,8 @@ class CFunctions:
         self.refusals[name] = error
         return name
 
-    def instance(self, routine: _Routine, call: ir.Call, variable) -> _Routine:
+    def instance(self, routine: _Routine, call: ir.Call,
+                 variable: Callable[[ir.Ref], tuple[int, ...] | None]) -> _Routine:
         """The routine ``call`` calls: ``routine`` specialized to its arguments' sizes (:meth:`_Routine.specialize`).
 
         Parameters
@@ -296,7 +297,8 @@ class CFunctions:
         """
         if not routine.sized:
             return routine
-        given = {n: _shape(a, variable) for n, a in zip(routine.inputs, _arguments(routine, call)) if n in routine.sized}
+        args = _arguments(routine, call)
+        given = {n: _shape(a, variable) for n, a in zip(routine.inputs, args) if n in routine.sized}
         specialized = routine.specialize(given)
         return self.routines.setdefault(specialized.ident, specialized)
 
@@ -483,20 +485,21 @@ class _Renamer:
             return self.refusal(call, str(exc))
 
     def declared(self, ref: ir.Ref) -> tuple[int, ...] | None:
-        """Size of a variable of the class declared with integer literals (the flat model checks it, :func:`_check_sizes`)."""
+        """Size of a variable the class declares with integer literals (checked on the flat model: _check_sizes)."""
         c = next((c for c in self.index[self.scope].components if c.name == ref.name), None)
         if c is None or not all(isinstance(d, ir.IntLiteral) for d in c.dimensions):
             return None
         return tuple(d.value for d in c.dimensions)
 
     def refusal(self, call: ir.Call, message: str, span: ir.Span | None = None) -> str:
-        """A call name standing for a refusal at ``span`` or ``call``'s line (raised only if the flat model keeps it)."""
+        """A call name standing for a refusal at ``span`` or ``call``'s line (raised if the flat model keeps it)."""
         span = span or _span_in(call)
         where = (span.file, span.line) if span else self.found.sources.locate(call.name.split(".")[-1], self.scope)
         return self.found.refuse(ModelError(message, *where))
 
     def refused(self, call: ir.Call, message: str, args: tuple[ir.Expr, ...] = (),
                 span: ir.Span | None = None) -> ir.Call:
+        """A call of :meth:`refusal`'s name with ``args``, in place of ``call``."""
         return ir.Call(self.refusal(call, message, span), args)
 
     def call(self, call: ir.Call, slot: int = 0) -> ir.Call:
