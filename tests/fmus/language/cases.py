@@ -171,6 +171,13 @@ def _terms(n: float) -> list[float]:
     return [n - k for k in range(math.floor(n))] if n >= 1 else []
 
 
+def _stats(t: float) -> np.ndarray:
+    """Ch12.ArrayExpressions' stats, written with numpy."""
+    a, x = np.array([[1, t], [2, 3]]), np.array([1 + t, 2])
+    y, b = 1 + a @ x, a @ a - 1
+    return np.array([y.sum(), b.prod(), y.min() + b[0].max(), x @ y + x @ a @ x, np.trace(a * x), np.linalg.norm(x)])
+
+
 _STEPS = (0.2, 0.4, 0.6, 0.8, 1.1)
 """The array Ch12.IndexAtRunTime searches."""
 
@@ -330,6 +337,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.OpenSize": Expect({"y": lambda t: t + 1}),
     "Ch12.OpenSizes": Expect({**_matrix("w", ["t", "t + 2", "4 * t + 2"]), **_matrix("u", ["1", "1 + t"]),
                               "m": lambda t: (4 * t + 2) / 3}),
+    "Ch12.Slice": Expect({"y": lambda t: 4 * t + 6, **_matrix("w", [12, "10 + 5 * t", "15 + t"])}),
+    "Ch12.ArrayExpressions": Expect({f"s[{k + 1}]": (lambda k: _each(lambda t: _stats(t)[k]))(k) for k in range(6)}),
     "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -465,23 +465,94 @@ package Ch12
     m = mean(x);
   end OpenSizes;
 
-  model Slice "a slice in a function translated to C"
-    function below
-      input Real v[3];
-      output Real n;
+  model Slice "slices in functions translated to C: read, assigned, passed on (recursion on ever shorter slices)"
+    function total "v[1] + ... + v[end], by recursion on v[2:size(v, 1)] (one C function per size, down to 1)"
+      input Real v[:];
+      output Real s;
+    algorithm
+      s := if size(v, 1) == 1 then v[1] else v[1] + total(v[2:size(v, 1)]);
+    end total;
+    function columnTotals "w[j] = A[1, j] + ... + A[end, j], by recursion on the rows below the first"
+      input Real A[:, 3];
+      output Real w[3];
+    algorithm
+      if size(A, 1) == 1 then
+        w := A[1];
+      else
+        w := columnTotals(A[2:size(A, 1), :]);
+        w[1:2:3] := w[1:2:3] + A[1, 1:2:3];
+        w[2] := w[2] + total(A[:, 2]) - total(A[2:size(A, 1), 2]);
+      end if;
+    end columnTotals;
+    Real y;
+    Real w[3];
+  equation
+    y = total({time, 2, 3 * time, 4});
+    w = columnTotals({{1, 2, time}, {4, 5 * time, 6}, {7, 8, 9}});
+  end Slice;
+
+  model SliceAtRunTime "a slice whose bounds are known only at run time"
+    function head
+      input Real v[4];
+      input Integer n;
+      output Real s;
     protected
       Real w[2];
     algorithm
-      w := v[2:3]; // unsupported: no slices
-      n := 0;
-      while n < w[1] loop
-        n := n + 1;
+      w := v[1:n]; // unsupported: whose bounds are not known at translation time
+      s := 0;
+      while s < w[1] loop
+        s := s + 1;
       end while;
-    end below;
+    end head;
     Real y;
   equation
-    y = below({1, 2 * time, 3});
-  end Slice;
+    y = head({1, 2 * time, 3, 4}, 2);
+  end SliceAtRunTime;
+
+  model EndlessSizes "a recursion whose argument sizes grow: refused at translation time"
+    function grow
+      input Real v[:];
+      output Real s;
+    protected
+      Real w[size(v, 1) + 1];
+    algorithm
+      w[1] := 0;
+      w[2:size(v, 1) + 1] := v;
+      s := if v[1] > 10 then v[1] else grow(w); // unsupported: for more than 100 sets of argument sizes
+    end grow;
+    Real y;
+  equation
+    y = grow({time});
+  end EndlessSizes;
+
+  model ArrayExpressions "sum, product, min, max, a reduction, array +- scalar, matrix and vector products in C"
+    function stats
+      input Real A[2, 2];
+      input Real x[2];
+      output Real s[6];
+    protected
+      Real y[2];
+      Real B[2, 2];
+      Real r;
+    algorithm
+      y := 1 + A * x;
+      B := A * A - 1;
+      s[1] := sum(y);
+      s[2] := product(B);
+      s[3] := min(y) + max(B[1]);
+      s[4] := x * y + x * A * x;
+      s[5] := sum(A[i, i] * x[i] for i in 1:size(x, 1));
+      r := max(x * x, 1);
+      while abs(r * r - x * x) > 1e-12 * max(x * x, 1) loop
+        r := (r + x * x / r) / 2;
+      end while;
+      s[6] := r;
+    end stats;
+    Real s[6];
+  equation
+    s = stats({{1, time}, {2, 3}}, {1 + time, 2});
+  end ArrayExpressions;
 
   model ConstantIndexOutOfRange "a constant subscript beyond the array's size"
     function count
