@@ -208,6 +208,8 @@ def _size(dim: ir.Expr, shapes: dict[str, tuple[int, ...]]) -> int:
     match dim:
         case ir.IntLiteral(value=v):
             return v
+        case ir.Unary(op="-", operand=a):  # a slice's step
+            return -_size(a, shapes)
         case ir.Call(name="size", args=(ir.Ref(name=a), ir.IntLiteral(value=k)), named=()) if (
                 a in shapes and 0 < k <= len(shapes[a])):
             return shapes[a][k - 1]
@@ -843,14 +845,14 @@ class _Emitter:
                 return len(rows), len(rows[0])
             case ir.Unary(operand=a):
                 return self.shape(a)
-            case ir.Binary(op="*", lhs=a, rhs=b) if self.shape(a) and self.shape(b):
-                x, y = self.shape(a), self.shape(b)
+            case ir.Binary(op=op, lhs=a, rhs=b) if op in _ELEMENTWISE:
+                x, y = self.shape(a), self.shape(b)  # once each: expressions nest deep
+                if op != "*" or not (x and y):
+                    return x or y
                 if len(x) > 2 or len(y) > 2 or x[-1] != y[0]:
                     raise self.refuse(f"sizes {list(x)} and {list(y)} do not fit a product (the last size of the "
                                       f"left must equal the first of the right)", node, _word(node))
                 return *x[:-1], *y[1:]
-            case ir.Binary(op=op, lhs=a, rhs=b) if op in _ELEMENTWISE:
-                return self.shape(a) or self.shape(b)
         return ()
 
     def expand(self, node: ir.Subscript) -> tuple[tuple[int, ...], list[ir.Subscript]]:

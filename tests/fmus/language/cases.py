@@ -175,7 +175,7 @@ def _stats(t: float) -> np.ndarray:
     """Ch12.ArrayExpressions' stats, written with numpy."""
     a, x = np.array([[1, t], [2, 3]]), np.array([1 + t, 2])
     y, b = 1 + a @ x, a @ a - 1
-    return np.array([y.sum(), b.prod(), y.min() + b[0].max(), x @ y + x @ a @ x, np.trace(a * x), np.linalg.norm(x)])
+    return np.array([y.sum(), b.prod(), y.min() + b[0].max() + b[1, ::-1] @ [1, 10], x @ y + x @ a @ x, np.trace(a * x), np.linalg.norm(x)])
 
 
 _STEPS = (0.2, 0.4, 0.6, 0.8, 1.1)

@@ -540,7 +540,7 @@ package Ch12
       B := A * A - 1;
       s[1] := sum(y);
       s[2] := product(B);
-      s[3] := min(y) + max(B[1]);
+      s[3] := min(y) + max(B[1]) + B[2, 2:-1:1] * {1, 10};
       s[4] := x * y + x * A * x;
       s[5] := sum(A[i, i] * x[i] for i in 1:size(x, 1));
       r := max(x * x, 1);
