@@ -30,15 +30,23 @@ of an array output), so the rest of the pipeline sees scalars only. An input of 
 variable the calling class declares with integer literals): the function is specialized per
 set of argument sizes (:meth:`_Routine.specialize`, one C function each, the sizes in its
 hashed name), and the sizes of outputs and locals written with ``size(v, k)`` follow; a call
-from one C function to another passes its own sizes on. A subscript computed at run time out
-of range, an array element read before it is assigned, and a violated ``assert`` (level
-error) fail the call the same way.
+from one C function to another passes its own sizes on, a slice's or an array expression's
+too. Inside a C function, slices whose bounds are known at translation time (``a:b``,
+``a:s:b`` of literals and ``size(...)``, ``:``, missing trailing indices) are read, assigned
+and passed, element by element (:meth:`_Emitter.expand`); ``sum``, ``product``, ``min``,
+``max`` of an array or of ``expr for i in a:b``, an array with a scalar, and matrix and
+vector products are translated for the sizes known there. A branch whose condition compares
+sizes (:func:`_known`) is the only one translated, so that the recursion
+``total(v[2:size(v, 1)])`` ends at a base case such as ``if size(v, 1) == 1``; a function
+needing more than :data:`SIZES_CAP` sets of sizes is refused. A subscript computed at run
+time out of range, an array element read before it is assigned, and a violated ``assert``
+(level error) fail the call the same way.
 
 What the C emission cannot translate faithfully (records, sizes not known at translation
-time, such as an input's value or an argument the call's class does not size with literals,
-slices, ``when``, warning-level ``assert``, names that are not the function's own, a scalar
-read before any assignment) is refused with file:line when the model uses it; a class the
-model does not use is never refused.
+time, such as an input's value, a slice's bound or an argument the call's class does not size
+with literals, an array output inside an expression, ``when``, warning-level ``assert``, names
+that are not the function's own, a scalar read before any assignment) is refused with
+file:line when the model uses it; a class the model does not use is never refused.
 """
 
 from __future__ import annotations
@@ -804,9 +812,9 @@ class _Emitter:
         shape = self.r.shapes.get(name)
         if shape is None:
             raise self.refuse(f"subscripts {name!r}, which is not an array of the function", node, name)
-        if len(node.indices) != len(shape) or any(isinstance(i, ir.Colon | ir.Range) for i in node.indices):
-            raise self.refuse(f"{name!r} has {len(shape)} dimension(s): only one element at a time, with "
-                              f"{len(shape)} index(es), is supported (no slices)", node, name)
+        if len(node.indices) != len(shape):  # fewer are a slice (expand), never here
+            raise self.refuse(f"{name!r} has {len(shape)} dimension(s), subscripted with {len(node.indices)} "
+                              f"indices", node, name)
         where = _c_text(f"{self.where(node, name)}: {name} in {self.r.qualified}")
         head, failed, at = [], [], ""
         for j, (index, n) in enumerate(zip(node.indices, shape)):
@@ -868,22 +876,24 @@ class _Emitter:
             return (), [node]  # not an array's slice: offset refuses it where it is read
         size, picks = [], []
         for index, n in itertools.zip_longest(node.indices, shape, fillvalue=ir.Colon()):
-            if isinstance(index, ir.Colon | ir.Range):
-                bounds = (ir.IntLiteral(1), ir.IntLiteral(n), None) if isinstance(index, ir.Colon) else (
-                    index.start, index.stop, index.step)
-                try:
-                    a, b, by = (_size(e, self.r.shapes) for e in (bounds[0], bounds[1], bounds[2] or ir.IntLiteral(1)))
-                except ValueError:
-                    raise self.refuse(f"a slice of {name!r} whose bounds are not known at translation time (integer "
-                                      f"literals, size(a, k) and + - * of them are)", node, name) from None
-                if by == 0 or not range(a, b + (1 if by > 0 else -1), by):
-                    raise self.refuse(f"an empty slice of {name!r} (a function translated to C takes sizes of at "
-                                      f"least 1)", node, name)
-                indices = range(a, b + (1 if by > 0 else -1), by)
-                size.append(len(indices))
-                picks.append([ir.IntLiteral(k) for k in indices])
+            if isinstance(index, ir.Colon):
+                bounds = (ir.IntLiteral(1), ir.IntLiteral(n), ir.IntLiteral(1))
+            elif isinstance(index, ir.Range):
+                bounds = (index.start, index.stop, index.step or ir.IntLiteral(1))
             else:
                 picks.append([index])
+                continue
+            try:
+                a, b, by = (_size(e, self.r.shapes) for e in bounds)
+            except ValueError:
+                raise self.refuse(f"a slice of {name!r} whose bounds are not known at translation time (integer "
+                                  f"literals, size(a, k) and + - * of them are)", node, name) from None
+            indices = range(a, b + (1 if by > 0 else -1), by) if by else range(0)
+            if not indices:
+                raise self.refuse(f"an empty slice of {name!r} (a function translated to C takes sizes of at least 1)",
+                                  node, name)
+            size.append(len(indices))
+            picks.append([ir.IntLiteral(k) for k in indices])
         return tuple(size), [ir.Subscript(node.base, tuple(p)) for p in itertools.product(*picks)]
 
     def product(self, a: ir.Expr, b: ir.Expr, defined: set[str]) -> list[str]:
