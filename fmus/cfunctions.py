@@ -345,8 +345,9 @@ class CFunctions:
         if specialized.ident not in self.routines and sum(
                 r.qualified == routine.qualified for r in self.routines.values()) >= SIZES_CAP:
             raise ValueError(f"{routine.qualified!r} would be translated to C for more than {SIZES_CAP} sets of "
-                             f"argument sizes (a recursion whose sizes never reach a base case known at "
-                             f"translation time, such as 'if size(v, 1) == 1')")
+                             f"argument sizes, one C function each (a recursion whose sizes never reach a base case "
+                             f"known at translation time, such as 'if size(v, 1) == 1', or one on slices of an array "
+                             f"of more than {SIZES_CAP} elements)")
         return self.routines.setdefault(specialized.ident, specialized)
 
     def used(self, flat_calls: set[str]) -> list[_Emitter]:
