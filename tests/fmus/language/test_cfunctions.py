@@ -22,20 +22,23 @@ def _line(case, text: str, after: str) -> int:
     return next(i for i, line in enumerate(lines[start:], start + 1) if text in line)
 
 
-@pytest.mark.parametrize("fmi", [2, 3])
-def test_a_loop_beyond_the_cap_is_an_fmi_error_naming_its_line(tmp_path, fmi):
-    case = CASES["Ch12.CountToCap"]  # 2e6 (t - 0.5) iterations: the cap is passed just after t = 1
-    path = build([case.path], case.model, tmp_path, fmi_version=fmi)
+def _fails_from(path, stop: float) -> str:
+    """The message of the FMU's failing Co-Simulation step, which must be the one reaching ``stop``."""
     log: list = []
     d = Driven(path, "cs", log=log)
     h = 1 / 37
     with pytest.raises(FMICallException) as info:
-        for k in range(60):
+        for k in range(80):
             d.fmu.doStep(k * h, h)
     assert info.value.status == 3  # fmi2Error / fmi3Error
-    assert k * h < 1.0 + 1e-9 < (k + 1) * h  # the step that crosses t = 1, not earlier
-    status, message = log[-1]
-    assert status == 3
+    assert k * h < stop <= (k + 1) * h + 1e-12
+    return log[-1][1]
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_loop_beyond_the_cap_is_an_fmi_error_naming_its_line(tmp_path, fmi):
+    case = CASES["Ch12.CountToCap"]  # 2e6 (t - 0.5) iterations: the cap is passed just after t = 1
+    message = _fails_from(build([case.path], case.model, tmp_path, fmi_version=fmi), 1.0 + 1e-9)
     where = f"{case.path}:{_line(case, 'while n < u loop', 'function countTo')}:"
     assert where in message and f"did not end within {WHILE_CAP} iterations" in message, message
 
@@ -65,19 +68,6 @@ end Deep;
             d.fmu.doStep(k * stop / 200, stop / 200)
     assert k * stop / 200 >= DEPTH_CAP / 10 - stop / 200
     assert f"{source}:2: Deep.down called deeper than {DEPTH_CAP} levels" in log[-1][1], log[-1][1]
-
-
-def _fails_from(path, stop: float) -> str:
-    """The message of the FMU's failing Co-Simulation step, which must be the one reaching ``stop``."""
-    log: list = []
-    d = Driven(path, "cs", log=log)
-    h = 1 / 37
-    with pytest.raises(FMICallException) as info:
-        for k in range(80):
-            d.fmu.doStep(k * h, h)
-    assert info.value.status == 3  # fmi2Error
-    assert k * h < stop <= (k + 1) * h + 1e-12
-    return log[-1][1]
 
 
 def test_an_index_out_of_range_at_run_time_is_an_fmi_error_naming_its_line(tmp_path):
