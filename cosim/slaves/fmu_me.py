@@ -241,10 +241,10 @@ class ModelExchangeSlave(FmuSlave):
             lib, self._cv_entry = native.load(), None
             if lib is not None:  # right-hand sides and indicators in C, the step's inputs from Python
                 self._cv_entry = self._kernel_entry(self._inputs, None)
-                self._cv_a = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.a))
-                self._cv_b = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.b))
-                self._cv_c2 = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.c2))
-                self._cv_c3 = np.ctypeslib.as_array((ctypes.c_double * max(len(self._inputs), 1)).from_address(self._cv_entry.c3))
+                n = max(len(self._inputs), 1)   # the entry's input polynomials, which Python fills each step
+                self._cv_a, self._cv_b, self._cv_c2, self._cv_c3 = (
+                    np.ctypeslib.as_array((ctypes.c_double * n).from_address(getattr(self._cv_entry, k)))
+                    for k in ("a", "b", "c2", "c3"))
                 c_fns = (ctypes.cast(lib.kernel_rhs, ctypes.c_void_p).value, ctypes.cast(lib.kernel_roots, ctypes.c_void_p).value,
                          ctypes.addressof(self._cv_entry))
             return CVodeIntegrator(self._rhs, self._indicators, self.nx, self.nz, t0, x0, rtol=self.rtol,
@@ -528,13 +528,12 @@ class ModelExchangeSlave(FmuSlave):
         e.vr_out = ctypes.addressof(out_handle[0]) if out_handle is not None else None
         e.rtol, e.atol, e.max_step = self.rtol, self.atol, min(self.max_step, 1e300)
         self._dp_keep = getattr(self, "_dp_keep", []) + [vr, mode, prev, a, b, c2, c3, prev_rate, rate_from]
-        if names is self._inputs:  # the slave's own entry: the rates Python sets (slope mode)
-            e.der_in = ctypes.addressof(self._slope_c)
-        else:  # in the kernel's group: the rates of the derivative connections, which it gathers
+        if names is not self._inputs:  # in the kernel's group: the derivative connections' rates, gathered there
             rates = (ctypes.c_double * max(n, 1))()
             e.der_in = ctypes.addressof(rates)
             self._dp_keep.append(rates)
-        if names is self._inputs:  # the slave's own entry: inputs from a private table
+        else:  # the slave's own entry: the rates Python sets (slope mode), inputs from a private table
+            e.der_in = ctypes.addressof(self._slope_c)
             self._dp_in = (ctypes.c_double * max(n, 1))()
             src = (ctypes.c_int64 * max(n, 1))(*range(n))
             gain = (ctypes.c_double * max(n, 1))(*([1.0] * n))
