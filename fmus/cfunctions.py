@@ -131,6 +131,60 @@ static double gm_div(double x, double y) {{ return trunc(x / y); }}
 """
 
 
+@dataclass(frozen=True)
+class _Record:
+    """A record type a function translated to C declares: its fields in order (a nested record as its own)."""
+
+    name: str
+    fields: tuple[tuple[str, ir.Component, _Record | None], ...]  # field name, declaration, nested record
+
+    def leaves(self, prefix: str) -> list[tuple[str, ir.Component]]:
+        """The scalars and arrays a record variable ``prefix`` stands for (``prefix.a``, ``prefix.w.b``), declared."""
+        return [leaf for name, c, nested in self.fields
+                for leaf in (nested.leaves(f"{prefix}.{name}") if nested else [(f"{prefix}.{name}", c)])]
+
+    def nested(self, prefix: str) -> dict[str, _Record]:
+        """Record variable ``prefix`` of this type and its nested records, by name (``prefix``, ``prefix.w``)."""
+        return {prefix: self} | {k: v for name, _, r in self.fields if r for k, v in r.nested(f"{prefix}.{name}").items()}
+
+    def values(self, value: ir.Expr | None, what: str) -> list[ir.Expr | None]:
+        """``value`` given for a record of this type, one expression per leaf (None: no value, no default).
+
+        A record variable gives its fields; a constructor call (named as this record) its
+        positional, then named arguments, then the fields' defaults; None the defaults only.
+
+        Raises
+        ------
+        ValueError
+            Any other value, or a constructor with too many arguments or an unknown field.
+        """
+        names = [name for name, _, _ in self.fields]
+        match value:
+            case None:
+                given: dict[str, ir.Expr] = {}
+            case ir.Ref(parts=parts):
+                given = {n: ir.Ref((*parts, n)) for n in names}
+            case ir.Call(name=called, args=args, named=named) if called.split(".")[-1] == self.name.split(".")[-1]:
+                if len(args) > len(names):
+                    raise ValueError(f"record constructor {called}() takes {len(names)} argument(s), not {len(args)}")
+                unknown = sorted(set(dict(named)) - set(names))
+                if unknown:
+                    raise ValueError(f"record constructor {called}() has no field named {unknown[0]!r} (its fields: "
+                                     f"{', '.join(names)})")
+                given = {**dict(zip(names, args)), **dict(named)}
+            case _:
+                raise ValueError(f"{what} is a record {self.name}: it takes a record variable or a constructor "
+                                 f"call {self.name.split('.')[-1]}(...) in a function translated to C")
+        out: list[ir.Expr | None] = []
+        for name, component, nested in self.fields:
+            v = given.get(name, component.modification.value)
+            if name not in given and v is not None and any(isinstance(n, ir.Ref) for n in subexpressions(v)):
+                raise ValueError(f"the default of field {name!r} of record {self.name} reads other names: not "
+                                 f"supported in a function translated to C")  # they are the record's, not ours
+            out += nested.values(v, f"{what}.{name}") if nested else [v]
+        return out
+
+
 @dataclass
 class _Routine:
     """One C function: a Modelica function, or a model's algorithm section."""
@@ -145,13 +199,25 @@ class _Routine:
     defaults: dict[str, ir.Expr] = field(default_factory=dict)
     shapes: dict[str, tuple[int, ...]] = field(default_factory=dict)  # the arrays' sizes (scalars absent)
     sized: dict[str, tuple[ir.Expr, ...]] = field(default_factory=dict)  # arrays whose sizes the calls decide
+    records: dict[str, _Record] = field(default_factory=dict)  # record variables (nested too): each its leaves
+    signature: tuple[str, ...] = ()  # the inputs and outputs as declared, a record as one
+    returns: tuple[str, ...] = ()
+
+    def scalar(self) -> bool:
+        """Whether the first output is a scalar (the value of a call inside an expression)."""
+        return self.returns[0] not in self.records and self.returns[0] not in self.shapes
+
+    def leaves(self, name: str) -> list[str]:
+        """The variables of :attr:`inputs`, :attr:`outputs` or :attr:`locals` a declared variable stands for."""
+        return [n for n, _ in self.records[name].leaves(name)] if name in self.records else [name]
 
     @functools.cached_property
     def ident(self) -> str:
         """The C name: the class's, with a hash of the routine (two builds in one process never collide)."""
         digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body,
                                     self.shapes)).encode())
-        return PREFIX + self.qualified.replace(".", "_") + "_" + digest.hexdigest()[:8]
+        # CasADi's names take no '__' (records.py's copies 'f__a' have them)
+        return PREFIX + re.sub("_+", "_", self.qualified.replace(".", "_")) + "_" + digest.hexdigest()[:8]
 
     def width(self, name: str) -> int:
         """Number of scalars in variable ``name`` (1 for a scalar)."""
@@ -380,8 +446,8 @@ def _walk(classes: tuple[ir.Class, ...], prefix: str = ""):
         yield from _walk(c.classes, prefix + c.name + ".")
 
 
-def _resolve(index: dict[str, ir.Class], scope: str, name: str) -> str | None:
-    """Qualified name of the function ``name`` seen from class ``scope``: lexical lookup outward, with imports."""
+def _resolve(index: dict[str, ir.Class], scope: str, name: str, restriction: str = "function") -> str | None:
+    """Qualified name of the function (or ``restriction``) ``name`` seen from class ``scope``: lexical lookup outward, with imports."""
     parts = scope.split(".")
     head, _, rest = name.partition(".")
     for k in range(len(parts), -1, -1):
@@ -395,8 +461,37 @@ def _resolve(index: dict[str, ir.Class], scope: str, name: str) -> str | None:
         for candidate in candidates:
             cls = index.get(candidate)
             if cls is not None:
-                return candidate if cls.restriction == "function" else None
+                return candidate if cls.restriction == restriction else None
     return None
+
+
+def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> _Record | None:
+    """The record type of ``component`` declared in class ``scope`` (None: not a record).
+
+    Raises
+    ------
+    _Refusal
+        A record that extends another, declares something else than Real, Integer and Boolean
+        scalars and arrays of literal sizes and such records, or a component modifying its fields.
+    """
+    qualified = _resolve(index, scope, component.type_name, "record")
+    if qualified is None:
+        return None
+    cls = index[qualified]
+    if cls.extends or component.modification.entries or component.dimensions:
+        raise _Refusal(f"record {component.name!r}: a record that extends another, an array of records or a "
+                       f"modification of its fields is not supported in a function translated to C",
+                       scope, component.name, component.span)
+    fields = []
+    for c in cls.components:
+        nested = _record(index, qualified, c)
+        if nested is None and (c.type_name not in _TYPES or c.variability == "constant" or c.modification.entries
+                               or not all(isinstance(d, ir.IntLiteral) and d.value >= 1 for d in c.dimensions)):
+            raise _Refusal(f"field {c.name!r} of record {qualified!r} is not supported in a function translated to "
+                           f"C (Real, Integer and Boolean scalars, arrays of integer literal sizes and such records "
+                           f"are)", qualified, c.name, c.span)
+        fields.append((c.name, c, nested))
+    return _Record(qualified, tuple(fields))
 
 
 def _recursive(index: dict[str, ir.Class], qualified: str) -> bool:
@@ -428,7 +523,27 @@ def _span_in(node: object) -> ir.Span | None:
     return next((n.span for n in nodes(node) if isinstance(n, ir.Ref) and n.span is not None), None)
 
 
-def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routine:
+def _spread_records(index: dict[str, ir.Class], qualified: str, cls: ir.Class) -> tuple[list[ir.Component],
+                                                                                         dict[str, _Record]]:
+    """The function's variables with each record one variable per leaf (its binding or defaults spread), the records."""
+    components, records = [], {}
+    for c in cls.components:
+        record = _record(index, qualified, c)
+        if record is None:
+            components.append(c)
+            continue
+        records.update(record.nested(c.name))
+        try:
+            values = record.values(c.modification.value, repr(c.name))
+        except ValueError as exc:
+            raise _Refusal(f"function {qualified!r}: {exc}", qualified, c.name, c.span) from None
+        components += [dataclasses.replace(f, name=leaf, causality=c.causality, span=c.span,
+                                           modification=dataclasses.replace(f.modification, value=v))
+                       for (leaf, f), v in zip(record.leaves(c.name), values)]
+    return components, records
+
+
+def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: str, cls: ir.Class) -> _Routine:
     if cls.extends:
         raise _Refusal(f"function {qualified!r} extends another class: not supported for a function translated "
                        f"to C (recursive, or with a loop whose trip count is known only during the simulation)",
@@ -442,11 +557,13 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
                        f"from a function translated to C (recursive, or with a loop whose trip count is known only "
                        f"during the simulation)", qualified, "GenerateEvents")
     inputs, outputs, local, defaults, shapes, sized = [], [], [], {}, {}, {}
-    ranks = {c.name: (1,) * len(c.dimensions) for c in cls.components if c.dimensions}  # any sizes of those ranks
-    for c in cls.components:
+    components, records = _spread_records(index, qualified, cls)
+    ranks = {c.name: (1,) * len(c.dimensions) for c in components if c.dimensions}  # any sizes of those ranks
+    for c in components:
         if c.type_name not in _TYPES:
             raise _Refusal(f"function {qualified!r}: {c.type_name} {c.name!r} is not supported in a function "
-                           f"translated to C (Real, Integer and Boolean scalars and arrays are)",
+                           f"translated to C (Real, Integer and Boolean scalars and arrays, and records of them, "
+                           f"are)",
                            qualified, c.name, c.span)
         if all(isinstance(d, ir.IntLiteral) and d.value >= 1 for d in c.dimensions):
             if c.dimensions:
@@ -473,7 +590,8 @@ def _function_routine(sources: Sources, qualified: str, cls: ir.Class) -> _Routi
     if not outputs:
         raise _Refusal(f"function {qualified!r} declares no output", qualified, cls.name)
     return _Routine(qualified, inputs, outputs, local, cls.algorithms[0], sources.locate(cls.name, qualified),
-                    qualified, defaults, shapes, sized)
+                    qualified, defaults, shapes, sized, records,
+                    *(tuple(c.name for c in cls.components if c.causality == k) for k in ("input", "output")))
 
 
 def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) -> _Routine:
@@ -501,15 +619,30 @@ def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) ->
 
 
 def _arguments(routine: _Routine, call: ir.Call) -> tuple[ir.Expr, ...]:
-    """The call's arguments in input order: positional, then named, then the inputs' literal defaults."""
-    if len(call.args) > len(routine.inputs):
-        raise ValueError(f"{len(call.args)} arguments for the {len(routine.inputs)} inputs of {routine.qualified!r}")
-    named = dict(call.named)
+    """The call's arguments in input order: positional, then named, then the inputs' literal defaults.
+
+    A record argument is spread over the record's leaves (:meth:`_Record.values`).
+    """
+    if len(call.args) > len(routine.signature):
+        raise ValueError(f"{len(call.args)} arguments for the {len(routine.signature)} inputs of "
+                         f"{routine.qualified!r}")
+
+    def spread(name: str, value: ir.Expr) -> list[tuple[str, ir.Expr | None]]:
+        if name not in routine.records:
+            return [(name, value)]
+        values = routine.records[name].values(value, f"input {name!r} of {routine.qualified!r}")
+        return list(zip(routine.leaves(name), values))
+
+    given = [p for name, a in zip(routine.signature, call.args) for p in spread(name, a)]
+    named = {k: v for name, a in call.named for k, v in spread(name, a) if v is not None}  # None: the default
+    missing = next((n for n, v in given if v is None), None)  # a constructor leaving out a field without a default
+    if missing is not None:
+        raise ValueError(f"no value for input {missing!r} of {routine.qualified!r}")
     unknown = set(named) - set(routine.inputs)
     if unknown:
         raise ValueError(f"{routine.qualified!r} has no input named {sorted(unknown)[0]!r}")
-    out = list(call.args)
-    for name in routine.inputs[len(call.args):]:
+    out = [v for _, v in given]
+    for name in routine.inputs[len(out):]:
         value = named.get(name, routine.defaults.get(name))
         if value is None or (name not in named and any(isinstance(n, ir.Ref) for n in subexpressions(value))):
             raise ValueError(f"no value for input {name!r} of {routine.qualified!r} (a default that reads other "
@@ -571,10 +704,10 @@ class _Renamer:
     def scalar(self, call: ir.Call) -> ir.Call:
         """A call inside an expression, which reads the first output: a scalar."""
         routine = self.routine(call)
-        if isinstance(routine, _Routine) and routine.outputs[0] in routine.shapes:
-            return self.refused(call, f"the first output of {routine.qualified!r} is an array, used in an expression: "
-                                      f"a function translated to C gives arrays only to equations 'v = f(...)' and "
-                                      f"'(..., v, ...) = f(...)' with v a variable")
+        if isinstance(routine, _Routine) and not routine.scalar():
+            return self.refused(call, f"the first output of {routine.qualified!r} is an array or a record, used in an "
+                                      f"expression: a function translated to C gives them only to equations "
+                                      f"'v = f(...)' and '(..., v, ...) = f(...)' with v a variable")
         return self.call(call)
 
     def expr(self, node: object) -> object:
@@ -589,24 +722,28 @@ class _Renamer:
             return (self.expr(eq),)
         routine = self.routine(call)
         if routine is None or (isinstance(eq, ir.Equal) and not (isinstance(routine, _Routine)
-                                                                and routine.outputs[0] in routine.shapes)):
+                                                                and not routine.scalar())):
             return (self.expr(eq),)
         if isinstance(routine, str):
             return tuple(ir.Equal(t, self.call(call), eq.span) for t in targets if t is not None)
-        if len(targets) > len(routine.outputs):
+        if len(targets) > len(routine.returns):
             refusal = self.refused(call, f"{len(targets)} results of {routine.qualified!r}, which has "
-                                         f"{len(routine.outputs)} outputs", span=eq.span)
+                                         f"{len(routine.returns)} outputs", span=eq.span)
             return (ir.Equal(ir.IntLiteral(0), refusal),)
         out = []
-        for k, t in enumerate(targets):
+        for output, t in zip(routine.returns, targets):
             if t is None:
                 continue
-            name = routine.outputs[k]
             try:
-                scalars = _elements(t, routine.shapes.get(name, ()), f"output {name!r} of {routine.qualified!r}")
+                if output in routine.records and not isinstance(t, ir.Ref):
+                    raise ValueError(f"output {output!r} of {routine.qualified!r} is a record: it takes a variable")
+                for leaf in routine.leaves(output):  # a record's fields: the target's of the same names
+                    k = routine.outputs.index(leaf)
+                    given = ir.Ref((*t.parts, *leaf.split(".")[1:])) if output in routine.records else t
+                    scalars = _elements(given, routine.shapes.get(leaf, ()), f"output {leaf!r} of {routine.qualified!r}")
+                    out += [ir.Equal(e, self.call(call, routine.slot(k) + j), eq.span) for j, e in enumerate(scalars)]
             except ValueError as exc:
                 return (ir.Equal(ir.IntLiteral(0), self.refused(call, str(exc), span=eq.span)),)
-            out += [ir.Equal(e, self.call(call, routine.slot(k) + j), eq.span) for j, e in enumerate(scalars)]
         return tuple(out)
 
 
@@ -636,7 +773,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
         if cls.restriction == "function":
             try:
                 if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
-                    by_class[qualified] = _function_routine(sources, qualified, cls)
+                    by_class[qualified] = _function_routine(sources, index, qualified, cls)
             except _Refusal as exc:
                 by_class[qualified] = found.refuse(_located(sources, exc))
             continue
@@ -646,6 +783,20 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                     sections[(qualified, k)] = _section_routine(sources, qualified, cls, k)
                 except _Refusal as exc:
                     sections[(qualified, k)] = found.refuse(_located(sources, exc))
+    # a function taking a record from a C function is C too: inlined, the call would give one scalar
+    # (records.py's copy 'f__a' of a record-returning 'f', its record output become a local)
+    def takes_record(qualified: str) -> bool:
+        called = (by_class.get(_resolve(index, qualified, n.name) or "") for n in nodes(index[qualified].algorithms)
+                  if isinstance(n, ir.Call))
+        return any(isinstance(r, _Routine) and set(r.returns) & set(r.records) for r in called)
+
+    while more := [q for q, cls in index.items() if cls.restriction == "function" and q not in by_class
+                   and takes_record(q)]:
+        for qualified in more:
+            try:
+                by_class[qualified] = _function_routine(sources, index, qualified, index[qualified])
+            except _Refusal as exc:
+                by_class[qualified] = found.refuse(_located(sources, exc))
     # the functions C functions call are C functions too (their bodies call them directly)
     todo = [r for r in (*by_class.values(), *sections.values()) if isinstance(r, _Routine)]
     while todo:
@@ -654,7 +805,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
             target = _resolve(index, routine.scope, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:
-                    by_class[target] = _function_routine(sources, target, index[target])
+                    by_class[target] = _function_routine(sources, index, target, index[target])
                     todo.append(by_class[target])
                 except _Refusal as exc:
                     by_class[target] = found.refuse(_located(sources, exc))
@@ -946,8 +1097,8 @@ class _Emitter:
             args = _arguments(routine, call)
         except ValueError as exc:
             raise self.refuse(str(exc), call, call.name.split(".")[-1]) from None
-        if len(targets) > len(routine.outputs):
-            raise self.refuse(f"{len(targets)} results of {routine.qualified!r}, which has {len(routine.outputs)} "
+        if len(targets) > len(routine.returns):
+            raise self.refuse(f"{len(targets)} results of {routine.qualified!r}, which has {len(routine.returns)} "
                               f"outputs", call, call.name.split(".")[-1])
         head, passed = [], []
         for name, a in zip(routine.inputs, args):
@@ -962,22 +1113,27 @@ class _Emitter:
         head.append(f"double gm_o[{routine.slot(len(routine.outputs))}]; "
                     f"if ({routine.ident}_body({', '.join([*passed, *outs])}, depth + 1)) return 1;")
         if targets == [None]:
-            if routine.outputs[0] in routine.shapes:
-                raise self.refuse(f"the first output of {routine.qualified!r} is an array, used where a scalar is "
-                                  f"needed", call, call.name.split(".")[-1])
+            if not routine.scalar():
+                raise self.refuse(f"the first output of {routine.qualified!r} is an array or a record, used where a "
+                                  f"scalar is needed", call, call.name.split(".")[-1])
             return f"({{ {' '.join(head)} gm_o[0]; }})"
-        for k, target in enumerate(targets):
+        for output, target in zip(routine.returns, targets):
             if target is None:
                 continue
-            output, slot = routine.outputs[k], routine.slot(k)
-            if routine.shapes.get(output) != self.r.shapes.get(target):
-                raise self.refuse(f"output {output!r} of {routine.qualified!r} and {target!r} differ in size",
-                                  call, target)
-            if target in self.r.shapes:
-                head.append(f"for (long gm_j = 0; gm_j < {routine.width(output)}; gm_j++) {{ "
-                            f"{self.names[target]}[gm_j] = gm_o[{slot} + gm_j]; {self.mask(target)}[gm_j] = 1; }}")
-            else:
-                head.append(f"{self.names[target]} = gm_o[{slot}];")
+            ours, theirs = self.r.leaves(target), routine.leaves(output)  # a record's leaves pair by their names
+            if [n[len(target):] for n in ours] != [n[len(output):] for n in theirs]:
+                raise self.refuse(f"output {output!r} of {routine.qualified!r} and {target!r} differ in their "
+                                  f"fields", call, target)
+            for mine, leaf in zip(ours, theirs):
+                slot = routine.slot(routine.outputs.index(leaf))
+                if routine.shapes.get(leaf) != self.r.shapes.get(mine):
+                    raise self.refuse(f"output {leaf!r} of {routine.qualified!r} and {mine!r} differ in size",
+                                      call, target)
+                if mine in self.r.shapes:
+                    head.append(f"for (long gm_j = 0; gm_j < {routine.width(leaf)}; gm_j++) {{ "
+                                f"{self.names[mine]}[gm_j] = gm_o[{slot} + gm_j]; {self.mask(mine)}[gm_j] = 1; }}")
+                else:
+                    head.append(f"{self.names[mine]} = gm_o[{slot}];")
         return f"{{ {' '.join(head)} }}"
 
     # statements ----------------------------------------------------------------------
@@ -989,10 +1145,28 @@ class _Emitter:
 
     def target(self, node: ir.Expr) -> str:
         name = node.name if isinstance(node, ir.Ref) else None
-        if name is None or name in self.r.inputs or name not in self.names:
+        if name is None or set(self.r.leaves(name)) & set(self.r.inputs) or not set(self.r.leaves(name)) <= set(
+                self.names):  # a record stands for its leaves
             what = name or type(node).__name__
             raise self.refuse(f"assignment to {what!r} is not supported (only to outputs and locals)", node, what)
         return name
+
+    def record(self, name: str, value: ir.Expr, defined: set[str]) -> str:
+        """C assigning record ``name`` from a record variable or a constructor; every field is computed first."""
+        try:
+            values = self.r.records[name].values(value, repr(name))
+        except ValueError as exc:
+            raise self.refuse(str(exc), value, name) from None
+        head, tail = [], []
+        for leaf, v in zip(self.r.leaves(name), values):
+            if v is None:
+                raise self.refuse(f"the constructor gives no value to {leaf!r}", value, name)
+            shape = self.r.shapes.get(leaf, ())
+            new = self.temp("t")
+            head.append(f"double {new}[{math.prod(shape)}] = {{{', '.join(self.values(v, shape, defined))}}};")
+            tail.append(f"for (long gm_j = 0; gm_j < {math.prod(shape)}; gm_j++) {{ {self.names[leaf]}[gm_j] = "
+                        f"{new}[gm_j]; {self.mask(leaf)}[gm_j] = 1; }}" if shape else f"{self.names[leaf]} = {new}[0];")
+        return f"{{ {' '.join(head + tail)} }}"
 
     def store(self, name: str, values: list[str]) -> str:
         """C assigning a whole array; every value is computed first (``a := {a[2], a[1]}`` swaps)."""
@@ -1020,8 +1194,12 @@ class _Emitter:
                     self.target(base)
                     lines.append(indent + self.put(target, self.expr(value, defined), defined))
                 case ir.Assign(target=ir.Ref(name=name) as target, value=ir.Call() as call) if (
-                        name in self.r.shapes and self.callee(call) is not None):  # an array output: 'a := f(x)'
-                    lines.append(indent + self.call(call, defined, [self.target(target)]))
+                        (name in self.r.shapes or name in self.r.records) and self.callee(call) is not None):
+                    lines.append(indent + self.call(call, defined, [self.target(target)]))  # 'a := f(x)', 'r := f(x)'
+                    defined = defined | set(self.r.leaves(name))
+                case ir.Assign(target=ir.Ref(name=name) as target, value=value) if name in self.r.records:
+                    lines.append(indent + self.record(self.target(target), value, defined))
+                    defined = defined | set(self.r.leaves(name))
                 case ir.Assign(target=target, value=value):
                     name = self.target(target)
                     if name in self.r.shapes:
@@ -1032,7 +1210,7 @@ class _Emitter:
                 case ir.CallStatement(targets=targets, call=call) if self.callee(call) is not None:
                     names = [self.target(t) if t is not None else None for t in targets]
                     lines.append(indent + self.call(call, defined, names))
-                    defined = defined | {n for n in names if n}
+                    defined = defined | {leaf for n in names if n for leaf in self.r.leaves(n)}
                 case ir.Assert(condition=condition, message=message, level=level):
                     if not isinstance(message, ir.StringLiteral):
                         raise self.refuse("an assert message that is not a string literal is not supported", s,

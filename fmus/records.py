@@ -137,7 +137,8 @@ class _Splitter:
             copy_name = f"{function.cls.name}__{name}"
             if (package, copy_name) not in self.functions:
                 local = dataclasses.replace(out, causality="none", scoping="protected")
-                result = ir.Component(f"{name}__", component.type_name, causality="output")
+                result = ir.Component(f"{name}__", component.type_name, causality="output",
+                                      dimensions=component.dimensions)
                 body = tuple(section for section in function.cls.algorithms)
                 last = (ir.Assign(ir.Ref((f"{name}__",)), ir.Ref((out.name, name))),)
                 self.functions[(package, copy_name)] = dataclasses.replace(

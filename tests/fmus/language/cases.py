@@ -149,6 +149,15 @@ def _each(f):
     return lambda t: np.array([f(float(s)) for s in np.atleast_1d(t)])
 
 
+def _halvings(t: float) -> tuple:
+    """Ch12.RecordWhile's fields: 1 + 10 t halved n times until at most 1, the sum of the halves, ..."""
+    halves = [1 + 10 * t]
+    while halves[-1] > 1:
+        halves.append(halves[-1] / 2)
+    n = len(halves) - 1
+    return n, sum(halves[1:]), n, halves[-1], halves[-1], n
+
+
 def _doublings(t: float) -> int:
     """Smallest k >= 1 with 2**k > 1 + 100 t (the loop of Ch11.BreakOnVariable)."""
     return next(k for k in range(1, 64) if 2.0 ** k > 1 + 100 * t)
@@ -340,5 +349,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.Slice": Expect({"y": lambda t: 4 * t + 6, **_matrix("w", [12, "10 + 5 * t", "15 + t"])}),
     "Ch12.ArrayExpressions": Expect({f"s[{k + 1}]": (lambda k: _each(lambda t: _stats(t)[k]))(k) for k in range(6)}),
     "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),
+    "Ch12.RecordRecursion": Expect({"z.a": lambda t: t ** 3 - 3 * t, "z.b": lambda t: 3 * t ** 2 - 1,
+                                    "s.a": lambda t: 1 - t ** 2, "s.b": lambda t: 2 * t}),
+    "Ch12.RecordWhile": Expect({f"h.{name}": (lambda k: _each(lambda t: _halvings(t)[k]))(k)
+                                for k, name in enumerate(["n", "total", "last[1]", "last[2]", "w.a", "w.b"])}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
 }

@@ -600,4 +600,67 @@ package Ch12
   equation
     y = halve(1 + 10 * time);
   end GenerateEventsInC;
+  record Pair "a complex number a + i b"
+    Real a;
+    Real b;
+  end Pair;
+
+  record Bounds "defaults, which constructor calls may leave out (in a model they would be bindings)"
+    Real high = 1;
+    Integer most = 1000 "halvings at most";
+  end Bounds;
+
+  function pairPower "p^n by recursion: a record input, output, constructor calls and whole-record assignment"
+    input Pair p;
+    input Integer n;
+    output Pair q;
+  algorithm
+    if n == 0 then
+      q := Pair(1, 0);
+    else
+      q := pairPower(p, n - 1);
+      q := Pair(b = q.a * p.b + q.b * p.a, a = q.a * p.a - q.b * p.b);
+    end if;
+  end pairPower;
+
+  model RecordRecursion "(time + i)^3 and (1 + i time)^2 from a recursive function taking and returning a record"
+    Pair z;
+    Pair s;
+  equation
+    z = pairPower(Pair(time, 1), 3);
+    s = pairPower(Pair(b = time, a = 1), 2);
+  end RecordRecursion;
+
+  record Halving "a record with an array field and a nested record"
+    Real n "Real: an Integer in a model changes only at events";
+    Real total;
+    Real last[2];
+    Pair w;
+  end Halving;
+
+  function halvings "halves x until it is at most bounds.high: record locals, field assignment, a nested record"
+    input Real x;
+    input Bounds bounds;
+    output Halving h;
+  protected
+    Pair w = Pair(x, 0);
+    Pair swap;
+  algorithm
+    h := Halving(0, 0, {0, 0}, w);
+    while w.a > bounds.high and h.n < bounds.most loop
+      w := Pair(w.a / 2, w.b + 1);
+      h.n := h.n + 1;
+      h.total := h.total + w.a;
+    end while;
+    swap := w;
+    swap := Pair(swap.b, swap.a);
+    h.last := {swap.a, swap.b};
+    h.w := w;
+  end halvings;
+
+  model RecordWhile "a while loop over record fields, its record result taken field by field"
+    Halving h;
+  equation
+    h = halvings(1 + 10 * time, Bounds(most = 50));
+  end RecordWhile;
 end Ch12;
