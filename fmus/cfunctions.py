@@ -42,9 +42,16 @@ needing more than :data:`SIZES_CAP` sets of sizes is refused. A subscript comput
 time out of range, an array element read before it is assigned, and a violated ``assert``
 (level error) fail the call the same way.
 
-What the C emission cannot translate faithfully (records, sizes not known at translation
+Records of Real, Integer and Boolean scalars and fixed-size arrays (nested too) are inputs,
+outputs and locals: each stands for its leaves (``r.a``, ``r.w.b``: :class:`_Record`), scalars
+and arrays like any other, so a record input is passed and a record output returned as its
+fields; ``r := R(...)`` (positional, named, the fields' defaults), ``r := r2`` and ``r := f(x)``
+assign every field, the values computed first (:meth:`_Emitter.record`). A function taking a
+record result of a C function is C too, since inlined it would read one scalar of it.
+
+What the C emission cannot translate faithfully (other records, sizes not known at translation
 time, such as an input's value, a slice's bound or an argument the call's class does not size
-with literals, an array output inside an expression, ``when``, warning-level ``assert``, names
+with literals, an array or record output inside an expression, ``when``, warning-level ``assert``, names
 that are not the function's own, a scalar read before any assignment) is refused with
 file:line when the model uses it; a class the model does not use is never refused.
 """
@@ -145,7 +152,8 @@ class _Record:
 
     def nested(self, prefix: str) -> dict[str, _Record]:
         """Record variable ``prefix`` of this type and its nested records, by name (``prefix``, ``prefix.w``)."""
-        return {prefix: self} | {k: v for name, _, r in self.fields if r for k, v in r.nested(f"{prefix}.{name}").items()}
+        inner = (r.nested(f"{prefix}.{name}") for name, _, r in self.fields if r)
+        return functools.reduce(dict.__or__, inner, {prefix: self})
 
     def values(self, value: ir.Expr | None, what: str) -> list[ir.Expr | None]:
         """``value`` given for a record of this type, one expression per leaf (None: no value, no default).
@@ -447,7 +455,7 @@ def _walk(classes: tuple[ir.Class, ...], prefix: str = ""):
 
 
 def _resolve(index: dict[str, ir.Class], scope: str, name: str, restriction: str = "function") -> str | None:
-    """Qualified name of the function (or ``restriction``) ``name`` seen from class ``scope``: lexical lookup outward, with imports."""
+    """Qualified name of the function (or ``restriction``) ``name`` seen from ``scope``: lexical lookup, imports."""
     parts = scope.split(".")
     head, _, rest = name.partition(".")
     for k in range(len(parts), -1, -1):
@@ -740,7 +748,8 @@ class _Renamer:
                 for leaf in routine.leaves(output):  # a record's fields: the target's of the same names
                     k = routine.outputs.index(leaf)
                     given = ir.Ref((*t.parts, *leaf.split(".")[1:])) if output in routine.records else t
-                    scalars = _elements(given, routine.shapes.get(leaf, ()), f"output {leaf!r} of {routine.qualified!r}")
+                    scalars = _elements(given, routine.shapes.get(leaf, ()),
+                                        f"output {leaf!r} of {routine.qualified!r}")
                     out += [ir.Equal(e, self.call(call, routine.slot(k) + j), eq.span) for j, e in enumerate(scalars)]
             except ValueError as exc:
                 return (ir.Equal(ir.IntLiteral(0), self.refused(call, str(exc), span=eq.span)),)

@@ -663,4 +663,40 @@ package Ch12
   equation
     h = halvings(1 + 10 * time, Bounds(most = 50));
   end RecordWhile;
+  model RecordArrayInC "an array of records in a function translated to C"
+    function norms
+      input Pair p[2]; // unsupported: an array of records
+      output Real y;
+    protected
+      Integer k = 0;
+    algorithm
+      y := 0;
+      while k < 2 loop
+        k := k + 1;
+        y := y + p[k].a ^ 2 + p[k].b ^ 2;
+      end while;
+    end norms;
+    Real y;
+  equation
+    y = norms({Pair(time, 1), Pair(1, time)});
+  end RecordArrayInC;
+
+  model RecordStringFieldInC "a record with a String field in a function translated to C"
+    record Named
+      Real x;
+      String label; // unsupported: field 'label' of record
+    end Named;
+    function halve
+      input Named n;
+      output Real y;
+    algorithm
+      y := n.x;
+      while y > 1 loop
+        y := y / 2;
+      end while;
+    end halve;
+    Real y;
+  equation
+    y = halve(Named(1 + 10 * time, "x"));
+  end RecordStringFieldInC;
 end Ch12;
