@@ -208,8 +208,8 @@ class _Routine:
     shapes: dict[str, tuple[int, ...]] = field(default_factory=dict)  # the arrays' sizes (scalars absent)
     sized: dict[str, tuple[ir.Expr, ...]] = field(default_factory=dict)  # arrays whose sizes the calls decide
     records: dict[str, _Record] = field(default_factory=dict)  # record variables (nested too): each its leaves
-    signature: tuple[str, ...] = ()  # the inputs and outputs as declared, a record as one
-    returns: tuple[str, ...] = ()
+    signature: tuple[str, ...] = ()  # the inputs as declared, a record as one (not as its leaves)
+    returns: tuple[str, ...] = ()    # the outputs as declared
 
     def scalar(self) -> bool:
         """Whether the first output is a scalar (the value of a call inside an expression)."""
@@ -533,7 +533,7 @@ def _span_in(node: object) -> ir.Span | None:
 
 def _spread_records(index: dict[str, ir.Class], qualified: str, cls: ir.Class) -> tuple[list[ir.Component],
                                                                                          dict[str, _Record]]:
-    """The function's variables with each record one variable per leaf (its binding or defaults spread), the records."""
+    """The function's variables, a record one per leaf (its binding or defaults spread), and its records by name."""
     components, records = [], {}
     for c in cls.components:
         record = _record(index, qualified, c)
@@ -623,7 +623,8 @@ def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) ->
     inputs = list(dict.fromkeys(n for n in read if n not in assigned and n not in indices))
     file, line = sources.locate("algorithm", qualified)
     return _Routine(f"{qualified}.algorithm{k + 1}" if k else f"{qualified}.algorithm", inputs, assigned,
-                    [(n, None) for n in assigned], section, (file, line), qualified)
+                    [(n, None) for n in assigned], section, (file, line), qualified,
+                    signature=tuple(inputs), returns=tuple(assigned))
 
 
 def _arguments(routine: _Routine, call: ir.Call) -> tuple[ir.Expr, ...]:
@@ -793,7 +794,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                 except _Refusal as exc:
                     sections[(qualified, k)] = found.refuse(_located(sources, exc))
     # a function taking a record from a C function is C too: inlined, the call would give one scalar
-    # (records.py's copy 'f__a' of a record-returning 'f', its record output become a local)
+    # (records.py's copy 'f__a' of a record-returning 'f', whose record output became a local)
     def takes_record(qualified: str) -> bool:
         called = (by_class.get(_resolve(index, qualified, n.name) or "") for n in nodes(index[qualified].algorithms)
                   if isinstance(n, ir.Call))
