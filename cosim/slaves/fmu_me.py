@@ -330,10 +330,8 @@ class ModelExchangeSlave(FmuSlave):
             self._resolve_modes()
             self._by_mode = {m: [i for i, x in enumerate(self._mode) if x == m] for m in _MODES}
         latest, before = self._u_latest.tolist(), self._u_before.tolist()   # a few inputs: plain floats are quicker
-        rate, rate_before = self._slope.tolist(), self._slope_before.tolist()
-        for i, j in self._rate_from.items():
-            rate[i], rate_before[i] = latest[j], before[j]
         held, ii, ee = self._by_mode["hold"], self._by_mode["interpolate"], self._by_mode["extrapolate"]
+        slope, hermite = self._by_mode["slope"], self._by_mode["hermite"]
         jumped = any(latest[i] != before[i] for i in held)
         self.input_jumps += jumped
         a, b = list(latest), [0.0] * len(latest)
@@ -343,25 +341,30 @@ class ModelExchangeSlave(FmuSlave):
         if self._dt_prev:
             for i in ee:
                 b[i] = (latest[i] - before[i]) / self._dt_prev
-        for i in self._by_mode["slope"]:
-            b[i] = rate[i]
         c, d = [0.0] * len(latest), [0.0] * len(latest)
-        for i in self._by_mode["hermite"]:  # the operations of kernel.c's me_step, in its order
-            m0, m1 = rate_before[i], rate[i]
-            du = (latest[i] - before[i]) / dt
-            a[i], b[i] = before[i], m0
-            c[i] = (3.0 * du - 2.0 * m0 - m1) / dt
-            d[i] = (m0 + m1 - 2.0 * du) / (dt * dt)
-        for i in self._by_mode["hermite"]:  # der(u), with no rate of its own, as the cubic's derivative
-            j = self._rate_from.get(i)
-            if j is not None and self._mode[j] not in ("slope", "hermite"):
-                a[j], b[j], c[j], d[j] = b[i], 2.0 * c[i], 3.0 * d[i], 0.0
+        if slope or hermite:  # the rates: of derivative connections, or a companion der(u)'s values
+            rate, rate_before = self._slope.tolist(), self._slope_before.tolist()
+            for i, j in self._rate_from.items():
+                rate[i], rate_before[i] = latest[j], before[j]
+            for i in slope:
+                b[i] = rate[i]
+            for i in hermite:  # the operations of kernel.c's me_step, in its order
+                m0, m1 = rate_before[i], rate[i]
+                du = (latest[i] - before[i]) / dt
+                a[i], b[i] = before[i], m0
+                c[i] = (3.0 * du - 2.0 * m0 - m1) / dt
+                d[i] = (m0 + m1 - 2.0 * du) / (dt * dt)
+            for i in hermite:  # der(u), with no rate of its own, as the cubic's derivative
+                j = self._rate_from.get(i)
+                if j is not None and self._mode[j] not in ("slope", "hermite"):
+                    a[j], b[j], c[j], d[j] = b[i], 2.0 * c[i], 3.0 * d[i], 0.0
         self._ua, self._ub, self._uc, self._ud, self._t0 = a, b, c, d, t0
         if getattr(self, "_cv_entry", None) is not None:  # CVode's C callbacks set the inputs themselves
             n = len(a)
             self._cv_a[:n], self._cv_b[:n], self._cv_c2[:n], self._cv_c3[:n] = a, b, c, d
             self._cv_entry.t0 = t0
-        ramped = tuple(i for i in range(len(b)) if b[i] != 0.0 or c[i] != 0.0 or d[i] != 0.0)
+        ramped = (tuple(i for i in range(len(b)) if b[i] != 0.0 or c[i] != 0.0 or d[i] != 0.0) if hermite
+                  else tuple(i for i, slope_i in enumerate(b) if slope_i != 0.0))
         self._ramped = ramped
         if ramped not in self._ramp_handles:
             self._ramp_handles[ramped] = super().real_handle([self._inputs[i] for i in ramped]) if ramped else None
