@@ -83,6 +83,16 @@ def _fmt(spread: tuple[float, float, float], f: str = ".3g", scale: float = 1.0)
     return f"{m:{f}} ({lo:{f}}–{hi:{f}})"
 
 
+def _cells(rows: list[dict]) -> dict[str, str]:
+    """A rate's figures over its repeats, each as ``median (min–max)``: what the report, the summary
+    and the README print (late frames and commands in % of the steps)."""
+    pct = 100 / rows[0]["steps"]
+    return {"rtf": _fmt(_spread(rows, "real_time_factor"), ".4f"), "late": _fmt(_spread(rows, "late_frames"), ".1f", pct),
+            "cmds": _fmt(_spread(rows, "late_commands"), ".1f", pct), "p50": _fmt(_spread(rows, "latency_ms", "p50"), ".3f"),
+            "p99": _fmt(_spread(rows, "latency_ms", "p99"), ".2f"), "max": _fmt(_spread(rows, "latency_ms", "max"), ".1f"),
+            **{k: _fmt(_spread(rows, k)) for k in ("rms_hil_fmu", "rms_replay_fmu", "rms_delayed_fmu", "rms_late_hil_replay")}}
+
+
 def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_levelling.toml",
         rates: tuple[float, ...] = (1000.0, 200.0), repeats: int = 3, stop_time: float | None = None,
         watchdog_ms: int = 1000) -> dict:
@@ -127,21 +137,14 @@ def run(out: str | Path, *, scenario: str | Path = "experiments/scenarios/pitch_
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     summary = []
     for rate, rows in by_rate.items():
-        steps = rows[0]["steps"]
-        late = _spread(rows, "late_frames")
-        cmds = _spread(rows, "late_commands")
-        rtf = _spread(rows, "real_time_factor")
-        p50, p99 = _spread(rows, "latency_ms", "p50"), _spread(rows, "latency_ms", "p99")
+        f = _cells(rows)
         lines.append(
-            f"| {rate:g} Hz | {steps} | {_fmt(rtf, '.4f')} | {_fmt(late, '.1f', 100 / steps)} | {_fmt(cmds, '.1f', 100 / steps)} "
-            f"| {_fmt(p50, '.3f')} | {_fmt(p99, '.2f')} | {_fmt(_spread(rows, 'latency_ms', 'max'), '.1f')} "
-            f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_replay_fmu'))} "
-            f"| {_fmt(_spread(rows, 'rms_delayed_fmu'))} | {_fmt(_spread(rows, 'rms_late_hil_replay'))} |")
-        summary.append(f"{rate:g} Hz: real-time factor {_fmt(rtf, '.4f')}, deadline misses {_fmt(late, '.1f', 100 / steps)} % "
-                       f"late telemetry + {_fmt(cmds, '.1f', 100 / steps)} % late commands, latency p50 {_fmt(p50, '.3f')} ms, "
-                       f"p99 {_fmt(p99, '.2f')} ms; RMS θ HIL − FMU {_fmt(_spread(rows, 'rms_hil_fmu'))} rad, of which "
-                       f"the device's trajectory {_fmt(_spread(rows, 'rms_replay_fmu'))} rad (its latency), the one-tick "
-                       f"design latency alone {_fmt(_spread(rows, 'rms_delayed_fmu'))} rad")
+            f"| {rate:g} Hz | {rows[0]['steps']} | {f['rtf']} | {f['late']} | {f['cmds']} | {f['p50']} | {f['p99']} | {f['max']} "
+            f"| {f['rms_hil_fmu']} | {f['rms_replay_fmu']} | {f['rms_delayed_fmu']} | {f['rms_late_hil_replay']} |")
+        summary.append(f"{rate:g} Hz: real-time factor {f['rtf']}, deadline misses {f['late']} % late telemetry + "
+                       f"{f['cmds']} % late commands, latency p50 {f['p50']} ms, p99 {f['p99']} ms; RMS θ HIL − FMU "
+                       f"{f['rms_hil_fmu']} rad, of which the device's trajectory {f['rms_replay_fmu']} rad (its latency), "
+                       f"the one-tick design latency alone {f['rms_delayed_fmu']} rad")
     errors = [f"{r['rate_hz']:g} Hz: corrupt {r['corrupt_frames']}, dropped {r['dropped_frames']}, "
               f"duplicated {r['duplicated_frames']} (load {r['load_average'][0]:.1f}→{r['load_average'][1]:.1f})"
               for rows in by_rate.values() for r in rows]
@@ -172,12 +175,9 @@ def readme_block(result: dict) -> str:
              "| HIL − FMU | device − FMU | one tick late − FMU |", "|---|---|---|---|---|---|---|---|---|"]
     design, late = [], []
     for rate, rows in by_rate.items():
-        pct = 100 / rows[0]["steps"]
-        lines.append(f"| {rate:g} Hz | {_fmt(_spread(rows, 'real_time_factor'), '.4f')} "
-                     f"| {_fmt(_spread(rows, 'late_frames'), '.1f', pct)} | {_fmt(_spread(rows, 'late_commands'), '.1f', pct)} "
-                     f"| {_fmt(_spread(rows, 'latency_ms', 'p50'), '.3f')} | {_fmt(_spread(rows, 'latency_ms', 'p99'), '.2f')} "
-                     f"| {_fmt(_spread(rows, 'rms_hil_fmu'))} | {_fmt(_spread(rows, 'rms_replay_fmu'))} "
-                     f"| {_fmt(_spread(rows, 'rms_delayed_fmu'))} |")
+        pct, f = 100 / rows[0]["steps"], _cells(rows)
+        lines.append(f"| {rate:g} Hz | {f['rtf']} | {f['late']} | {f['cmds']} | {f['p50']} | {f['p99']} "
+                     f"| {f['rms_hil_fmu']} | {f['rms_replay_fmu']} | {f['rms_delayed_fmu']} |")
         design.append(f"{_spread(rows, 'rms_delayed_fmu')[0]:.3g} rad at {rate:g} Hz")
         late.append(f"{_spread(rows, 'late_commands')[0] * pct:.1f} % of the commands at {rate:g} Hz")
     lines += ["", f"Where telemetry was on time the host's record equals the device's trajectory to within "

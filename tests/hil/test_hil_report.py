@@ -7,8 +7,8 @@ from cosim.hil.report import readme_block
 
 def _row(rtf, late_cmds, load):
     return {"steps": 1000, "real_time_factor": rtf, "late_frames": 2, "late_commands": late_cmds,
-            "latency_ms": {"p50": 0.9, "p99": 1.2}, "rms_hil_fmu": 1e-4, "rms_replay_fmu": 9e-5,
-            "rms_delayed_fmu": 5e-5, "load_average": load}
+            "latency_ms": {"p50": 0.9, "p99": 1.2, "max": 3.0}, "rms_hil_fmu": 1e-4, "rms_replay_fmu": 9e-5,
+            "rms_delayed_fmu": 5e-5, "rms_late_hil_replay": 2e-5, "load_average": load}   # as cosim.hil.report._row
 
 
 def test_the_block_gives_each_rate_its_median_and_range_and_the_latency_figures():
