@@ -1,6 +1,6 @@
 /* Model-independent core of the FMI runtime; see runtime.h. */
 #include "runtime.h"
-#include "model_gen.h"
+#include "model_api.h"
 
 #include <math.h>
 #include <stdarg.h>
