@@ -190,6 +190,14 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
             continuous.append(eq)
     defining += floors
     constant = {v.name for v in flat.variables if v.is_constant}
+    for eq in (*continuous, *defining):  # when bodies are discrete-time: pre() of anything is fine there
+        for node in (*_walk(eq.lhs, skip_no_event=False), *_walk(eq.rhs, skip_no_event=False)):
+            if isinstance(node, ir.Call) and node.name == "pre" and node.args and isinstance(node.args[0], ir.Ref) \
+                    and node.args[0].name not in names | constant:
+                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(node.args[0].name, model)
+                raise ModelError(f"pre({node.args[0].name}): {node.args[0].name!r} is a continuous-time variable; "
+                                 f"pre() takes a discrete-time one (Integer, Boolean, discrete Real, or assigned "
+                                 f"in a 'when')", file, line)
     for eq in (e for e in defining if e.lhs.name not in hidden):  # what noEvent kept from being an event
         for node in _walk(eq.rhs, skip_no_event=False):
             if isinstance(node, ir.Call) and node.name in _STEPPING:

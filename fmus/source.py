@@ -17,6 +17,7 @@ from modelica.ir import nodes as ir
 from modelica.lang import ModelicaSyntaxError, parse
 
 from fmus.errors import ModelError
+from fmus.repeated import check_repeated
 
 __all__ = ["Sources", "load", "split_commas"]
 
@@ -41,14 +42,15 @@ class Sources:
         parts = [p.split("[")[0] for p in word.split(".")]
         for k in range(len(parts)):
             suffix = ".".join(parts[k:])
-            found = self._search(re.compile(rf"(?<![\w.]){re.escape(suffix)}(?!\w)"), scope)
+            found = self.search(re.compile(rf"(?<![\w.]){re.escape(suffix)}(?!\w)"), scope)
             if found is None and k == len(parts) - 1 and len(parts) > 1:
-                found = self._search(re.compile(rf"(?<!\w){re.escape(suffix)}(?!\w)"), scope)
+                found = self.search(re.compile(rf"(?<!\w){re.escape(suffix)}(?!\w)"), scope)
             if found is not None:
                 return found
         return next(iter(self.texts), "<no source>"), 0
 
-    def _search(self, pattern: re.Pattern, scope: str | None) -> tuple[str, int] | None:
+    def search(self, pattern: re.Pattern, scope: str | None = None) -> tuple[str, int] | None:
+        """``(file, line)`` of the first line whose code matches ``pattern``, in ``scope``'s lines first."""
         if scope:
             short = scope.split(".")[-1]
             start = re.compile(rf"^\s*(?:partial\s+)?(?:model|block|class|connector|package|record|function)\s+"
@@ -163,9 +165,11 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
         raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
     texts[str(path)] = text
     try:
-        return parse(_quote_inner_subscripts(_split_for_iterators(text)), str(path)).classes
+        classes = parse(_quote_inner_subscripts(_split_for_iterators(text)), str(path)).classes
     except ModelicaSyntaxError as exc:
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
+    check_repeated(text, str(path))
+    return classes
 
 
 def _order(folder: Path) -> list[str]:

@@ -16,7 +16,10 @@ from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel
 from modelica.lang import unparse_expr
 
+from fmus.arrays import integer, integer_constants
+from fmus.calls import check_calls, check_function_body
 from fmus.errors import ModelError
+from fmus.protected import ProtectedLines, check_access
 from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.symbolic import SUPPORTED_CALLS, is_external
@@ -197,6 +200,15 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
             raise ModelError(f"type error: the equation '{unparse_expr(eq.lhs)[:60]} = {unparse_expr(eq.rhs)[:60]}' "
                              f"equates {ka} with {kb}", file, line)
 
+    for a in flat.asserts:
+        try:
+            kind = _type(a.condition, types)
+        except _Located as exc:
+            raise ModelError(str(exc), *where(a, "assert")) from None
+        if kind is not None and kind != "Boolean":
+            raise ModelError(f"type error: the condition of an assert must be Boolean, but "
+                             f"'{unparse_expr(a.condition)[:80]}' is {kind}", *where(a, "assert"))
+
     given = {v.name for v in flat.variables if v.causality == "input" and not v.is_constant}
     for eq in flat.equations:
         read = {r.name for r in (*_refs(eq.lhs), *_refs(eq.rhs))} - {"time"}
@@ -221,7 +233,9 @@ _MAY_EXTEND = {
 
 
 def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]:
-    """Rules on the class definitions ``model`` uses: duplicate names, legal ``extends``, prefixes.
+    """Rules on the class definitions ``model`` uses: duplicate names, legal ``extends``, prefixes,
+    partial classes instantiated, protected elements reached from outside, calls that do not fit
+    their function, functions assigning their inputs, array values longer than declared (the front end refuses shorter ones).
 
     Walks the model, the classes of its components and its base classes, transitively;
     functions with an equation section are refused wherever they are in the sources.
@@ -263,6 +277,25 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
     def at(component: ir.Component, qualified: str) -> tuple[str, int]:
         span = getattr(component, "span", None)
         return (span.file, span.line) if span is not None else sources.locate(component.name, qualified)
+
+    def function(scope: Scope, name: str) -> ir.Class | None:
+        """The function a call names, its body checked the first time (only the functions the model calls)."""
+        found = resolve(scope, name)
+        if found is None or found.cls.restriction != "function":
+            return None
+        if id(found.cls) not in bodies:
+            bodies.add(id(found.cls))
+            qualified = ".".join(c.name for c in reversed(found.chain))
+            check_function_body(found.cls, qualified, lambda word: sources.search(
+                re.compile(rf"(?<![\w.]){re.escape(word)}\b[^;=]*:="), qualified) or sources.locate(word, qualified))
+        return found.cls
+
+    def members(scope: Scope, component: ir.Component) -> dict[str, ir.Component] | None:
+        used = resolve(scope, component.type_name)
+        try:
+            return {n: m.component for n, m in effective(used, scope).members.items()} if used else None
+        except (FlattenError, RecursionError):
+            return None
 
     def resolve(scope: Scope, name: str) -> Found | None:
         try:
@@ -306,11 +339,25 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
             modified(parent, scope, base.modification, f"extends {base.type_name}",
                      sources.locate(base.type_name, qualified))
             reached.append((parent, base.type_name))
+        check_access(cls, qualified, lambda component: members(scope, component), protected)
+        check_calls(cls, lambda name: function(scope, name),
+                    lambda item, word: at(item, qualified) if isinstance(item, ir.Component) else
+                    (item.span.file, item.span.line) if getattr(item, "span", None) else sources.locate(word, qualified))
+        ints = integer_constants(cls, qualified == model)
         for component in cls.components:
             used = resolve(scope, component.type_name)
             if used is not None:
+                if used.cls.partial and not component.replaceable:
+                    raise ModelError(f"{qualified}.{component.name} is of the partial class {component.type_name!r}, "
+                                     f"which cannot be instantiated", *at(component, qualified))
                 modified(used, scope, component.modification, f"{qualified}.{component.name}", at(component, qualified))
                 reached.append((used, component.type_name))
+            value = component.modification.value
+            if component.dimensions and isinstance(value, ir.Array):
+                declared = integer(component.dimensions[0], ints)
+                if declared is not None and len(value.elements) > declared:
+                    raise ModelError(f"{qualified}.{component.name} is declared with {declared} elements and its value "
+                                     f"lists {len(value.elements)}", *at(component, qualified))
         return reached
 
     def functions(classes: tuple[ir.Class, ...], prefix: str) -> None:
@@ -322,9 +369,13 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
             functions(cls.classes, qualified + ".")
 
     functions(program.classes, "")
+    protected, bodies = ProtectedLines(sources.texts), set()
     root = resolve(Scope(program), model)
     if root is None:
         return set()
+    if root.cls.partial:
+        raise ModelError(f"{model} is partial: a partial class cannot be simulated, only extended",
+                         *sources.locate(root.cls.name, model))
     todo, done = [(root, model)], set()
     while todo:
         found, qualified = todo.pop()

@@ -108,4 +108,17 @@ package Ch03
   equation
     y = if time then 1 else 2; // invalid: needs a Boolean
   end RealCondition;
+  model PreOfContinuous "pre() of a continuous-time Real"
+    Real x(start = 0, fixed = true);
+    Real y;
+  equation
+    der(x) = 1;
+    y = pre(x); // invalid: continuous-time variable
+  end PreOfContinuous;
+
+  model AssertOnReal "the condition of an assert is Boolean"
+    Real y = time;
+  equation
+    assert(y, "y is zero"); // invalid: must be Boolean
+  end AssertOnReal;
 end Ch03;

@@ -141,4 +141,15 @@ package Ch04
     k = integer(2.5 * time);
     y = k;
   end IntegerVariable;
+  model PartialComponent "a component of a partial class"
+    partial model Sensor
+      output Real y;
+    end Sensor;
+    Sensor s; // invalid: of the partial class 'Sensor'
+  end PartialComponent;
+
+  model ArrayValueTooLong "more values than the declared size"
+    parameter Real k[2] = {1, 2, 3}; // invalid: declared with 2 elements and its value lists 3
+    Real y = k[1] * time;
+  end ArrayValueTooLong;
 end Ch04;

@@ -136,4 +136,13 @@ package Ch05
     end Inner;
     Inner part;
   end SealedNestedLeak;
+  model ProtectedFromOutside "a protected element read through a component"
+    model Filter
+      output Real y = x;
+    protected
+      Real x = 2 * time;
+    end Filter;
+    Filter f;
+    Real z = f.x; // invalid: 'x' is protected in Filter
+  end ProtectedFromOutside;
 end Ch05;

@@ -699,4 +699,26 @@ package Ch12
   equation
     y = halve(Named(1 + 10 * time, "x"));
   end RecordStringFieldInC;
+  model InputGivenTwice "an input given by position and by name"
+    Real y;
+  equation
+    y = triple(time, a = 1); // invalid: input 'a' is given twice
+  end InputGivenTwice;
+
+  model MissingInput "an input without a default left out"
+    Real y;
+  equation
+    y = triple(b = 1); // invalid: input 'a' is not given
+  end MissingInput;
+
+  model AssignedInput "a function assigning its input"
+    function clamp
+      input Real u;
+      output Real y;
+    algorithm
+      u := min(u, 1); // invalid: assigns its input 'u'
+      y := u;
+    end clamp;
+    Real y = clamp(time);
+  end AssignedInput;
 end Ch12;
