@@ -1,5 +1,8 @@
 """Compiler benchmarks: build time per model; cost of one Co-Simulation step of the pitch axis.
 
+Build time is also measured with the runtime's object cache empty (every build compiles the
+runtime, as before the cache) against warm, repeated, in the same run.
+
 The step cost is a ratio against fmpy's own loop over the *same* FMU in Model Exchange with
 fmpy's CVode, measured in the same run (the machines are shared; absolute times drift).
 """
@@ -13,6 +16,8 @@ from pathlib import Path
 from fmpy import extract, read_model_description, simulate_fmu
 from fmpy.fmi2 import FMU2Slave
 
+import fmus.package
+from bench.docs import fmt, spread, write_block
 from fmus import build
 
 ROOT = Path(__file__).parents[1]
@@ -26,6 +31,34 @@ MODELS = [
 ]
 STEP = 1e-3
 STEPS = 5000
+REPEATS = 5
+DOC = ROOT / "docs/fmus.md"
+
+
+def _build_cache(tmp: Path) -> dict:
+    """Seconds per build of a small and a library model, runtime cache cold (emptied each time) and warm."""
+    out = {}
+    for source, model in (MODELS[0], MODELS[3]):
+        warm, cold = [], []
+        for k in range(REPEATS):
+            for times, cache in ((cold, tmp / f"cold-cache-{k}"), (warm, fmus.package.CACHE)):
+                default, fmus.package.CACHE = fmus.package.CACHE, cache
+                try:
+                    started = time.perf_counter()
+                    build([source], model, tmp)
+                    times.append(time.perf_counter() - started)
+                finally:
+                    fmus.package.CACHE = default
+        out[model] = {"cold": spread(cold), "warm": spread(warm), "ratio": spread([c / w for c, w in zip(cold, warm)])}
+    return out
+
+
+def _cache_block(cache: dict) -> str:
+    rows = [f"| `{m}` | {fmt(r['cold'], 2)} | {fmt(r['warm'], 2)} | {fmt(r['ratio'], 2)} |" for m, r in cache.items()]
+    return "\n".join([f"Build time in seconds, median (min–max) of {REPEATS} builds each, interleaved "
+                      "(`make bench`, `bench/out/bench_fmus.json`):", "",
+                      "| model | runtime compiled (cache empty) | runtime from the cache | ratio |",
+                      "|---|---|---|---|", *rows])
 
 
 def _cs_loop(path: Path, n: int, h: float, start: dict[str, float] | None = None) -> float:
@@ -90,6 +123,11 @@ def run() -> dict:
                 f"{model}: CS step {ours_raw * 1e6:.1f} µs (raw loop), {ours_fmpy * 1e6:.1f} µs (simulate_fmu); "
                 f"fmpy ME+CVode {cvode * 1e6:.1f} µs per {STEP * 1e3:g} ms step; ratio raw/CVode = {ours_raw / cvode:.2f}, "
                 f"simulate_fmu CS/ME = {ours_fmpy / cvode:.2f}")
+        results["build_cache"] = cache = _build_cache(Path(tmp))
+        for model, r in cache.items():
+            results["summary"].append(f"build {model}: {fmt(r['cold'], 2)} s with the runtime compiled, "
+                                      f"{fmt(r['warm'], 2)} s from the cache (ratio {fmt(r['ratio'], 2)})")
+        write_block(DOC, "build-cache", _cache_block(cache))
         # A stiff variant: 1 µH armature inductance (current 1e5 times faster than the frame);
         # the runtime detects it and switches from Dormand-Prince to the Rosenbrock method.
         stiff = _cs_loop(built["PitchTest.Axis"], 200, STEP, {"motor.L": 1e-6, "V": 2.0})
