@@ -37,6 +37,7 @@ from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.records import split_records
+from fmus.outer import outer_bindings
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
@@ -313,7 +314,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(address_elements(sources.program, model)), model)
+        program = split_records(redeclare_extends(outer_bindings(address_elements(sources.program, model))), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None

@@ -231,6 +231,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch05.SealedImport": Expect({"y": lambda t: 9.81 * 2 * t + 6 * t, "s": np.sin}),
     "Ch05.SealedNested": Expect({"part.y": lambda t: 9.81 * t}),
     "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
+    "Ch05.OuterInBinding": Expect({"a.b.f": lambda t: 30 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),
     "Ch05.ConditionalComponent": Expect({"y": lambda t: 2 * t}),
     "Ch07.Extends": Expect({"x": lambda t: exp(-3 * t)}),

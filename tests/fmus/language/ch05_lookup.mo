@@ -145,4 +145,20 @@ package Ch05
     Filter f;
     Real z = f.x; // invalid: 'x' is protected in Filter
   end ProtectedFromOutside;
+  model OuterInBinding "bindings that read an outer component, two levels down"
+    model World
+      parameter Real g = 9.81;
+    end World;
+    model Body
+      outer World world;
+      outer Real gain;
+      Real f = world.g * gain * time;
+    end Body;
+    model Assembly
+      Body b;
+    end Assembly;
+    inner World world(g = 10);
+    inner Real gain = 3;
+    Assembly a;
+  end OuterInBinding;
 end Ch05;
