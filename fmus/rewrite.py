@@ -86,12 +86,14 @@ def _literal_range(over: ir.Expr) -> range | None:
 
 
 def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
+    """Literal-range ``for`` loops written out; a ``break`` in one leaves its remaining iterations out."""
     out: list[ir.Statement] = []
     for s in statements:
         match s:
             case ir.ForStatement(index=index, over=over, body=body) if _literal_range(over) is not None:
-                for value in _literal_range(over):
-                    out.extend(_unroll(tuple(_substitute(b, index, value) for b in body)))
+                iterations = [x for value in _literal_range(over)
+                              for x in _unroll(tuple(_substitute(b, index, value) for b in body))]
+                out.extend(_cut(tuple(iterations), ir.Break))  # the loop's own breaks: inner ones are gone
             case ir.IfStatement(branches=branches, otherwise=otherwise):
                 out.append(ir.IfStatement(tuple(ir.StatementBranch(b.condition, _unroll(b.body)) for b in branches),
                                           _unroll(otherwise)))
@@ -100,25 +102,28 @@ def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
     return tuple(out)
 
 
-def _has_return(s: ir.Statement) -> bool:
+def _has(s: ir.Statement, kind: type) -> bool:
+    """Whether ``s`` is, or holds in its branches, a ``kind`` statement (not inside a loop)."""
     match s:
-        case ir.Return():
-            return True
         case ir.IfStatement(branches=branches, otherwise=otherwise):
-            return any(_has_return(x) for b in branches for x in b.body) or any(_has_return(x) for x in otherwise)
-    return False
+            return any(_has(x, kind) for b in branches for x in b.body) or any(_has(x, kind) for x in otherwise)
+    return isinstance(s, kind)
 
 
-def _returns(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
-    """The statements without ``return``: what follows an ``if`` that may return moves into its branches."""
+def _cut(statements: tuple[ir.Statement, ...], kind: type) -> tuple[ir.Statement, ...]:
+    """The statements without ``kind`` (``Return`` of a function, ``Break`` of an unrolled loop).
+
+    What follows the statement is skipped; what follows an ``if`` that may reach one moves into
+    its branches, so each branch runs the rest only if it did not stop.
+    """
     out: list[ir.Statement] = []
     for i, s in enumerate(statements):
-        if isinstance(s, ir.Return):
+        if isinstance(s, kind):
             return tuple(out)
-        if isinstance(s, ir.IfStatement) and _has_return(s):
+        if isinstance(s, ir.IfStatement) and _has(s, kind):
             rest = statements[i + 1:]
-            branches = tuple(ir.StatementBranch(b.condition, _returns(b.body + rest)) for b in s.branches)
-            out.append(ir.IfStatement(branches, _returns(s.otherwise + rest)))
+            branches = tuple(ir.StatementBranch(b.condition, _cut(b.body + rest, kind)) for b in s.branches)
+            out.append(ir.IfStatement(branches, _cut(s.otherwise + rest, kind)))
             return tuple(out)
         out.append(s)
     return tuple(out)
@@ -234,7 +239,7 @@ def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
     inner = rest if head == cls.name else "\0"
     cls = expand_arrays(cls, root=model == cls.name)
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
-                                  "algorithms": tuple(_returns(_unroll(_whiles(section, cls.name)))
+                                  "algorithms": tuple(_cut(_unroll(_whiles(section, cls.name)), ir.Return)
                                                       if cls.restriction == "function"
                                                       else _unroll(_whiles(section, cls.name))
                                                       for section in cls.algorithms)}

@@ -128,4 +128,23 @@ package Ch11
   algorithm
     y := y + 1;
   end ReadBeforeAssign;
+  model BreakInFor "break leaves the innermost for loop, skipping the rest of its body"
+    Real y;
+    Real n;
+  algorithm
+    y := 0;
+    n := 0;
+    for i in 1:5 loop
+      for j in 1:5 loop
+        if j > i then
+          break;
+        end if;
+        y := y + time;
+      end for;
+      if i >= 3 then
+        break;
+      end if;
+      n := n + 1;
+    end for;
+  end BreakInFor;
 end Ch11;
