@@ -8,30 +8,19 @@ read the same way. Here both are named for what they are.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Iterator
 
 from modelica.ir import nodes as ir
 
 from fmus.errors import ModelError
+from fmus.exprs import nodes
 
 __all__ = ["check_calls", "check_function_body"]
 
 
 def _nodes(node: object, kind: type) -> Iterator:
     """Every ``kind`` node inside ``node`` (expressions, statements, modifications), depth first."""
-    if isinstance(node, kind):
-        yield node
-    if isinstance(node, tuple):
-        for n in node:
-            yield from _nodes(n, kind)
-    elif isinstance(node, ir.Modification):
-        yield from _nodes(node.value, kind)
-        for entry in node.entries.values():
-            yield from _nodes(entry, kind)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        for f in dataclasses.fields(node):
-            yield from _nodes(getattr(node, f.name), kind)
+    return (n for n in nodes(node) if isinstance(n, kind))
 
 
 def _inputs(function: ir.Class) -> list[ir.Component]:

@@ -13,6 +13,8 @@ import dataclasses
 
 from modelica.ir import nodes as ir
 
+from fmus.exprs import nodes
+
 __all__ = ["outer_bindings"]
 
 _SCALARS = frozenset({"Real", "Integer", "Boolean"})
@@ -20,13 +22,7 @@ _SCALARS = frozenset({"Real", "Integer", "Boolean"})
 
 def _reads(node: object, names: set[str]) -> bool:
     """Whether an expression refers to one of ``names`` (first part of a reference)."""
-    if isinstance(node, ir.Ref):
-        return node.parts[0] in names
-    if isinstance(node, tuple):
-        return any(_reads(n, names) for n in node)
-    if dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        return any(_reads(getattr(node, f.name), names) for f in dataclasses.fields(node))
-    return False
+    return any(isinstance(n, ir.Ref) and n.parts[0] in names for n in nodes(node))
 
 
 def _class(cls: ir.Class) -> ir.Class:

@@ -8,13 +8,13 @@ back from the tokens here: the lines each class spends in a protected section.
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 from modelica.ir import nodes as ir
 from modelica.lang.lexer import Kind, tokenize
 
 from fmus.errors import ModelError
+from fmus.exprs import nodes
 
 __all__ = ["ProtectedLines", "check_access"]
 
@@ -52,22 +52,6 @@ class ProtectedLines:
         return span is not None and span.line in self._lines(span.file)
 
 
-def _refs(node: object):
-    """Every ``Ref`` in a class's equations, algorithms or a modification, depth first."""
-    if isinstance(node, ir.Ref):
-        yield node
-    elif isinstance(node, tuple):
-        for n in node:
-            yield from _refs(n)
-    elif isinstance(node, ir.Modification):
-        yield from _refs(node.value)
-        for entry in node.entries.values():
-            yield from _refs(entry)
-    elif dataclasses.is_dataclass(node) and not isinstance(node, type | ir.Span | ir.Class):
-        for f in dataclasses.fields(node):
-            yield from _refs(getattr(node, f.name))
-
-
 def check_access(cls: ir.Class, qualified: str, members, protected: ProtectedLines) -> None:
     """Refuse a reference of ``cls`` to a protected element of one of its components.
 
@@ -91,7 +75,7 @@ def check_access(cls: ir.Class, qualified: str, members, protected: ProtectedLin
     components = {c.name: c for c in cls.components}
     items = [*cls.equations, *cls.initial_equations, *cls.algorithms, *cls.initial_algorithms]
     for item, span in [(i, getattr(i, "span", None)) for i in items] + [(c.modification, c.span) for c in cls.components]:
-        for ref in _refs(item):
+        for ref in (n for n in nodes(item) if isinstance(n, ir.Ref)):
             if len(ref.parts) < 2:
                 continue
             head = components.get(ref.parts[0]) or components.get(ref.parts[0].strip("'").split("[")[0])
