@@ -33,6 +33,7 @@ from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
+from fmus.enumerations import enumeration_ordinals, enumeration_ranges
 from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
@@ -314,7 +315,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(outer_bindings(address_elements(sources.program, model))), model)
+        program = split_records(redeclare_extends(outer_bindings(address_elements(enumeration_ranges(sources.program), model))), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
@@ -331,7 +332,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
-    flat = index_array_modifiers(flat)
+    flat = enumeration_ordinals(index_array_modifiers(flat), lambda word: sources.locate(word, model))
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)

@@ -24,7 +24,7 @@ from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.symbolic import SUPPORTED_CALLS, is_external
 
-__all__ = ["validate"]
+__all__ = ["expression_type", "validate"]
 
 _NUMERIC = frozenset({"Real", "Integer"})
 _ARITHMETIC = frozenset({"+", "-", "*", "/", "^", ".*", "./", ".^"})
@@ -140,6 +140,14 @@ def _type(node: ir.Expr, types: dict[str, str]) -> str | None:
             return "Real" if "Real" in kinds else kinds[0]
         case _:
             return None
+
+
+def expression_type(node: ir.Expr, types: dict[str, str]) -> str | None:
+    """``Real``, ``Integer``, ``Boolean`` or ``String`` of a flat expression (variable name -> type), None if unknown."""
+    try:
+        return _type(node, types)
+    except _Located:
+        return None
 
 
 def _compatible(a: str | None, b: str | None) -> bool:

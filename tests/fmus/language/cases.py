@@ -232,6 +232,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch05.SealedNested": Expect({"part.y": lambda t: 9.81 * t}),
     "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
     "Ch05.OuterInBinding": Expect({"a.b.f": lambda t: 30 * t}),
+    "Ch04.EnumerationArrays": Expect({"y[1]": lambda t: t, "y[2]": lambda t: 2 * t, "y[3]": lambda t: 3 * t,
+                                      "s": lambda t: 6 * t, "p": lambda t: 2 * t, "k": lambda t: 3 + 0 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),
     "Ch05.ConditionalComponent": Expect({"y": lambda t: 2 * t}),
     "Ch07.Extends": Expect({"x": lambda t: exp(-3 * t)}),

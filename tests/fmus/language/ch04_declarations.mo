@@ -152,4 +152,21 @@ package Ch04
     parameter Real k[2] = {1, 2, 3}; // invalid: declared with 2 elements and its value lists 3
     Real y = k[1] * time;
   end ArrayValueTooLong;
+  model EnumerationArrays "an enumeration as array size, for range, index and Integer()"
+    type Axis = enumeration(roll, pitch, yaw);
+    parameter Real gain[Axis] = {1, 2, 3};
+    Real y[Axis];
+    Real s;
+    Real p = y[Axis.pitch];
+    Integer k = Integer(Axis.yaw);
+  equation
+    for a in Axis loop
+      y[a] = gain[a] * time;
+    end for;
+    s = sum(y);
+  end EnumerationArrays;
+
+  model IntegerOfReal "Integer() converts enumeration values only"
+    Real y = Integer(time); // invalid: takes an enumeration value
+  end IntegerOfReal;
 end Ch04;
