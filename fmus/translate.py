@@ -68,7 +68,7 @@ class Variable:
     nominal: float | None = None
     derivative_of: int | None = None
     type: str = "Real"
-    """Real, Integer or Boolean (the last two only for discrete variables)."""
+    """Real, Integer or Boolean (the last two for discrete variables and parameters; enumerations are Integer)."""
 
 
 @dataclass(frozen=True)
@@ -339,6 +339,7 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
             add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
         else:
             add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", None)
+        variables[-1].type = v.base_type if v.base_type in ("Integer", "Boolean") else "Real"
     x_vr0 = len(variables)
     for i, s in enumerate(states):
         causality = "output" if by_name[s].causality == "output" else "local"

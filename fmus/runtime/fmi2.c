@@ -105,7 +105,8 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
     return (fmi2Status)rt_set(RT(c), vr, n, value);
 }
 
-/* Integer and Boolean variables are discrete, computed by the model: readable, not settable. */
+/* Integer and Boolean variables: discrete ones computed by the model, parameters settable before
+ * initialization ends (rt_set checks which); all held as doubles in the value array. */
 #define GET_AS(fn, T, convert)                                                                 \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value[]) {     \
         double buf[64];                                                                        \
@@ -132,9 +133,25 @@ GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
         rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": no such variables can be set or read");  \
         return fmi2Error;                                                                       \
     }
+#define SET_AS(fn, T, convert)                                                                 \
+    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, const T value[]) { \
+        double buf[64];                                                                        \
+        size_t i, k;                                                                           \
+        int status = fmi2OK;                                                                   \
+        GUARD(#fn, ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONT | ST_STEP)                   \
+        for (k = 0; k < n && status == fmi2OK; k += 64) {                                      \
+            size_t m = n - k < 64 ? n - k : 64;                                                \
+            for (i = 0; i < m; i++) buf[i] = convert(value[k + i]);                            \
+            status = rt_set(RT(c), vr + k, m, buf);                                            \
+        }                                                                                      \
+        return (fmi2Status)status;                                                             \
+    }
+#define FROM_INT(x) ((double)(x))
+#define FROM_BOOL(x) ((x) ? 1.0 : 0.0)
+SET_AS(fmi2SetInteger, fmi2Integer, FROM_INT)
+SET_AS(fmi2SetBoolean, fmi2Boolean, FROM_BOOL)
+
 NO_VARIABLES(fmi2GetString, fmi2String *)
-NO_VARIABLES(fmi2SetInteger, const fmi2Integer *)
-NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean *)
 NO_VARIABLES(fmi2SetString, const fmi2String *)
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {

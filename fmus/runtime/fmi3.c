@@ -141,7 +141,8 @@ NO_TYPE(Int8, fmi3Int8)
 NO_TYPE(UInt8, fmi3UInt8)
 NO_TYPE(Int16, fmi3Int16)
 NO_TYPE(UInt16, fmi3UInt16)
-/* Integer and Boolean variables are discrete, computed by the model: readable, not settable. */
+/* Integer and Boolean variables: discrete ones computed by the model, parameters settable before
+ * initialization ends (rt_set checks which); all held as doubles in the value array. */
 #define GET_AS(T, CT, convert)                                                                                 \
     fmi3Status fmi3Get##T(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CT values[], size_t n) { \
         double buf[64];                                                                                        \
@@ -160,8 +161,24 @@ NO_TYPE(UInt16, fmi3UInt16)
 #define AS_BOOL(x) ((x) != 0 ? fmi3True : fmi3False)
 GET_AS(Int32, fmi3Int32, AS_INT)
 GET_AS(Boolean, fmi3Boolean, AS_BOOL)
-NO_SET(Int32, fmi3Int32)
-NO_SET(Boolean, fmi3Boolean)
+#define SET_AS(T, CT, convert)                                                                                 \
+    fmi3Status fmi3Set##T(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CT values[], size_t n) { \
+        double buf[64];                                                                                        \
+        size_t i, k;                                                                                           \
+        int status = fmi3OK;                                                                                   \
+        GUARD("fmi3Set" #T, ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONT | ST_STEP)                          \
+        if (n != nvr) { REFUSE("fmi3Set" #T, "nValues must equal nValueReferences (scalar variables only)") } \
+        for (k = 0; k < nvr && status == fmi3OK; k += 64) {                                                    \
+            size_t m = nvr - k < 64 ? nvr - k : 64;                                                            \
+            for (i = 0; i < m; i++) buf[i] = convert(values[k + i]);                                           \
+            status = rt_set(RT(c), vr + k, m, buf);                                                            \
+        }                                                                                                      \
+        return (fmi3Status)status;                                                                             \
+    }
+#define FROM_INT(x) ((double)(x))
+#define FROM_BOOL(x) ((x) ? 1.0 : 0.0)
+SET_AS(Int32, fmi3Int32, FROM_INT)
+SET_AS(Boolean, fmi3Boolean, FROM_BOOL)
 NO_TYPE(UInt32, fmi3UInt32)
 NO_TYPE(Int64, fmi3Int64)
 NO_TYPE(UInt64, fmi3UInt64)
