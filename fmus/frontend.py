@@ -31,6 +31,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
+from fmus.declarations import equations_from_declarations
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -318,7 +319,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     check_encapsulated(sources, check_classes(program, sources, model), program)
-    program, found = extract(spread_each(program, sources.texts), sources)
+    program, found = extract(equations_from_declarations(spread_each(program, sources.texts)), sources)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:

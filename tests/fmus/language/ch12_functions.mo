@@ -699,4 +699,27 @@ package Ch12
   equation
     y = halve(Named(1 + 10 * time, "x"));
   end RecordStringFieldInC;
+  function squareSmooth "an annotation before the algorithm"
+    input Real x;
+    output Real y;
+    annotation(smoothOrder = 2);
+  algorithm
+    y := x * x;
+  end squareSmooth;
+
+  function cubeInline "annotations after the algorithm"
+    input Real x;
+    output Real y;
+  algorithm
+    y := x ^ 3;
+    annotation(Inline = true, LateInline = true);
+  end cubeInline;
+
+  model AnnotatedFunctions "annotated functions, called in declaration equations and in der()"
+    Real y = squareSmooth(time);
+    Real z = cubeInline(time) + squareSmooth(2);
+    Real x(start = 0, fixed = true);
+  equation
+    der(x) = squareSmooth(time);
+  end AnnotatedFunctions;
 end Ch12;
