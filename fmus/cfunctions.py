@@ -97,8 +97,9 @@ PREFIX = "gm_fn_"
 _C_CALLS = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "acos", "atan": "atan",
             "atan2": "atan2", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh", "exp": "exp", "log": "log",
             "log10": "log10", "sqrt": "sqrt", "abs": "fabs", "min": "fmin", "max": "fmax", "floor": "floor",
-            "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div"}
-_BINARY_CALLS = {"atan2", "min", "max", "rem", "mod", "div"}
+            "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div",
+            "semiLinear": "gm_semilinear"}
+_C_ARITY = {"atan2": 2, "min": 2, "max": 2, "rem": 2, "mod": 2, "div": 2, "semiLinear": 3}  # the others take 1
 _ELEMENTWISE = {"+", "-", "*", "/", ".+", ".-", ".*", "./"}
 _C_BINARY = {"+": "+", "-": "-", "*": "*", "/": "/", "<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==",
              "<>": "!=", "and": "&&", "or": "||"}
@@ -133,6 +134,7 @@ static long gm_at(double i, long n, const char *where) {{
 static double gm_sign(double x) {{ return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0; }}
 static double gm_mod(double x, double y) {{ return x - floor(x / y) * y; }}
 static double gm_div(double x, double y) {{ return trunc(x / y); }}
+static double gm_semilinear(double x, double k1, double k2) {{ return x >= 0 ? k1 * x : k2 * x; }}
 #define GM_WHILE_CAP {WHILE_CAP}L
 #define GM_DEPTH_CAP {DEPTH_CAP}
 """
@@ -960,7 +962,7 @@ class _Emitter:
             case ir.Call(name="noEvent", args=(a,)) | ir.Call(name="smooth", args=(_, a)):
                 return self.expr(a, defined)
             case ir.Call(name=name, args=args, named=()) if (name in _C_CALLS and self.callee(node) is None
-                                                              and len(args) == (2 if name in _BINARY_CALLS else 1)):
+                                                              and len(args) == _C_ARITY.get(name, 1)):
                 return f"{_C_CALLS[name]}({', '.join(self.expr(a, defined) for a in args)})"
             case ir.Call() if self.callee(node) is not None:
                 return self.call(node, defined, [None])

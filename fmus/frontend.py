@@ -32,6 +32,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
 from fmus.declarations import equations_from_declarations
+from fmus.der_expressions import differentiate_expressions
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -334,6 +335,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     flat = index_array_modifiers(flat)
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
+    flat = differentiate_expressions(flat, sources, model)
     _refuse_unsupported(flat, sources, model)
     flat, input_derivatives, discrete, system, switches = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)

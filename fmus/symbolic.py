@@ -36,6 +36,7 @@ _CALLS: dict[str, Callable[..., ca.SX]] = {
     "ceil": ca.ceil, "integer": ca.floor, "mod": lambda x, y: x - ca.floor(x / y) * y,
     "rem": ca.fmod, "div": lambda x, y: ca.sign(x / y) * ca.floor(ca.fabs(x / y)),
     "noEvent": lambda x: x, "homotopy": lambda actual, simplified: actual,
+    "semiLinear": lambda x, positive, negative: ca.if_else(x >= 0, positive * x, negative * x),
 }
 
 

@@ -27,7 +27,8 @@ _NUMERIC = frozenset({"Real", "Integer"})
 _ARITHMETIC = frozenset({"+", "-", "*", "/", "^", ".*", "./", ".^"})
 _RELATIONS = frozenset({"<", "<=", ">", ">=", "==", "<>"})
 _REAL_CALLS = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "exp",
-                         "log", "log10", "sqrt", "der", "floor", "ceil", "delay", "homotopy"})
+                         "log", "log10", "sqrt", "der", "floor", "ceil", "delay", "homotopy",
+                         "semiLinear"})
 _BOOLEAN_CALLS = frozenset({"edge", "change", "initial", "terminal", "sample"})
 _PASS_CALLS = frozenset({"noEvent", "pre", "abs", "sign", "min", "max", "smooth"})
 _INTEGER_CALLS = frozenset({"integer", "div", "mod", "rem"})
@@ -39,7 +40,7 @@ _ARITY = {name: (1, 1) for name in ("der", "pre", "edge", "change", "noEvent", "
                                      "floor", "ceil", "integer")}
 _ARITY.update({"initial": (0, 0), "terminal": (0, 0), "atan2": (2, 2), "div": (2, 2), "mod": (2, 2), "rem": (2, 2),
                "smooth": (2, 2), "homotopy": (2, 2), "sample": (2, 2), "delay": (2, 3), "min": (1, 2),
-               "max": (1, 2)})
+               "max": (1, 2), "semiLinear": (3, 3)})
 
 
 # What may be left of calls after flattening: operators we translate (symbolic.py) and event operators.

@@ -108,4 +108,24 @@ package Ch03
   equation
     y = if time then 1 else 2; // invalid: needs a Boolean
   end RealCondition;
+  model DerExpression "der() of expressions, by the chain rule; semiLinear"
+    Real x(start = 1, fixed = true);
+    Real y;
+    Real z;
+    Real w;
+    parameter Real k = 3;
+  equation
+    der(x) = -x;
+    y = der(x * x);
+    z = der(k * sin(time) + x / (1 + time));
+    w = semiLinear(time - 0.5, 2, -1) + semiLinear(-1, 1, k);
+  end DerExpression;
+
+  model DerOfDer "der() of an expression that holds der()"
+    Real x(start = 1, fixed = true);
+    Real y;
+  equation
+    der(x) = -x;
+    y = der(x * der(x)); // unsupported: der() of an expression that holds der()
+  end DerOfDer;
 end Ch03;
