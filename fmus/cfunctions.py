@@ -13,6 +13,9 @@ they become C instead:
   reads (and ``time``), and the section one equation ``v = gm_fn_...__o<k>(...)`` per
   variable it assigns.
 
+An ``external "C"`` function (:mod:`fmus.externals`) is a C function too: its body calls the
+C function, after its ``Include`` code and a prototype from the Modelica types.
+
 The emitted C (:func:`c_source`) is compiled into the FMU, where CasADi's generated code calls
 it as an external function (derivatives by central finite differences), and into a shared
 library loaded with ``casadi.external`` so that the translator and the self-check evaluate
@@ -78,6 +81,7 @@ from modelica.ir.flat import FlatModel
 
 from fmus.errors import BuildError, ModelError
 from fmus.exprs import nodes, subexpressions
+from fmus.externals import External, external_call
 from fmus.loops import LoopError, unroll_whiles
 from fmus.rewrite import map_tree
 from fmus.source import Sources
@@ -212,6 +216,7 @@ class _Routine:
     records: dict[str, _Record] = field(default_factory=dict)  # record variables (nested too): each its leaves
     signature: tuple[str, ...] = ()  # the inputs as declared, a record as one (not as its leaves)
     returns: tuple[str, ...] = ()    # the outputs as declared
+    external: External | None = None  # the C function an external function calls (its body is that call)
 
     def scalar(self) -> bool:
         """Whether the first output is a scalar (the value of a call inside an expression)."""
@@ -225,7 +230,7 @@ class _Routine:
     def ident(self) -> str:
         """The C name: the class's, with a hash of the routine (two builds in one process never collide)."""
         digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body,
-                                    self.shapes)).encode())
+                                    self.shapes, self.external)).encode())
         # CasADi's names take no '__' (records.py's copies 'f__a' have them)
         return PREFIX + re.sub("_+", "_", self.qualified.replace(".", "_")) + "_" + digest.hexdigest()[:8]
 
@@ -604,6 +609,15 @@ def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: s
                     *(tuple(c.name for c in cls.components if c.causality == k) for k in ("input", "output")))
 
 
+def _external_routine(sources: Sources, qualified: str, cls: ir.Class, external: External) -> _Routine:
+    """The routine of an external function: its body is the call of the C function (:mod:`fmus.externals`)."""
+    inputs = [c for c in cls.components if c.causality == "input"]
+    output = next(c.name for c in cls.components if c.causality == "output")
+    return _Routine(qualified, [c.name for c in inputs], [output], [(output, None)], (), external.where, qualified,
+                    {c.name: c.modification.value for c in inputs if c.modification.value is not None},
+                    signature=tuple(c.name for c in inputs), returns=(output,), external=external)
+
+
 def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) -> _Routine:
     section = cls.algorithms[k]
     declared = {c.name: c for c in cls.components}
@@ -783,6 +797,14 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     sections: dict[tuple[str, int], _Routine | str] = {}  # a model's section's routine, or its refusal
     for qualified, cls in index.items():
         if cls.restriction == "function":
+            try:
+                external = external_call(sources, qualified, cls)
+            except ModelError as exc:
+                by_class[qualified] = found.refuse(exc)
+                continue
+            if external is not None:
+                by_class[qualified] = _external_routine(sources, qualified, cls, external)
+                continue
             try:
                 if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
                     by_class[qualified] = _function_routine(sources, index, qualified, cls)
@@ -1339,10 +1361,14 @@ class _Emitter:
             elif binding is not None:
                 lines.append(f"    {self.names[name]} = {self.expr(binding, defined)};")
                 defined.add(name)
-        body, after = self.block(r.body, defined, "    ")
-        lines += body
-        if after is not None:
-            self.returned(after, r.body)
+        if r.external is not None:
+            args = ", ".join(f"({t}){self.names[a]}" for a, t in r.external.args)
+            lines.append(f"    {self.names[r.outputs[0]]} = (double){r.external.function}({args});")
+        else:
+            body, after = self.block(r.body, defined, "    ")
+            lines += body
+            if after is not None:
+                self.returned(after, r.body)
         if self.returns:
             lines.append("gm_done:")
         for k, n in enumerate(r.outputs):
@@ -1482,7 +1508,9 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     if not routines:
         return ""
     _check_sizes(found.sources, routines, flat)
-    text = "\n".join([_PRELUDE, *(e.declaration() for e in emitters), "", *(e.definition for e in emitters)])
+    externals = [r.external for r in routines if r.external is not None]
+    user = [*dict.fromkeys(x.code for x in externals if x.code), *dict.fromkeys(x.prototype() for x in externals)]
+    text = "\n".join([_PRELUDE, *user, *(e.declaration() for e in emitters), "", *(e.definition for e in emitters)])
     library = str(_library(text))
     for r in routines:
         function = ca.external(r.ident, library, {"enable_fd": True, "fd_method": "central"})

@@ -8,7 +8,7 @@ replaces each ``der(expr)`` whose argument is not a variable by the time derivat
 variables (constant between events) 0. The result is the same expression, so the self-check
 verifies it like any other equation. An expression without a derivative (a relation, a
 function the front end does not differentiate) or holding ``der`` itself is refused with
-file:line.
+file:line; ``der(der(v))`` of a variable is left to the front end.
 """
 
 from __future__ import annotations
@@ -26,6 +26,13 @@ from fmus.exprs import subexpressions
 from fmus.source import Sources
 
 __all__ = ["differentiate_expressions"]
+
+
+def _variable(node: ir.Expr) -> bool:
+    """A variable, or ``der`` of one (``der(der(u))``: a higher derivative the front end takes itself)."""
+    while isinstance(node, ir.Call) and node.name == "der" and len(node.args) == 1:
+        node = node.args[0]
+    return isinstance(node, ir.Ref)
 
 
 def differentiate_expressions(flat: FlatModel, sources: Sources, model: str) -> FlatModel:
@@ -56,7 +63,7 @@ def differentiate_expressions(flat: FlatModel, sources: Sources, model: str) -> 
 
         def chain(node: ir.Expr) -> ir.Expr | None:
             if not (isinstance(node, ir.Call) and node.name == "der" and len(node.args) == 1
-                    and not isinstance(node.args[0], ir.Ref)):
+                    and not _variable(node.args[0])):
                 return None
             why = None
             if any(isinstance(n, ir.Call) and n.name == "der" for n in subexpressions(node.args[0])):

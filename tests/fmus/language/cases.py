@@ -357,5 +357,6 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.RecordWhile": Expect({f"h.{name}": (lambda k: _each(lambda t: _halvings(t)[k]))(k)
                                 for k, name in enumerate(["n", "total", "last[1]", "last[2]", "w.a", "w.b"])}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
+    "Ch12.ExternalC": Expect({"y": np.sin, "z": lambda t: 3 * t + 1, "x": lambda t: 1 / np.sqrt(1 + 2 * t)}),
     "Ch12.AnnotatedFunctions": Expect({"y": lambda t: t ** 2, "z": lambda t: t ** 3 + 4, "x": lambda t: t ** 3 / 3}),
 }

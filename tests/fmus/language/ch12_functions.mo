@@ -722,4 +722,49 @@ package Ch12
   equation
     der(x) = squareSmooth(time);
   end AnnotatedFunctions;
+  function externalSin "the C math library's sin"
+    input Real x;
+    output Real y;
+  external "C" y = sin(x) annotation(Library = "m");
+  end externalSin;
+
+  function scaledSum "C code of the model's own, in Include"
+    input Real x;
+    input Integer n;
+    output Real y;
+  external "C" annotation(Include = "double scaledSum(double x, int n) { return n * x + 1; }");
+  end scaledSum;
+
+  function cubicHeader "a header of the package's Resources/Include"
+    input Real x;
+    output Real y;
+  external "C" y = ch12_cube(x) annotation(Include = "#include \"ch12_external.h\"",
+                                           IncludeDirectory = "modelica://Ch12/Resources/Include");
+  end cubicHeader;
+
+  model ExternalC "external C functions: the math library, Include code, a header; in der() and its Jacobian"
+    Real y = externalSin(time);
+    Real z = scaledSum(time, 3);
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -cubicHeader(x);
+  end ExternalC;
+
+  model ExternalFortran "an external FORTRAN 77 function"
+    function f
+      input Real x;
+      output Real y;
+    external "FORTRAN 77" y = f(x); // unsupported: only external "C" is supported
+    end f;
+    Real y = f(time);
+  end ExternalFortran;
+
+  model ExternalArray "an array input of an external C function"
+    function total
+      input Real v[2]; // unsupported: input Real[] 'v' is not supported
+      output Real y;
+    external "C";
+    end total;
+    Real y = total({time, 1});
+  end ExternalArray;
 end Ch12;
