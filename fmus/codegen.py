@@ -74,6 +74,8 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
         _int_array("RELATION_WEAK", model.weak_relations),
         _int_array("INPUT_COMPANION", _input_companions(model)),
+        f"static const char *const STR_START[] = {{{', '.join(_c_string(p.value) for p in model.strings) or '0'}}};",
+        f"static const char *const STR_NAMES[] = {{{', '.join(_c_string(p.name) for p in model.strings) or '0'}}};",
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
@@ -82,7 +84,8 @@ def _data_c(model: Model, token: str) -> str:
         f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
         f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION,",
-        f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
+        f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)},",
+        f"    {len(model.strings)}, STR_START, STR_NAMES",
         "};",
     ]
     return "\n".join(lines) + "\n"

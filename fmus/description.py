@@ -49,6 +49,13 @@ def _typed_start(v: Variable) -> str:
     return f" start={quoteattr(value)}"
 
 
+def _string_attrs(model: Model, k: int) -> str:
+    """The attributes of String parameter ``k`` (both FMI versions)."""
+    p = model.strings[k]
+    return _attrs([("name", p.name), ("valueReference", model.string_vr(k)), ("description", p.description),
+                   ("causality", "parameter"), ("variability", "fixed")])
+
+
 def _initial(v: Variable) -> str | None:
     return None if v.causality == "input" or (v.causality == "parameter") else v.initial
 
@@ -117,6 +124,9 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
         else:
             lines.append(f"      <Real {real}/>" if real else "      <Real/>")
         lines.append("    </ScalarVariable>")
+    for k, p in enumerate(model.strings):
+        attrs = _string_attrs(model, k)
+        lines += [f"    <ScalarVariable {attrs}>", f"      <String start={quoteattr(p.value)}/>", "    </ScalarVariable>"]
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     outputs = [v for v in model.variables if v.causality == "output"]
@@ -158,6 +168,9 @@ def _fmi3(model: Model, token: str) -> str:
             lines.append(f"    <{tag} {attrs}{_typed_start(v)}/>")
         else:
             lines.append(f"    <Float64 {attrs} {real}/>" if real else f"    <Float64 {attrs}/>")
+    for k, p in enumerate(model.strings):
+        attrs = _string_attrs(model, k)
+        lines.append(f"    <String {attrs}><Start value={quoteattr(p.value)}/></String>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     def deps(v: Variable) -> str:

@@ -47,6 +47,7 @@ from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.source import Sources
+from fmus.strings import StringParameter, split_strings
 from fmus.validate import check_classes, validate
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
@@ -83,6 +84,8 @@ class Frontend:
     """C source of the functions translated to C (:mod:`fmus.cfunctions`), compiled into the FMU."""
     switches: tuple[Switch, ...] = ()
     """If-chains solved branch by branch (:mod:`fmus.branchwise`): the self-check covers each branch."""
+    strings: tuple[StringParameter, ...] = ()
+    """String parameters (:mod:`fmus.strings`): not in ``flat``, exposed as FMI String parameters."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -163,13 +166,6 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
     return ModelError(message, file, line)
-
-
-def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
-    for var in flat.variables:
-        if var.base_type == "String":
-            file, line = sources.locate(var.name, model)
-            raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
 
 
 def _refuse_switching_modes(system: System, sources: Sources, model: str) -> None:
@@ -336,8 +332,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     flat = differentiate_expressions(flat, sources, model)
-    _refuse_unsupported(flat, sources, model)
+    flat, strings = split_strings(flat, sources, model)
     flat, input_derivatives, discrete, system, switches = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
-                    c_functions, switches)
+                    c_functions, switches, strings)

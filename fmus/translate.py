@@ -43,6 +43,7 @@ from fmus.errors import ModelError
 from fmus.eventcode import event_functions
 from fmus.exprs import subexpressions
 from fmus.frontend import Frontend
+from fmus.strings import StringParameter
 from fmus.symbolic import UnsupportedExpression, to_sx
 
 __all__ = ["Assertion", "Model", "Variable", "translate"]
@@ -112,6 +113,12 @@ class Model:
     """If-chains solved branch by branch, in the order of ``check``'s ``branch`` output."""
     boolean_parameters: list[int] = field(default_factory=list)
     """Indices in ``p`` of the Boolean parameters (the self-check takes both values)."""
+    strings: list[StringParameter] = field(default_factory=list)
+    """String parameters, value references ``len(variables) + 1 + k`` (after FMI 3's ``time``)."""
+
+    def string_vr(self, k: int) -> int:
+        """Value reference of String parameter ``k``."""
+        return len(self.variables) + 1 + k
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -458,7 +465,7 @@ def translate(fe: Frontend) -> Model:
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
                  fe.c_functions, list(fe.switches),
-                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]])
+                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]], list(fe.strings))
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:

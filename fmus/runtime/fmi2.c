@@ -132,10 +132,18 @@ GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
         rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": no such variables can be set or read");  \
         return fmi2Error;                                                                       \
     }
-NO_VARIABLES(fmi2GetString, fmi2String *)
 NO_VARIABLES(fmi2SetInteger, const fmi2Integer *)
 NO_VARIABLES(fmi2SetBoolean, const fmi2Boolean *)
-NO_VARIABLES(fmi2SetString, const fmi2String *)
+
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String value[]) {
+    GUARD("fmi2GetString", ST_ANY & ~ST_ERROR)
+    return (fmi2Status)rt_get_strings(RT(c), vr, n, value);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String value[]) {
+    GUARD("fmi2SetString", ST_INSTANTIATED | ST_INIT)
+    return (fmi2Status)rt_set_strings(RT(c), vr, n, value);
+}
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     GUARD("fmi2GetFMUstate", ST_ANY & ~ST_ERROR)

@@ -122,7 +122,7 @@ fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
     return (fmi3Status)rt_set(RT(c), vr, nvr, values);
 }
 
-/* The models have Float64 variables only. */
+/* The models have Float64, Int32, Boolean and String variables only. */
 #define NO_GET(T, CT)                                                                                     \
     fmi3Status fmi3Get##T(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, CT values[], size_t n) { \
         (void)vr; (void)values; (void)n;                                                                  \
@@ -165,7 +165,19 @@ NO_SET(Boolean, fmi3Boolean)
 NO_TYPE(UInt32, fmi3UInt32)
 NO_TYPE(Int64, fmi3Int64)
 NO_TYPE(UInt64, fmi3UInt64)
-NO_TYPE(String, fmi3String)
+
+fmi3Status fmi3GetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, fmi3String values[], size_t n) {
+    GUARD("fmi3GetString", ST_ANY & ~ST_ERROR)
+    if (n != nvr) { REFUSE("fmi3GetString", "nValues must equal nValueReferences (scalar variables only)") }
+    return (fmi3Status)rt_get_strings(RT(c), vr, nvr, values);
+}
+
+fmi3Status fmi3SetString(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3String values[],
+                         size_t n) {
+    GUARD("fmi3SetString", ST_INSTANTIATED | ST_INIT)
+    if (n != nvr) { REFUSE("fmi3SetString", "nValues must equal nValueReferences (scalar variables only)") }
+    return (fmi3Status)rt_set_strings(RT(c), vr, nvr, values);
+}
 
 fmi3Status fmi3GetBinary(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, size_t sizes[], fmi3Binary values[], size_t n) {
     (void)vr; (void)nvr; (void)sizes; (void)values; (void)n;

@@ -46,6 +46,7 @@ struct Instance {
     /* Co-Simulation input extrapolation: u(t) = v[u] + du (t - t_u) inside a step */
     double *du, *ut, t_u;
     int slopes;           /* some du is nonzero */
+    char **strings;       /* String parameters' values (own copies) */
 };
 
 /* Segment offsets in v. */
@@ -129,6 +130,12 @@ static void max_work(casadi_work f, casadi_int *a, casadi_int *r, casadi_int *i,
 
 static void *zalloc(size_t n, size_t size) { return calloc(n ? n : 1, size); }
 
+/* strdup, which C99 lacks (the shipped sources build with any C99 compiler) */
+static char *copy_string(const char *s) {
+    char *copy = malloc(strlen(s) + 1);
+    return copy ? strcpy(copy, s) : NULL;
+}
+
 Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_env, int logging_on) {
     Instance *c = zalloc(1, sizeof *c);
     casadi_int sa = 0, sr = 0, si = 0, sw = 0;
@@ -193,6 +200,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->s_count = zalloc(MODEL.nsample, sizeof(double));
     c->du = zalloc(MODEL.nu, sizeof(double));
     c->ut = zalloc(MODEL.nu, sizeof(double));
+    c->strings = zalloc(MODEL.nstr, sizeof *c->strings);
     rt_reset(c);
     return c;
 }
@@ -209,12 +217,18 @@ void rt_free(Instance *c) {
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut);
+    for (i = 0; i < MODEL.nstr; i++) free(c->strings[i]);
+    free(c->strings);
     free(c);
 }
 
 int rt_reset(Instance *c) {
     int i;
     for (i = 0; i < MODEL.nvars; i++) c->v[i] = MODEL.start[i];
+    for (i = 0; i < MODEL.nstr; i++) {
+        free(c->strings[i]);
+        c->strings[i] = copy_string(MODEL.str_start[i]);
+    }
     memset(c->user_set, 0, MODEL.nvars);
     memset(c->warned, 0, MODEL.nassert ? MODEL.nassert : 1);
     memset(c->cpre, 0, sizeof(double) * (MODEL.ncond ? MODEL.ncond : 1));
@@ -636,6 +650,35 @@ int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value) {
         if (c->is_cs && kind == 3) set_slope_of_companion(c, (int)r - OFF_U, value[i]);
     }
     c->dirty = 1;
+    return RT_OK;
+}
+
+/* Index of the String parameter of value reference r, or -1. */
+static int string_index(unsigned int r) {
+    return r > (unsigned)MODEL.nvars && r - MODEL.nvars - 1 < (unsigned)MODEL.nstr ? (int)(r - MODEL.nvars - 1) : -1;
+}
+
+int rt_get_strings(Instance *c, const unsigned int *vr, size_t n, const char **value) {
+    size_t i;
+    for (i = 0; i < n; i++)
+        if (string_index(vr[i]) < 0) return fail(c, RT_ERROR, "getString: unknown value reference %u", vr[i]);
+    for (i = 0; i < n; i++) value[i] = c->strings[string_index(vr[i])];
+    return RT_OK;
+}
+
+int rt_set_strings(Instance *c, const unsigned int *vr, size_t n, const char *const *value) {
+    size_t i;
+    for (i = 0; i < n; i++) {
+        int k = string_index(vr[i]);
+        char *copy;
+        if (k < 0) return fail(c, RT_ERROR, "setString: unknown value reference %u", vr[i]);
+        if (!(c->state & (ST_INSTANTIATED | ST_INIT)))
+            return fail(c, RT_ERROR, "parameter %s can only be set before initialization ends", MODEL.str_names[k]);
+        copy = copy_string(value[i] ? value[i] : "");
+        if (!copy) return fail(c, RT_ERROR, "setString: out of memory");
+        free(c->strings[k]);
+        c->strings[k] = copy;
+    }
     return RT_OK;
 }
 

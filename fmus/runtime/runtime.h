@@ -51,6 +51,9 @@ typedef struct {
     const int *relation_weak;   /* per indicator: its relation holds at zero (>=, <=) */
     const int *input_companion; /* per input: index (among the inputs) of its companion der(u), or -1 */
     double tolerance, start_time, stop_time;
+    int nstr;                   /* String parameters: value references nvars + 1 + k (after FMI 3's time) */
+    const char *const *str_start;
+    const char *const *str_names;
 } ModelInfo;
 
 extern const ModelInfo MODEL;
@@ -78,6 +81,9 @@ int rt_exit_init(Instance *c);
 int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value);
 int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value);
 /* Co-Simulation: first derivatives of inputs, which extrapolate them inside doStep (FMI 2). */
+/* String parameters (used in messages only): read any time, set before initialization ends. */
+int rt_get_strings(Instance *c, const unsigned int *vr, size_t n, const char **value);
+int rt_set_strings(Instance *c, const unsigned int *vr, size_t n, const char *const *value);
 int rt_set_input_derivatives(Instance *c, const unsigned int *vr, size_t n, const int *order, const double *value);
 
 /* Model Exchange */

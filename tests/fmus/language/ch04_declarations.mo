@@ -141,4 +141,18 @@ package Ch04
     k = integer(2.5 * time);
     y = k;
   end IntegerVariable;
+  model StringParameter "String parameters read nowhere or in an assert's message: FMI String parameters"
+    parameter String name = "pitch" "the axis";
+    parameter String unused;
+    Real y = 2 * time;
+  equation
+    assert(y < 10, "y too large on axis " + name);
+  end StringParameter;
+
+  model StringInEquation "a String parameter whose value an equation needs"
+    parameter String mode = "fast";
+    Real y;
+  equation
+    y = if mode == "fast" then 2 * time else time; // unsupported: a String is supported only in assert messages
+  end StringInEquation;
 end Ch04;
