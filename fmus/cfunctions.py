@@ -13,7 +13,10 @@ they become C instead:
   reads (and ``time``), and the section one equation ``v = gm_fn_...__o<k>(...)`` per
   variable it assigns.
 
-An ``external "C"`` function (:mod:`fmus.externals`) is a C function too: its body calls the
+A function called in a modification (a parameter's binding ``parameter Real p = f(3)``, a
+start value, a modifier's equation), where the front end does not inline it, is a C function
+too (:mod:`fmus.declarations` moves a variable's own declaration equation to the equations
+first). An ``external "C"`` function (:mod:`fmus.externals`) is a C function too: its body calls the
 C function, after its ``Include`` code and a prototype from the Modelica types.
 
 The emitted C (:func:`c_source`) is compiled into the FMU, where CasADi's generated code calls
@@ -817,6 +820,16 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                     sections[(qualified, k)] = _section_routine(sources, qualified, cls, k)
                 except _Refusal as exc:
                     sections[(qualified, k)] = found.refuse(_located(sources, exc))
+    # the front end inlines calls in equations only: one in a modification (a parameter's binding, a start
+    # value, a modifier's equation; declarations.py moved the others) is of a C function
+    for qualified, cls in index.items():
+        for node in nodes(tuple(c.modification for c in cls.components)):
+            target = _resolve(index, qualified, node.name) if isinstance(node, ir.Call) else None
+            if target is not None and target not in by_class:
+                try:
+                    by_class[target] = _function_routine(sources, index, target, index[target])
+                except _Refusal as exc:
+                    by_class[target] = found.refuse(_located(sources, exc))
     # a function taking a record from a C function is C too: inlined, the call would give one scalar
     # (records.py's copy 'f__a' of a record-returning 'f', whose record output became a local)
     def takes_record(qualified: str) -> bool:

@@ -9,7 +9,8 @@ equation section, where the front end inlines the call in the scope it was writt
 
 A modifier replaces a declaration equation (``extends Base(y = 2)``, ``Sub s(y = 2)``):
 moved, it would stay beside the modifier's. So a variable whose name any modifier of the
-program names is left alone (the call is then refused as before).
+program names is left alone: like a call in a parameter's binding or a start value, its call
+is then translated to C (:mod:`fmus.cfunctions`).
 """
 
 from __future__ import annotations
@@ -43,21 +44,23 @@ def _all_modified(classes: tuple[ir.Class, ...]) -> set[str]:
     return out
 
 
-def _calls_user_function(value: ir.Expr) -> bool:
-    return any(isinstance(n, ir.Call) and n.name not in _BUILTIN for n in nodes(value))
+def _functions(classes: tuple[ir.Class, ...]) -> set[str]:
+    """The names of the program's functions (the last part: a call may qualify them or not)."""
+    return {n for c in classes for n in ({c.name} if c.restriction == "function" else set()) | _functions(c.classes)}
 
 
-def _movable(c: ir.Component, modified: set[str]) -> bool:
+def _movable(c: ir.Component, modified: set[str], functions: set[str]) -> bool:
     return (c.variability in ("continuous", "discrete") and c.modification.value is not None
             and c.condition is None and c.scoping != "outer" and c.name not in modified
-            and _calls_user_function(c.modification.value))
+            and any(isinstance(n, ir.Call) and n.name not in _BUILTIN and n.name.split(".")[-1] in functions
+                    for n in nodes(c.modification.value)))
 
 
-def _class(cls: ir.Class, modified: set[str]) -> ir.Class:
-    classes = tuple(_class(c, modified) for c in cls.classes)
+def _class(cls: ir.Class, modified: set[str], functions: set[str]) -> ir.Class:
+    classes = tuple(_class(c, modified, functions) for c in cls.classes)
     if cls.restriction in ("function", "record", "package", "type"):
         return dataclasses.replace(cls, classes=classes) if classes != cls.classes else cls
-    moved = [c for c in cls.components if _movable(c, modified)]
+    moved = [c for c in cls.components if _movable(c, modified, functions)]
     if not moved and classes == cls.classes:
         return cls
     ids = {id(c) for c in moved}
@@ -78,9 +81,9 @@ def equations_from_declarations(program: ir.Program) -> ir.Program:
     Returns
     -------
     modelica.ir.Program
-        Each class's non-parameter components whose declaration equation calls a function that
-        is not a built-in operator, and that no modifier of the program names, declared
+        Each class's non-parameter components whose declaration equation calls a function of
+        the program, and that no modifier of the program names, declared
         without it, and the equation ``name = value`` added to the class's equations.
     """
-    modified = _all_modified(program.classes)
-    return ir.Program(tuple(_class(c, modified) for c in program.classes))
+    modified, functions = _all_modified(program.classes), _functions(program.classes)
+    return ir.Program(tuple(_class(c, modified, functions) for c in program.classes))

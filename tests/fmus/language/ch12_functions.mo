@@ -715,12 +715,16 @@ package Ch12
     annotation(Inline = true, LateInline = true);
   end cubeInline;
 
-  model AnnotatedFunctions "annotated functions, called in declaration equations and in der()"
+  model AnnotatedFunctions "annotated functions in declaration equations, a parameter's binding, a start value, der()"
+    parameter Real p = squareSmooth(3);
     Real y = squareSmooth(time);
     Real z = cubeInline(time) + squareSmooth(2);
+    Real v = p * time;
     Real x(start = 0, fixed = true);
+    Real w(start = cubeInline(2), fixed = true);
   equation
     der(x) = squareSmooth(time);
+    der(w) = -w;
   end AnnotatedFunctions;
   function externalSin "the C math library's sin"
     input Real x;
