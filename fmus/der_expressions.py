@@ -20,6 +20,7 @@ from modelica.ir.derive import DerivativeError, d_dt
 from modelica.ir.flat import FlatModel
 from modelica.lang import unparse_expr
 
+from fmus.cfunctions import PREFIX
 from fmus.errors import ModelError
 from fmus.events import rewrite
 from fmus.exprs import subexpressions
@@ -75,7 +76,12 @@ def differentiate_expressions(flat: FlatModel, sources: Sources, model: str) -> 
                     why = ("the expression has no derivative the translator can state (a relation, or a function "
                            "it does not differentiate): write der() of a variable")
             file, line = (eq.span.file, eq.span.line) if eq.span is not None else sources.locate("der", model)
-            raise ModelError(f"der({unparse_expr(node.args[0])[:80]}): {why}", file, line)
+            text = unparse_expr(node.args[0])
+            if PREFIX in text:  # its name is ours, not the modeller's
+                raise ModelError("der() of an expression that calls a function translated to C (external, recursive "
+                                 "or with a loop known only at run time): it has no symbolic derivative; write der() "
+                                 "of a variable", file, line)
+            raise ModelError(f"der({text[:80]}): {why}", file, line)
 
         return replace(eq, lhs=rewrite(eq.lhs, chain), rhs=rewrite(eq.rhs, chain))
 

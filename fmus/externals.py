@@ -132,7 +132,9 @@ def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External |
     rest = body[head.end():]
     split = re.search(r"\bannotation\s*\(", _masked(rest))
     call_text, annotation = (rest[:split.start()], rest[split.end() - 1:]) if split else (rest, "")
-    entries = _annotation(annotation, where) if annotation else {}
+    # the specification puts them on the external clause; some libraries put them on the function
+    entries = {k: v for k, v in cls.annotation.entries.items() if k in ("Include", "IncludeDirectory", "Library")}
+    entries |= _annotation(annotation, where) if annotation else {}
     inputs = [c for c in cls.components if c.causality == "input"]
     outputs = [c for c in cls.components if c.causality == "output"]
     for c in (*inputs, *outputs):
