@@ -1433,18 +1433,22 @@ def _word(node: object) -> str:
     return next((n.name for n in nodes(node) if isinstance(n, ir.Ref | ir.Call)), type(node).__name__)
 
 
+# every symbol defined: an external C function nobody defines fails the link, not the load
+_GCC = ["gcc", "-shared", "-fPIC", "-O2", "-std=gnu99", "-DGM_EXPORT", "-Wl,--no-undefined"]
+
+
 def _library(text: str) -> Path:
-    """The compiler's own shared library of ``text`` (cached by content, for ``casadi.external``)."""
+    """The compiler's own shared library of ``text`` (cached by content and flags, for ``casadi.external``)."""
     folder = Path(tempfile.gettempdir()) / "fmus-cfunctions"
     folder.mkdir(exist_ok=True)
-    target = folder / (hashlib.sha1(text.encode()).hexdigest()[:16] + ".so")
+    target = folder / (hashlib.sha1((repr(_GCC) + text).encode()).hexdigest()[:16] + ".so")
     if target.exists():
         return target
     source = folder / f"{target.stem}-{os.getpid()}.c"
     source.write_text(text)
     partial = target.with_suffix(f".{os.getpid()}.part")
-    done = subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-std=gnu99", "-DGM_EXPORT", str(source), "-o",
-                           str(partial), "-lm"], capture_output=True, text=True, check=False)
+    done = subprocess.run([*_GCC, str(source), "-o", str(partial), "-lm"], capture_output=True, text=True,
+                          check=False)
     source.unlink()
     if done.returncode != 0:
         raise BuildError(f"C compilation of the functions translated to C failed:\n{done.stderr[-4000:]}")
@@ -1524,7 +1528,14 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     externals = [r.external for r in routines if r.external is not None]
     user = [*dict.fromkeys(x.code for x in externals if x.code), *dict.fromkeys(x.prototype() for x in externals)]
     text = "\n".join([_PRELUDE, *user, *(e.declaration() for e in emitters), "", *(e.definition for e in emitters)])
-    library = str(_library(text))
+    try:
+        library = str(_library(text))
+    except BuildError as exc:
+        for x in externals:
+            if re.search(rf"undefined reference to `{re.escape(x.function)}'", str(exc)):
+                raise ModelError(f"external C function {x.function!r} is defined nowhere: give its code in "
+                                 f"annotation(Include = ...) (the FMU links the C math library only)", *x.where) from None
+        raise
     for r in routines:
         function = ca.external(r.ident, library, {"enable_fd": True, "fd_method": "central"})
         for k in range(r.slot(len(r.outputs))):

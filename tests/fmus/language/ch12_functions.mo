@@ -771,4 +771,12 @@ package Ch12
     end total;
     Real y = total({time, 1});
   end ExternalArray;
+  model ExternalUndefined "an external C function that no Include defines"
+    function g
+      input Real x;
+      output Real y;
+    external "C" y = ch12_nowhere(x); // invalid: is defined nowhere
+    end g;
+    Real y = g(time);
+  end ExternalUndefined;
 end Ch12;
