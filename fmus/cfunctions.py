@@ -14,7 +14,8 @@ they become C instead:
   variable it assigns.
 
 A function called in a modification (a parameter's binding ``parameter Real p = f(3)``, a
-start value, a modifier's equation), where the front end does not inline it, is a C function
+start value, a modifier's equation) or in a ``when`` clause, where the front end does not inline
+it, is a C function
 too (:mod:`fmus.declarations` moves a variable's own declaration equation to the equations
 first). An ``external "C"`` function (:mod:`fmus.externals`) is a C function too: its body calls the
 C function, after its ``Include`` code and a prototype from the Modelica types.
@@ -821,9 +822,10 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                 except _Refusal as exc:
                     sections[(qualified, k)] = found.refuse(_located(sources, exc))
     # the front end inlines calls in equations only: one in a modification (a parameter's binding, a start
-    # value, a modifier's equation; declarations.py moved the others) is of a C function
+    # value, a modifier's equation; declarations.py moved the others) or a when clause is of a C function
     for qualified, cls in index.items():
-        for node in nodes(tuple(c.modification for c in cls.components)):
+        whens = tuple(e for e in (*cls.equations, *cls.initial_equations) if isinstance(e, ir.When))
+        for node in nodes((tuple(c.modification for c in cls.components), whens)):
             target = _resolve(index, qualified, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:

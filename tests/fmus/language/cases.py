@@ -360,5 +360,6 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
     "Ch12.ExternalC": Expect({"y": np.sin, "z": lambda t: 3 * t + 1, "x": lambda t: 1 / np.sqrt(1 + 2 * t)}),
     "Ch12.AnnotatedFunctions": Expect({"y": lambda t: t ** 2, "z": lambda t: t ** 3 + 4, "x": lambda t: t ** 3 / 3,
-                                       "v": lambda t: 9 * t, "w": lambda t: 8 * np.exp(-t)}),
+                                       "v": lambda t: 9 * t, "w": lambda t: 8 * np.exp(-t),
+                                       "d": lambda t: np.where(t > 0.5, 9 ** 3 - 81, 0)}),
 }

@@ -715,8 +715,9 @@ package Ch12
     annotation(Inline = true, LateInline = true);
   end cubeInline;
 
-  model AnnotatedFunctions "annotated functions in declaration equations, a parameter's binding, a start value, der()"
+  model AnnotatedFunctions "annotated functions in declaration equations, a binding, a start value, der(), a when"
     parameter Real p = squareSmooth(3);
+    discrete Real d(start = 0, fixed = true);
     Real y = squareSmooth(time);
     Real z = cubeInline(time) + squareSmooth(2);
     Real v = p * time;
@@ -725,6 +726,9 @@ package Ch12
   equation
     der(x) = squareSmooth(time);
     der(w) = -w;
+    when time > 0.5 then
+      d = cubeInline(p) - squareSmooth(p);
+    end when;
   end AnnotatedFunctions;
   function externalSin "the C math library's sin"
     input Real x;
