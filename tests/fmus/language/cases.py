@@ -235,6 +235,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch05.SealedImport": Expect({"y": lambda t: 9.81 * 2 * t + 6 * t, "s": np.sin}),
     "Ch05.SealedNested": Expect({"part.y": lambda t: 9.81 * t}),
     "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
+    "Ch05.OuterInBinding": Expect({"a.b.f": lambda t: 30 * t}),
+    "Ch04.EnumerationArrays": Expect({"y[1]": lambda t: t, "y[2]": lambda t: 2 * t, "y[3]": lambda t: 3 * t,
+                                      "s": lambda t: 6 * t, "p": lambda t: 2 * t, "k": lambda t: 3 + 0 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),
     "Ch05.ConditionalComponent": Expect({"y": lambda t: 2 * t}),
     "Ch07.Extends": Expect({"x": lambda t: exp(-3 * t)}),
@@ -318,6 +321,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.ArrayOfComponents": Expect({f"f[{k}].y": (lambda T: lambda t: 3 * (1 - exp(-t / T)))(T)
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
+    "Ch11.BreakInFor": Expect({"y": lambda t: 6 * t, "n": lambda t: 2 + 0 * t}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),

@@ -108,6 +108,7 @@ package Ch03
   equation
     y = if time then 1 else 2; // invalid: needs a Boolean
   end RealCondition;
+
   model DerExpression "der() of expressions, by the chain rule; semiLinear"
     Real x(start = 1, fixed = true);
     Real y;
@@ -128,4 +129,18 @@ package Ch03
     der(x) = -x;
     y = der(x * der(x)); // unsupported: der() of an expression that holds der()
   end DerOfDer;
+
+  model PreOfContinuous "pre() of a continuous-time Real"
+    Real x(start = 0, fixed = true);
+    Real y;
+  equation
+    der(x) = 1;
+    y = pre(x); // invalid: continuous-time variable
+  end PreOfContinuous;
+
+  model AssertOnReal "the condition of an assert is Boolean"
+    Real y = time;
+  equation
+    assert(y, "y is zero"); // invalid: must be Boolean
+  end AssertOnReal;
 end Ch03;

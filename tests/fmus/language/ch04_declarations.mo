@@ -141,6 +141,7 @@ package Ch04
     k = integer(2.5 * time);
     y = k;
   end IntegerVariable;
+
   model StringParameter "String parameters read nowhere or in an assert's message: FMI String parameters"
     parameter String name = "pitch" "the axis";
     parameter String unused;
@@ -155,4 +156,34 @@ package Ch04
   equation
     y = if mode == "fast" then 2 * time else time; // unsupported: a String is supported only in assert messages
   end StringInEquation;
+
+  model PartialComponent "a component of a partial class"
+    partial model Sensor
+      output Real y;
+    end Sensor;
+    Sensor s; // invalid: of the partial class 'Sensor'
+  end PartialComponent;
+
+  model ArrayValueTooLong "more values than the declared size"
+    parameter Real k[2] = {1, 2, 3}; // invalid: declared with 2 elements and its value lists 3
+    Real y = k[1] * time;
+  end ArrayValueTooLong;
+
+  model EnumerationArrays "an enumeration as array size, for range, index and Integer()"
+    type Axis = enumeration(roll, pitch, yaw);
+    parameter Real gain[Axis] = {1, 2, 3};
+    Real y[Axis];
+    Real s;
+    Real p = y[Axis.pitch];
+    Integer k = Integer(Axis.yaw);
+  equation
+    for a in Axis loop
+      y[a] = gain[a] * time;
+    end for;
+    s = sum(y);
+  end EnumerationArrays;
+
+  model IntegerOfReal "Integer() converts enumeration values only"
+    Real y = Integer(time); // invalid: takes an enumeration value
+  end IntegerOfReal;
 end Ch04;

@@ -136,4 +136,29 @@ package Ch05
     end Inner;
     Inner part;
   end SealedNestedLeak;
+  model ProtectedFromOutside "a protected element read through a component"
+    model Filter
+      output Real y = x;
+    protected
+      Real x = 2 * time;
+    end Filter;
+    Filter f;
+    Real z = f.x; // invalid: 'x' is protected in Filter
+  end ProtectedFromOutside;
+  model OuterInBinding "bindings that read an outer component, two levels down"
+    model World
+      parameter Real g = 9.81;
+    end World;
+    model Body
+      outer World world;
+      outer Real gain;
+      Real f = world.g * gain * time;
+    end Body;
+    model Assembly
+      Body b;
+    end Assembly;
+    inner World world(g = 10);
+    inner Real gain = 3;
+    Assembly a;
+  end OuterInBinding;
 end Ch05;

@@ -600,6 +600,7 @@ package Ch12
   equation
     y = halve(1 + 10 * time);
   end GenerateEventsInC;
+
   record Pair "a complex number a + i b"
     Real a;
     Real b;
@@ -663,6 +664,7 @@ package Ch12
   equation
     h = halvings(1 + 10 * time, Bounds(most = 50));
   end RecordWhile;
+
   model RecordArrayInC "an array of records in a function translated to C"
     function norms
       input Pair p[2]; // unsupported: an array of records
@@ -699,6 +701,7 @@ package Ch12
   equation
     y = halve(Named(1 + 10 * time, "x"));
   end RecordStringFieldInC;
+
   function squareSmooth "an annotation before the algorithm"
     input Real x;
     output Real y;
@@ -730,6 +733,7 @@ package Ch12
       d = cubeInline(p) - squareSmooth(p);
     end when;
   end AnnotatedFunctions;
+
   function externalSin "the C math library's sin"
     input Real x;
     output Real y;
@@ -775,6 +779,7 @@ package Ch12
     end total;
     Real y = total({time, 1});
   end ExternalArray;
+
   model ExternalUndefined "an external C function that no Include defines"
     function g
       input Real x;
@@ -783,4 +788,27 @@ package Ch12
     end g;
     Real y = g(time);
   end ExternalUndefined;
+
+  model InputGivenTwice "an input given by position and by name"
+    Real y;
+  equation
+    y = triple(time, a = 1); // invalid: input 'a' is given twice
+  end InputGivenTwice;
+
+  model MissingInput "an input without a default left out"
+    Real y;
+  equation
+    y = triple(b = 1); // invalid: input 'a' is not given
+  end MissingInput;
+
+  model AssignedInput "a function assigning its input"
+    function clamp
+      input Real u;
+      output Real y;
+    algorithm
+      u := min(u, 1); // invalid: assigns its input 'u'
+      y := u;
+    end clamp;
+    Real y = clamp(time);
+  end AssignedInput;
 end Ch12;
