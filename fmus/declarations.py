@@ -1,16 +1,23 @@
-"""Declaration equations that call user functions, restated as equations.
+"""Declaration equations the front end does not resolve, restated as equations.
 
-``modelica`` 0.0.205 inlines user functions in equations, but not in the declaration
-equation of a variable (``Real y = f(time)`` reached the flat model as ``y = f(time)``
-with ``f`` unresolved, whatever the function's annotations). For a variable that is not a
-parameter or constant, the declaration equation *is* an equation of its class
-(specification 4.4.1), so :func:`equations_from_declarations` moves it into the class's
-equation section, where the front end inlines the call in the scope it was written in.
+``modelica`` 0.0.205 resolves two things in equations but not in the declaration equation
+of a variable:
 
-A modifier replaces a declaration equation (``extends Base(y = 2)``, ``Sub s(y = 2)``):
-moved, it would stay beside the modifier's. So a variable whose name any modifier of the
-program names is left alone: like a call in a parameter's binding or a start value, its call
-is then translated to C (:mod:`fmus.cfunctions`).
+* a user function's call: ``Real y = f(time)`` reached the flat model as ``y = f(time)`` with
+  ``f`` not inlined, whatever the function's annotations;
+* an ``outer`` component: ``Real f = world.g * 2`` flattened to the unknown ``b.world.g``.
+
+For a scalar variable that is not a parameter or constant, the declaration equation *is* an
+equation of its class (specification 4.4.1), so :func:`equations_from_declarations` moves it
+into the class's equation section, where the front end resolves both in the scope it was
+written in. A parameter's binding cannot move (its value must be known before the
+simulation): a call there is translated to C (:mod:`fmus.cfunctions`), an ``outer`` is refused
+by the front end.
+
+A modifier replaces a declaration equation (``extends Base(y = 2)``, ``Sub s(y = 2)``, on an
+instance of the class or of one extending it): moved, it would stay beside the modifier's.
+Such a variable keeps its binding (a call in it is then translated to C, like one in a
+parameter's binding).
 """
 
 from __future__ import annotations
@@ -26,64 +33,99 @@ from fmus.symbolic import SUPPORTED_CALLS
 __all__ = ["equations_from_declarations"]
 
 _BUILTIN = SUPPORTED_CALLS | {"pre", "edge", "change", "initial", "terminal", "sample"}
+_SCALARS = frozenset({"Real", "Integer", "Boolean"})
 
 
-def _modified_names(modification: ir.Modification) -> Iterator[str]:
+def _short(name: str) -> str:
+    return name.split(".")[-1]
+
+
+def _entries(modification: ir.Modification, target: str | None) -> Iterator[tuple[str | None, str]]:
+    """(class modified, or None where not known, name) of every entry of ``modification``."""
     for name, entry in modification.entries.items():
-        yield name.split(".")[0]
-        yield from _modified_names(entry)
+        yield target, name.split(".")[0]
+        yield from _entries(entry, None)  # a nested entry modifies a member, of a type not looked up here
 
 
-def _all_modified(classes: tuple[ir.Class, ...]) -> set[str]:
-    """Every name a modifier of a component, an extends or a redeclaration sets, at any depth."""
-    out: set[str] = set()
-    for cls in classes:
-        for holder in (*cls.components, *cls.redeclarations, *cls.extends):
-            out.update(_modified_names(holder.modification))
-        out |= _all_modified(cls.classes)
-    return out
+@dataclasses.dataclass(frozen=True)
+class _Program:
+    """What the restatement needs to know about the whole program."""
+
+    functions: set[str]                          # short names of its functions
+    modified: set[tuple[str | None, str]]        # (short name of the class modified, element name)
+    bases: dict[str, set[str]]                   # short class name -> short names of the classes it extends
+
+    @classmethod
+    def of(cls, classes: tuple[ir.Class, ...]) -> _Program:
+        out = cls(set(), set(), {})
+
+        def walk(c: ir.Class) -> None:
+            if c.restriction == "function":
+                out.functions.add(c.name)
+            out.bases.setdefault(c.name, set()).update(_short(e.type_name) for e in c.extends)
+            for e in c.extends:
+                out.modified.update(_entries(e.modification, _short(e.type_name)))
+            for component in (*c.components, *c.redeclarations):
+                out.modified.update(_entries(component.modification, _short(component.type_name)))
+            for inner in c.classes:
+                walk(inner)
+
+        for c in classes:
+            walk(c)
+        return out
+
+    def is_modified(self, owner: str, name: str) -> bool:
+        """Whether a modifier may replace element ``name`` of class ``owner`` (directly or through an extends)."""
+        if (None, name) in self.modified:
+            return True
+        heirs, todo = {owner}, [owner]
+        while todo:
+            base = todo.pop()
+            for c, extended in self.bases.items():
+                if base in extended and c not in heirs:
+                    heirs.add(c)
+                    todo.append(c)
+        return any((c, name) in self.modified for c in heirs)
 
 
-def _functions(classes: tuple[ir.Class, ...]) -> set[str]:
-    """The names of the program's functions (the last part: a call may qualify them or not)."""
-    return {n for c in classes for n in ({c.name} if c.restriction == "function" else set()) | _functions(c.classes)}
+def _unresolved(value: ir.Expr, outer: set[str], program: _Program) -> bool:
+    """Whether ``value`` calls one of the program's functions or reads an ``outer`` component."""
+    return any((isinstance(n, ir.Call) and n.name not in _BUILTIN and _short(n.name) in program.functions)
+               or (isinstance(n, ir.Ref) and n.parts[0] in outer) for n in nodes(value))
 
 
-def _movable(c: ir.Component, modified: set[str], functions: set[str]) -> bool:
-    return (c.variability in ("continuous", "discrete") and c.modification.value is not None
-            and c.condition is None and c.scoping != "outer" and c.name not in modified
-            and any(isinstance(n, ir.Call) and n.name not in _BUILTIN and n.name.split(".")[-1] in functions
-                    for n in nodes(c.modification.value)))
-
-
-def _class(cls: ir.Class, modified: set[str], functions: set[str]) -> ir.Class:
-    classes = tuple(_class(c, modified, functions) for c in cls.classes)
-    if cls.restriction in ("function", "record", "package", "type"):
+def _class(cls: ir.Class, program: _Program) -> ir.Class:
+    classes = tuple(_class(c, program) for c in cls.classes)
+    if cls.restriction in ("function", "record", "package", "type", "connector"):
         return dataclasses.replace(cls, classes=classes) if classes != cls.classes else cls
-    moved = [c for c in cls.components if _movable(c, modified, functions)]
+    outer = {c.name for c in cls.components if c.scoping == "outer"}
+    moved = [c for c in cls.components
+             if c.variability in ("continuous", "discrete") and c.modification.value is not None
+             and c.type_name in _SCALARS and not c.dimensions and c.condition is None and c.scoping == "none"
+             and _unresolved(c.modification.value, outer, program) and not program.is_modified(cls.name, c.name)]
     if not moved and classes == cls.classes:
         return cls
     ids = {id(c) for c in moved}
     components = tuple(dataclasses.replace(c, modification=dataclasses.replace(c.modification, value=None))
                        if id(c) in ids else c for c in cls.components)
     equations = tuple(ir.Equal(ir.Ref((c.name,)), c.modification.value, c.span) for c in moved)
-    return dataclasses.replace(cls, components=components, equations=equations + cls.equations, classes=classes)
+    return dataclasses.replace(cls, components=components, equations=cls.equations + equations, classes=classes)
 
 
 def equations_from_declarations(program: ir.Program) -> ir.Program:
-    """The program with the declaration equations of variables that call user functions moved to equations.
+    """The program with the declaration equations the front end does not resolve moved to equations.
 
     Parameters
     ----------
     program : modelica.ir.Program
-        The parsed program (after our earlier passes).
+        The parsed sources.
 
     Returns
     -------
     modelica.ir.Program
-        Each class's non-parameter components whose declaration equation calls a function of
-        the program, and that no modifier of the program names, declared
-        without it, and the equation ``name = value`` added to the class's equations.
+        Each class's scalar non-parameter variables whose declaration equation calls a function
+        of the program or reads an ``outer`` component, and that no modifier may replace,
+        declared without it, and the equation ``name = value`` added to the class's equations.
     """
-    modified, functions = _all_modified(program.classes), _functions(program.classes)
-    return ir.Program(tuple(_class(c, modified, functions) for c in program.classes))
+    known = _Program.of(program.classes)
+    return ir.Program(tuple(_class(c, known) for c in program.classes))

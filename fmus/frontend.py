@@ -40,7 +40,6 @@ from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.records import split_records
-from fmus.outer import outer_bindings
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
@@ -313,12 +312,12 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(outer_bindings(address_elements(enumeration_ranges(sources.program), model))), model)
+        program = split_records(redeclare_extends(equations_from_declarations(address_elements(enumeration_ranges(sources.program), model))), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     check_encapsulated(sources, check_classes(program, sources, model), program)
-    program, found = extract(equations_from_declarations(spread_each(program, sources.texts)), sources)
+    program, found = extract(spread_each(program, sources.texts), sources)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:
