@@ -13,6 +13,13 @@ they become C instead:
   reads (and ``time``), and the section one equation ``v = gm_fn_...__o<k>(...)`` per
   variable it assigns.
 
+A function called in a modification (a parameter's binding ``parameter Real p = f(3)``, a
+start value, a modifier's equation) or in a ``when`` clause, where the front end does not inline
+it, is a C function
+too (:mod:`fmus.declarations` moves a variable's own declaration equation to the equations
+first). An ``external "C"`` function (:mod:`fmus.externals`) is a C function too: its body calls the
+C function, after its ``Include`` code and a prototype from the Modelica types.
+
 The emitted C (:func:`c_source`) is compiled into the FMU, where CasADi's generated code calls
 it as an external function (derivatives by central finite differences), and into a shared
 library loaded with ``casadi.external`` so that the translator and the self-check evaluate
@@ -78,6 +85,7 @@ from modelica.ir.flat import FlatModel
 
 from fmus.errors import BuildError, ModelError
 from fmus.exprs import nodes, subexpressions
+from fmus.externals import External, external_call
 from fmus.loops import LoopError, unroll_whiles
 from fmus.rewrite import map_tree
 from fmus.source import Sources
@@ -97,8 +105,9 @@ PREFIX = "gm_fn_"
 _C_CALLS = {"sin": "sin", "cos": "cos", "tan": "tan", "asin": "asin", "acos": "acos", "atan": "atan",
             "atan2": "atan2", "sinh": "sinh", "cosh": "cosh", "tanh": "tanh", "exp": "exp", "log": "log",
             "log10": "log10", "sqrt": "sqrt", "abs": "fabs", "min": "fmin", "max": "fmax", "floor": "floor",
-            "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div"}
-_BINARY_CALLS = {"atan2", "min", "max", "rem", "mod", "div"}
+            "ceil": "ceil", "integer": "floor", "rem": "fmod", "sign": "gm_sign", "mod": "gm_mod", "div": "gm_div",
+            "semiLinear": "gm_semilinear"}
+_C_ARITY = {"atan2": 2, "min": 2, "max": 2, "rem": 2, "mod": 2, "div": 2, "semiLinear": 3}  # the others take 1
 _ELEMENTWISE = {"+", "-", "*", "/", ".+", ".-", ".*", "./"}
 _C_BINARY = {"+": "+", "-": "-", "*": "*", "/": "/", "<": "<", "<=": "<=", ">": ">", ">=": ">=", "==": "==",
              "<>": "!=", "and": "&&", "or": "||"}
@@ -133,6 +142,7 @@ static long gm_at(double i, long n, const char *where) {{
 static double gm_sign(double x) {{ return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0; }}
 static double gm_mod(double x, double y) {{ return x - floor(x / y) * y; }}
 static double gm_div(double x, double y) {{ return trunc(x / y); }}
+static double gm_semilinear(double x, double k1, double k2) {{ return x >= 0 ? k1 * x : k2 * x; }}
 #define GM_WHILE_CAP {WHILE_CAP}L
 #define GM_DEPTH_CAP {DEPTH_CAP}
 """
@@ -210,6 +220,7 @@ class _Routine:
     records: dict[str, _Record] = field(default_factory=dict)  # record variables (nested too): each its leaves
     signature: tuple[str, ...] = ()  # the inputs as declared, a record as one (not as its leaves)
     returns: tuple[str, ...] = ()    # the outputs as declared
+    external: External | None = None  # the C function an external function calls (its body is that call)
 
     def scalar(self) -> bool:
         """Whether the first output is a scalar (the value of a call inside an expression)."""
@@ -223,7 +234,7 @@ class _Routine:
     def ident(self) -> str:
         """The C name: the class's, with a hash of the routine (two builds in one process never collide)."""
         digest = hashlib.sha1(repr((self.qualified, self.inputs, self.outputs, self.locals, self.body,
-                                    self.shapes)).encode())
+                                    self.shapes, self.external)).encode())
         # CasADi's names take no '__' (records.py's copies 'f__a' have them)
         return PREFIX + re.sub("_+", "_", self.qualified.replace(".", "_")) + "_" + digest.hexdigest()[:8]
 
@@ -602,6 +613,15 @@ def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: s
                     *(tuple(c.name for c in cls.components if c.causality == k) for k in ("input", "output")))
 
 
+def _external_routine(sources: Sources, qualified: str, cls: ir.Class, external: External) -> _Routine:
+    """The routine of an external function: its body is the call of the C function (:mod:`fmus.externals`)."""
+    inputs = [c for c in cls.components if c.causality == "input"]
+    output = next(c.name for c in cls.components if c.causality == "output")
+    return _Routine(qualified, [c.name for c in inputs], [output], [(output, None)], (), external.where, qualified,
+                    {c.name: c.modification.value for c in inputs if c.modification.value is not None},
+                    signature=tuple(c.name for c in inputs), returns=(output,), external=external)
+
+
 def _section_routine(sources: Sources, qualified: str, cls: ir.Class, k: int) -> _Routine:
     section = cls.algorithms[k]
     declared = {c.name: c for c in cls.components}
@@ -782,6 +802,14 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     for qualified, cls in index.items():
         if cls.restriction == "function":
             try:
+                external = external_call(sources, qualified, cls)
+            except ModelError as exc:
+                by_class[qualified] = found.refuse(exc)
+                continue
+            if external is not None:
+                by_class[qualified] = _external_routine(sources, qualified, cls, external)
+                continue
+            try:
                 if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
                     by_class[qualified] = _function_routine(sources, index, qualified, cls)
             except _Refusal as exc:
@@ -793,6 +821,17 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                     sections[(qualified, k)] = _section_routine(sources, qualified, cls, k)
                 except _Refusal as exc:
                     sections[(qualified, k)] = found.refuse(_located(sources, exc))
+    # the front end inlines calls in equations only: one in a modification (a parameter's binding, a start
+    # value, a modifier's equation; declarations.py moved the others) or a when clause is of a C function
+    for qualified, cls in index.items():
+        whens = tuple(e for e in (*cls.equations, *cls.initial_equations) if isinstance(e, ir.When))
+        for node in nodes((tuple(c.modification for c in cls.components), whens)):
+            target = _resolve(index, qualified, node.name) if isinstance(node, ir.Call) else None
+            if target is not None and target not in by_class:
+                try:
+                    by_class[target] = _function_routine(sources, index, target, index[target])
+                except _Refusal as exc:
+                    by_class[target] = found.refuse(_located(sources, exc))
     # a function taking a record from a C function is C too: inlined, the call would give one scalar
     # (records.py's copy 'f__a' of a record-returning 'f', whose record output became a local)
     def takes_record(qualified: str) -> bool:
@@ -960,7 +999,7 @@ class _Emitter:
             case ir.Call(name="noEvent", args=(a,)) | ir.Call(name="smooth", args=(_, a)):
                 return self.expr(a, defined)
             case ir.Call(name=name, args=args, named=()) if (name in _C_CALLS and self.callee(node) is None
-                                                              and len(args) == (2 if name in _BINARY_CALLS else 1)):
+                                                              and len(args) == _C_ARITY.get(name, 1)):
                 return f"{_C_CALLS[name]}({', '.join(self.expr(a, defined) for a in args)})"
             case ir.Call() if self.callee(node) is not None:
                 return self.call(node, defined, [None])
@@ -1337,10 +1376,14 @@ class _Emitter:
             elif binding is not None:
                 lines.append(f"    {self.names[name]} = {self.expr(binding, defined)};")
                 defined.add(name)
-        body, after = self.block(r.body, defined, "    ")
-        lines += body
-        if after is not None:
-            self.returned(after, r.body)
+        if r.external is not None:
+            args = ", ".join(f"({t}){self.names[a]}" for a, t in r.external.args)
+            lines.append(f"    {self.names[r.outputs[0]]} = (double){r.external.function}({args});")
+        else:
+            body, after = self.block(r.body, defined, "    ")
+            lines += body
+            if after is not None:
+                self.returned(after, r.body)
         if self.returns:
             lines.append("gm_done:")
         for k, n in enumerate(r.outputs):
@@ -1392,18 +1435,22 @@ def _word(node: object) -> str:
     return next((n.name for n in nodes(node) if isinstance(n, ir.Ref | ir.Call)), type(node).__name__)
 
 
+# every symbol defined: an external C function nobody defines fails the link, not the load
+_GCC = ["gcc", "-shared", "-fPIC", "-O2", "-std=gnu99", "-DGM_EXPORT", "-Wl,--no-undefined"]
+
+
 def _library(text: str) -> Path:
-    """The compiler's own shared library of ``text`` (cached by content, for ``casadi.external``)."""
+    """The compiler's own shared library of ``text`` (cached by content and flags, for ``casadi.external``)."""
     folder = Path(tempfile.gettempdir()) / "fmus-cfunctions"
     folder.mkdir(exist_ok=True)
-    target = folder / (hashlib.sha1(text.encode()).hexdigest()[:16] + ".so")
+    target = folder / (hashlib.sha1((repr(_GCC) + text).encode()).hexdigest()[:16] + ".so")
     if target.exists():
         return target
     source = folder / f"{target.stem}-{os.getpid()}.c"
     source.write_text(text)
     partial = target.with_suffix(f".{os.getpid()}.part")
-    done = subprocess.run(["gcc", "-shared", "-fPIC", "-O2", "-std=gnu99", "-DGM_EXPORT", str(source), "-o",
-                           str(partial), "-lm"], capture_output=True, text=True, check=False)
+    done = subprocess.run([*_GCC, str(source), "-o", str(partial), "-lm"], capture_output=True, text=True,
+                          check=False)
     source.unlink()
     if done.returncode != 0:
         raise BuildError(f"C compilation of the functions translated to C failed:\n{done.stderr[-4000:]}")
@@ -1480,8 +1527,17 @@ def c_source(found: CFunctions, flat: FlatModel) -> str:
     if not routines:
         return ""
     _check_sizes(found.sources, routines, flat)
-    text = "\n".join([_PRELUDE, *(e.declaration() for e in emitters), "", *(e.definition for e in emitters)])
-    library = str(_library(text))
+    externals = [r.external for r in routines if r.external is not None]
+    user = [*dict.fromkeys(x.code for x in externals if x.code), *dict.fromkeys(x.prototype() for x in externals)]
+    text = "\n".join([_PRELUDE, *user, *(e.declaration() for e in emitters), "", *(e.definition for e in emitters)])
+    try:
+        library = str(_library(text))
+    except BuildError as exc:
+        for x in externals:
+            if re.search(rf"undefined reference to `{re.escape(x.function)}'", str(exc)):
+                raise ModelError(f"external C function {x.function!r} is defined nowhere: give its code in "
+                                 f"annotation(Include = ...) (the FMU links the C math library only)", *x.where) from None
+        raise
     for r in routines:
         function = ca.external(r.ident, library, {"enable_fd": True, "fd_method": "central"})
         for k in range(r.slot(len(r.outputs))):

@@ -31,6 +31,8 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
+from fmus.declarations import equations_from_declarations
+from fmus.der_expressions import differentiate_expressions
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.enumerations import enumeration_ordinals, enumeration_ranges
@@ -38,7 +40,6 @@ from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.records import split_records
-from fmus.outer import outer_bindings
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
 from fmus.exprs import subexpressions
@@ -47,6 +48,7 @@ from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.source import Sources
+from fmus.strings import StringParameter, split_strings
 from fmus.validate import check_classes, validate
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
@@ -83,6 +85,8 @@ class Frontend:
     """C source of the functions translated to C (:mod:`fmus.cfunctions`), compiled into the FMU."""
     switches: tuple[Switch, ...] = ()
     """If-chains solved branch by branch (:mod:`fmus.branchwise`): the self-check covers each branch."""
+    strings: tuple[StringParameter, ...] = ()
+    """String parameters (:mod:`fmus.strings`): not in ``flat``, exposed as FMI String parameters."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -163,13 +167,6 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
     return ModelError(message, file, line)
-
-
-def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
-    for var in flat.variables:
-        if var.base_type == "String":
-            file, line = sources.locate(var.name, model)
-            raise ModelError(f"String parameter {var.name!r} is not supported", file, line)
 
 
 def _refuse_switching_modes(system: System, sources: Sources, model: str) -> None:
@@ -315,7 +312,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(outer_bindings(address_elements(enumeration_ranges(sources.program), model))), model)
+        program = split_records(redeclare_extends(equations_from_declarations(address_elements(enumeration_ranges(sources.program), model))), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
@@ -335,8 +332,9 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     flat = enumeration_ordinals(index_array_modifiers(flat), lambda word: sources.locate(word, model))
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
-    _refuse_unsupported(flat, sources, model)
+    flat = differentiate_expressions(flat, sources, model)
+    flat, strings = split_strings(flat, sources, model)
     flat, input_derivatives, discrete, system, switches = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
-                    c_functions, switches)
+                    c_functions, switches, strings)

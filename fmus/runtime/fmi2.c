@@ -125,14 +125,6 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 GET_AS(fmi2GetInteger, fmi2Integer, AS_INT)
 GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
 
-#define NO_VARIABLES(fn, T)                                                                     \
-    fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, T value) {        \
-        (void)vr; (void)value;                                                                  \
-        if (!c) return fmi2Error;                                                               \
-        if (n == 0) return fmi2OK;                                                              \
-        rt_log(RT(c), RT_ERROR, "logStatusError", #fn ": no such variables can be set or read");  \
-        return fmi2Error;                                                                       \
-    }
 #define SET_AS(fn, T, convert)                                                                 \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, const T value[]) { \
         double buf[64];                                                                        \
@@ -151,8 +143,15 @@ GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
 SET_AS(fmi2SetInteger, fmi2Integer, FROM_INT)
 SET_AS(fmi2SetBoolean, fmi2Boolean, FROM_BOOL)
 
-NO_VARIABLES(fmi2GetString, fmi2String *)
-NO_VARIABLES(fmi2SetString, const fmi2String *)
+fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String value[]) {
+    GUARD("fmi2GetString", ST_ANY & ~ST_ERROR)
+    return (fmi2Status)rt_get_strings(RT(c), vr, n, value);
+}
+
+fmi2Status fmi2SetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2String value[]) {
+    GUARD("fmi2SetString", ST_INSTANTIATED | ST_INIT)
+    return (fmi2Status)rt_set_strings(RT(c), vr, n, value);
+}
 
 fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state) {
     GUARD("fmi2GetFMUstate", ST_ANY & ~ST_ERROR)

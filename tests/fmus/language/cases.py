@@ -214,6 +214,10 @@ EXPECTED: dict[str, Expect] = {
     "Ch03.IfExpression": Expect({"x": lambda t: np.where(t < 0.5, t, 1 - t),
                                  "y": lambda t: np.where((t >= 0.25) & (t <= 0.75), 2.0, 3.0)}),
     "Ch03.SmoothHomotopy": Expect({"y": lambda t: t ** 2 + 2 * t}),
+    "Ch03.DerExpression": Expect({"x": lambda t: np.exp(-t), "y": lambda t: -2 * np.exp(-2 * t),
+                                  "z": lambda t: 3 * np.cos(t) - np.exp(-t) / (1 + t) - np.exp(-t) / (1 + t) ** 2,
+                                  "w": lambda t: np.where(t >= 0.5, 2 * (t - 0.5), 0.5 - t) - 3}),
+    "Ch04.StringParameter": Expect({"y": lambda t: 2 * t}),
     "Ch04.IntegerBoolean": Expect({"x": lambda t: exp(-3 * t)}),
     "Ch04.Enumeration": Expect({"x": lambda t: exp(-2 * t)}),
     "Ch04.RecordParameter": Expect({"x": lambda t: exp(-3 * t)}),
@@ -358,4 +362,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.RecordWhile": Expect({f"h.{name}": (lambda k: _each(lambda t: _halvings(t)[k]))(k)
                                 for k, name in enumerate(["n", "total", "last[1]", "last[2]", "w.a", "w.b"])}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),
+    "Ch12.ExternalC": Expect({"y": np.sin, "z": lambda t: 3 * t + 1, "x": lambda t: 1 / np.sqrt(1 + 2 * t)}),
+    "Ch12.AnnotatedFunctions": Expect({"y": lambda t: t ** 2, "z": lambda t: t ** 3 + 4, "x": lambda t: t ** 3 / 3,
+                                       "v": lambda t: 9 * t, "w": lambda t: 8 * np.exp(-t),
+                                       "d": lambda t: np.where(t > 0.5, 9 ** 3 - 81, 0)}),
 }

@@ -141,6 +141,22 @@ package Ch04
     k = integer(2.5 * time);
     y = k;
   end IntegerVariable;
+
+  model StringParameter "String parameters read nowhere or in an assert's message: FMI String parameters"
+    parameter String name = "pitch" "the axis";
+    parameter String unused;
+    Real y = 2 * time;
+  equation
+    assert(y < 10, "y too large on axis " + name);
+  end StringParameter;
+
+  model StringInEquation "a String parameter whose value an equation needs"
+    parameter String mode = "fast";
+    Real y;
+  equation
+    y = if mode == "fast" then 2 * time else time; // unsupported: a String is supported only in assert messages
+  end StringInEquation;
+
   model PartialComponent "a component of a partial class"
     partial model Sensor
       output Real y;
@@ -152,6 +168,7 @@ package Ch04
     parameter Real k[2] = {1, 2, 3}; // invalid: declared with 2 elements and its value lists 3
     Real y = k[1] * time;
   end ArrayValueTooLong;
+
   model EnumerationArrays "an enumeration as array size, for range, index and Integer()"
     type Axis = enumeration(roll, pitch, yaw);
     parameter Real gain[Axis] = {1, 2, 3};

@@ -600,6 +600,7 @@ package Ch12
   equation
     y = halve(1 + 10 * time);
   end GenerateEventsInC;
+
   record Pair "a complex number a + i b"
     Real a;
     Real b;
@@ -663,6 +664,7 @@ package Ch12
   equation
     h = halvings(1 + 10 * time, Bounds(most = 50));
   end RecordWhile;
+
   model RecordArrayInC "an array of records in a function translated to C"
     function norms
       input Pair p[2]; // unsupported: an array of records
@@ -699,6 +701,94 @@ package Ch12
   equation
     y = halve(Named(1 + 10 * time, "x"));
   end RecordStringFieldInC;
+
+  function squareSmooth "an annotation before the algorithm"
+    input Real x;
+    output Real y;
+    annotation(smoothOrder = 2);
+  algorithm
+    y := x * x;
+  end squareSmooth;
+
+  function cubeInline "annotations after the algorithm"
+    input Real x;
+    output Real y;
+  algorithm
+    y := x ^ 3;
+    annotation(Inline = true, LateInline = true);
+  end cubeInline;
+
+  model AnnotatedFunctions "annotated functions in declaration equations, a binding, a start value, der(), a when"
+    parameter Real p = squareSmooth(3);
+    discrete Real d(start = 0, fixed = true);
+    Real y = squareSmooth(time);
+    Real z = cubeInline(time) + squareSmooth(2);
+    Real v = p * time;
+    Real x(start = 0, fixed = true);
+    Real w(start = cubeInline(2), fixed = true);
+  equation
+    der(x) = squareSmooth(time);
+    der(w) = -w;
+    when time > 0.5 then
+      d = cubeInline(p) - squareSmooth(p);
+    end when;
+  end AnnotatedFunctions;
+
+  function externalSin "the C math library's sin"
+    input Real x;
+    output Real y;
+  external "C" y = sin(x) annotation(Library = "m");
+  end externalSin;
+
+  function scaledSum "C code of the model's own, in Include"
+    input Real x;
+    input Integer n;
+    output Real y;
+  external "C" annotation(Include = "double scaledSum(double x, int n) { return n * x + 1; }");
+  end scaledSum;
+
+  function cubicHeader "a header of the package's Resources/Include"
+    input Real x;
+    output Real y;
+  external "C" y = ch12_cube(x) annotation(Include = "#include \"ch12_external.h\"",
+                                           IncludeDirectory = "modelica://Ch12/Resources/Include");
+  end cubicHeader;
+
+  model ExternalC "external C functions: the math library, Include code, a header; in der() and its Jacobian"
+    Real y = externalSin(time);
+    Real z = scaledSum(time, 3);
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -cubicHeader(x);
+  end ExternalC;
+
+  model ExternalFortran "an external FORTRAN 77 function"
+    function f
+      input Real x;
+      output Real y;
+    external "FORTRAN 77" y = f(x); // unsupported: only external "C" is supported
+    end f;
+    Real y = f(time);
+  end ExternalFortran;
+
+  model ExternalArray "an array input of an external C function"
+    function total
+      input Real v[2]; // unsupported: input Real[] 'v' is not supported
+      output Real y;
+    external "C";
+    end total;
+    Real y = total({time, 1});
+  end ExternalArray;
+
+  model ExternalUndefined "an external C function that no Include defines"
+    function g
+      input Real x;
+      output Real y;
+    external "C" y = ch12_nowhere(x); // invalid: is defined nowhere
+    end g;
+    Real y = g(time);
+  end ExternalUndefined;
+
   model InputGivenTwice "an input given by position and by name"
     Real y;
   equation
