@@ -1,6 +1,6 @@
 """CasADi functions of a model's discrete part (see :mod:`fmus.events`), run by the C runtime.
 
-* ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre) → (d', x', c)``: one event iteration. ``cpre``
+* ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre) → (d', x', c, stop)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
   iteration of initialization, terminal(), sample#0, sample#1, ...), ``m`` the values of the relations
   that have indicators: the runtime takes them from the indicators' signs, and for an
@@ -8,7 +8,8 @@
   ``mpre`` their values after the previous event (``pre`` of a relation). A ``when`` branch fires on a
   rising condition (any element of a vector condition); at initialization only branches
   whose condition uses ``initial()`` or ``sample()`` fire, in the first iteration. Its
-  statements run in order: assignments give ``d'``, ``reinit`` gives ``x'``; ``elsewhen``
+  statements run in order: assignments give ``d'``, ``reinit`` gives ``x'``, ``stop`` is 1 for each
+  ``terminate()`` that runs (the simulation ends after this event); ``elsewhen``
   branches fire only if no earlier branch of their clause did. Equations ``v = expr`` of
   discrete variables are evaluated every iteration.
 * ``gm_ind(t, x, u, p, z, d) → g``: event indicators, one per relation; the relation is
@@ -61,8 +62,10 @@ def _uses(node: ir.Expr, names: tuple[str, ...]) -> bool:
 
 def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.SX], names: list[str],
                     states: list[str], sx: Callable[[ir.Expr, Mapping[str, ca.SX], object], ca.SX],
-                    p: ca.SX, params: list[str]) -> tuple[dict[str, ca.Function], int, ca.SX]:
-    """``gm_event``, ``gm_ind`` and ``gm_sample``; the number of condition slots; the indicators."""
+                    p: ca.SX, params: list[str]) -> tuple[dict[str, ca.Function], int, ca.SX,
+                                                        list[ir.CallStatement]]:
+    """``gm_event``, ``gm_ind`` and ``gm_sample``; the number of condition slots; the indicators; the
+    ``terminate()`` calls, in the order of ``gm_event``'s ``stop``."""
     t, x, u, _, z, d = args
     samples = discrete.samples
     flags = ca.SX.sym("flags", 3 + len(samples))
@@ -100,6 +103,8 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
         top[eq.lhs.name] = value(eq.rhs, eq)
     x_new = {s: x[i] for i, s in enumerate(states)}
     cpre_parts, c_parts = [], []
+    stops: list[ca.SX] = []
+    terminations: list[ir.CallStatement] = []
 
     def run(body: tuple[ir.Statement, ...], fire: ca.SX) -> None:
         for s in body:
@@ -110,6 +115,9 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
                     if name not in x_new:
                         raise ValueError(f"reinit({name}, ...): {name!r} is not a state")
                     x_new[name] = ca.if_else(fire, value(e, s), x_new[name])
+                case ir.CallStatement(call=ir.Call(name="terminate", args=(_, *condition))):
+                    stops.append(ca.logic_and(fire, value(condition[0], s)) if condition else fire)
+                    terminations.append(s)
                 case ir.IfStatement(branches=branches, otherwise=otherwise):
                     taken = ca.SX(0)
                     for b in branches:
@@ -142,9 +150,10 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     d_new = ca.vertcat(*[top.get(n, d[i]) for i, n in enumerate(d_names)]) if d_names else ca.SX(0, 1)
     x_out = ca.vertcat(*[x_new[s] for s in states]) if states else ca.SX(0, 1)
     c_out = ca.vertcat(*c_parts) if c_parts else ca.SX(0, 1)
-    event = ca.Function("gm_event", [*args, cpre, flags, modes, modes_before], [d_new, x_out, c_out],
+    stop = ca.vertcat(*stops) if stops else ca.SX(0, 1)
+    event = ca.Function("gm_event", [*args, cpre, flags, modes, modes_before], [d_new, x_out, c_out, stop],
                         [*names, "cpre", "flags", "m", "mpre"],
-                        ["d_next", "x_next", "c"])
+                        ["d_next", "x_next", "c", "stop"])
 
     g = []
     for rel in discrete.relations:
@@ -159,4 +168,4 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     sample = ca.Function("gm_sample", [p], [ca.vertcat(*starts) if starts else ca.SX(0, 1),
                                             ca.vertcat(*intervals) if intervals else ca.SX(0, 1)],
                          ["p"], ["start", "interval"])
-    return {"event": event, "ind": ind, "sample": sample}, len(c_parts), g
+    return {"event": event, "ind": ind, "sample": sample}, len(c_parts), g, terminations

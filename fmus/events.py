@@ -155,6 +155,10 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     for w in flat.whens:
         for b in w.branches:
             for s in _statements(b.body):
+                if isinstance(s, ir.CallStatement) and s.call.name == "terminate":
+                    if not (1 <= len(s.call.args) <= 2 and isinstance(s.call.args[0], ir.StringLiteral)):
+                        raise refuse("terminate() takes one argument, the message (a string literal)", "terminate")
+                    continue  # terminate(message[, condition]) (see fmus.whenstatements)
                 if not isinstance(s, ir.Assign | ir.Reinit | ir.IfStatement):
                     raise refuse(f"{type(s).__name__} inside a 'when' is not supported yet", "when")
                 if isinstance(s, ir.Assign) and not isinstance(s.target, ir.Ref):

@@ -46,6 +46,7 @@ from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
+from fmus.whenstatements import WhenStatementError
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -326,6 +327,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         if clearer is not None:
             raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
         raise _located(sources, str(exc), model, model) from None
+    except WhenStatementError as exc:
+        raise ModelError(str(exc), *sources.locate(exc.word, model)) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "

@@ -19,6 +19,7 @@ it does accept, so we restate them:
 * ``return`` in a function: the statements after an ``if`` that may return move into its
   branches (``if c then return; end if; rest`` becomes ``if c then else rest end if``).
 * array built-ins and concatenation the front end does not know (:mod:`fmus.arrays`).
+* ``when`` statements of an algorithm section: ``when`` equations (:mod:`fmus.whenstatements`).
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from modelica.lang import unparse_expr
 
 from fmus.arrays import expand_arrays
 from fmus.loops import LoopError, unroll_whiles
+from fmus.whenstatements import lift_whens
 
 __all__ = ["map_tree", "restate"]
 
@@ -232,7 +234,7 @@ def _whiles(section: tuple[ir.Statement, ...], name: str) -> tuple[ir.Statement,
 def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
     head, _, rest = model.partition(".")
     inner = rest if head == cls.name else "\0"
-    cls = expand_arrays(cls, root=model == cls.name)
+    cls = lift_whens(expand_arrays(cls, root=model == cls.name), strict=model == cls.name)
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
                                   "algorithms": tuple(_returns(_unroll(_whiles(section, cls.name)))
                                                       if cls.restriction == "function"

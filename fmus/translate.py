@@ -112,6 +112,8 @@ class Model:
     """If-chains solved branch by branch, in the order of ``check``'s ``branch`` output."""
     boolean_parameters: list[int] = field(default_factory=list)
     """Indices in ``p`` of the Boolean parameters (the self-check takes both values)."""
+    terminations: list[str] = field(default_factory=list)
+    """``file:line: message`` of each ``terminate()``, in the order of ``gm_event``'s ``stop``."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -417,7 +419,7 @@ def translate(fe: Frontend) -> Model:
     names = ["t", "x", "u", "p", "z", "d"]
     asserts, conditions = _asserts(fe, env)
     try:
-        events, n_conditions, indicators = event_functions(fe.discrete, env, args, names, states,
+        events, n_conditions, indicators, stops = event_functions(fe.discrete, env, args, names, states,
                                                lambda e, scope, origin: _sx(fe, e, scope, origin), p,
                                                [v.name for v in params])
     except ValueError as exc:
@@ -458,7 +460,8 @@ def translate(fe: Frontend) -> Model:
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
                  fe.c_functions, list(fe.switches),
-                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]])
+                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]],
+                 [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops])
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:

@@ -196,7 +196,7 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
     GUARD("fmi2NewDiscreteStates", ST_EVENT)
     status = rt_event_update(RT(c), &changed, &defined, &next);
     info->newDiscreteStatesNeeded = fmi2False;
-    info->terminateSimulation = fmi2False;
+    info->terminateSimulation = rt_terminate_requested(RT(c)) ? fmi2True : fmi2False;
     info->nominalsOfContinuousStatesChanged = fmi2False;
     info->valuesOfContinuousStatesChanged = changed ? fmi2True : fmi2False;
     info->nextEventTimeDefined = defined ? fmi2True : fmi2False;
@@ -267,10 +267,14 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component c, const fmi2ValueReferenc
     return fmi2Error;
 }
 
+/* A terminate() inside the step ends it at the event: fmi2Discard, then fmi2Terminated and
+ * fmi2LastSuccessfulTime tell the master why and where. */
 fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolean noSetFMUStatePrior) {
+    int status;
     (void)noSetFMUStatePrior;
     GUARD("fmi2DoStep", ST_STEP)
-    return (fmi2Status)rt_do_step(RT(c), t, h);
+    status = rt_do_step(RT(c), t, h);
+    return status <= RT_WARNING && rt_terminate_requested(RT(c)) ? fmi2Discard : (fmi2Status)status;
 }
 
 fmi2Status fmi2CancelStep(fmi2Component c) {
@@ -297,8 +301,9 @@ fmi2Status fmi2GetIntegerStatus(fmi2Component c, const fmi2StatusKind s, fmi2Int
 }
 
 fmi2Status fmi2GetBooleanStatus(fmi2Component c, const fmi2StatusKind s, fmi2Boolean *value) {
-    (void)s; (void)value;
-    return c ? fmi2Discard : fmi2Error;
+    if (!c) return fmi2Error;
+    if (s == fmi2Terminated) { *value = rt_terminate_requested(RT(c)) ? fmi2True : fmi2False; return fmi2OK; }
+    return fmi2Discard;
 }
 
 fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind s, fmi2String *value) {

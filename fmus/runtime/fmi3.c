@@ -298,7 +298,7 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi
     GUARD("fmi3UpdateDiscreteStates", ST_EVENT | ST_STEP)
     if (rt_state(RT(c)) == ST_EVENT) status = rt_event_update(RT(c), &changed, &defined, &t_next);
     *needUpdate = fmi3False;
-    *terminate = fmi3False;
+    *terminate = rt_terminate_requested(RT(c)) ? fmi3True : fmi3False;
     *nominalsChanged = fmi3False;
     *valuesChanged = changed ? fmi3True : fmi3False;
     *nextDefined = defined ? fmi3True : fmi3False;
@@ -385,7 +385,8 @@ fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h, fmi3Boolean 
     GUARD("fmi3DoStep", ST_STEP)
     status = rt_do_step(RT(c), t, h);
     *eventNeeded = fmi3False;
-    *terminate = fmi3False;
+    /* a terminate() stopped the step at its event, lastSuccessfulTime (not an early return) */
+    *terminate = rt_terminate_requested(RT(c)) ? fmi3True : fmi3False;
     *earlyReturn = fmi3False;
     *lastTime = rt_time(RT(c));
     return (fmi3Status)status;

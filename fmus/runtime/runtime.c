@@ -42,6 +42,8 @@ struct Instance {
     double *m, *mprev;                         /* relation values at this event, after the last one */
     double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
     int reinit;           /* an event changed the continuous states */
+    double *stop;         /* per terminate(): it ran in this event iteration */
+    int stop_requested;   /* a terminate() ran: the simulation ends at this event */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
     /* Co-Simulation input extrapolation: u(t) = v[u] + du (t - t_u) inside a step */
     double *du, *ut, t_u;
@@ -179,6 +181,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->cnew = zalloc(MODEL.ncond, sizeof(double));
     c->dnew = zalloc(MODEL.nd, sizeof(double));
     c->xnew = zalloc(MODEL.nx, sizeof(double));
+    c->stop = zalloc(MODEL.nterm, sizeof(double));
     c->flags = zalloc(3 + MODEL.nsample, sizeof(double));
     c->ga = zalloc(MODEL.ng, sizeof(double));
     c->gb = zalloc(MODEL.ng, sizeof(double));
@@ -208,7 +211,7 @@ void rt_free(Instance *c) {
     free(c->ok); free(c->warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
-    free(c->du); free(c->ut);
+    free(c->du); free(c->ut); free(c->stop);
     free(c);
 }
 
@@ -222,6 +225,7 @@ int rt_reset(Instance *c) {
     memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
     memset(c->du, 0, sizeof(double) * (MODEL.nu ? MODEL.nu : 1));
     c->slopes = 0;
+    c->stop_requested = 0;
     c->time = c->t_u = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
     c->h_next = 0.0;
@@ -452,8 +456,24 @@ static int event_call(Instance *c) {
     c->res[0] = c->dnew;
     c->res[1] = c->xnew;
     c->res[2] = c->cnew;
+    c->res[3] = c->stop;
     return gm_event(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event evaluation failed") : RT_OK;
 }
+
+/* The terminate() calls that ran in this iteration: the simulation ends, and their messages are
+ * logged whatever the logging setting, as the reason it ends. */
+static void note_terminations(Instance *c) {
+    char msg[1024];
+    int i;
+    for (i = 0; i < MODEL.nterm; i++) {
+        if (c->stop[i] == 0) continue;
+        c->stop_requested = 1;
+        snprintf(msg, sizeof msg, "terminate() at t=%.10g: %s", c->time, MODEL.terminate_text[i]);
+        if (c->log) c->log(c->log_env, RT_OK, "logEvents", msg);
+    }
+}
+
+int rt_terminate_requested(Instance *c) { return c->stop_requested; }
 
 /* One event at c->time: iterate the discrete part until discrete values, when-conditions and
  * states (reinit) stop changing. The sample and terminal flags are set by the caller;
@@ -468,6 +488,7 @@ static int event_iteration(Instance *c, int init) {
         if ((status = update(c)) != RT_OK) return status;
         if ((status = relation_modes(c, init)) != RT_OK) return status;
         if ((status = event_call(c)) != RT_OK) return status;
+        note_terminations(c);
         changed = 0;
         for (i = 0; i < nd; i++) if (c->dnew[i] != d[i]) changed = 1;
         for (i = 0; i < nc; i++) if (c->cnew[i] != c->cpre[i]) changed = 1;
@@ -1005,6 +1026,7 @@ int rt_do_step(Instance *c, double t, double H) {
     if (H < 0) return fail(c, RT_ERROR, "doStep with negative step %g", H);
     c->time = t;
     c->t_u = t;  /* the inputs as set are their values at the communication point */
+    if (c->stop_requested) return RT_OK;
     while (c->time < t_end - eps_time(t_end)) {
         double tn = next_sample(c), t_stop = tn < t_end - eps_time(t_end) ? tn : t_end;
         if ((status = integrate(c, t_stop, &event)) != RT_OK) return status;
@@ -1012,6 +1034,7 @@ int rt_do_step(Instance *c, double t, double H) {
         if (event) {
             c->dirty = 1;
             if ((status = event_iteration(c, 0)) != RT_OK) return status;
+            if (c->stop_requested) return rt_completed_step(c);  /* the step ends at the event */
         }
     }
     c->time = t_end;
@@ -1026,7 +1049,7 @@ int rt_do_step(Instance *c, double t, double H) {
 
 /* ---- FMU state ----------------------------------------------------------------------- */
 
-typedef struct { double time, h_next; int initialized, state; double data[]; } Snapshot;
+typedef struct { double time, h_next; int initialized, state, stop_requested; double data[]; } Snapshot;
 
 static size_t snapshot_doubles(void) {
     return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu;
@@ -1036,6 +1059,7 @@ void *rt_get_fmu_state(Instance *c) {
     Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
     if (!s) return NULL;
     s->time = c->time; s->h_next = c->h_next; s->initialized = c->initialized; s->state = c->state;
+    s->stop_requested = c->stop_requested;
     memcpy(s->data, c->v, sizeof(double) * MODEL.nvars);
     memcpy(s->data + MODEL.nvars, c->z, sizeof(double) * MODEL.nz);
     memcpy(s->data + MODEL.nvars + MODEL.nz, c->cpre, sizeof(double) * MODEL.ncond);
@@ -1050,6 +1074,7 @@ int rt_set_fmu_state(Instance *c, const void *state) {
     int i;
     if (!s) return fail(c, RT_ERROR, "setFMUstate: null state");
     c->time = s->time; c->h_next = s->h_next; c->initialized = s->initialized; c->state = s->state;
+    c->stop_requested = s->stop_requested;
     memcpy(c->v, s->data, sizeof(double) * MODEL.nvars);
     memcpy(c->z, s->data + MODEL.nvars, sizeof(double) * MODEL.nz);
     memcpy(c->cpre, s->data + MODEL.nvars + MODEL.nz, sizeof(double) * MODEL.ncond);

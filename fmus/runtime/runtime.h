@@ -47,6 +47,7 @@ typedef struct {
     const int *jac_rows; int njac;   /* vrs of gm_jac's rows: derivatives, outputs */
     const char *const *assert_text;  /* "file:line: message" of each assert */
     const int *assert_warning; int nassert;  /* 1: AssertionLevel.warning, 0: error */
+    const char *const *terminate_text; int nterm;  /* "file:line: message" of each terminate() */
     int nd, ncond, ng, nsample; /* discrete variables, when-condition slots, event indicators, sample()s */
     const int *relation_weak;   /* per indicator: its relation holds at zero (>=, <=) */
     const int *input_companion; /* per input: index (among the inputs) of its companion der(u), or -1 */
@@ -94,12 +95,14 @@ int rt_directional(Instance *c, const unsigned int *unknowns, size_t nu, const u
 /* Events (Model Exchange): indicators, and an event at the current time (due samples, state events). */
 int rt_event_indicators(Instance *c, double *g, size_t n);
 int rt_terminate(Instance *c);  /* the terminal() event, then state Terminated */
+/* A terminate() ran at an event: the simulation must end (ME: terminateSimulation; CS: doStep stops there). */
+int rt_terminate_requested(Instance *c);
 int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time);
 
 /* Asserts at an accepted point (ME: completed integrator step, event mode). */
 int rt_completed_step(Instance *c);
 
-/* Co-Simulation */
+/* Co-Simulation: stops early, at the event, when a terminate() runs (rt_terminate_requested, rt_time). */
 int rt_do_step(Instance *c, double t, double h);
 double rt_time(Instance *c);
 

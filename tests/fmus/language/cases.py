@@ -283,6 +283,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.EdgeChangeInitial": Expect({"rising": lambda t: (t > 0.5) * 1.0, "changes": lambda t: (t > 0.5) * 1.0,
                                       "t0": lambda t: 0 * t, "tLate": lambda t: np.where(t > 0.5, 0.5, -1.0)}),
     "Ch08.WhenTerminal": Expect({"x": lambda t: exp(-t), "last": lambda t: 0 * t}),  # after terminate: test_events
+    "Ch08.Terminate": Expect({"x": lambda t: t}, t_end=0.45),  # it ends at t = 0.5: test_events
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),
@@ -315,6 +316,10 @@ EXPECTED: dict[str, Expect] = {
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
+    # it ends at the fifth sample, t = 1: test_events
+    "Ch11.WhenStatement": Expect({"n": lambda t: np.floor(4 * t) + 1, "y": lambda t: np.floor(4 * t) / 4,
+                                  "mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 20), "m": lambda t: _steps(t, 0, 0.2, 1, 0.5, 2),
+                                  "z": lambda t: np.floor(4 * t) + 1 + 2 * t}, t_end=0.95),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
     "Ch11.WhileStatement": Expect({"y": lambda t: 6 * t, "t": lambda t: 4 + 0 * t}),

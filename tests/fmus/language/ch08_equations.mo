@@ -180,6 +180,15 @@ package Ch08
     end when;
   end WhenTerminal;
 
+  model Terminate "terminate() in a when: the simulation ends where x reaches 0.5 (test_events)"
+    Real x(start = 0, fixed = true);
+  equation
+    der(x) = 1;
+    when x > 0.5 then
+      terminate("x reached 0.5");
+    end when;
+  end Terminate;
+
   model IfBranchCount "if-equation with a time-varying condition and unequal branches"
     Real x;
     Real y;

@@ -96,6 +96,49 @@ package Ch11
     end while;
   end NestedLoops;
 
+  model WhenStatement "when statements next to assignments: sample(), a vector condition, elsewhen, an if and terminate() in the body"
+    Real x(start = 0, fixed = true);
+    Real v;
+    Integer n(start = 0, fixed = true);
+    Real y(start = 0, fixed = true);
+    Integer mode(start = 0, fixed = true);
+    Integer m(start = 0, fixed = true);
+    Real z;
+  equation
+    der(x) = 1;
+  algorithm
+    v := 2 * x;
+    when sample(0, 0.25) then
+      n := pre(n) + 1;
+      y := time;
+      if n > 4 then
+        terminate("five samples");
+      end if;
+    end when;
+    when {v > 0.6, v > 1.2} then
+      mode := mode + 1;
+      if mode > 1 then
+        mode := 10 * mode;
+      end if;
+    end when;
+    when v > 0.4 then
+      m := 1;
+    elsewhen v > 1.0 then
+      m := 2;
+    end when;
+    z := n + v;
+  end WhenStatement;
+
+  model WhenReadsLater "a when statement reads a variable the section assigns after it"
+    Real v;
+    Integer n(start = 0, fixed = true);
+  algorithm
+    when v > 0.5 then // unsupported: which the section assigns after it
+      n := pre(n) + 1;
+    end when;
+    v := time;
+  end WhenReadsLater;
+
   model EndlessWhile "a while loop that never ends"
     Real y;
     Real k;

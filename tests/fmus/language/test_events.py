@@ -105,3 +105,53 @@ def test_floor_generates_events_unless_in_no_event(tmp_path, wrapped, indicators
     (tmp_path / "F.mo").write_text(f"model F\n  Real y;\nequation\n  y = {expr};\nend F;\n")
     md = read_model_description(str(build([tmp_path / "F.mo"], "F", tmp_path / "out")))
     assert md.numberOfEventIndicators == indicators
+
+
+_TERMINATIONS = {"Ch08.Terminate": (0.5, "ch08_equations.mo:"), "Ch11.WhenStatement": (1.0, "five samples")}
+
+
+def _co_simulation_until_terminated(d, fmi, h=0.1):
+    """doStep until the FMU asks to stop: (step status, the time it stopped at)."""
+    import ctypes
+    from fmpy.fmi2 import fmi2LastSuccessfulTime, fmi2Terminated
+    for k in range(20):
+        if fmi == 3:
+            _, terminate, early, last = d.fmu.doStep(k * h, h)
+            if terminate:
+                assert not early
+                return "terminated", last
+            continue
+        status = d.fmu.dll.fmi2DoStep(d.fmu.component, ctypes.c_double(k * h), ctypes.c_double(h), 1)
+        if status:
+            terminated, last = ctypes.c_int(), ctypes.c_double()
+            assert d.fmu.dll.fmi2GetBooleanStatus(d.fmu.component, fmi2Terminated, ctypes.byref(terminated)) == 0
+            assert d.fmu.dll.fmi2GetRealStatus(d.fmu.component, fmi2LastSuccessfulTime, ctypes.byref(last)) == 0
+            return ("terminated" if status == 2 and terminated.value else f"status {status}"), last.value
+    return "ran through", None
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("model", list(_TERMINATIONS))
+def test_terminate_stops_co_simulation_at_its_event(fmus, model, fmi):
+    """doStep stops at the event: FMI 2 fmi2Discard + fmi2Terminated, FMI 3 terminateSimulation;
+    the last successful time is the event's, and the message is logged."""
+    from tests.fmus.drive import Driven
+    at, words = _TERMINATIONS[model]
+    log = []
+    d = Driven(fmus(model, fmi), "cs", tolerance=1e-10, log=log)
+    outcome, last = _co_simulation_until_terminated(d, fmi)
+    assert outcome == "terminated" and last == pytest.approx(at, abs=1e-9)
+    if model == "Ch08.Terminate":
+        assert d.get(["x"])[0] == pytest.approx(at, abs=1e-9)
+    assert any("terminate() at t=" in text and words in text for _, text in log), log
+    d.fmu.terminate()
+    d.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("model", list(_TERMINATIONS))
+def test_terminate_ends_model_exchange_through_fmpy(fmus, model, fmi):
+    """fmpy's own loop stops where newDiscreteStates/updateDiscreteStates says terminateSimulation."""
+    result = simulate_fmu(fmus(model, fmi), fmi_type="ModelExchange", stop_time=2.0, output_interval=1 / 37,
+                          relative_tolerance=1e-8, output=list(EXPECTED[model].outputs))
+    assert result["time"][-1] == pytest.approx(_TERMINATIONS[model][0], abs=1e-9)
