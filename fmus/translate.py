@@ -93,6 +93,7 @@ class Model:
     functions: dict[str, ca.Function]
     z_names: list[str]
     x_free: list[int]
+    """Indices of the states the initial equations determine (the first unknowns of ``gm_init``)."""
     param_start_states: list[int]
     check: ca.Function
     check_labels: list[str] = field(default_factory=list)
@@ -112,6 +113,8 @@ class Model:
     """If-chains solved branch by branch, in the order of ``check``'s ``branch`` output."""
     boolean_parameters: list[int] = field(default_factory=list)
     """Indices in ``p`` of the Boolean parameters (the self-check takes both values)."""
+    p_free: list[int] = field(default_factory=list)
+    """Indices in ``p`` of the parameters with fixed=false, the next unknowns of ``gm_init`` (then the loops')."""
     terminations: list[str] = field(default_factory=list)
     """``file:line: message`` of each ``terminate()``, in the order of ``gm_event``'s ``stop``."""
 
@@ -300,26 +303,35 @@ def _starts(fe: Frontend, params: list[FlatVariable], names: list[str], p: ca.SX
     return _column([start_of(n) for n in names])
 
 
-def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX) -> tuple[list[ca.SX], list[int]]:
+def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX, params: list[FlatVariable],
+                    p: ca.SX, p_free: list[int]) -> tuple[list[ca.SX], list[int]]:
     """Initial-equation residuals and the states they determine.
 
     The states are matched structurally among those without fixed=true; the others keep their
-    start values (as Modelica tools do when initial conditions are under-specified).
+    start values (as Modelica tools do when initial conditions are under-specified). Every
+    parameter with fixed=false (``p_free``, indices in ``p``) must be determined by them.
     """
     system = fe.system
     by_name = {v.name: v for v in fe.flat.variables}
     ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
     candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
-    x_free = _match_initial(ie, x, candidates)
-    if len(x_free) != len(ie):
+    matched = _match_initial(ie, [x[i] for i in candidates] + [p[j] for j in p_free])
+    x_free = [candidates[k] for k in matched if k < len(candidates)]
+    undetermined = [params[j].name for k, j in enumerate(p_free) if len(candidates) + k not in matched]
+    if undetermined:
+        file, line = fe.sources.locate(undetermined[0], fe.model)
+        raise ModelError(f"parameter {undetermined[0]!r} has fixed=false but no initial equation determines it",
+                         file, line)
+    if len(matched) != len(ie):
         file, line = _where(fe, system.initial_equations[0], "initial")
-        free = ", ".join(states[i] for i in candidates) or "none"
+        free = ", ".join([states[i] for i in candidates] + [params[j].name for j in p_free]) or "none"
         raise ModelError(f"initial system is over-determined: {len(ie)} initial equations can determine only "
-                         f"{len(x_free)} of the states without fixed=true ({free})", file, line)
+                         f"{len(matched)} of the states without fixed=true and parameters with fixed=false "
+                         f"({free})", file, line)
     return ie, x_free
 
 
-def _variable_table(fe: Frontend, params, independent, states, inputs, local_vars, p_default, x_default,
+def _variable_table(fe: Frontend, params, independent, p_free, states, inputs, local_vars, p_default, x_default,
                     x_free, discrete, d_default, n_indicators) -> list[Variable]:
     """The FMU's variables in value-reference order: p | x | dx | u | w | d."""
     by_name = {v.name: v for v in fe.flat.variables}
@@ -337,6 +349,8 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
     for i, v in enumerate(params):
         if v.variability == "constant":
             add(v, v.name, "p", "local", "constant", "exact", p_default[i])
+        elif i in p_free:  # computed by the initial equations; its start is Newton's guess (not declared)
+            add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", p_default[i])
         elif independent[i]:
             add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
         else:
@@ -377,10 +391,12 @@ def translate(fe: Frontend) -> Model:
     discrete = list(fe.discrete.variables)
     d_names = {v.name for v in discrete}
     inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant and v.name not in d_names]
-    if any(v.fixed is False for v in params):
-        v = next(v for v in params if v.fixed is False)
-        file, line = fe.sources.locate(v.name, fe.model)
-        raise ModelError(f"parameter {v.name!r} with fixed=false (computed at initialization) is not supported", file, line)
+    p_free = [i for i, v in enumerate(params) if v.fixed is False and v.variability != "constant"]
+    for v in (params[i] for i in p_free):
+        if v.binding is not None:
+            file, line = fe.sources.locate(v.name, fe.model)
+            raise ModelError(f"parameter {v.name!r} has fixed=false and a binding: give its value by an initial "
+                             f"equation instead", file, line)
 
     t = ca.SX.sym("t")
     p, p_bound, independent = _parameters(fe, params)
@@ -411,9 +427,18 @@ def translate(fe: Frontend) -> Model:
     x0, z0 = _starts(fe, params, states, p), _starts(fe, params, z_names, p)
     by_name = {v.name: v for v in flat.variables}
     param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
-    ie, x_free = _initial_system(fe, env, states, x)
-    y = ca.vertcat(*[x[i] for i in x_free], z)
-    R = ca.vertcat(*ie, r) if ie else r
+    ie, x_free = _initial_system(fe, env, states, x, params, p, p_free)
+    y = ca.vertcat(*[x[i] for i in x_free], *[p[i] for i in p_free], z)
+    # the parameters bound to a fixed=false one follow it while the initial equations are solved
+    R = ca.substitute(ca.vertcat(*ie, r) if ie else r, p, p_bound)
+    d0 = _starts(fe, params, [v.name for v in discrete], p)
+    for j in p_free:  # start values are taken before the initial equations are solved
+        for owners, starts in ((states, x0), ([v.name for v in discrete], d0)):
+            late = [n for k, n in enumerate(owners) if ca.depends_on(ca.substitute(starts[k], p, p_bound), p[j])]
+            if late:
+                file, line = fe.sources.locate(late[0], fe.model)
+                raise ModelError(f"the start value of {late[0]!r} depends on {params[j].name!r}, a parameter with "
+                                 f"fixed=false: use an initial equation for {late[0]!r} instead", file, line)
 
     args = [t, x, u, p, z, d]
     names = ["t", "x", "u", "p", "z", "d"]
@@ -434,7 +459,7 @@ def translate(fe: Frontend) -> Model:
         "init": ca.Function("gm_init", args, [R, ca.densify(ca.jacobian(R, y))], names, ["R", "J"]),
         "bind": ca.Function("gm_bind", [p], [p_bound], ["p"], ["pb"]),
         "start": ca.Function("gm_start", [p], [x0, z0], ["p"], ["x0", "z0"]),
-        "d_start": ca.Function("gm_dstart", [p], [_starts(fe, params, [v.name for v in discrete], p)], ["p"], ["d0"]),
+        "d_start": ca.Function("gm_dstart", [p], [d0], ["p"], ["d0"]),
         **events,
     }
     for fn in functions.values():
@@ -446,7 +471,7 @@ def translate(fe: Frontend) -> Model:
     p_default = _number(functions["bind"], [0.0 if d is None else d for d in p_default])
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
     d_default = _number(functions["d_start"], p_default)
-    variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default,
+    variables = _variable_table(fe, params, independent, p_free, states, inputs, local_vars, p_default, x_default,
                                 x_free, discrete, d_default, indicators.numel())
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete, indicators.numel())
@@ -454,14 +479,14 @@ def translate(fe: Frontend) -> Model:
     jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars) + indicators.numel(),
-             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel(),
+             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(p_free) + len(z_names), "R": R.numel(),
              "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
                  fe.c_functions, list(fe.switches),
                  [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]],
-                 [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops])
+                 p_free, [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops])
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:
@@ -543,9 +568,9 @@ def _dependencies(variables: list[Variable], dx: ca.SX, w: ca.SX, x: ca.SX, u: c
     return out
 
 
-def _match_initial(equations: list[ca.SX], x: ca.SX, candidates: list[int]) -> list[int]:
-    """States solved by the initial equations: a maximum bipartite matching on dependency."""
-    depends = [[i for i in candidates if ca.depends_on(eq, x[i])] for eq in equations]
+def _match_initial(equations: list[ca.SX], unknowns: list[ca.SX]) -> list[int]:
+    """Unknowns (indices in ``unknowns``) solved by the initial equations: a maximum bipartite matching on dependency."""
+    depends = [[i for i, y in enumerate(unknowns) if ca.depends_on(eq, y)] for eq in equations]
     owner: dict[int, int] = {}
 
     def augment(k: int, seen: set[int]) -> bool:

@@ -289,13 +289,15 @@ static double inf_norm(const double *a, int n) {
 }
 
 /* Residual of the system being solved: loop residuals (init = 0) or initial equations
- * plus loop residuals (init = 1), at unknowns y, written to R (and J if J != NULL). */
+ * plus loop residuals (init = 1), at unknowns y (init: free states, fixed=false parameters, loop
+ * unknowns), written to R (and J if J != NULL). */
 static int residual(Instance *c, int init, double t, const double *x, const double *y, double *R, double *J) {
-    int i, nf = init ? MODEL.nfree : 0;
+    int i, nf = init ? MODEL.nfree : 0, np = init ? MODEL.npfree : 0;
     double *xs = c->x0;
     memcpy(xs, x, sizeof(double) * MODEL.nx);
     for (i = 0; i < nf; i++) xs[MODEL.x_free[i]] = y[i];
-    memcpy(c->z, y + nf, sizeof(double) * MODEL.nz);
+    for (i = 0; i < np; i++) c->v[OFF_P + MODEL.p_free[i]] = y[nf + i];
+    memcpy(c->z, y + nf + np, sizeof(double) * MODEL.nz);
     point_args(c, &t, xs);
     c->res[0] = R;
     c->res[1] = J;
@@ -559,17 +561,21 @@ static int initial_event(Instance *c) {
 
 /* ---- initialization ------------------------------------------------------------------ */
 
+/* Dependent parameters from the independent ones. */
+static int bind_parameters(Instance *c) {
+    double *tmp = malloc(sizeof(double) * (MODEL.np ? MODEL.np : 1));
+    int failed;
+    c->arg[0] = c->v + OFF_P;
+    c->res[0] = tmp;
+    failed = !tmp || gm_bind(c->arg, c->res, c->iw, c->w, 0);
+    if (!failed) memcpy(c->v + OFF_P, tmp, sizeof(double) * MODEL.np);
+    free(tmp);
+    return failed ? fail(c, RT_ERROR, "parameter binding failed") : RT_OK;
+}
+
 static int initialize(Instance *c) {
-    int i, status, nf = MODEL.nfree;
-    /* dependent parameters */
-    {
-        double *tmp = malloc(sizeof(double) * (MODEL.np ? MODEL.np : 1));
-        c->arg[0] = c->v + OFF_P;
-        c->res[0] = tmp;
-        if (gm_bind(c->arg, c->res, c->iw, c->w, 0)) { free(tmp); return fail(c, RT_ERROR, "parameter binding failed"); }
-        memcpy(c->v + OFF_P, tmp, sizeof(double) * MODEL.np);
-        free(tmp);
-    }
+    int i, status, nf = MODEL.nfree, np = MODEL.npfree;
+    if ((status = bind_parameters(c)) != RT_OK) return status;
     /* parameter-bound state starts and loop guesses */
     {
         double *xs = malloc(sizeof(double) * (MODEL.nx ? MODEL.nx : 1));
@@ -588,14 +594,18 @@ static int initialize(Instance *c) {
     c->res[0] = c->v + OFF_D;
     if (gm_dstart(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "discrete start values failed");
     c->initialized = 1;
-    /* initial equations: Newton over (free states, loop unknowns) */
-    if (nf > 0) {
+    /* initial equations: Newton over (free states, fixed=false parameters, loop unknowns); the
+     * parameters bound to those then follow them */
+    if (nf + np > 0) {
         for (i = 0; i < nf; i++) c->y[i] = c->v[OFF_X + MODEL.x_free[i]];
-        memcpy(c->y + nf, c->z, sizeof(double) * MODEL.nz);
+        for (i = 0; i < np; i++) c->y[nf + i] = c->v[OFF_P + MODEL.p_free[i]];
+        memcpy(c->y + nf + np, c->z, sizeof(double) * MODEL.nz);
         status = newton(c, 1, c->time, c->v + OFF_X, c->y, MODEL.ny, MODEL.nR);
         if (status != RT_OK) return status;
         for (i = 0; i < nf; i++) c->v[OFF_X + MODEL.x_free[i]] = c->y[i];
-        memcpy(c->z, c->y + nf, sizeof(double) * MODEL.nz);
+        for (i = 0; i < np; i++) c->v[OFF_P + MODEL.p_free[i]] = c->y[nf + i];
+        memcpy(c->z, c->y + nf + np, sizeof(double) * MODEL.nz);
+        if (np && (status = bind_parameters(c)) != RT_OK) return status;
     }
     c->dirty = 1;
     return rt_completed_step(c);

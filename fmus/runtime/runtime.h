@@ -43,6 +43,7 @@ typedef struct {
     const char *const *z_names;
     const int *settable;        /* one per variable: 1 parameter, 2 state, 3 input, 0 not */
     const int *x_free; int nfree;
+    const int *p_free; int npfree; /* parameters with fixed=false: unknowns of the initial equations after x_free */
     const int *param_start; int nparam_start;
     const int *jac_rows; int njac;   /* vrs of gm_jac's rows: derivatives, outputs */
     const char *const *assert_text;  /* "file:line: message" of each assert */

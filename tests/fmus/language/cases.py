@@ -284,6 +284,8 @@ EXPECTED: dict[str, Expect] = {
                                       "t0": lambda t: 0 * t, "tLate": lambda t: np.where(t > 0.5, 0.5, -1.0)}),
     "Ch08.WhenTerminal": Expect({"x": lambda t: exp(-t), "last": lambda t: 0 * t}),  # after terminate: test_events
     "Ch08.Terminate": Expect({"x": lambda t: t}, t_end=0.45),  # it ends at t = 0.5: test_events
+    "Ch08.FixedFalseParameter": Expect({"p": lambda t: 4 + 0 * t, "q": lambda t: 12 + 0 * t, "x": lambda t: 2 * exp(-4 * t),
+                                        "y": lambda t: 12 + 2 * exp(-4 * t)}, tol=1e-8),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),

@@ -60,6 +60,27 @@ package Ch08
     der(x) = 0.5;
   end InitialEquation;
 
+  model FixedFalseParameter "a parameter with fixed=false, computed by an initial equation; one bound to it follows"
+    parameter Real p(fixed = false, start = 1);
+    parameter Real q = 3 * p;
+    Real x(start = 2, fixed = true);
+    Real y;
+  initial equation
+    p = 2 * x;
+  equation
+    der(x) = -p * x;
+    y = q + x;
+  end FixedFalseParameter;
+
+  model FreeParameterStart "a start value that depends on a parameter the initial equations compute"
+    parameter Real p(fixed = false);
+    Real x(start = p, fixed = true); // unsupported: depends on 'p', a parameter with fixed=false
+  initial equation
+    p = 2;
+  equation
+    der(x) = -x;
+  end FreeParameterStart;
+
   model AssertOk "an assert that holds"
     Real x(start = 1, fixed = true);
   equation
