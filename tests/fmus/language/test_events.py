@@ -155,3 +155,15 @@ def test_terminate_ends_model_exchange_through_fmpy(fmus, model, fmi):
     result = simulate_fmu(fmus(model, fmi), fmi_type="ModelExchange", stop_time=2.0, output_interval=1 / 37,
                           relative_tolerance=1e-8, output=list(EXPECTED[model].outputs))
     assert result["time"][-1] == pytest.approx(_TERMINATIONS[model][0], abs=1e-9)
+
+
+@pytest.mark.parametrize("interface", ["cs", "me"])
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_terminate_ends_a_run_of_the_master_there(fmus, fmi, interface):
+    import cosim
+    scenario = {"experiment": {"stop_time": 0.96, "step_size": 0.03},
+                "slaves": {"m": {"fmu": str(fmus("Ch08.Terminate", fmi)), "interface": interface}},
+                "outputs": {"variables": ["m.x"]}}
+    r = cosim.simulate(scenario, progress=False)
+    assert r.status == "terminated" and r.info["terminated_by"] == "m"
+    assert r.info["termination_time"] == pytest.approx(0.5, abs=1e-6)
