@@ -177,6 +177,9 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
 
     for eq in (*flat.equations, *flat.initial_equations):
         for call in (*_calls(eq.lhs), *_calls(eq.rhs)):
+            if call.name == "delay":
+                raise ModelError("delay() is not supported yet: the FMU keeps no history of the delayed expression's "
+                                 "past values to interpolate it from", *where(eq, call.name))
             if call.name not in _KNOWN_CALLS and not is_external(call.name):
                 file, line = where(eq, call.name)
                 raise ModelError(f"function {call.name!r} is not supported (the front end neither knows nor "

@@ -108,4 +108,10 @@ package Ch03
   equation
     y = if time then 1 else 2; // invalid: needs a Boolean
   end RealCondition;
+
+  model Delay "delay() of an expression (MLS 3.7.4.1)"
+    Real y;
+  equation
+    y = delay(sin(time), 0.2); // unsupported: no history
+  end Delay;
 end Ch03;
