@@ -98,10 +98,6 @@ def _substitute(node: ir.Expr, values: dict[str, ir.Expr]) -> ir.Expr:
     return node
 
 
-def _both(a: ir.Expr | None, b: ir.Expr) -> ir.Expr:
-    return b if a is None else ir.Binary("and", a, b)
-
-
 @dataclass
 class _Effects:
     """What a run of statements does, in terms of the values before it: a name's new value, a state's
@@ -159,18 +155,28 @@ def _plain_body(body: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
             continue
         effects = _Effects()
         effects.run((s,), None)
-        restated = [ir.Assign(ir.Ref(tuple(n.split("."))), v) for n, v in effects.values.items()]
-        restated += [ir.Reinit(ir.Ref(tuple(n.split("."))), v) for n, v in effects.reinits.items()]
-        restated += [dataclasses.replace(stop, call=dataclasses.replace(stop.call, args=(*stop.call.args, guard)))
-                     for stop, guard in effects.stops]
-        for k, statement in enumerate(restated):  # each must read the values before the if
-            early = ({n.name for n in nodes(statement) if isinstance(n, ir.Ref)}
-                     & {r.target.name for r in restated[:k] if isinstance(r, ir.Assign)})
-            if early:
-                raise WhenStatementError(f"an 'if' in a 'when' assigns {sorted(early)[0]!r} and reads it: "
-                                         f"not supported yet", "when")
-        out += restated
+        out += [ir.Reinit(ir.Ref(tuple(n.split("."))), v) for n, v in effects.reinits.items()]
+        out += [dataclasses.replace(stop, call=dataclasses.replace(stop.call, args=(*stop.call.args, guard)))
+                for stop, guard in effects.stops]
+        out += _in_reading_order(effects.values)
     return tuple(out)
+
+
+def _in_reading_order(values: dict[str, ir.Expr]) -> list[ir.Assign]:
+    """``v := value`` for each entry, each value reading the variables before any of them is assigned:
+    an assignment goes before those of the variables it reads. A cycle (``a`` and ``b`` each computed
+    from the other) is refused."""
+    reads = {name: {n.name for n in nodes(value) if isinstance(n, ir.Ref)} - {name} for name, value in values.items()}
+    pending, tail = list(values), []
+    while pending:
+        last = next((n for n in reversed(pending) if not reads[n] & (set(pending) - {n})), None)
+        if last is None:
+            raise WhenStatementError(f"an 'if' in a 'when' assigns {pending[0]!r} from the value before it of a "
+                                     f"variable it assigns too, and that one from {pending[0]!r}: not supported yet",
+                                     "when")
+        pending.remove(last)
+        tail.insert(0, ir.Assign(ir.Ref(tuple(last.split("."))), values[last]))
+    return tail
 
 
 def _checked(when: ir.When) -> ir.When:

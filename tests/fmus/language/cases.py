@@ -320,7 +320,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     # it ends at the fifth sample, t = 1: test_events
     "Ch11.WhenStatement": Expect({"n": lambda t: np.floor(4 * t) + 1, "y": lambda t: np.floor(4 * t) / 4,
-                                  "mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 20), "m": lambda t: _steps(t, 0, 0.2, 1, 0.5, 2),
+                                  "mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 20),
+                                  "before": lambda t: _steps(t, 0, 0.6, 2), "m": lambda t: _steps(t, 0, 0.2, 1, 0.5, 2),
                                   "z": lambda t: np.floor(4 * t) + 1 + 2 * t}, t_end=0.95),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),

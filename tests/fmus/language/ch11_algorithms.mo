@@ -102,6 +102,7 @@ package Ch11
     Integer n(start = 0, fixed = true);
     Real y(start = 0, fixed = true);
     Integer mode(start = 0, fixed = true);
+    Integer before(start = 0, fixed = true);
     Integer m(start = 0, fixed = true);
     Real z;
   equation
@@ -118,6 +119,7 @@ package Ch11
     when {v > 0.6, v > 1.2} then
       mode := mode + 1;
       if mode > 1 then
+        before := mode;
         mode := 10 * mode;
       end if;
     end when;
