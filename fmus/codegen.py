@@ -69,6 +69,7 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("SETTABLE", settable),
         _int_array("X_FREE", model.x_free),
         _int_array("P_FREE", model.p_free),
+        _int_array("DELAY_SLOT", model.delay_slots),
         _int_array("PARAM_START", model.param_start_states),
         _int_array("JAC_ROWS", model.jac_rows),
         f"static const char *const ASSERT_TEXT[] = {{{', '.join(_c_string(f'{a.file}:{a.line}: {a.message}') for a in model.asserts) or '0'}}};",
@@ -83,7 +84,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    X_FREE, {len(model.x_free)}, P_FREE, {len(model.p_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)}, TERMINATE_TEXT, {len(model.terminations)},",
-        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION,",
+        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION, DELAY_SLOT, {len(model.delay_slots)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)}",
         "};",
     ]
@@ -98,7 +99,7 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
     for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac", "assert", "d_start", "event", "ind",
-                "sample"):
+                "sample", "delay", "delay_time"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

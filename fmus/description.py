@@ -83,9 +83,14 @@ def _header(model: Model) -> list[str]:
     return [line for line in lines if line]
 
 
+def _bool(value: bool) -> str:
+    return "true" if value else "false"
+
+
 def _fmi2(model: Model, token: str, sources: list[str]) -> str:
     mid = model.name
-    caps = ('canGetAndSetFMUstate="true" canSerializeFMUstate="true" canNotUseMemoryManagementFunctions="true" '
+    state = _bool(not model.delay_slots)  # the history of a delay() is not part of the FMU state
+    caps = (f'canGetAndSetFMUstate="{state}" canSerializeFMUstate="{state}" canNotUseMemoryManagementFunctions="true" '
             'providesDirectionalDerivative="true"')
     files = [f for f in sources if f.endswith(".c")]
 
@@ -100,8 +105,9 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
         f' variableNamingConvention="structured" numberOfEventIndicators="{model.sizes["g"]}">',
         # asserts are checked at completed integrator steps
-        interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded='
-                                   f'"{str(not model.asserts).lower()}" {caps}'),
+        *([] if model.delay_slots else  # a delay() needs the steps of our own integrator (fmus.delays)
+          [interface("ModelExchange", f'modelIdentifier={quoteattr(mid)} completedIntegratorStepNotNeeded='
+                                      f'"{str(not model.asserts).lower()}" {caps}')]),
         interface("CoSimulation", f'modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" '
                                   f'canInterpolateInputs="true" {caps}'),
         *_header(model),
@@ -135,15 +141,17 @@ def _fmi2(model: Model, token: str, sources: list[str]) -> str:
 
 def _fmi3(model: Model, token: str) -> str:
     mid = model.name
-    caps = 'canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true"'
+    state = _bool(not model.delay_slots)
+    caps = f'canGetAndSetFMUState="{state}" canSerializeFMUState="{state}" providesDirectionalDerivatives="true"'
     time_vr = len(model.variables)
     lines = [
         '<?xml version="1.0" encoding="UTF-8"?>',
         f'<fmiModelDescription fmiVersion="3.0" {_attrs([("modelName", model.name), ("instantiationToken", token), ("description", model.description)])}'
         f' generationTool={quoteattr(_TOOL)} generationDateAndTime={quoteattr(datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%dT%H:%M:%SZ"))}'
         ' variableNamingConvention="structured">',
-        f'  <ModelExchange modelIdentifier={quoteattr(mid)} needsCompletedIntegratorStep='
-        f'"{str(bool(model.asserts)).lower()}" {caps}/>',
+        *([] if model.delay_slots else
+          [f'  <ModelExchange modelIdentifier={quoteattr(mid)} needsCompletedIntegratorStep='
+           f'"{str(bool(model.asserts)).lower()}" {caps}/>']),
         f'  <CoSimulation modelIdentifier={quoteattr(mid)} canHandleVariableCommunicationStepSize="true" {caps}/>',
         *_header(model),
         "  <ModelVariables>",

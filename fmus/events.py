@@ -26,6 +26,7 @@ from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel, FlatVariable
 from modelica.lang import unparse_expr
 
+from fmus.delays import Delay, hide_delays
 from fmus.errors import ModelError
 from fmus.exprs import subexpressions
 from fmus.source import Sources
@@ -61,6 +62,8 @@ class Discrete:
     and ``when`` conditions (``noEvent`` excluded)."""
     samples: tuple[ir.Call, ...]
     """Every distinct ``sample(start, interval)``; the k-th reads ``sample#k`` at events."""
+    delays: tuple[Delay, ...] = ()
+    """The ``delay()`` calls, each read through its hidden variable among ``variables`` (:mod:`fmus.delays`)."""
 
     def __bool__(self) -> bool:
         return bool(self.variables or self.whens or self.relations)
@@ -150,6 +153,9 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     def refuse(message: str, word: str) -> ModelError:
         return ModelError(message, *sources.locate(word, model))
 
+    flat, delays = hide_delays(flat)
+    delayed = {d.name for d in delays}
+
     assigned = {s.target.name for w in flat.whens for b in w.branches for s in _statements(b.body)
                 if isinstance(s, ir.Assign) and isinstance(s.target, ir.Ref)}
     for w in flat.whens:
@@ -173,12 +179,12 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
             if v.base_type == "String":
                 raise refuse(f"String variable {v.name!r} is not supported", v.name)
             discrete_names.append(v.name)
-    flat, floors, bounds = discretize(flat, set(discrete_names))
+    flat, floors, bounds = discretize(flat, set(discrete_names) - delayed)  # a delay moves between events
     hidden = {e.lhs.name for e in floors}
     names = set(discrete_names) | hidden
 
     continuous, defining = [], []
-    user = set(discrete_names)  # the hidden floors are defined by their own equations only
+    user = set(discrete_names) - delayed  # the hidden floors and delays are defined by their own equations only
     written = {e.lhs.name for e in flat.equations if isinstance(e.lhs, ir.Ref) and e.lhs.name in user}
     for eq in flat.equations:
         lhs, rhs = eq.lhs, eq.rhs
@@ -233,5 +239,5 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                            for e in continuous)
     part = replace(flat, variables=variables, equations=continuous_eqs, whens=())
     discrete = Discrete(tuple(v for v in flat.variables if v.name in names), tuple(defining), flat.whens,
-                        tuple(relations), tuple(samples))
+                        tuple(relations), tuple(samples), delays)
     return part, discrete

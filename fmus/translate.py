@@ -117,6 +117,8 @@ class Model:
     """Indices in ``p`` of the parameters with fixed=false, the next unknowns of ``gm_init`` (then the loops')."""
     terminations: list[str] = field(default_factory=list)
     """``file:line: message`` of each ``terminate()``, in the order of ``gm_event``'s ``stop``."""
+    delay_slots: list[int] = field(default_factory=list)
+    """Index in ``d`` of each ``delay()``'s hidden variable, in the order of ``gm_delay``'s outputs."""
 
     def offset(self, segment: str) -> int:
         order = ["p", "x", "dx", "u", "w", "d"]
@@ -370,7 +372,11 @@ def _variable_table(fe: Frontend, params, independent, p_free, states, inputs, l
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
     for k in range(n_indicators):
         add(None, f"_eventIndicator[{k + 1}]", "w", "local", "continuous", "calculated", None)
+    delayed = {dl.name for dl in fe.discrete.delays}
     for v, start in zip(discrete, d_default):
+        if v.name in delayed:  # set by the runtime at every evaluation (fmus.delays)
+            add(v, v.name, "d", "local", "continuous", "calculated", None)
+            continue
         add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
         variables[-1].type = v.base_type
     return variables
@@ -450,6 +456,8 @@ def translate(fe: Frontend) -> Model:
     except ValueError as exc:
         raise ModelError(str(exc), *fe.sources.locate("reinit", fe.model)) from None
     w = ca.vertcat(w, indicators)  # readable too: FMI 3 declares event indicators as variables
+    delay_slots = [[v.name for v in discrete].index(dl.name) for dl in fe.discrete.delays]
+    events.update(_delay_functions(fe, env, args, names, p, params, [x[i] for i in x_free], delay_slots))
     functions = {
         "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
@@ -480,13 +488,42 @@ def translate(fe: Frontend) -> Model:
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars) + indicators.numel(),
              "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(p_free) + len(z_names), "R": R.numel(),
-             "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
+             "d": len(discrete), "c": n_conditions, "delay": len(delay_slots), "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
                  fe.c_functions, list(fe.switches),
                  [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]],
-                 p_free, [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops])
+                 p_free, [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops],
+                 delay_slots)
+
+
+def _delay_functions(fe: Frontend, env: Mapping[str, ca.SX], args: list[ca.SX], names: list[str], p: ca.SX,
+                     params: list[FlatVariable], free_states: list[ca.SX], slots: list[int]) -> dict[str, ca.Function]:
+    """``gm_delay(t, x, u, p, z, d) → e``, the delayed expressions, and ``gm_delaytime(p) → (T, Tmax)``.
+
+    Refuses what the runtime's history of states and discrete values cannot give (:mod:`fmus.delays`).
+    """
+    t, x, u, _, z, d = args
+    penv = {v.name: p[i] for i, v in enumerate(params)}
+    exprs, times, maxima = [], [], []
+    for delay in fe.discrete.delays:
+        file, line = fe.sources.locate("delay", fe.model)
+        e = _sx(fe, delay.expr, env, delay.call)
+        for what, symbols in (("an input", u), ("an unknown of a nonlinear loop", z),
+                              ("another delay()", ca.vertcat(*[d[k] for k in slots]) if slots else ca.SX(0, 1)),
+                              ("a state the initial equations determine", _column(free_states))):
+            if symbols.numel() and ca.depends_on(e, symbols):
+                raise ModelError(f"delay() of an expression that reads {what} is not supported (its past values "
+                                 f"are not kept)", file, line)
+        try:
+            times.append(to_sx(delay.delay_time, penv))
+            maxima.append(to_sx(delay.delay_max, penv) if delay.delay_max is not None else times[-1])
+        except UnsupportedExpression:
+            raise ModelError("the delay time of delay() must be a parameter expression", file, line) from None
+        exprs.append(e)
+    return {"delay": ca.Function("gm_delay", args, [_column(exprs)], names, ["e"]),
+            "delay_time": ca.Function("gm_delaytime", [p], [_column(times), _column(maxima)], ["p"], ["T", "Tmax"])}
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:

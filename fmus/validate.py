@@ -43,7 +43,7 @@ _ARITY.update({"initial": (0, 0), "terminal": (0, 0), "atan2": (2, 2), "div": (2
 
 
 # What may be left of calls after flattening: operators we translate (symbolic.py) and event operators.
-_KNOWN_CALLS = SUPPORTED_CALLS | {"pre", "edge", "change", "initial", "terminal", "sample"}
+_KNOWN_CALLS = SUPPORTED_CALLS | {"pre", "edge", "change", "initial", "terminal", "sample", "delay"}
 
 
 class _Located(Exception):
@@ -177,9 +177,8 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
 
     for eq in (*flat.equations, *flat.initial_equations):
         for call in (*_calls(eq.lhs), *_calls(eq.rhs)):
-            if call.name == "delay":
-                raise ModelError("delay() is not supported yet: the FMU keeps no history of the delayed expression's "
-                                 "past values to interpolate it from", *where(eq, call.name))
+            if call.name == "delay" and any(eq is e for e in flat.initial_equations):
+                raise ModelError("delay() in an initial equation is not supported", *where(eq, call.name))
             if call.name not in _KNOWN_CALLS and not is_external(call.name):
                 file, line = where(eq, call.name)
                 raise ModelError(f"function {call.name!r} is not supported (the front end neither knows nor "

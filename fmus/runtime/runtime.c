@@ -45,6 +45,9 @@ struct Instance {
     double *stop;         /* per terminate(): it ran in this event iteration */
     int stop_requested;   /* a terminate() ran: the simulation ends at this event */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
+    /* delay(): (t, x, dx, d) at accepted points, oldest first; the delays' times, their value scratch */
+    double *hist, *dT, *dTmax, *de, *xq, delay_cap, delay_span;
+    int nhist, cap_hist, hold_delays, warned_delay;  /* hold_delays: the self-check gives the delays' values */
     /* Co-Simulation input extrapolation: u(t) = v[u] + du (t - t_u) inside a step */
     double *du, *ut, t_u;
     int slopes;           /* some du is nonzero */
@@ -66,8 +69,90 @@ static const double *inputs_at(Instance *c, double t) {
     return c->ut;
 }
 
-/* The arguments (t, x, u, p, z, d) every generated model function starts with. */
+#define HIST_RECORD (1 + 2 * MODEL.nx + MODEL.nd)  /* t, x, dx, d */
+
+/* Each delay()'s value at time t into its slot in d: its expression at t - T, from the states
+ * interpolated on the history (cubic Hermite) with the discrete values recorded there; at the
+ * first record while t - T is before it; without a history yet (initialization), at (t, x). */
+static void set_delays(Instance *c, double t, const double *x) {
+    const int nx = MODEL.nx, R = HIST_RECORD;
+    int k;
+    if (!MODEL.ndelay || c->hold_delays) return;
+    for (k = 0; k < MODEL.ndelay; k++) {
+        double tq = t;
+        const double *xq = x, *dq = c->v + OFF_D;
+        if (c->nhist) {
+            const double *a = c->hist;
+            int lo = 0, hi = c->nhist - 1, i;
+            tq = t - c->dT[k];
+            while (lo < hi) {  /* the last record at or before tq */
+                int mid = (lo + hi + 1) / 2;
+                if (c->hist[(size_t)mid * R] <= tq) lo = mid; else hi = mid - 1;
+            }
+            a = c->hist + (size_t)lo * R;
+            dq = a + 1 + 2 * nx;
+            if (tq <= a[0]) {
+                tq = a[0];
+                xq = a + 1;
+            } else {
+                const double *b = a + R;
+                double h = lo + 1 < c->nhist ? b[0] - a[0] : 0, s = h > 0 ? (tq - a[0]) / h : 0;
+                double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s), h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+                for (i = 0; i < nx; i++)
+                    c->xq[i] = h > 0 ? h00 * a[1 + i] + h10 * h * a[1 + nx + i] + h01 * b[1 + i] + h11 * h * b[1 + nx + i]
+                                     : a[1 + i] + a[1 + nx + i] * (tq - a[0]);  /* past the history: extrapolated */
+                xq = c->xq;
+                if (h == 0 && tq - a[0] > 1e-12 * (1 + fabs(tq)) && !c->warned_delay) {
+                    c->warned_delay = 1;
+                    rt_log(c, RT_WARNING, "logStatusWarning", "delay() at t=%g reads t=%g, after the last recorded "
+                           "point t=%g: extrapolated", t, tq, a[0]);
+                }
+            }
+        }
+        c->arg[0] = &tq; c->arg[1] = xq; c->arg[2] = c->v + OFF_U; c->arg[3] = c->v + OFF_P; c->arg[4] = c->z;
+        c->arg[5] = dq;
+        c->res[0] = c->de;
+        if (gm_delay(c->arg, c->res, c->iw, c->w, 0)) c->de[k] = NAN;
+        c->v[OFF_D + MODEL.delay_slot[k]] = c->de[k];
+    }
+}
+
+/* Append (t, x, dx, d) to the delay history (not a repeat of the last record), dropping the records no
+ * delay reaches any more. */
+static int record(Instance *c, double t, const double *x, const double *dx) {
+    const int nx = MODEL.nx, R = HIST_RECORD;
+    int drop = 0;
+    double *r;
+    if (!MODEL.ndelay) return RT_OK;
+    if (c->nhist) {
+        r = c->hist + (size_t)(c->nhist - 1) * R;
+        if (r[0] == t && !memcmp(r + 1, x, sizeof(double) * nx) && !memcmp(r + 1 + 2 * nx, c->v + OFF_D, sizeof(double) * MODEL.nd))
+            return RT_OK;
+    }
+    while (drop + 1 < c->nhist && c->hist[(size_t)(drop + 1) * R] < t - c->delay_span) drop++;
+    if (drop) {
+        memmove(c->hist, c->hist + (size_t)drop * R, sizeof(double) * R * (c->nhist - drop));
+        c->nhist -= drop;
+    }
+    if (c->nhist == c->cap_hist) {
+        int cap = 2 * c->cap_hist + 16;
+        double *grown = realloc(c->hist, sizeof(double) * R * cap);
+        if (!grown) return RT_FATAL;
+        c->hist = grown;
+        c->cap_hist = cap;
+    }
+    r = c->hist + (size_t)c->nhist * R;
+    r[0] = t;
+    memcpy(r + 1, x, sizeof(double) * nx);
+    memcpy(r + 1 + nx, dx, sizeof(double) * nx);
+    memcpy(r + 1 + 2 * nx, c->v + OFF_D, sizeof(double) * MODEL.nd);
+    c->nhist++;
+    return RT_OK;
+}
+
+/* The arguments (t, x, u, p, z, d) every generated model function starts with (the delays set first). */
 static void point_args(Instance *c, const double *t, const double *x) {
+    set_delays(c, *t, x);
     c->arg[0] = t;
     c->arg[1] = x;
     c->arg[2] = inputs_at(c, *t);
@@ -136,6 +221,11 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     casadi_int sa = 0, sr = 0, si = 0, sw = 0;
     int i, n = MODEL.ny > MODEL.nz ? MODEL.ny : MODEL.nz;
     if (!c) return NULL;
+    if (!is_cs && MODEL.ndelay) {  /* the history needs our own integrator's steps (fmus.delays) */
+        if (log) log(log_env, RT_ERROR, "logStatusError", "a model with delay() is Co-Simulation only");
+        free(c);
+        return NULL;
+    }
     snprintf(c->name, sizeof c->name, "%s", name ? name : "");
     c->is_cs = is_cs;
     c->log = log;
@@ -153,6 +243,8 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     max_work(gm_ind_work, &sa, &sr, &si, &sw);
     max_work(gm_sample_work, &sa, &sr, &si, &sw);
     max_work(gm_dstart_work, &sa, &sr, &si, &sw);
+    max_work(gm_delay_work, &sa, &sr, &si, &sw);
+    max_work(gm_delaytime_work, &sa, &sr, &si, &sw);
     c->arg = zalloc(sa, sizeof *c->arg);
     c->res = zalloc(sr, sizeof *c->res);
     c->iw = zalloc(si, sizeof *c->iw);
@@ -182,6 +274,10 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->dnew = zalloc(MODEL.nd, sizeof(double));
     c->xnew = zalloc(MODEL.nx, sizeof(double));
     c->stop = zalloc(MODEL.nterm, sizeof(double));
+    c->dT = zalloc(MODEL.ndelay, sizeof(double));
+    c->dTmax = zalloc(MODEL.ndelay, sizeof(double));
+    c->de = zalloc(MODEL.ndelay, sizeof(double));
+    c->xq = zalloc(MODEL.nx, sizeof(double));
     c->flags = zalloc(3 + MODEL.nsample, sizeof(double));
     c->ga = zalloc(MODEL.ng, sizeof(double));
     c->gb = zalloc(MODEL.ng, sizeof(double));
@@ -212,6 +308,7 @@ void rt_free(Instance *c) {
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut); free(c->stop);
+    free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq);
     free(c);
 }
 
@@ -226,6 +323,8 @@ int rt_reset(Instance *c) {
     memset(c->du, 0, sizeof(double) * (MODEL.nu ? MODEL.nu : 1));
     c->slopes = 0;
     c->stop_requested = 0;
+    c->nhist = 0;
+    c->warned_delay = 0;
     c->time = c->t_u = MODEL.start_time;
     c->tolerance = MODEL.tolerance;
     c->h_next = 0.0;
@@ -381,9 +480,24 @@ static int check_asserts(Instance *c, double t, const double *x) {
     return RT_OK;
 }
 
-int rt_completed_step(Instance *c) {
+/* An accepted point: the model evaluated there, its asserts checked. */
+static int accepted_point(Instance *c) {
     int status = update(c);
     return status == RT_OK ? check_asserts(c, c->time, c->v + OFF_X) : status;
+}
+
+/* The current point into the delay history (the model evaluated there first). */
+static int record_here(Instance *c) {
+    int status = update(c);
+    if (status == RT_OK && record(c, c->time, c->v + OFF_X, c->v + OFF_DX) != RT_OK)
+        status = fail(c, RT_FATAL, "delay(): out of memory for the history");
+    return status;
+}
+
+/* Model Exchange: the importer accepted its step, the point goes into the delay history. */
+int rt_completed_step(Instance *c) {
+    int status = accepted_point(c);
+    return status == RT_OK ? record_here(c) : status;
 }
 
 /* ---- events ------------------------------------------------------------------------ */
@@ -533,7 +647,9 @@ int rt_event_update(Instance *c, int *states_changed, int *next_defined, double 
     int status;
     c->reinit = 0;
     due_samples(c);
-    status = event_iteration(c, 0);
+    status = record_here(c);
+    if (status == RT_OK) status = event_iteration(c, 0);
+    if (status == RT_OK) status = record_here(c);
     *states_changed = c->reinit;
     *next_time = next_sample(c);
     *next_defined = isfinite(*next_time);
@@ -573,9 +689,30 @@ static int bind_parameters(Instance *c) {
     return failed ? fail(c, RT_ERROR, "parameter binding failed") : RT_OK;
 }
 
+/* The delay times from the parameters: the longest step (the shortest delay) and how far back the history goes. */
+static int delay_times(Instance *c) {
+    int k;
+    c->nhist = 0;
+    c->delay_cap = INFINITY;
+    c->delay_span = 0;
+    if (!MODEL.ndelay) return RT_OK;
+    c->arg[0] = c->v + OFF_P;
+    c->res[0] = c->dT;
+    c->res[1] = c->dTmax;
+    if (gm_delaytime(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "delay time evaluation failed");
+    for (k = 0; k < MODEL.ndelay; k++) {
+        if (!(c->dT[k] > 0)) return fail(c, RT_ERROR, "delay(): the delay time %g must be positive", c->dT[k]);
+        if (c->dT[k] > c->dTmax[k]) return fail(c, RT_ERROR, "delay(): the delay time %g exceeds delayMax %g", c->dT[k], c->dTmax[k]);
+        c->delay_cap = fmin(c->delay_cap, c->dT[k]);
+        c->delay_span = fmax(c->delay_span, c->dTmax[k]);
+    }
+    return RT_OK;
+}
+
 static int initialize(Instance *c) {
     int i, status, nf = MODEL.nfree, np = MODEL.npfree;
     if ((status = bind_parameters(c)) != RT_OK) return status;
+    if ((status = delay_times(c)) != RT_OK) return status;
     /* parameter-bound state starts and loop guesses */
     {
         double *xs = malloc(sizeof(double) * (MODEL.nx ? MODEL.nx : 1));
@@ -608,7 +745,7 @@ static int initialize(Instance *c) {
         if (np && (status = bind_parameters(c)) != RT_OK) return status;
     }
     c->dirty = 1;
-    return rt_completed_step(c);
+    return accepted_point(c);
 }
 
 int rt_enter_init(Instance *c) {
@@ -620,6 +757,7 @@ int rt_enter_init(Instance *c) {
 int rt_exit_init(Instance *c) {
     int status = initialize(c);
     if (status == RT_OK) status = initial_event(c);
+    if (status == RT_OK) status = record_here(c);  /* the start of the delay history */
     if (status != RT_OK) return status;
     c->state = c->is_cs ? ST_STEP : ST_EVENT;
     return RT_OK;
@@ -841,6 +979,7 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
         double err, factor;
         int last = 0;
         if (++steps > STIFF_STEPS) { *t_io = t; return NOT_DONE; }
+        if (h > c->delay_cap) h = c->delay_cap;  /* a delay() reads only recorded points */
         if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
         memcpy(c->xa, c->xs, sizeof(double) * n);
         memcpy(c->k0a, c->k[0], sizeof(double) * n);
@@ -862,6 +1001,7 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
             if ((status = step_crossed(c, t, event)) != RT_OK) return status;
             if (*event) return locate_event(c, ta, t - ta, t_io);
             status = check_asserts(c, t, c->xs);  /* the loops were last solved at this point (FSAL) */
+            if (status == RT_OK && record(c, t, c->xs, c->k[0]) != RT_OK) status = fail(c, RT_FATAL, "delay(): out of memory");
             if (status != RT_OK) { *t_io = t; return status; }
             factor = fmin(5.0, fmax(0.2, 0.9 * pow(err, -0.7 / 5) * pow(err_prev, 0.4 / 5)));
             err_prev = fmax(err, 1e-4);
@@ -927,6 +1067,7 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
         double err, dt = 1e-7 * (1.0 + fabs(t));
         int last = 0;
         if (++steps > MAX_SUBSTEPS) return fail(c, RT_ERROR, "doStep: more than %ld internal steps at t=%g", MAX_SUBSTEPS, t);
+        if (h > c->delay_cap) h = c->delay_cap;
         if (t + h >= t_end - 1e-12 * fabs(t_end)) { h = t_end - t; last = 1; }
         status = evaluate(c, t + dt, c->xs, T, 0);             /* df/dt by a forward difference */
         if (status != RT_OK) return status;
@@ -960,6 +1101,7 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
             if ((status = step_crossed(c, t, event)) != RT_OK) return status;
             if (*event) return rb_locate_event(c, ta, t - ta, t_io);
             status = check_asserts(c, t, c->xs);
+            if (status == RT_OK && record(c, t, c->xs, F0) != RT_OK) status = fail(c, RT_FATAL, "delay(): out of memory");
             if (status != RT_OK) { *t_io = t; return status; }
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
             h *= factor;
@@ -1039,12 +1181,16 @@ int rt_do_step(Instance *c, double t, double H) {
     if (c->stop_requested) return RT_OK;
     while (c->time < t_end - eps_time(t_end)) {
         double tn = next_sample(c), t_stop = tn < t_end - eps_time(t_end) ? tn : t_end;
+        if (c->time + c->delay_cap < t_stop) t_stop = c->time + c->delay_cap;  /* each piece recorded for delay() */
         if ((status = integrate(c, t_stop, &event)) != RT_OK) return status;
-        if (!event && fabs(c->time - tn) <= eps_time(tn)) { c->time = tn; event = due_samples(c); }
+        if (!event && (status = record_here(c)) != RT_OK) return status;
+        if (!event && isfinite(tn) && fabs(c->time - tn) <= eps_time(tn)) { c->time = tn; event = due_samples(c); }
         if (event) {
             c->dirty = 1;
+            if ((status = record_here(c)) != RT_OK) return status;  /* the left limit, then the event's values */
             if ((status = event_iteration(c, 0)) != RT_OK) return status;
-            if (c->stop_requested) return rt_completed_step(c);  /* the step ends at the event */
+            if ((status = record_here(c)) != RT_OK) return status;
+            if (c->stop_requested) return accepted_point(c);  /* the step ends at the event */
         }
     }
     c->time = t_end;
@@ -1066,7 +1212,9 @@ static size_t snapshot_doubles(void) {
 }
 
 void *rt_get_fmu_state(Instance *c) {
-    Snapshot *s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
+    Snapshot *s;
+    if (MODEL.ndelay) { fail(c, RT_ERROR, "getFMUstate: the history of a delay() is not part of the FMU state"); return NULL; }
+    s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
     if (!s) return NULL;
     s->time = c->time; s->h_next = c->h_next; s->initialized = c->initialized; s->state = c->state;
     s->stop_requested = c->stop_requested;
@@ -1128,9 +1276,10 @@ static void check_logger(void *env, int status, const char *category, const char
  * out: bound), x, u, d, t in; dx, w, dv out. Returns an RT_ status; message() says why. */
 __attribute__((visibility("default"))) int fmus_evaluate(double t, double *p, const double *x, const double *u, const double *d,
                                                          double *dx, double *w, double *dv) {
-    Instance *c = rt_instantiate("selfcheck", 0, check_logger, NULL, 0);
+    Instance *c = rt_instantiate("selfcheck", 1, check_logger, NULL, 0);
     int status, i;
     if (!c) return RT_FATAL;
+    c->hold_delays = 1;  /* the delays' values are among the given d */
     check_message[0] = 0;
     memcpy(c->v + OFF_P, p, sizeof(double) * MODEL.np);
     memcpy(c->v + OFF_X, x, sizeof(double) * MODEL.nx);

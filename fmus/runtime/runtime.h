@@ -52,6 +52,7 @@ typedef struct {
     int nd, ncond, ng, nsample; /* discrete variables, when-condition slots, event indicators, sample()s */
     const int *relation_weak;   /* per indicator: its relation holds at zero (>=, <=) */
     const int *input_companion; /* per input: index (among the inputs) of its companion der(u), or -1 */
+    const int *delay_slot; int ndelay; /* index in d of each delay()'s value (gm_delay's outputs) */
     double tolerance, start_time, stop_time;
 } ModelInfo;
 

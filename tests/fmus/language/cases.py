@@ -144,6 +144,17 @@ def _matrix(name: str, entries: list) -> dict:
             for index in np.ndindex(table.shape)}
 
 
+def _delayed_decay(t, delay=0.2):
+    """x of der(x) = -x(t - delay), x = 1 up to t = 0, by the method of steps (a polynomial per interval)."""
+    from numpy.polynomial import Polynomial
+    pieces = [Polynomial([1.0, -1.0])]
+    for k in range(1, 12):
+        integral = (-pieces[-1](Polynomial([-delay, 1.0]))).integ()
+        pieces.append(integral + pieces[-1](k * delay) - integral(k * delay))
+    t = np.atleast_1d(np.asarray(t, float))
+    return np.array([pieces[min(int(s / delay), len(pieces) - 1)](s) if s > 0 else 1.0 for s in t])
+
+
 def _each(f):
     """``f`` of one number, applied to every time point."""
     return lambda t: np.array([f(float(s)) for s in np.atleast_1d(t)])
@@ -195,6 +206,8 @@ _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + in
              + math.log(1) + math.log10(100))
 
 EXPECTED: dict[str, Expect] = {
+    "Ch03.Delay": Expect({"y": lambda t: np.where(t > 0.2, np.sin(10 * (t - 0.2)), 0), "x": _delayed_decay,
+                          "z": lambda t: 2 * _delayed_decay(t - 0.1)}, t_end=2.0),
     "Ch03.Builtins": Expect({"y": lambda t: _BUILTINS + 0 * t}),
     "Ch03.SteppingBuiltins": Expect({"x": _staircase_integral,
                                      "y1": lambda t: np.floor(3 * t - 0.5) + np.ceil(2.5 * t),

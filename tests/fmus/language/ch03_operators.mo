@@ -109,9 +109,21 @@ package Ch03
     y = if time then 1 else 2; // invalid: needs a Boolean
   end RealCondition;
 
-  model Delay "delay() of an expression (MLS 3.7.4.1)"
+  model Delay "delay() (MLS 3.7.4.1) of an expression of time, of a state (a delay differential equation) and with delayMax"
+    parameter Real T = 0.2;
+    Real y;
+    Real x(start = 1, fixed = true);
+    Real z;
+  equation
+    y = delay(sin(10 * time), T);
+    der(x) = -delay(x, T, 0.5);
+    z = delay(2 * x, 0.1);
+  end Delay;
+
+  model DelayOfInput "delay() of an input: its past values are not kept"
+    input Real u;
     Real y;
   equation
-    y = delay(sin(time), 0.2); // unsupported: no history
-  end Delay;
+    y = delay(u, 0.1); // unsupported: reads an input
+  end DelayOfInput;
 end Ch03;

@@ -167,3 +167,14 @@ def test_terminate_ends_a_run_of_the_master_there(fmus, fmi, interface):
     r = cosim.simulate(scenario, progress=False)
     assert r.status == "terminated" and r.info["terminated_by"] == "m"
     assert r.info["termination_time"] == pytest.approx(0.5, abs=1e-6)
+
+
+@pytest.mark.parametrize("fmi, h", [(2, 0.5), (3, 0.5), (2, 0.01)])
+def test_delay_is_exact_whatever_the_communication_step(fmus, fmi, h):
+    """Steps shorter than the delay keep the delayed time in the recorded past; Model Exchange is not offered."""
+    from tests.fmus.drive import simulate_cs
+    path = fmus("Ch03.Delay", fmi)
+    assert read_model_description(str(path)).modelExchange is None
+    t, y = simulate_cs(path, 2.0, h, ["y", "x", "z"])
+    for k, (name, f) in enumerate(EXPECTED["Ch03.Delay"].outputs.items()):
+        assert np.max(np.abs(y[:, k] - f(t))) < 1e-6, name
