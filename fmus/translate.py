@@ -436,7 +436,8 @@ def translate(fe: Frontend) -> Model:
     ie, x_free = _initial_system(fe, env, states, x, params, p, p_free)
     y = ca.vertcat(*[x[i] for i in x_free], *[p[i] for i in p_free], z)
     # the parameters bound to a fixed=false one follow it while the initial equations are solved
-    R = ca.substitute(ca.vertcat(*ie, r) if ie else r, p, p_bound)
+    R = ca.vertcat(*ie, r) if ie else r
+    R = ca.substitute(R, p, p_bound) if p_free else R
     d0 = _starts(fe, params, [v.name for v in discrete], p)
     for j in p_free:  # start values are taken before the initial equations are solved
         for owners, starts in ((states, x0), ([v.name for v in discrete], d0)):
