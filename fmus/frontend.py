@@ -46,7 +46,7 @@ from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.validate import check_classes, validate
-from fmus.whenstatements import WhenStatementError
+from fmus.whenstatements import WhenStatementError, check_whens
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -162,6 +162,20 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
     return ModelError(message, file, line)
+
+
+def _check_whens(program: ir.Program, used: set[int], sources: Sources) -> None:
+    """Refuse, in the class at fault, the ``when`` clauses of the classes the model uses that
+    :func:`fmus.whenstatements.lift_whens` cannot restate (it leaves those as they are)."""
+    pending = list(program.classes)
+    while pending:
+        cls = pending.pop()
+        pending += cls.classes
+        if id(cls) in used:
+            try:
+                check_whens(cls)
+            except WhenStatementError as exc:
+                raise ModelError(str(exc), *sources.locate(exc.word, cls.name)) from None
 
 
 def _refuse_unsupported(flat: FlatModel, sources: Sources, model: str) -> None:
@@ -318,7 +332,9 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
-    check_encapsulated(sources, check_classes(program, sources, model), program)
+    used = check_classes(program, sources, model)
+    check_encapsulated(sources, used, program)
+    _check_whens(program, used, sources)
     program, found = extract(spread_each(program, sources.texts), sources)
     try:
         flat = _flatten(program, model)
@@ -327,8 +343,6 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         if clearer is not None:
             raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
         raise _located(sources, str(exc), model, model) from None
-    except WhenStatementError as exc:
-        raise ModelError(str(exc), *sources.locate(exc.word, model)) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "

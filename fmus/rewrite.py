@@ -234,7 +234,7 @@ def _whiles(section: tuple[ir.Statement, ...], name: str) -> tuple[ir.Statement,
 def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
     head, _, rest = model.partition(".")
     inner = rest if head == cls.name else "\0"
-    cls = lift_whens(expand_arrays(cls, root=model == cls.name), strict=model == cls.name)
+    cls = lift_whens(expand_arrays(cls, root=model == cls.name))
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
                                   "algorithms": tuple(_returns(_unroll(_whiles(section, cls.name)))
                                                       if cls.restriction == "function"

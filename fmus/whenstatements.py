@@ -29,7 +29,7 @@ from modelica.ir import nodes as ir
 
 from fmus.exprs import nodes
 
-__all__ = ["WhenStatementError", "lift_whens"]
+__all__ = ["WhenStatementError", "check_whens", "lift_whens"]
 
 
 class WhenStatementError(Exception):
@@ -188,12 +188,21 @@ def _checked(when: ir.When) -> ir.When:
     return ir.When(tuple(ir.WhenBranch(b.condition, _plain_body(b.body)) for b in when.branches))
 
 
-def lift_whens(cls: ir.Class, strict: bool) -> ir.Class:
+def lift_whens(cls: ir.Class) -> ir.Class:
     """``cls`` with the ``when`` statements of its algorithm sections made ``when`` equations.
 
-    The bodies of all its ``when`` clauses are made plain (:func:`_plain_body`). A class we cannot
-    restate is refused if ``strict`` (the model being built), else left as it is: it may be
-    unused, and the front end refuses it if it is not.
+    The bodies of all its ``when`` clauses are made plain (:func:`_plain_body`). A class this
+    cannot restate is left as it is (it may be unused): :func:`check_whens` refuses it where a
+    model uses it.
+    """
+    try:
+        return _lifted(cls)
+    except WhenStatementError:
+        return cls
+
+
+def check_whens(cls: ir.Class) -> None:
+    """Refuse the ``when`` clauses of ``cls`` that :func:`lift_whens` cannot restate.
 
     Raises
     ------
@@ -202,17 +211,12 @@ def lift_whens(cls: ir.Class, strict: bool) -> ir.Class:
         ``when`` statement before the section assigns it; an ``if`` in a ``when`` body that
         we cannot restate; a ``terminate`` without exactly one message.
     """
-    if cls.restriction == "function":
-        return cls
-    try:
-        return _lifted(cls)
-    except WhenStatementError:
-        if strict:
-            raise
-        return cls
+    _lifted(cls)
 
 
 def _lifted(cls: ir.Class) -> ir.Class:
+    if cls.restriction == "function":
+        return cls
     sections, equations = [], [_checked(e) if isinstance(e, ir.When) else e for e in cls.equations]
     for section in cls.algorithms:
         rest, whens = _section(section, cls.name)
