@@ -68,10 +68,13 @@ def _data_c(model: Model, token: str) -> str:
         f"static const char *const Z_NAMES[] = {{{', '.join(_c_string(n) for n in model.z_names) or '0'}}};",
         _int_array("SETTABLE", settable),
         _int_array("X_FREE", model.x_free),
+        _int_array("P_FREE", model.p_free),
+        _int_array("DELAY_SLOT", model.delay_slots),
         _int_array("PARAM_START", model.param_start_states),
         _int_array("JAC_ROWS", model.jac_rows),
         f"static const char *const ASSERT_TEXT[] = {{{', '.join(_c_string(f'{a.file}:{a.line}: {a.message}') for a in model.asserts) or '0'}}};",
         _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
+        f"static const char *const TERMINATE_TEXT[] = {{{', '.join(_c_string(t) for t in model.terminations) or '0'}}};",
         _int_array("RELATION_WEAK", model.weak_relations),
         _int_array("INPUT_COMPANION", _input_companions(model)),
         f"static const char *const STR_START[] = {{{', '.join(_c_string(p.value) for p in model.strings) or '0'}}};",
@@ -80,10 +83,10 @@ def _data_c(model: Model, token: str) -> str:
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
         f"    {len(model.variables)}, START, NOMINAL_X, NAMES, Z_NAMES, SETTABLE,",
-        f"    X_FREE, {len(model.x_free)}, PARAM_START, {len(model.param_start_states)},",
+        f"    X_FREE, {len(model.x_free)}, P_FREE, {len(model.p_free)}, PARAM_START, {len(model.param_start_states)},",
         f"    JAC_ROWS, {len(model.jac_rows)},",
-        f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)},",
-        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION,",
+        f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)}, TERMINATE_TEXT, {len(model.terminations)},",
+        f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION, DELAY_SLOT, {len(model.delay_slots)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)},",
         f"    {len(model.strings)}, STR_START, STR_NAMES",
         "};",
@@ -99,7 +102,7 @@ def write_sources(model: Model, token: str, folder: Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     gen = ca.CodeGenerator("model_gen.c", {"with_header": True})
     for key in ("resid", "eval", "deriv", "init", "bind", "start", "jac", "assert", "d_start", "event", "ind",
-                "sample"):
+                "sample", "delay", "delay_time"):
         gen.add(model.functions[key])
     gen.generate(str(folder) + "/")
     # Keep CasADi's functions private to this FMU (see runtime.h): after the system headers,

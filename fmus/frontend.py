@@ -50,6 +50,7 @@ from fmus.rewrite import restate
 from fmus.source import Sources
 from fmus.strings import StringParameter, split_strings
 from fmus.validate import check_classes, validate
+from fmus.whenstatements import WhenStatementError, check_whens
 
 __all__ = ["Experiment", "Frontend", "analyse", "guard_discontinuities"]
 
@@ -167,6 +168,20 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
     return ModelError(message, file, line)
+
+
+def _check_whens(program: ir.Program, used: set[int], sources: Sources) -> None:
+    """Refuse, in the class at fault, the ``when`` clauses of the classes the model uses that
+    :func:`fmus.whenstatements.lift_whens` cannot restate (it leaves those as they are)."""
+    pending = list(program.classes)
+    while pending:
+        cls = pending.pop()
+        pending += cls.classes
+        if id(cls) in used:
+            try:
+                check_whens(cls)
+            except WhenStatementError as exc:
+                raise ModelError(str(exc), *sources.locate(exc.word, cls.name)) from None
 
 
 def _refuse_switching_modes(system: System, sources: Sources, model: str) -> None:
@@ -316,7 +331,9 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
-    check_encapsulated(sources, check_classes(program, sources, model), program)
+    used = check_classes(program, sources, model)
+    check_encapsulated(sources, used, program)
+    _check_whens(program, used, sources)
     program, found = extract(spread_each(program, sources.texts), sources)
     try:
         flat = _flatten(program, model)

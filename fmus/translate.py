@@ -94,6 +94,7 @@ class Model:
     functions: dict[str, ca.Function]
     z_names: list[str]
     x_free: list[int]
+    """Indices of the states the initial equations determine (the first unknowns of ``gm_init``)."""
     param_start_states: list[int]
     check: ca.Function
     check_labels: list[str] = field(default_factory=list)
@@ -113,6 +114,12 @@ class Model:
     """If-chains solved branch by branch, in the order of ``check``'s ``branch`` output."""
     boolean_parameters: list[int] = field(default_factory=list)
     """Indices in ``p`` of the Boolean parameters (the self-check takes both values)."""
+    p_free: list[int] = field(default_factory=list)
+    """Indices in ``p`` of the parameters with fixed=false, the next unknowns of ``gm_init`` (then the loops')."""
+    terminations: list[str] = field(default_factory=list)
+    """``file:line: message`` of each ``terminate()``, in the order of ``gm_event``'s ``stop``."""
+    delay_slots: list[int] = field(default_factory=list)
+    """Index in ``d`` of each ``delay()``'s hidden variable, in the order of ``gm_delay``'s outputs."""
     strings: list[StringParameter] = field(default_factory=list)
     """String parameters, value references ``len(variables) + 1 + k`` (after FMI 3's ``time``)."""
 
@@ -305,26 +312,35 @@ def _starts(fe: Frontend, params: list[FlatVariable], names: list[str], p: ca.SX
     return _column([start_of(n) for n in names])
 
 
-def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX) -> tuple[list[ca.SX], list[int]]:
+def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX, params: list[FlatVariable],
+                    p: ca.SX, p_free: list[int]) -> tuple[list[ca.SX], list[int]]:
     """Initial-equation residuals and the states they determine.
 
     The states are matched structurally among those without fixed=true; the others keep their
-    start values (as Modelica tools do when initial conditions are under-specified).
+    start values (as Modelica tools do when initial conditions are under-specified). Every
+    parameter with fixed=false (``p_free``, indices in ``p``) must be determined by them.
     """
     system = fe.system
     by_name = {v.name: v for v in fe.flat.variables}
     ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
     candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
-    x_free = _match_initial(ie, x, candidates)
-    if len(x_free) != len(ie):
+    matched = _match_initial(ie, [x[i] for i in candidates] + [p[j] for j in p_free])
+    x_free = [candidates[k] for k in matched if k < len(candidates)]
+    undetermined = [params[j].name for k, j in enumerate(p_free) if len(candidates) + k not in matched]
+    if undetermined:
+        file, line = fe.sources.locate(undetermined[0], fe.model)
+        raise ModelError(f"parameter {undetermined[0]!r} has fixed=false but no initial equation determines it",
+                         file, line)
+    if len(matched) != len(ie):
         file, line = _where(fe, system.initial_equations[0], "initial")
-        free = ", ".join(states[i] for i in candidates) or "none"
+        free = ", ".join([states[i] for i in candidates] + [params[j].name for j in p_free]) or "none"
         raise ModelError(f"initial system is over-determined: {len(ie)} initial equations can determine only "
-                         f"{len(x_free)} of the states without fixed=true ({free})", file, line)
+                         f"{len(matched)} of the states without fixed=true and parameters with fixed=false "
+                         f"({free})", file, line)
     return ie, x_free
 
 
-def _variable_table(fe: Frontend, params, independent, states, inputs, local_vars, p_default, x_default,
+def _variable_table(fe: Frontend, params, independent, p_free, states, inputs, local_vars, p_default, x_default,
                     x_free, discrete, d_default, n_indicators) -> list[Variable]:
     """The FMU's variables in value-reference order: p | x | dx | u | w | d."""
     by_name = {v.name: v for v in fe.flat.variables}
@@ -342,6 +358,8 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
     for i, v in enumerate(params):
         if v.variability == "constant":
             add(v, v.name, "p", "local", "constant", "exact", p_default[i])
+        elif i in p_free:  # computed by the initial equations; its start is Newton's guess (not declared)
+            add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", p_default[i])
         elif independent[i]:
             add(v, v.name, "p", "parameter", "fixed", "exact", p_default[i])
         else:
@@ -362,7 +380,11 @@ def _variable_table(fe: Frontend, params, independent, states, inputs, local_var
         add(v, v.name, "w", "output" if v.causality == "output" else "local", "continuous", "calculated", None)
     for k in range(n_indicators):
         add(None, f"_eventIndicator[{k + 1}]", "w", "local", "continuous", "calculated", None)
+    delayed = {dl.name for dl in fe.discrete.delays}
     for v, start in zip(discrete, d_default):
+        if v.name in delayed:  # set by the runtime at every evaluation (fmus.delays)
+            add(v, v.name, "d", "local", "continuous", "calculated", None)
+            continue
         add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
         variables[-1].type = v.base_type
     return variables
@@ -383,10 +405,12 @@ def translate(fe: Frontend) -> Model:
     discrete = list(fe.discrete.variables)
     d_names = {v.name for v in discrete}
     inputs = [v for v in flat.variables if v.causality == "input" and not v.is_constant and v.name not in d_names]
-    if any(v.fixed is False for v in params):
-        v = next(v for v in params if v.fixed is False)
-        file, line = fe.sources.locate(v.name, fe.model)
-        raise ModelError(f"parameter {v.name!r} with fixed=false (computed at initialization) is not supported", file, line)
+    p_free = [i for i, v in enumerate(params) if v.fixed is False and v.variability != "constant"]
+    for v in (params[i] for i in p_free):
+        if v.binding is not None:
+            file, line = fe.sources.locate(v.name, fe.model)
+            raise ModelError(f"parameter {v.name!r} has fixed=false and a binding: give its value by an initial "
+                             f"equation instead", file, line)
 
     t = ca.SX.sym("t")
     p, p_bound, independent = _parameters(fe, params)
@@ -417,20 +441,32 @@ def translate(fe: Frontend) -> Model:
     x0, z0 = _starts(fe, params, states, p), _starts(fe, params, z_names, p)
     by_name = {v.name: v for v in flat.variables}
     param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
-    ie, x_free = _initial_system(fe, env, states, x)
-    y = ca.vertcat(*[x[i] for i in x_free], z)
+    ie, x_free = _initial_system(fe, env, states, x, params, p, p_free)
+    y = ca.vertcat(*[x[i] for i in x_free], *[p[i] for i in p_free], z)
+    # the parameters bound to a fixed=false one follow it while the initial equations are solved
     R = ca.vertcat(*ie, r) if ie else r
+    R = ca.substitute(R, p, p_bound) if p_free else R
+    d0 = _starts(fe, params, [v.name for v in discrete], p)
+    for j in p_free:  # start values are taken before the initial equations are solved
+        for owners, starts in ((states, x0), ([v.name for v in discrete], d0)):
+            late = [n for k, n in enumerate(owners) if ca.depends_on(ca.substitute(starts[k], p, p_bound), p[j])]
+            if late:
+                file, line = fe.sources.locate(late[0], fe.model)
+                raise ModelError(f"the start value of {late[0]!r} depends on {params[j].name!r}, a parameter with "
+                                 f"fixed=false: use an initial equation for {late[0]!r} instead", file, line)
 
     args = [t, x, u, p, z, d]
     names = ["t", "x", "u", "p", "z", "d"]
     asserts, conditions = _asserts(fe, env)
     try:
-        events, n_conditions, indicators = event_functions(fe.discrete, env, args, names, states,
+        events, n_conditions, indicators, stops = event_functions(fe.discrete, env, args, names, states,
                                                lambda e, scope, origin: _sx(fe, e, scope, origin), p,
                                                [v.name for v in params])
     except ValueError as exc:
         raise ModelError(str(exc), *fe.sources.locate("reinit", fe.model)) from None
     w = ca.vertcat(w, indicators)  # readable too: FMI 3 declares event indicators as variables
+    delay_slots = [[v.name for v in discrete].index(dl.name) for dl in fe.discrete.delays]
+    events.update(_delay_functions(fe, env, args, names, p, params, [x[i] for i in x_free], delay_slots))
     functions = {
         "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
         "resid": ca.Function("gm_resid", args, [r, ca.densify(ca.jacobian(r, z))], names, ["r", "J"]),
@@ -440,7 +476,7 @@ def translate(fe: Frontend) -> Model:
         "init": ca.Function("gm_init", args, [R, ca.densify(ca.jacobian(R, y))], names, ["R", "J"]),
         "bind": ca.Function("gm_bind", [p], [p_bound], ["p"], ["pb"]),
         "start": ca.Function("gm_start", [p], [x0, z0], ["p"], ["x0", "z0"]),
-        "d_start": ca.Function("gm_dstart", [p], [_starts(fe, params, [v.name for v in discrete], p)], ["p"], ["d0"]),
+        "d_start": ca.Function("gm_dstart", [p], [d0], ["p"], ["d0"]),
         **events,
     }
     for fn in functions.values():
@@ -452,7 +488,7 @@ def translate(fe: Frontend) -> Model:
     p_default = _number(functions["bind"], [0.0 if d is None else d for d in p_default])
     x_default, _ = (ca.DM(a).full().ravel() for a in functions["start"](p_default))
     d_default = _number(functions["d_start"], p_default)
-    variables = _variable_table(fe, params, independent, states, inputs, local_vars, p_default, x_default,
+    variables = _variable_table(fe, params, independent, p_free, states, inputs, local_vars, p_default, x_default,
                                 x_free, discrete, d_default, indicators.numel())
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete, indicators.numel())
@@ -460,13 +496,43 @@ def translate(fe: Frontend) -> Model:
     jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars) + indicators.numel(),
-             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(z_names), "R": R.numel(),
-             "d": len(discrete), "c": n_conditions, "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
+             "z": len(z_names), "dv": len(der_names), "y": len(x_free) + len(p_free) + len(z_names), "R": R.numel(),
+             "d": len(discrete), "c": n_conditions, "delay": len(delay_slots), "g": len(fe.discrete.relations), "s": len(fe.discrete.samples)}
     return Model(fe.model.split(".")[-1], fe.description, fe.experiment, variables, sizes, functions,
                  z_names, x_free, param_start, check, labels, fe.sources.locate(fe.model.split(".")[-1]),
                  dependencies, jac_rows, asserts, [int(r.op in (">=", "<=")) for r in fe.discrete.relations],
                  fe.c_functions, list(fe.switches),
-                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]], list(fe.strings))
+                 [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]],
+                 p_free, [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops],
+                 delay_slots, list(fe.strings))
+
+
+def _delay_functions(fe: Frontend, env: Mapping[str, ca.SX], args: list[ca.SX], names: list[str], p: ca.SX,
+                     params: list[FlatVariable], free_states: list[ca.SX], slots: list[int]) -> dict[str, ca.Function]:
+    """``gm_delay(t, x, u, p, z, d) → e``, the delayed expressions, and ``gm_delaytime(p) → (T, Tmax)``.
+
+    Refuses what the runtime's history of states and discrete values cannot give (:mod:`fmus.delays`).
+    """
+    t, x, u, _, z, d = args
+    penv = {v.name: p[i] for i, v in enumerate(params)}
+    exprs, times, maxima = [], [], []
+    for delay in fe.discrete.delays:
+        file, line = fe.sources.locate("delay", fe.model)
+        e = _sx(fe, delay.expr, env, delay.call)
+        for what, symbols in (("an input", u), ("an unknown of a nonlinear loop", z),
+                              ("another delay()", ca.vertcat(*[d[k] for k in slots]) if slots else ca.SX(0, 1)),
+                              ("a state the initial equations determine", _column(free_states))):
+            if symbols.numel() and ca.depends_on(e, symbols):
+                raise ModelError(f"delay() of an expression that reads {what} is not supported (its past values "
+                                 f"are not kept)", file, line)
+        try:
+            times.append(to_sx(delay.delay_time, penv))
+            maxima.append(to_sx(delay.delay_max, penv) if delay.delay_max is not None else times[-1])
+        except UnsupportedExpression:
+            raise ModelError("the delay time of delay() must be a parameter expression", file, line) from None
+        exprs.append(e)
+    return {"delay": ca.Function("gm_delay", args, [_column(exprs)], names, ["e"]),
+            "delay_time": ca.Function("gm_delaytime", [p], [_column(times), _column(maxima)], ["p"], ["T", "Tmax"])}
 
 
 def _asserts(fe: Frontend, env: Mapping[str, ca.SX]) -> tuple[list[Assertion], ca.SX]:
@@ -548,9 +614,9 @@ def _dependencies(variables: list[Variable], dx: ca.SX, w: ca.SX, x: ca.SX, u: c
     return out
 
 
-def _match_initial(equations: list[ca.SX], x: ca.SX, candidates: list[int]) -> list[int]:
-    """States solved by the initial equations: a maximum bipartite matching on dependency."""
-    depends = [[i for i in candidates if ca.depends_on(eq, x[i])] for eq in equations]
+def _match_initial(equations: list[ca.SX], unknowns: list[ca.SX]) -> list[int]:
+    """Unknowns (indices in ``unknowns``) solved by the initial equations: a maximum bipartite matching on dependency."""
+    depends = [[i for i, y in enumerate(unknowns) if ca.depends_on(eq, y)] for eq in equations]
     owner: dict[int, int] = {}
 
     def augment(k: int, seen: set[int]) -> bool:

@@ -144,6 +144,17 @@ def _matrix(name: str, entries: list) -> dict:
             for index in np.ndindex(table.shape)}
 
 
+def _delayed_decay(t, delay=0.2):
+    """x of der(x) = -x(t - delay), x = 1 up to t = 0, by the method of steps (a polynomial per interval)."""
+    from numpy.polynomial import Polynomial
+    pieces = [Polynomial([1.0, -1.0])]
+    for k in range(1, 12):
+        integral = (-pieces[-1](Polynomial([-delay, 1.0]))).integ()
+        pieces.append(integral + pieces[-1](k * delay) - integral(k * delay))
+    t = np.atleast_1d(np.asarray(t, float))
+    return np.array([pieces[min(int(s / delay), len(pieces) - 1)](s) if s > 0 else 1.0 for s in t])
+
+
 def _each(f):
     """``f`` of one number, applied to every time point."""
     return lambda t: np.array([f(float(s)) for s in np.atleast_1d(t)])
@@ -195,6 +206,8 @@ _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + in
              + math.log(1) + math.log10(100))
 
 EXPECTED: dict[str, Expect] = {
+    "Ch03.Delay": Expect({"y": lambda t: np.where(t > 0.2, np.sin(10 * (t - 0.2)), 0), "x": _delayed_decay,
+                          "z": lambda t: 2 * _delayed_decay(t - 0.1)}, t_end=2.0),
     "Ch03.Builtins": Expect({"y": lambda t: _BUILTINS + 0 * t}),
     "Ch03.SteppingBuiltins": Expect({"x": _staircase_integral,
                                      "y1": lambda t: np.floor(3 * t - 0.5) + np.ceil(2.5 * t),
@@ -290,6 +303,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.EdgeChangeInitial": Expect({"rising": lambda t: (t > 0.5) * 1.0, "changes": lambda t: (t > 0.5) * 1.0,
                                       "t0": lambda t: 0 * t, "tLate": lambda t: np.where(t > 0.5, 0.5, -1.0)}),
     "Ch08.WhenTerminal": Expect({"x": lambda t: exp(-t), "last": lambda t: 0 * t}),  # after terminate: test_events
+    "Ch08.Terminate": Expect({"x": lambda t: t}, t_end=0.45),  # it ends at t = 0.5: test_events
+    "Ch08.FixedFalseParameter": Expect({"p": lambda t: 4 + 0 * t, "q": lambda t: 12 + 0 * t, "x": lambda t: 2 * exp(-4 * t),
+                                        "y": lambda t: 12 + 2 * exp(-4 * t)}, tol=1e-8),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),
@@ -323,6 +339,11 @@ EXPECTED: dict[str, Expect] = {
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
     "Ch11.BreakInFor": Expect({"y": lambda t: 6 * t, "n": lambda t: 2 + 0 * t}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
+    # it ends at the fifth sample, t = 1: test_events
+    "Ch11.WhenStatement": Expect({"n": lambda t: np.floor(4 * t) + 1, "y": lambda t: np.floor(4 * t) / 4,
+                                  "mode": lambda t: _steps(t, 0, 0.3, 1, 0.6, 20),
+                                  "before": lambda t: _steps(t, 0, 0.6, 2), "m": lambda t: _steps(t, 0, 0.2, 1, 0.5, 2),
+                                  "z": lambda t: np.floor(4 * t) + 1 + 2 * t}, t_end=0.95),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),
     "Ch11.WhileStatement": Expect({"y": lambda t: 6 * t, "t": lambda t: 4 + 0 * t}),

@@ -60,6 +60,27 @@ package Ch08
     der(x) = 0.5;
   end InitialEquation;
 
+  model FixedFalseParameter "a parameter with fixed=false, computed by an initial equation; one bound to it follows"
+    parameter Real p(fixed = false, start = 1);
+    parameter Real q = 3 * p;
+    Real x(start = 2, fixed = true);
+    Real y;
+  initial equation
+    p = 2 * x;
+  equation
+    der(x) = -p * x;
+    y = q + x;
+  end FixedFalseParameter;
+
+  model FreeParameterStart "a start value that depends on a parameter the initial equations compute"
+    parameter Real p(fixed = false);
+    Real x(start = p, fixed = true); // unsupported: depends on 'p', a parameter with fixed=false
+  initial equation
+    p = 2;
+  equation
+    der(x) = -x;
+  end FreeParameterStart;
+
   model AssertOk "an assert that holds"
     Real x(start = 1, fixed = true);
   equation
@@ -179,6 +200,15 @@ package Ch08
       last = x;
     end when;
   end WhenTerminal;
+
+  model Terminate "terminate() in a when: the simulation ends where x reaches 0.5 (test_events)"
+    Real x(start = 0, fixed = true);
+  equation
+    der(x) = 1;
+    when x > 0.5 then
+      terminate("x reached 0.5");
+    end when;
+  end Terminate;
 
   model IfBranchCount "if-equation with a time-varying condition and unequal branches"
     Real x;
