@@ -31,6 +31,8 @@ FMUS_GENERATED(gm_event)
 FMUS_GENERATED(gm_ind)
 FMUS_GENERATED(gm_sample)
 FMUS_GENERATED(gm_dstart)
+FMUS_GENERATED(gm_delay)
+FMUS_GENERATED(gm_delaytime)
 
 #undef FMUS_GENERATED
 
