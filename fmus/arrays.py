@@ -26,7 +26,7 @@ from modelica.ir import nodes as ir
 
 from fmus.errors import ModelError
 
-__all__ = ["expand_arrays", "integer", "integer_constants"]
+__all__ = ["expand_arrays", "integer", "integer_constants", "shape_of"]
 
 Shape = tuple[int, ...]
 
@@ -109,6 +109,23 @@ def _scope(cls: ir.Class, root: bool) -> _Scope:
         if all(d is not None and d >= 0 for d in dims):
             shapes[c.name] = tuple(dims)
     return _Scope(shapes, ints)
+
+
+def shape_of(node: ir.Expr, cls: ir.Class, root: bool) -> Shape | None:
+    """The shape of ``node`` written in ``cls``, None when this pass cannot tell or it does not fit.
+
+    Parameters
+    ----------
+    node : modelica.ir expression
+    cls : modelica.ir.Class
+        The class the expression is written in (its declarations give the shapes of names).
+    root : bool
+        Whether ``cls`` is the model being built (see :func:`integer_constants`).
+    """
+    try:
+        return _Expander(_scope(cls, root), False).shape(node)
+    except (_Unknown, _SizeError):
+        return None
 
 
 def _broadcast(a: Shape, b: Shape, op: str) -> Shape:

@@ -36,6 +36,7 @@ from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
+from fmus.opensizes import fix_open_sizes
 from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
@@ -318,7 +319,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     check_encapsulated(sources, check_classes(program, sources, model), program)
-    program, found = extract(spread_each(program, sources.texts), sources)
+    program, found = extract(fix_open_sizes(spread_each(program, sources.texts), model), sources)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:

@@ -314,6 +314,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.ArrayOfComponents": Expect({f"f[{k}].y": (lambda T: lambda t: 3 * (1 - exp(-t / T)))(T)
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
+    "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
+                                       "h.y[1]": lambda t: 2 * t}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),

@@ -230,4 +230,23 @@ package Ch10
   equation
     x = fill(time, 2);
   end NonIntegerDimension;
+  model OpenArrayParameter "open sizes k[:] fixed by the binding, and by a modifier at the component"
+    block Gains
+      parameter Real k[:] = {1};
+      input Real u;
+      output Real y[size(k, 1)];
+    equation
+      y = k * u;
+    end Gains;
+    parameter Real k[:] = {1, 2, 3, 4};
+    parameter Integer n = size(k, 1);
+    Real y[n];
+    Real s;
+    Gains g(k = {1, 2, 3}), h;
+  equation
+    y = k * time;
+    s = sum(y);
+    g.u = time;
+    h.u = 2 * time;
+  end OpenArrayParameter;
 end Ch10;

@@ -1,0 +1,149 @@
+"""Open array sizes, ``parameter Real k[:] = {1, 2, 3}``, fixed from the value before flattening.
+
+``modelica`` 0.0.205 evaluates every dimension when it flattens and cannot evaluate ``:``
+(nor ``size(k, 1)`` in a declaration), so a class declaring ``k[:]`` is refused. Here the
+``:`` takes the size of the value that fixes it:
+
+* in the class itself, the size of its own binding (``k[:] = {1, 2, 3}`` is ``k[3]``), when
+  the binding's shape is known there (:func:`fmus.arrays.shape_of`);
+* for a component that modifies it, ``Gains g(k = {1, 2})``, the size of the modifier's value:
+  ``g`` gets its own copy of the class (placed beside it, so names resolve as before) with
+  ``k[2]`` and without its own binding, which the modifier replaces.
+
+Then ``size(k, i)`` of an array whose size is now written out becomes that number in the
+declarations (dimensions, bindings, modifiers, ``extends`` modifiers), where the front end
+does not evaluate it (``parameter Integer n = size(k, 1)``, ``extends MIMO(nin = size(K, 2))``).
+A size that cannot be read off a value is left to the front end, which refuses it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+from modelica.ir import nodes as ir
+from modelica.ir.flatten import FlattenError, Found, Scope
+
+from fmus.arrays import integer, integer_constants, shape_of
+from fmus.rewrite import map_tree
+
+__all__ = ["fix_open_sizes"]
+
+Path = tuple[str, ...]
+Shape = tuple[int, ...]
+
+
+def _open(component: ir.Component) -> bool:
+    return any(isinstance(d, ir.Colon) for d in component.dimensions)
+
+
+def _sized(component: ir.Component, shape: Shape | None, keep_binding: bool) -> ir.Component:
+    """``component`` with its ``:`` dimensions taken from ``shape`` (left as it is if they do not fit)."""
+    dims = component.dimensions
+    if shape is None or len(shape) != len(dims) or any(
+            integer(d, {}) not in (None, n) for d, n in zip(dims, shape)):
+        return component
+    new = tuple(ir.IntLiteral(n) if isinstance(d, ir.Colon) else d for d, n in zip(dims, shape))
+    modification = component.modification if keep_binding else dataclasses.replace(component.modification, value=None)
+    return dataclasses.replace(component, dimensions=new, modification=modification)
+
+
+def _fold_sizes(cls: ir.Class, root: bool) -> ir.Class:
+    """``size(a, i)`` and ``size(a)`` of the arrays of known size, as numbers in the declarations."""
+    probe = dataclasses.replace(cls, equations=(), initial_equations=(), algorithms=())
+
+    def visit(node: object) -> ir.Expr | None:
+        if not (isinstance(node, ir.Call) and node.name == "size" and node.args
+                and isinstance(node.args[0], ir.Ref) and len(node.args[0].parts) == 1):
+            return None
+        shape = shape_of(node.args[0], probe, root)
+        if shape is None:
+            return None
+        if len(node.args) == 1:
+            return ir.Array(tuple(ir.IntLiteral(n) for n in shape))
+        k = integer(node.args[1], integer_constants(cls, root))
+        return ir.IntLiteral(shape[k - 1]) if k is not None and 1 <= k <= len(shape) else None
+
+    components = tuple(dataclasses.replace(c, dimensions=map_tree(c.dimensions, visit),
+                                           modification=map_tree(c.modification, visit)) for c in cls.components)
+    extends = tuple(dataclasses.replace(e, modification=map_tree(e.modification, visit)) for e in cls.extends)
+    return dataclasses.replace(cls, components=components, extends=extends)
+
+
+class _Sizer:
+    """Fixes the open sizes of every class, copying a class for each set of sizes its instances give it."""
+
+    def __init__(self, program: ir.Program, model: str) -> None:
+        self.program, self.model = program, model
+        self.copies: dict[tuple[Path, tuple[tuple[str, Shape], ...]], str] = {}
+        self.extra: dict[Path, list[ir.Class]] = {}
+
+    def visit(self, cls: ir.Class, chain: tuple[ir.Class, ...], path: Path,
+              given: Mapping[str, Shape] | None = None) -> ir.Class:
+        """``cls`` (resolving in ``chain``, its original) with its sizes fixed; ``given``: sizes set by a modifier."""
+        given = given or {}
+        classes = tuple(self.visit(c, (c, *chain), (*path, c.name)) for c in cls.classes)
+        if cls.restriction in ("package", "type"):
+            return dataclasses.replace(cls, classes=classes)
+        root = ".".join(path) == self.model
+        components = []
+        for c in cls.components:
+            if c.name in given:
+                c = _sized(c, given[c.name], keep_binding=False)
+            elif _open(c) and c.modification.value is not None:
+                c = _sized(c, shape_of(c.modification.value, cls, root), keep_binding=True)
+            components.append(self._retyped(c, cls, chain, root))
+        return _fold_sizes(dataclasses.replace(cls, classes=classes, components=tuple(components)), root)
+
+    def _retyped(self, component: ir.Component, cls: ir.Class, chain: tuple[ir.Class, ...],
+                 root: bool) -> ir.Component:
+        """``component`` typed by its own copy of its class when its modifier fixes an open size there."""
+        try:
+            found = Scope(self.program, chain).resolve(component.type_name)
+        except (FlattenError, RecursionError):
+            return component
+        if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
+            return component
+        ints = integer_constants(cls, root)
+        outer = [integer(d, ints) for d in component.dimensions]
+        given = {}
+        for member in found.cls.components:
+            entry = component.modification.entries.get(member.name)
+            if not _open(member) or entry is None or entry.value is None:
+                continue
+            shape = shape_of(entry.value, cls, root)
+            if shape is None or None in outer or len(shape) != len(outer) + len(member.dimensions) \
+                    or list(shape[:len(outer)]) != outer:
+                continue  # not read off here: the front end refuses the open size
+            given[member.name] = shape[len(outer):]
+        if not given:
+            return component
+        path = tuple(c.name for c in reversed(found.chain))
+        key = (path, tuple(sorted(given.items())))
+        if key not in self.copies:
+            name = f"{found.cls.name}__" + "_".join(f"{k}{'x'.join(map(str, s))}" for k, s in key[1])
+            self.copies[key] = name
+            copy = self.visit(dataclasses.replace(found.cls, name=name), found.chain, (*path[:-1], name), given)
+            self.extra.setdefault(path[:-1], []).append(copy)
+        head, dot, _ = component.type_name.rpartition(".")
+        return dataclasses.replace(component, type_name=f"{head}{dot}{self.copies[key]}")
+
+    def place(self, cls: ir.Class, path: Path) -> ir.Class:
+        """``cls`` with the copies made of its nested classes beside them."""
+        classes = cls.classes + tuple(self.extra.get(path, ()))
+        return dataclasses.replace(cls, classes=tuple(self.place(c, (*path, c.name)) for c in classes))
+
+
+def fix_open_sizes(program: ir.Program, model: str) -> ir.Program:
+    """The program with every ``:`` dimension whose size a value fixes written as that size.
+
+    Parameters
+    ----------
+    program : modelica.ir.Program
+        The parsed sources.
+    model : str
+        The model being built: only there do parameter values count as known.
+    """
+    sizer = _Sizer(program, model)
+    top = [sizer.visit(c, (c,), (c.name,)) for c in program.classes]
+    return ir.Program(tuple(sizer.place(c, (c.name,)) for c in top + sizer.extra.get((), [])))
