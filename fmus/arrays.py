@@ -614,9 +614,9 @@ def expand_arrays(cls: ir.Class, *, root: bool) -> ir.Class:
     for c in cls.components:
         value = c.modification.value
         if value is not None and c.variability == "continuous" and c.causality != "input" \
-                and any(isinstance(n, ir.Subscript) for n in _walk(value)):
-            # the front end cannot qualify a subscript in a binding of a component's member:
-            # `Real y = e[1]` is the equation `y = e[1]`
+                and any(isinstance(n, ir.Subscript | ir.Comprehension) for n in _walk(value)):
+            # the front end cannot qualify a subscript in a binding of a component's member,
+            # nor reduce an iterator in any binding: `Real y = e[1]` is the equation `y = e[1]`
             c = dataclasses.replace(c, modification=dataclasses.replace(c.modification, value=None))
             moved.append(ir.Equal(ir.Ref((c.name,)), value, c.span))
         components.append(dataclasses.replace(c, modification=_modification(c.modification, ex, _where(c.span))))

@@ -6,9 +6,11 @@ the array ``r`` (of known size), every ``for``-equation that uses such a name is
 each quoted name becomes the element ``r[2]``, and the array is declared as its elements,
 ``r[1]``, ``r[2]``, ... (the front end's own names for them), each with its share of the
 array's modifiers. The flat model is then the one the front end would give for the array.
+A member of the whole array, ``g.y`` (which the front end does not know), is the array of
+the elements' members ``{g[1].y, g[2].y, g[3].y}``.
 
 Refused at the equation: an index that is not known when the model is compiled, an index
-out of range, and a class that also uses the array as a whole.
+out of range, and a class that also uses the array itself as a whole (``connect(g.y, ...)``).
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from modelica.ir.flatten import element
 from modelica.lang import ModelicaSyntaxError, parse_expression, unparse_expr
 
 from fmus.arrays import integer, integer_constants
+from fmus.rewrite import map_tree
 from fmus.source import split_commas
 
 __all__ = ["ElementError", "address_elements"]
@@ -68,6 +71,41 @@ def _quote_subscripts(node: object, arrays: set[str]) -> object:
         return dataclasses.replace(node, **{f.name: _quote_subscripts(getattr(node, f.name), arrays)
                                             for f in dataclasses.fields(node)})
     return node
+
+
+def _outside_connects(equations: tuple[ir.Equation, ...]) -> tuple[ir.Equation, ...]:
+    """The equations with their ``connect``s left out (at any depth)."""
+    return map_tree(equations, lambda n: () if isinstance(n, ir.Connect) else None)
+
+
+def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[int, ...]]) -> tuple[ir.Equation, ...]:
+    """``g.y`` (a member of every element of the array ``g``) as ``{'g[1]'.y, 'g[2]'.y}``, outside ``connect``s.
+
+    A subscript on the member stays on each element's member: ``g.x[2]`` is ``{'g[1]'.x[2], 'g[2]'.x[2]}``.
+    """
+    def spread(ref: ir.Ref, wrap) -> ir.Expr:
+        name, rest = ref.parts[0], ref.parts[1:]
+        return _nested(arrays[name], lambda index: wrap(dataclasses.replace(
+            ref, parts=(f"'{name}[{','.join(map(str, index))}]'", *rest))))
+
+    def visit(node: object) -> object | None:
+        match node:
+            case ir.Connect():
+                return node
+            case ir.Subscript(base=ir.Ref(parts=(name, _, *_)) as ref) if name in arrays:
+                return spread(ref, lambda element: dataclasses.replace(node, base=element))
+            case ir.Ref(parts=(name, _, *_)) if name in arrays:
+                return spread(node, lambda element: element)
+        return None
+
+    return map_tree(equations, visit)
+
+
+def _nested(shape: tuple[int, ...], entry: Callable[[tuple[int, ...]], ir.Expr],
+            prefix: tuple[int, ...] = ()) -> ir.Expr:
+    if len(prefix) == len(shape):
+        return entry(prefix)
+    return ir.Array(tuple(_nested(shape, entry, (*prefix, k)) for k in range(1, shape[len(prefix)] + 1)))
 
 
 def _quoted(node: object, arrays: dict[str, tuple[int, ...]]) -> bool:
@@ -143,9 +181,12 @@ def _class(cls: ir.Class, root: bool) -> ir.Class:
         if c.dimensions and all(d is not None and d > 0 for d in dims):
             arrays[c.name] = tuple(dims)
     used = {m.group(1) for r in _parts(cls.equations) for p in r.parts if (m := _QUOTED.match(p))} & set(arrays)
+    members = {r.parts[0] for r in _parts(_outside_connects(cls.equations)) if len(r.parts) > 1} & set(arrays)
+    used |= members
     if not used:
         return cls
-    cls = dataclasses.replace(cls, equations=_quote_subscripts(cls.equations, used))
+    cls = dataclasses.replace(cls, equations=_whole_members(_quote_subscripts(cls.equations, used),
+                                                            {k: arrays[k] for k in members}))
     whole = [eq for eq in cls.equations for r in _parts(eq) if r.parts[0] in used]
     if whole:
         name = sorted(used)[0]

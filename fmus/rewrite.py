@@ -18,7 +18,8 @@ it does accept, so we restate them:
 * a ``while`` loop whose trip count is known at compile time (:mod:`fmus.loops`).
 * ``return`` in a function: the statements after an ``if`` that may return move into its
   branches (``if c then return; end if; rest`` becomes ``if c then else rest end if``).
-* array built-ins and concatenation the front end does not know (:mod:`fmus.arrays`).
+* array built-ins and concatenation the front end does not know (:mod:`fmus.arrays`), and the
+  order of the iterators of an array constructor ``{e for i in I, j in J}``.
 """
 
 from __future__ import annotations
@@ -229,10 +230,25 @@ def _whiles(section: tuple[ir.Statement, ...], name: str) -> tuple[ir.Statement,
         return section
 
 
+def _iterators_in_order(cls: ir.Class) -> ir.Class:
+    """``{e for i in I, j in J}`` as the front end reads ``{e for j in J, i in I}``.
+
+    Specification 10.4.1: the first iterator varies fastest, ``{{e for i in I} for j in J}``, of
+    size ``[size(J), size(I)]``; the front end nests the first iterator outermost.
+    """
+    def visit(node: object) -> object | None:
+        if isinstance(node, ir.Comprehension) and len(node.iterators) > 1:
+            return ir.Comprehension(map_tree(node.body, visit), node.iterators[::-1])
+        return None
+
+    return dataclasses.replace(cls, **{f: map_tree(getattr(cls, f), visit) for f in
+                                       ("components", "equations", "initial_equations", "algorithms")})
+
+
 def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
     head, _, rest = model.partition(".")
     inner = rest if head == cls.name else "\0"
-    cls = expand_arrays(cls, root=model == cls.name)
+    cls = expand_arrays(_iterators_in_order(cls), root=model == cls.name)
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
                                   "algorithms": tuple(_returns(_unroll(_whiles(section, cls.name)))
                                                       if cls.restriction == "function"

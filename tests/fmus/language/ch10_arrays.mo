@@ -249,4 +249,35 @@ package Ch10
     g.u = time;
     h.u = 2 * time;
   end OpenArrayParameter;
+  model ComponentArrayMembers "a member of a whole array of components: g.y is {g[1].y, g[2].y, g[3].y}"
+    block Gain
+      parameter Real k = 1;
+      input Real u;
+      output Real y;
+    equation
+      y = k * u;
+    end Gain;
+    Gain g[3](k = {1, 2, 3}), h[2](k = {4, 5});
+    Real y;
+    Real z[2];
+  equation
+    for i in 1:3 loop
+      g[i].u = time;
+    end for;
+    y = sum(g.y);
+    h.u = fill(time, 2);
+    z = h.y;
+  end ComponentArrayMembers;
+
+  model ArrayComprehension "constructors with iterators; {e for i in I, j in J} has size [size(J), size(I)]"
+    Real v[4] = {i * time for i in 1:4};
+    Real m[2, 3] = {i + j * time for i in 1:3, j in 1:2};
+    parameter Real p[2, 3] = {10 * i + j for i in 1:3, j in 1:2};
+    Real s = sum(v) + sum(m);
+  end ArrayComprehension;
+
+  model BooleanArray "a reduction over an if-expression of Booleans, in a binding"
+    Boolean b[3] = {time > 0.2, time > 0.4, time > 0.6};
+    Integer n = sum(if b[i] then 1 else 0 for i in 1:3);
+  end BooleanArray;
 end Ch10;
