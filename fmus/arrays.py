@@ -1,8 +1,8 @@
 """Array built-ins and concatenation, restated element by element before the front end flattens.
 
 ``modelica`` 0.0.205 scalarises array equations itself, but knows neither ``cross``,
-``identity``, ``outerProduct``, ``skew``, ``symmetric``, ``diagonal``, ``cat``, ``ndims``
-nor concatenation ``[a, b; c, d]``; where it meets them it repeats the call per element
+``identity``, ``outerProduct``, ``skew``, ``symmetric``, ``diagonal``, ``cat``, ``ndims``,
+``scalar``, ``vector``, ``matrix`` nor concatenation ``[a, b; c, d]``; where it meets them it repeats the call per element
 (silently wrong) or reports mismatched shapes. An expression holding one of them is
 rewritten here as a nested array literal ``{{e11, e12}, {e21, e22}}`` whose entries are
 scalar expressions of subscripted references (``a[2] * b[3] - a[3] * b[2]``), which the
@@ -32,7 +32,7 @@ Shape = tuple[int, ...]
 
 # Calls the front end does not restate; an expression containing one is expanded here.
 _ARRAY_CALLS = frozenset({"cross", "transpose", "identity", "diagonal", "outerProduct", "skew", "symmetric", "cat",
-                          "ndims", "linspace", "fill", "zeros", "ones"})
+                          "ndims", "linspace", "fill", "zeros", "ones", "scalar", "vector", "matrix"})
 # Element-wise scalar functions: the shape of their argument(s) passes through.
 _ELEMENTWISE = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "log",
                           "log10", "sqrt", "abs", "sign", "der", "pre", "noEvent", "floor", "ceil", "atan2"})
@@ -259,6 +259,20 @@ class _Expander:
                 if len(shapes[0]) != 2 or shapes[0][0] != shapes[0][1]:
                     raise _SizeError(f"symmetric() needs a square matrix, not an array of size {list(shapes[0])}")
                 return shapes[0]
+            case ("scalar", 1):
+                if any(n != 1 for n in shapes[0]):
+                    raise _SizeError(f"scalar() needs an array of size 1 in every dimension, not {list(shapes[0])}")
+                return ()
+            case ("vector", 1):
+                if sum(n != 1 for n in shapes[0]) > 1:
+                    raise _SizeError(f"vector() needs an array with at most one dimension of size other than 1, not "
+                                     f"{list(shapes[0])}")
+                return (max((*shapes[0], 1)) if 0 not in shapes[0] else 0,)
+            case ("matrix", 1):
+                if any(n != 1 for n in shapes[0][2:]):
+                    raise _SizeError(f"matrix() needs an array of size 1 beyond its second dimension, not "
+                                     f"{list(shapes[0])}")
+                return (*shapes[0], 1, 1)[:2]
             case ("cat", n) if n >= 2:
                 return _cat_shape(self.count(args[0]), [self.shape(a) for a in args[1:]])
             case ("ndims" | "size" | "sum" | "product" | "min" | "max", 1) if shapes[0] or name == "ndims":
@@ -398,6 +412,15 @@ class _Expander:
                     k -= size
             case "ndims":
                 return ir.IntLiteral(len(self.shape(args[0])))
+            case "scalar":
+                return el(args[0], (1,) * len(self.shape(args[0])))
+            case "vector":  # the one dimension that is not 1 takes the index
+                inner = self.shape(args[0])
+                wide = next((k for k, n in enumerate(inner) if n != 1), 0)
+                return el(args[0], tuple(index[0] if k == wide else 1 for k in range(len(inner))))
+            case "matrix":
+                inner = self.shape(args[0])
+                return el(args[0], (*index, *(1,) * len(inner))[:len(inner)])
             case "size" if len(args) == 2:
                 return ir.IntLiteral(self.shape(args[0])[self.count(args[1]) - 1])
             case "size":

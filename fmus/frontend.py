@@ -31,6 +31,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
+from fmus.culprit import located
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.errors import ModelError
@@ -326,6 +327,10 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         clearer = explain(sources.program, str(exc), model)
         if clearer is not None:
             raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
+        at_equation = None if re.search(r"\.mo:\d+", str(exc)) else located(program, model, str(exc),
+                                                                             lambda p: _flatten(p, model))
+        if at_equation is not None:
+            raise at_equation from None
         raise _located(sources, str(exc), model, model) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])

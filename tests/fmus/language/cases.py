@@ -320,6 +320,9 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.ArrayComprehension": Expect(_matrix("m", [["1 + t", "2 + t", "3 + t"], ["1 + 2 * t", "2 + 2 * t", "3 + 2 * t"]])
                                       | _matrix("p", [[11, 21, 31], [12, 22, 32]]) | {"s": lambda t: 12 + 19 * t}),
     "Ch10.BooleanArray": Expect({"n": lambda t: _steps(t, 0, 0.2, 1, 0.4, 2, 0.6, 3)}),
+    "Ch10.CatDiag": Expect(_matrix("v", ["t", 1, 2, 3]) | _matrix("d", [["t", 0], [0, 2]])
+                           | _matrix("e", [["1 + t", 3], [2, "4 + t"]]) | {"s": lambda t: 2 + t}
+                           | _matrix("w", [1, 2, "t"]) | _matrix("c", [["t"], [3]])),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     "Ch11.IfStatement": Expect({"y": lambda t: _steps(t, 1, 0.3, 2, 0.6, 3)}),
     "Ch11.ForStatement": Expect({"y": lambda t: 10 * t}),

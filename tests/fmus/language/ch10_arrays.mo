@@ -280,4 +280,42 @@ package Ch10
     Boolean b[3] = {time > 0.2, time > 0.4, time > 0.6};
     Integer n = sum(if b[i] then 1 else 0 for i in 1:3);
   end BooleanArray;
+  model CatDiag "cat, diagonal, identity, transpose, ndims, scalar, vector and matrix in equations"
+    Real v[4];
+    Real d[2, 2];
+    Real e[2, 2];
+    Real s;
+    Real w[3];
+    Real c[2, 1];
+  equation
+    v = cat(1, {time, 1}, {2, 3});
+    d = diagonal({time, 2});
+    e = identity(2) * time + transpose([1, 2; 3, 4]);
+    s = ndims(d) + scalar({{time}});
+    w = vector([1; 2; time]);
+    c = matrix({time, 3});
+  end CatDiag;
+
+  model ScalarSize "scalar() of an array with more than one element"
+    Real s;
+  equation
+    s = scalar({time, 1}); // invalid: size 1 in every dimension
+  end ScalarSize;
+
+  model ShapeAtEquation "a mismatch the front end finds is reported at the equation"
+    model Sub
+      Real v[3] = {time, 1, 2};
+    end Sub;
+    Sub sub;
+    Real d[2, 2];
+  equation
+    d = sub.v; // invalid: do not match in an equation
+  end ShapeAtEquation;
+
+  model UnknownFunction "a library function called with no library loaded"
+    Real A[2, 2] = [1, time; 0, 2];
+    Real x[2];
+  equation
+    x = Modelica.Math.Matrices.solve(A, {1, 2}); // invalid: 'Modelica.Math.Matrices.solve' is unknown
+  end UnknownFunction;
 end Ch10;
