@@ -59,21 +59,21 @@ package Ch09
     connect(a.y, b.u);
   end Causal;
 
-  model TwoSources "two outputs connected together" // invalid: connect
+  model TwoSources "two outputs connected together"
     Integrator a;
     Integrator b;
   equation
     a.u = 1;
     b.u = 1;
-    connect(a.y, b.y);
+    connect(a.y, b.y); // invalid: connect
   end TwoSources;
 
   model NotAConnector "connect() of a plain variable"
-    Real x; // invalid: not a connector
+    Real x;
     Real y;
   equation
     x = time;
-    connect(x, y);
+    connect(x, y); // invalid: not a connector
   end NotAConnector;
 
   connector Flange
@@ -81,11 +81,11 @@ package Ch09
     flow Real tau;
   end Flange;
 
-  model Mismatch "a pin connected to a flange" // invalid: connect
+  model Mismatch "a pin connected to a flange"
     Pin p;
     Flange f;
   equation
-    connect(p, f);
+    connect(p, f); // invalid: connect
     p.v = time;
   end Mismatch;
 
