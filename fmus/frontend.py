@@ -315,12 +315,14 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(address_elements(sources.program, model)), model)
+        # `each` first: an array addressed element by element gives each element its share of the modifiers
+        program = split_records(redeclare_extends(address_elements(spread_each(sources.program, sources.texts),
+                                                                   model)), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     check_encapsulated(sources, check_classes(program, sources, model), program)
-    program, found = extract(fix_open_sizes(spread_each(program, sources.texts), model), sources)
+    program, found = extract(fix_open_sizes(program, model), sources)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:

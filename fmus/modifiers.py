@@ -14,6 +14,7 @@ from collections.abc import Mapping
 
 from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel
+from modelica.ir.flatten import element
 
 from fmus.arrays import integer, integer_constants
 from fmus.errors import ModelError
@@ -28,20 +29,31 @@ def index_array_modifiers(flat: FlatModel) -> FlatModel:
     binds each ``f[k].T`` to ``{0.1, 0.2, 0.3}``, and ``s(e = {1, 0, 0})`` each ``s.e[k]``.
     A flat variable is a scalar, so an array value of depth ``n`` is read out at the last ``n``
     subscripts of its name (``f[2].T`` → entry 2; ``g[1].e[3]`` with a matrix → entry [1, 3]).
+    A name of an array, ``g(k = kk)``, is read out the same way, as the element ``kk[2]``.
     A value that does not fit is left as it is, for the translator to refuse.
     """
+    names = {v.name for v in flat.variables}
     variables = []
     for v in flat.variables:
         changes = {}
         for attribute in ("binding", "start"):
             value = getattr(v, attribute)
-            if isinstance(value, ir.Array):
-                picked = _pick(value, [int(i) for part in re.findall(r"\[([\d, ]+)\]", v.name)
-                                       for i in part.split(",")])
-                if picked is not None:
-                    changes[attribute] = picked
+            subscripts = [int(i) for part in re.findall(r"\[([\d, ]+)\]", v.name) for i in part.split(",")]
+            picked = _pick(value, subscripts) if isinstance(value, ir.Array) \
+                else _element_of(value, subscripts, names) if isinstance(value, ir.Ref) else None
+            if picked is not None:
+                changes[attribute] = picked
         variables.append(dataclasses.replace(v, **changes) if changes else v)
     return dataclasses.replace(flat, variables=tuple(variables) if isinstance(flat.variables, tuple) else variables)
+
+
+def _element_of(ref: ir.Ref, subscripts: list[int], names: set[str]) -> ir.Ref | None:
+    """The element of the array ``ref`` names at the last subscripts of the variable it is given to."""
+    for rank in range(1, len(subscripts) + 1):
+        last = element(ref.parts[-1], subscripts[len(subscripts) - rank:])
+        if ".".join((*ref.parts[:-1], last)) in names:
+            return dataclasses.replace(ref, parts=(*ref.parts[:-1], last))
+    return None
 
 
 def _pick(value: ir.Expr, subscripts: list[int]) -> ir.Expr | None:

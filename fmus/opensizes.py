@@ -83,17 +83,15 @@ class _Sizer:
         """``cls`` (resolving in ``chain``, its original) with its sizes fixed; ``given``: sizes set by a modifier."""
         given = given or {}
         classes = tuple(self.visit(c, (c, *chain), (*path, c.name)) for c in cls.classes)
-        if cls.restriction in ("package", "type"):
+        if cls.restriction in ("package", "type", "function"):  # a function's sizes are its call's (cfunctions)
             return dataclasses.replace(cls, classes=classes)
         root = ".".join(path) == self.model
-        components = []
-        for c in cls.components:
-            if c.name in given:
-                c = _sized(c, given[c.name], keep_binding=False)
-            elif _open(c) and c.modification.value is not None:
-                c = _sized(c, shape_of(c.modification.value, cls, root), keep_binding=True)
-            components.append(self._retyped(c, cls, chain, root))
-        return _fold_sizes(dataclasses.replace(cls, classes=classes, components=tuple(components)), root)
+        sized = dataclasses.replace(cls, classes=classes, components=tuple(
+            _sized(c, given[c.name], keep_binding=False) if c.name in given
+            else _sized(c, shape_of(c.modification.value, cls, root), keep_binding=True)
+            if _open(c) and c.modification.value is not None else c for c in cls.components))
+        components = tuple(self._retyped(c, sized, chain, root) for c in sized.components)
+        return _fold_sizes(dataclasses.replace(sized, components=components), root)
 
     def _retyped(self, component: ir.Component, cls: ir.Class, chain: tuple[ir.Class, ...],
                  root: bool) -> ir.Component:
@@ -104,14 +102,15 @@ class _Sizer:
             return component
         if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
             return component
+        modified = [m for m in found.cls.components if _open(m) and m.name in component.modification.entries
+                    and component.modification.entries[m.name].value is not None]
+        if not modified:
+            return component
         ints = integer_constants(cls, root)
         outer = [integer(d, ints) for d in component.dimensions]
         given = {}
-        for member in found.cls.components:
-            entry = component.modification.entries.get(member.name)
-            if not _open(member) or entry is None or entry.value is None:
-                continue
-            shape = shape_of(entry.value, cls, root)
+        for member in modified:
+            shape = shape_of(component.modification.entries[member.name].value, cls, root)
             if shape is None or None in outer or len(shape) != len(outer) + len(member.dimensions) \
                     or list(shape[:len(outer)]) != outer:
                 continue  # not read off here: the front end refuses the open size

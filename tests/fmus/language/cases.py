@@ -315,7 +315,8 @@ EXPECTED: dict[str, Expect] = {
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
     "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
-                                       "h.y[1]": lambda t: 2 * t}),
+                                       "h.y[1]": lambda t: 2 * t, "f.y[4]": lambda t: 4 * t, "e[1].y[2]": lambda t: 2 * t,
+                                       "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t}),
     "Ch10.ComponentArrayMembers": Expect({"y": lambda t: 6 * t, "z[1]": lambda t: 4 * t, "z[2]": lambda t: 5 * t}),
     "Ch10.ArrayComprehension": Expect(_matrix("m", [["1 + t", "2 + t", "3 + t"], ["1 + 2 * t", "2 + 2 * t", "3 + 2 * t"]])
                                       | _matrix("p", [[11, 21, 31], [12, 22, 32]]) | {"s": lambda t: 12 + 19 * t}),

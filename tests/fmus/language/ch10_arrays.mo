@@ -230,7 +230,7 @@ package Ch10
   equation
     x = fill(time, 2);
   end NonIntegerDimension;
-  model OpenArrayParameter "open sizes k[:] fixed by the binding, and by a modifier at the component"
+  model OpenArrayParameter "open sizes k[:] fixed by the binding, by a modifier at the component, with each"
     block Gains
       parameter Real k[:] = {1};
       input Real u;
@@ -242,12 +242,14 @@ package Ch10
     parameter Integer n = size(k, 1);
     Real y[n];
     Real s;
-    Gains g(k = {1, 2, 3}), h;
+    Gains g(k = {1, 2, 3}), h, f(k = k), e[2](each k = {1, 2});
   equation
     y = k * time;
     s = sum(y);
     g.u = time;
     h.u = 2 * time;
+    f.u = time;
+    e.u = {time, 2 * time};
   end OpenArrayParameter;
   model ComponentArrayMembers "a member of a whole array of components: g.y is {g[1].y, g[2].y, g[3].y}"
     block Gain
