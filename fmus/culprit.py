@@ -84,6 +84,8 @@ def _culprit(program: ir.Program, model: str, message: str,
             flatten(_with_equations(program, path, keep))
         except FlattenError as exc:
             return str(exc) == message
+        except (ModelError, RecursionError):  # another refusal: not the one looked for
+            return False
         return False
 
     if refused(()):
@@ -99,7 +101,9 @@ def _unknown_call(equation: ir.Equation, program: ir.Program, model: str) -> str
     """The first function the equation calls that is neither built in nor a class in the model's scope."""
     classes, chain = program.classes, []
     for part in model.split("."):
-        found = next(c for c in classes if c.name == part)
+        found = next((c for c in classes if c.name == part), None)
+        if found is None:
+            return None
         chain.insert(0, found)
         classes = found.classes
     for node in nodes(equation):

@@ -13,7 +13,8 @@
 Then ``size(k, i)`` of an array whose size is now written out becomes that number in the
 declarations (dimensions, bindings, modifiers, ``extends`` modifiers), where the front end
 does not evaluate it (``parameter Integer n = size(k, 1)``, ``extends MIMO(nin = size(K, 2))``).
-A size that cannot be read off a value is left to the front end, which refuses it.
+A size that cannot be read off a value is refused in the model being built, and left to the
+front end elsewhere (which refuses it if the class is used so).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from modelica.ir import nodes as ir
 from modelica.ir.flatten import FlattenError, Found, Scope
 
 from fmus.arrays import integer, integer_constants, shape_of
+from fmus.errors import ModelError
 from fmus.rewrite import map_tree
 
 __all__ = ["fix_open_sizes"]
@@ -70,6 +72,18 @@ def _fold_sizes(cls: ir.Class, root: bool) -> ir.Class:
     return dataclasses.replace(cls, components=components, extends=extends)
 
 
+def _refuse_open(cls: ir.Class) -> None:
+    """An open size left in the model being built: nobody can give it a value any more."""
+    for c in cls.components:
+        if _open(c):
+            where = (c.span.file, c.span.line) if c.span is not None else ("<unknown>", 0)
+            why = ("it has no value to take the size from" if c.modification.value is None else
+                   "the size of its value is not known when the model is compiled (only literal arrays, "
+                   "array built-ins and arrays of known size are read)")
+            raise ModelError(f"the open size of {c.name!r} (declared with ':') must be that of its value, and {why}",
+                             *where)
+
+
 class _Sizer:
     """Fixes the open sizes of every class, copying a class for each set of sizes its instances give it."""
 
@@ -90,6 +104,8 @@ class _Sizer:
             _sized(c, given[c.name], keep_binding=False) if c.name in given
             else _sized(c, shape_of(c.modification.value, cls, root), keep_binding=True)
             if _open(c) and c.modification.value is not None else c for c in cls.components))
+        if root:
+            _refuse_open(sized)
         components = tuple(self._retyped(c, sized, chain, root) for c in sized.components)
         return _fold_sizes(dataclasses.replace(sized, components=components), root)
 

@@ -320,4 +320,18 @@ package Ch10
   equation
     x = Modelica.Math.Matrices.solve(A, {1, 2}); // invalid: 'Modelica.Math.Matrices.solve' is unknown
   end UnknownFunction;
+  model OpenSizeFromFunction "an open size whose value is a function's result"
+    function ones3
+      output Real y[3];
+    algorithm
+      y := {1, 1, 1};
+    end ones3;
+    parameter Real k[:] = ones3(); // unsupported: the size of its value is not known
+    Real y = sum(k) * time;
+  end OpenSizeFromFunction;
+
+  model OpenSizeWithoutValue "an open size with nothing to take it from"
+    parameter Real k[:]; // invalid: no value to take the size from
+    Real y = time;
+  end OpenSizeWithoutValue;
 end Ch10;
