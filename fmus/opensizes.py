@@ -140,8 +140,8 @@ class _Sizer:
             self.copies[key] = name
             copy = self.visit(dataclasses.replace(found.cls, name=name), found.chain, (*path[:-1], name), given)
             self.extra.setdefault(path[:-1], []).append(copy)
-        head, dot, _ = component.type_name.rpartition(".")
-        return dataclasses.replace(component, type_name=f"{head}{dot}{self.copies[key]}")
+        # by its full name: the copy is beside the class, which the written name may reach through an import
+        return dataclasses.replace(component, type_name=".".join((*path[:-1], self.copies[key])))
 
     def place(self, cls: ir.Class, path: Path) -> ir.Class:
         """``cls`` with the copies made of its nested classes beside them."""
@@ -160,5 +160,8 @@ def fix_open_sizes(program: ir.Program, model: str) -> ir.Program:
         The model being built: only there do parameter values count as known.
     """
     sizer = _Sizer(program, model)
-    top = [sizer.visit(c, (c,), (c.name,)) for c in program.classes]
+    try:
+        top = [sizer.visit(c, (c,), (c.name,)) for c in program.classes]
+    except RecursionError:  # a class that contains itself: the front end says so
+        return program
     return ir.Program(tuple(sizer.place(c, (c.name,)) for c in top + sizer.extra.get((), [])))
