@@ -26,7 +26,7 @@ from modelica.ir import nodes as ir
 
 from fmus.errors import ModelError
 
-__all__ = ["expand_arrays", "integer", "integer_constants", "shape_of"]
+__all__ = ["expand_arrays", "integer", "integer_constants", "literal", "shape_of"]
 
 Shape = tuple[int, ...]
 
@@ -469,7 +469,7 @@ class _Expander:
         if not self._needs(node):
             return node
         try:
-            return _literal(self.shape(node), lambda index: self.element(node, index))
+            return literal(self.shape(node), lambda index: self.element(node, index))
         except _Unknown:
             return self._constants(node)
         except _SizeError:
@@ -500,7 +500,7 @@ class _Expander:
             return node
         if not any(isinstance(n, ir.Ref) for n in _walk(node)):
             try:
-                return _literal(self.shape(node), lambda index: self.element(node, index))
+                return literal(self.shape(node), lambda index: self.element(node, index))
             except (_Unknown, _SizeError):
                 pass
         return _map_children(node, self._constants)
@@ -576,10 +576,11 @@ def _fold(op: str, terms: list[ir.Expr]) -> ir.Expr:
     return out
 
 
-def _literal(shape: Shape, entry: Callable[[tuple[int, ...]], ir.Expr], prefix: tuple[int, ...] = ()) -> ir.Expr:
+def literal(shape: Shape, entry: Callable[[tuple[int, ...]], ir.Expr], prefix: tuple[int, ...] = ()) -> ir.Expr:
+    """The nested array literal of ``shape`` whose entry at each (one-based) index is ``entry(index)``."""
     if not shape:
         return entry(prefix)
-    return ir.Array(tuple(_literal(shape[1:], entry, (*prefix, k)) for k in range(1, shape[0] + 1)))
+    return ir.Array(tuple(literal(shape[1:], entry, (*prefix, k)) for k in range(1, shape[0] + 1)))
 
 
 def _where(span: ir.Span | None) -> tuple[str, int]:

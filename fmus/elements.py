@@ -25,7 +25,7 @@ from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.ir.flatten import element
 from modelica.lang import ModelicaSyntaxError, parse_expression, unparse_expr
 
-from fmus.arrays import integer, integer_constants
+from fmus.arrays import integer, integer_constants, literal
 from fmus.rewrite import map_tree
 from fmus.source import split_commas
 
@@ -85,7 +85,7 @@ def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[i
     """
     def spread(ref: ir.Ref, wrap) -> ir.Expr:
         name, rest = ref.parts[0], ref.parts[1:]
-        return _nested(arrays[name], lambda index: wrap(dataclasses.replace(
+        return literal(arrays[name], lambda index: wrap(dataclasses.replace(
             ref, parts=(f"'{name}[{','.join(map(str, index))}]'", *rest))))
 
     def visit(node: object) -> object | None:
@@ -99,13 +99,6 @@ def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[i
         return None
 
     return map_tree(equations, visit)
-
-
-def _nested(shape: tuple[int, ...], entry: Callable[[tuple[int, ...]], ir.Expr],
-            prefix: tuple[int, ...] = ()) -> ir.Expr:
-    if len(prefix) == len(shape):
-        return entry(prefix)
-    return ir.Array(tuple(_nested(shape, entry, (*prefix, k)) for k in range(1, shape[len(prefix)] + 1)))
 
 
 def _quoted(node: object, arrays: dict[str, tuple[int, ...]]) -> bool:
