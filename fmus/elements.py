@@ -7,10 +7,11 @@ each quoted name becomes the element ``r[2]``, and the array is declared as its 
 ``r[1]``, ``r[2]``, ... (the front end's own names for them), each with its share of the
 array's modifiers. The flat model is then the one the front end would give for the array.
 A member of the whole array, ``g.y`` (which the front end does not know), is the array of
-the elements' members ``{g[1].y, g[2].y, g[3].y}``.
+the elements' members ``{g[1].y, g[2].y, g[3].y}``; ``connect(g.y, h.u)`` is one ``connect``
+per element.
 
 Refused at the equation: an index that is not known when the model is compiled, an index
-out of range, and a class that also uses the array itself as a whole (``connect(g.y, ...)``).
+out of range, and a class that also uses the array otherwise as a whole (``qs = rs``).
 """
 
 from __future__ import annotations
@@ -73,11 +74,6 @@ def _quote_subscripts(node: object, arrays: set[str]) -> object:
     return node
 
 
-def _outside_connects(equations: tuple[ir.Equation, ...]) -> tuple[ir.Equation, ...]:
-    """The equations with their ``connect``s left out (at any depth)."""
-    return map_tree(equations, lambda n: () if isinstance(n, ir.Connect) else None)
-
-
 def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[int, ...]]) -> tuple[ir.Equation, ...]:
     """``g.y`` (a member of every element of the array ``g``) as ``{'g[1]'.y, 'g[2]'.y}``, outside ``connect``s.
 
@@ -99,6 +95,34 @@ def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[i
         return None
 
     return map_tree(equations, visit)
+
+
+def _connect_elements(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[int, ...]],
+                      members: set[str]) -> tuple[ir.Equation, ...]:
+    """``connect(g.y, h.u)`` of members of whole arrays (or an array connector) as one connect per element.
+
+    An endpoint that is neither stays, and the array is then refused as used as a whole.
+    """
+    def ends(end: ir.Ref | ir.Subscript) -> dict[tuple[int, ...], ir.Ref | ir.Subscript] | None:
+        match end:
+            case ir.Ref(parts=(name, _, *rest)) if name in members:
+                return {i: dataclasses.replace(end, parts=(f"'{name}[{','.join(map(str, i))}]'", end.parts[1], *rest))
+                        for i in product(*(range(1, n + 1) for n in arrays[name]))}
+            case ir.Ref(parts=(name,)) if name in arrays:
+                return {i: ir.Subscript(end, tuple(ir.IntLiteral(k) for k in i))
+                        for i in product(*(range(1, n + 1) for n in arrays[name]))}
+        return None
+
+    out: list[ir.Equation] = []
+    for eq in equations:
+        match eq:
+            case ir.Connect(a=a, b=b) if ends(a) is not None and ends(b) is not None and set(ends(a)) == set(ends(b)):
+                out.extend(dataclasses.replace(eq, a=end, b=ends(b)[i]) for i, end in ends(a).items())
+            case ir.ForEquation(body=body):
+                out.append(dataclasses.replace(eq, body=_connect_elements(body, arrays, members)))
+            case _:
+                out.append(eq)
+    return tuple(out)
 
 
 def _quoted(node: object, arrays: dict[str, tuple[int, ...]]) -> bool:
@@ -174,17 +198,18 @@ def _class(cls: ir.Class, root: bool) -> ir.Class:
         if c.dimensions and all(d is not None and d > 0 for d in dims):
             arrays[c.name] = tuple(dims)
     used = {m.group(1) for r in _parts(cls.equations) for p in r.parts if (m := _QUOTED.match(p))} & set(arrays)
-    members = {r.parts[0] for r in _parts(_outside_connects(cls.equations)) if len(r.parts) > 1} & set(arrays)
+    members = {r.parts[0] for r in _parts(cls.equations) if len(r.parts) > 1} & set(arrays)
     used |= members
     if not used:
         return cls
-    cls = dataclasses.replace(cls, equations=_whole_members(_quote_subscripts(cls.equations, used),
-                                                            {k: arrays[k] for k in members}))
+    equations = _connect_elements(_quote_subscripts(cls.equations, used), arrays, members)
+    cls = dataclasses.replace(cls, equations=_whole_members(equations, {k: arrays[k] for k in members}))
     whole = [eq for eq in cls.equations for r in _parts(eq) if r.parts[0] in used]
     if whole:
         name = sorted(used)[0]
-        raise _error(f"the array {name!r} is used as a whole and element by element ({name}[k].member): address "
-                     f"its elements only", getattr(whole[0], "span", None), name)
+        raise _error(f"the array {name!r} is used as a whole where its elements are addressed one by one: only "
+                     f"a member of all its elements ({name}.y) is, or connect() of such members with arrays of the "
+                     f"same size", getattr(whole[0], "span", None), name)
     components = []
     for c in cls.components:
         if c.name not in used:

@@ -317,7 +317,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
                                        "h.y[1]": lambda t: 2 * t, "f.y[4]": lambda t: 4 * t, "e[1].y[2]": lambda t: 2 * t,
                                        "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t}),
-    "Ch10.ComponentArrayMembers": Expect({"y": lambda t: 6 * t, "z[1]": lambda t: 4 * t, "z[2]": lambda t: 5 * t}),
+    "Ch10.ComponentArrayMembers": Expect({"y": lambda t: 6 * t, "z[1]": lambda t: 4 * t, "z[2]": lambda t: 5 * t,
+                                          "out[1]": lambda t: 2 * t, "out[2]": lambda t: 3 * t}),
     "Ch10.ArrayComprehension": Expect(_matrix("m", [["1 + t", "2 + t", "3 + t"], ["1 + 2 * t", "2 + 2 * t", "3 + 2 * t"]])
                                       | _matrix("p", [[11, 21, 31], [12, 22, 32]]) | {"s": lambda t: 12 + 19 * t}),
     "Ch10.BooleanArray": Expect({"n": lambda t: _steps(t, 0, 0.2, 1, 0.4, 2, 0.6, 3)}),

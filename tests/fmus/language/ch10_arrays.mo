@@ -251,7 +251,7 @@ package Ch10
     f.u = time;
     e.u = {time, 2 * time};
   end OpenArrayParameter;
-  model ComponentArrayMembers "a member of a whole array of components: g.y is {g[1].y, g[2].y, g[3].y}"
+  model ComponentArrayMembers "g.y of an array of components is {g[1].y, g[2].y, g[3].y}, in equations and connect()"
     block Gain
       parameter Real k = 1;
       input Real u;
@@ -259,9 +259,20 @@ package Ch10
     equation
       y = k * u;
     end Gain;
+    connector RealInput = input Real;
+    connector RealOutput = output Real;
+    block Amp
+      parameter Real k = 1;
+      RealInput u;
+      RealOutput y;
+    equation
+      y = k * u;
+    end Amp;
     Gain g[3](k = {1, 2, 3}), h[2](k = {4, 5});
+    Amp a[2](k = {2, 3}), b[2];
     Real y;
     Real z[2];
+    RealOutput out[2];
   equation
     for i in 1:3 loop
       g[i].u = time;
@@ -269,6 +280,10 @@ package Ch10
     y = sum(g.y);
     h.u = fill(time, 2);
     z = h.y;
+    a[1].u = time;
+    a[2].u = time;
+    connect(a.y, b.u);
+    connect(b.y, out);
   end ComponentArrayMembers;
 
   model ArrayComprehension "constructors with iterators; {e for i in I, j in J} has size [size(J), size(I)]"
@@ -334,4 +349,14 @@ package Ch10
     parameter Real k[:]; // invalid: no value to take the size from
     Real y = time;
   end OpenSizeWithoutValue;
+  model WholeArrayOfRecords "an array of records equated as a whole beside its elements"
+    record P
+      Real a;
+    end P;
+    P rs[2], qs[2];
+  equation
+    rs[1].a = time;
+    rs[2].a = 1;
+    qs = rs; // unsupported: used as a whole
+  end WholeArrayOfRecords;
 end Ch10;
