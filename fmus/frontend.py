@@ -338,7 +338,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
-    flat = index_array_modifiers(flat)
+    flat = index_array_modifiers(flat, sources, model)
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     _refuse_unsupported(flat, sources, model)

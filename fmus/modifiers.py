@@ -18,11 +18,12 @@ from modelica.ir.flatten import element
 
 from fmus.arrays import integer, integer_constants
 from fmus.errors import ModelError
+from fmus.source import Sources
 
 __all__ = ["index_array_modifiers", "spread_each"]
 
 
-def index_array_modifiers(flat: FlatModel) -> FlatModel:
+def index_array_modifiers(flat: FlatModel, sources: Sources, model: str) -> FlatModel:
     """Each element of an array modified as a whole takes its own entry of the modifier's value.
 
     The front end gives every element the whole array: ``Filter f[3](T = {0.1, 0.2, 0.3})``
@@ -31,20 +32,60 @@ def index_array_modifiers(flat: FlatModel) -> FlatModel:
     subscripts of its name (``f[2].T`` → entry 2; ``g[1].e[3]`` with a matrix → entry [1, 3]).
     A name of an array, ``g(k = kk)``, is read out the same way, as the element ``kk[2]``.
     A value that does not fit is left as it is, for the translator to refuse.
+
+    Raises
+    ------
+    ModelError
+        A value listing more or fewer entries than the array it is given to has elements.
     """
     names = {v.name for v in flat.variables}
+    arrays: dict[str, list[tuple[int, ...]]] = {}
+    for name in names:
+        arrays.setdefault(_SUBSCRIPT.sub("[]", name), []).append(_subscripts(name))
     variables = []
     for v in flat.variables:
         changes = {}
+        subscripts = _subscripts(v.name)
         for attribute in ("binding", "start"):
             value = getattr(v, attribute)
-            subscripts = [int(i) for part in re.findall(r"\[([\d, ]+)\]", v.name) for i in part.split(",")]
-            picked = _pick(value, subscripts) if isinstance(value, ir.Array) \
-                else _element_of(value, subscripts, names) if isinstance(value, ir.Ref) else None
+            if isinstance(value, ir.Array):
+                picked = _pick(value, subscripts)
+                if picked is not None:
+                    _check_sizes(v.name, value, subscripts, arrays[_SUBSCRIPT.sub("[]", v.name)], sources, model)
+            else:
+                picked = _element_of(value, list(subscripts), names) if isinstance(value, ir.Ref) else None
             if picked is not None:
                 changes[attribute] = picked
         variables.append(dataclasses.replace(v, **changes) if changes else v)
     return dataclasses.replace(flat, variables=tuple(variables) if isinstance(flat.variables, tuple) else variables)
+
+
+_SUBSCRIPT = re.compile(r"\[([\d, ]+)\]")
+
+
+def _subscripts(name: str) -> tuple[int, ...]:
+    return tuple(int(i) for part in _SUBSCRIPT.findall(name) for i in part.split(","))
+
+
+def _check_sizes(name: str, value: ir.Array, subscripts: tuple[int, ...], siblings: list[tuple[int, ...]],
+                 sources: Sources, model: str) -> None:
+    """The value read out at the last subscripts of ``name`` has one entry per element at every level."""
+    for p in range(len(subscripts) - _depth(value), len(subscripts)):
+        size = max(s[p] for s in siblings if s[:p] == subscripts[:p])
+        if len(value.elements) != size:
+            base = _SUBSCRIPT.sub("", name)
+            raise ModelError(f"the value given to {base!r} lists {len(value.elements)} entries for its {size} "
+                             f"elements (a size declared ':' is taken only from the declaration's own value or the "
+                             f"modifier of the component itself)", *sources.locate(name, model))
+        value = value.elements[subscripts[p] - 1]
+
+
+def _depth(value: ir.Expr) -> int:
+    """How many array levels ``value`` has (an empty array is one)."""
+    depth = 0
+    while isinstance(value, ir.Array):
+        depth, value = depth + 1, value.elements[0] if value.elements else None
+    return depth
 
 
 def _element_of(ref: ir.Ref, subscripts: list[int], names: set[str]) -> ir.Ref | None:
@@ -56,10 +97,8 @@ def _element_of(ref: ir.Ref, subscripts: list[int], names: set[str]) -> ir.Ref |
     return None
 
 
-def _pick(value: ir.Expr, subscripts: list[int]) -> ir.Expr | None:
-    depth, inner = 0, value
-    while isinstance(inner, ir.Array):
-        depth, inner = depth + 1, inner.elements[0] if inner.elements else None
+def _pick(value: ir.Expr, subscripts: tuple[int, ...]) -> ir.Expr | None:
+    depth = _depth(value)
     if depth > len(subscripts):
         return None
     for k in subscripts[len(subscripts) - depth:]:

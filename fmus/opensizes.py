@@ -8,7 +8,8 @@
   the binding's shape is known there (:func:`fmus.arrays.shape_of`);
 * for a component that modifies it, ``Gains g(k = {1, 2})``, the size of the modifier's value:
   ``g`` gets its own copy of the class (placed beside it, so names resolve as before) with
-  ``k[2]`` and without its own binding, which the modifier replaces.
+  ``k[2]`` and without its own binding, which the modifier replaces; the same for
+  ``extends Gains(k = {1, 2})``.
 
 Then ``size(k, i)`` of an array whose size is now written out becomes that number in the
 declarations (dimensions, bindings, modifiers, ``extends`` modifiers), where the front end
@@ -106,33 +107,38 @@ class _Sizer:
             if _open(c) and c.modification.value is not None else c for c in cls.components))
         if root:
             _refuse_open(sized)
-        components = tuple(self._retyped(c, sized, chain, root) for c in sized.components)
-        return _fold_sizes(dataclasses.replace(sized, components=components), root)
+        components = tuple(dataclasses.replace(c, type_name=self._retyped(c.type_name, c.modification, c.dimensions,
+                                                                          sized, chain, root))
+                           for c in sized.components)
+        extends = tuple(dataclasses.replace(e, type_name=self._retyped(e.type_name, e.modification, (), sized,
+                                                                       chain, root))
+                        for e in sized.extends)
+        return _fold_sizes(dataclasses.replace(sized, components=components, extends=extends), root)
 
-    def _retyped(self, component: ir.Component, cls: ir.Class, chain: tuple[ir.Class, ...],
-                 root: bool) -> ir.Component:
-        """``component`` typed by its own copy of its class when its modifier fixes an open size there."""
+    def _retyped(self, type_name: str, modification: ir.Modification, dimensions: tuple[ir.Expr, ...],
+                 cls: ir.Class, chain: tuple[ir.Class, ...], root: bool) -> str:
+        """The class a component (or ``extends``) takes: its own copy when its modifier fixes an open size there."""
         try:
-            found = Scope(self.program, chain).resolve(component.type_name)
+            found = Scope(self.program, chain).resolve(type_name)
         except (FlattenError, RecursionError):
-            return component
+            return type_name
         if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
-            return component
-        modified = [m for m in found.cls.components if _open(m) and m.name in component.modification.entries
-                    and component.modification.entries[m.name].value is not None]
+            return type_name
+        modified = [m for m in found.cls.components if _open(m) and m.name in modification.entries
+                    and modification.entries[m.name].value is not None]
         if not modified:
-            return component
+            return type_name
         ints = integer_constants(cls, root)
-        outer = [integer(d, ints) for d in component.dimensions]
+        outer = [integer(d, ints) for d in dimensions]
         given = {}
         for member in modified:
-            shape = shape_of(component.modification.entries[member.name].value, cls, root)
+            shape = shape_of(modification.entries[member.name].value, cls, root)
             if shape is None or None in outer or len(shape) != len(outer) + len(member.dimensions) \
                     or list(shape[:len(outer)]) != outer:
                 continue  # not read off here: the front end refuses the open size
             given[member.name] = shape[len(outer):]
         if not given:
-            return component
+            return type_name
         path = tuple(c.name for c in reversed(found.chain))
         key = (path, tuple(sorted(given.items())))
         if key not in self.copies:
@@ -141,7 +147,7 @@ class _Sizer:
             copy = self.visit(dataclasses.replace(found.cls, name=name), found.chain, (*path[:-1], name), given)
             self.extra.setdefault(path[:-1], []).append(copy)
         # by its full name: the copy is beside the class, which the written name may reach through an import
-        return dataclasses.replace(component, type_name=".".join((*path[:-1], self.copies[key])))
+        return ".".join((*path[:-1], self.copies[key]))
 
     def place(self, cls: ir.Class, path: Path) -> ir.Class:
         """``cls`` with the copies made of its nested classes beside them."""

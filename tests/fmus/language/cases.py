@@ -82,7 +82,7 @@ def all_cases() -> list[Case]:
 
 
 HELPERS = {"Ch07.Filter", "Ch07.FixedClass", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
-           "Ch05.Nested.Gain", "Ch08.Damper", "Ch08.Support", "Ch08.Body"}
+           "Ch05.Nested.Gain", "Ch08.Damper", "Ch08.Support", "Ch08.Body", "Ch10.OpenGains"}
 
 exp = np.exp
 
@@ -316,7 +316,7 @@ EXPECTED: dict[str, Expect] = {
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
     "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
                                        "h.y[1]": lambda t: 2 * t, "f.y[4]": lambda t: 4 * t, "e[1].y[2]": lambda t: 2 * t,
-                                       "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t}),
+                                       "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t, "t.y[3]": lambda t: 9 * t}),
     "Ch10.ComponentArrayMembers": Expect({"y": lambda t: 6 * t, "z[1]": lambda t: 4 * t, "z[2]": lambda t: 5 * t,
                                           "out[1]": lambda t: 2 * t, "out[2]": lambda t: 3 * t}),
     "Ch10.ArrayComprehension": Expect(_matrix("m", [["1 + t", "2 + t", "3 + t"], ["1 + 2 * t", "2 + 2 * t", "3 + 2 * t"]])

@@ -230,7 +230,7 @@ package Ch10
   equation
     x = fill(time, 2);
   end NonIntegerDimension;
-  model OpenArrayParameter "open sizes k[:] fixed by the binding, by a modifier at the component, with each"
+  model OpenArrayParameter "open sizes k[:] fixed by the binding, by a modifier of a component or an extends, with each"
     block Gains
       parameter Real k[:] = {1};
       input Real u;
@@ -238,11 +238,15 @@ package Ch10
     equation
       y = k * u;
     end Gains;
+    block Triple
+      extends Gains(k = {1, 2, 3});
+    end Triple;
     parameter Real k[:] = {1, 2, 3, 4};
     parameter Integer n = size(k, 1);
     Real y[n];
     Real s;
     Gains g(k = {1, 2, 3}), h, f(k = k), e[2](each k = {1, 2});
+    Triple t;
   equation
     y = k * time;
     s = sum(y);
@@ -250,6 +254,7 @@ package Ch10
     h.u = 2 * time;
     f.u = time;
     e.u = {time, 2 * time};
+    t.u = 3 * time;
   end OpenArrayParameter;
   model ComponentArrayMembers "g.y of an array of components is {g[1].y, g[2].y, g[3].y}, in equations and connect()"
     block Gain
@@ -359,4 +364,20 @@ package Ch10
     rs[2].a = 1;
     qs = rs; // unsupported: used as a whole
   end WholeArrayOfRecords;
+  block OpenGains "helper: gains of an open size"
+    parameter Real k[:] = {1};
+    input Real u;
+    output Real y[size(k, 1)];
+  equation
+    y = k * u;
+  end OpenGains;
+
+  model NestedOpenSize "an open size given by a modifier two levels up"
+    model Outer
+      OpenGains g;
+    end Outer;
+    Outer o(g(k = {1, 2})); // unsupported: a size declared ':' is taken only from
+  equation
+    o.g.u = time;
+  end NestedOpenSize;
 end Ch10;
