@@ -1,8 +1,8 @@
 """Array built-ins and concatenation, restated element by element before the front end flattens.
 
 ``modelica`` 0.0.205 scalarises array equations itself, but knows neither ``cross``,
-``identity``, ``outerProduct``, ``skew``, ``symmetric``, ``diagonal``, ``cat``, ``ndims``
-nor concatenation ``[a, b; c, d]``; where it meets them it repeats the call per element
+``identity``, ``outerProduct``, ``skew``, ``symmetric``, ``diagonal``, ``cat``, ``ndims``,
+``scalar``, ``vector``, ``matrix`` nor concatenation ``[a, b; c, d]``; where it meets them it repeats the call per element
 (silently wrong) or reports mismatched shapes. An expression holding one of them is
 rewritten here as a nested array literal ``{{e11, e12}, {e21, e22}}`` whose entries are
 scalar expressions of subscripted references (``a[2] * b[3] - a[3] * b[2]``), which the
@@ -26,13 +26,13 @@ from modelica.ir import nodes as ir
 
 from fmus.errors import ModelError
 
-__all__ = ["expand_arrays", "integer", "integer_constants"]
+__all__ = ["expand_arrays", "integer", "integer_constants", "literal", "shape_of"]
 
 Shape = tuple[int, ...]
 
 # Calls the front end does not restate; an expression containing one is expanded here.
 _ARRAY_CALLS = frozenset({"cross", "transpose", "identity", "diagonal", "outerProduct", "skew", "symmetric", "cat",
-                          "ndims", "linspace", "fill", "zeros", "ones"})
+                          "ndims", "linspace", "fill", "zeros", "ones", "scalar", "vector", "matrix"})
 # Element-wise scalar functions: the shape of their argument(s) passes through.
 _ELEMENTWISE = frozenset({"sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "exp", "log",
                           "log10", "sqrt", "abs", "sign", "der", "pre", "noEvent", "floor", "ceil", "atan2"})
@@ -109,6 +109,23 @@ def _scope(cls: ir.Class, root: bool) -> _Scope:
         if all(d is not None and d >= 0 for d in dims):
             shapes[c.name] = tuple(dims)
     return _Scope(shapes, ints)
+
+
+def shape_of(node: ir.Expr, cls: ir.Class, root: bool) -> Shape | None:
+    """The shape of ``node`` written in ``cls``, None when this pass cannot tell or it does not fit.
+
+    Parameters
+    ----------
+    node : modelica.ir expression
+    cls : modelica.ir.Class
+        The class the expression is written in (its declarations give the shapes of names).
+    root : bool
+        Whether ``cls`` is the model being built (see :func:`integer_constants`).
+    """
+    try:
+        return _Expander(_scope(cls, root), False).shape(node)
+    except (_Unknown, _SizeError):
+        return None
 
 
 def _broadcast(a: Shape, b: Shape, op: str) -> Shape:
@@ -242,6 +259,20 @@ class _Expander:
                 if len(shapes[0]) != 2 or shapes[0][0] != shapes[0][1]:
                     raise _SizeError(f"symmetric() needs a square matrix, not an array of size {list(shapes[0])}")
                 return shapes[0]
+            case ("scalar", 1):
+                if any(n != 1 for n in shapes[0]):
+                    raise _SizeError(f"scalar() needs an array of size 1 in every dimension, not {list(shapes[0])}")
+                return ()
+            case ("vector", 1):
+                if sum(n != 1 for n in shapes[0]) > 1:
+                    raise _SizeError(f"vector() needs an array with at most one dimension of size other than 1, not "
+                                     f"{list(shapes[0])}")
+                return (max((*shapes[0], 1)) if 0 not in shapes[0] else 0,)
+            case ("matrix", 1):
+                if any(n != 1 for n in shapes[0][2:]):
+                    raise _SizeError(f"matrix() needs an array of size 1 beyond its second dimension, not "
+                                     f"{list(shapes[0])}")
+                return (*shapes[0], 1, 1)[:2]
             case ("cat", n) if n >= 2:
                 return _cat_shape(self.count(args[0]), [self.shape(a) for a in args[1:]])
             case ("ndims" | "size" | "sum" | "product" | "min" | "max", 1) if shapes[0] or name == "ndims":
@@ -381,6 +412,15 @@ class _Expander:
                     k -= size
             case "ndims":
                 return ir.IntLiteral(len(self.shape(args[0])))
+            case "scalar":
+                return el(args[0], (1,) * len(self.shape(args[0])))
+            case "vector":  # the one dimension that is not 1 takes the index
+                inner = self.shape(args[0])
+                wide = next((k for k, n in enumerate(inner) if n != 1), 0)
+                return el(args[0], tuple(index[0] if k == wide else 1 for k in range(len(inner))))
+            case "matrix":
+                inner = self.shape(args[0])
+                return el(args[0], (*index, *(1,) * len(inner))[:len(inner)])
             case "size" if len(args) == 2:
                 return ir.IntLiteral(self.shape(args[0])[self.count(args[1]) - 1])
             case "size":
@@ -429,7 +469,7 @@ class _Expander:
         if not self._needs(node):
             return node
         try:
-            return _literal(self.shape(node), lambda index: self.element(node, index))
+            return literal(self.shape(node), lambda index: self.element(node, index))
         except _Unknown:
             return self._constants(node)
         except _SizeError:
@@ -460,7 +500,7 @@ class _Expander:
             return node
         if not any(isinstance(n, ir.Ref) for n in _walk(node)):
             try:
-                return _literal(self.shape(node), lambda index: self.element(node, index))
+                return literal(self.shape(node), lambda index: self.element(node, index))
             except (_Unknown, _SizeError):
                 pass
         return _map_children(node, self._constants)
@@ -536,10 +576,11 @@ def _fold(op: str, terms: list[ir.Expr]) -> ir.Expr:
     return out
 
 
-def _literal(shape: Shape, entry: Callable[[tuple[int, ...]], ir.Expr], prefix: tuple[int, ...] = ()) -> ir.Expr:
+def literal(shape: Shape, entry: Callable[[tuple[int, ...]], ir.Expr], prefix: tuple[int, ...] = ()) -> ir.Expr:
+    """The nested array literal of ``shape`` whose entry at each (one-based) index is ``entry(index)``."""
     if not shape:
         return entry(prefix)
-    return ir.Array(tuple(_literal(shape[1:], entry, (*prefix, k)) for k in range(1, shape[0] + 1)))
+    return ir.Array(tuple(literal(shape[1:], entry, (*prefix, k)) for k in range(1, shape[0] + 1)))
 
 
 def _where(span: ir.Span | None) -> tuple[str, int]:
@@ -597,9 +638,9 @@ def expand_arrays(cls: ir.Class, *, root: bool) -> ir.Class:
     for c in cls.components:
         value = c.modification.value
         if value is not None and c.variability == "continuous" and c.causality != "input" \
-                and any(isinstance(n, ir.Subscript) for n in _walk(value)):
-            # the front end cannot qualify a subscript in a binding of a component's member:
-            # `Real y = e[1]` is the equation `y = e[1]`
+                and any(isinstance(n, ir.Subscript | ir.Comprehension) for n in _walk(value)):
+            # the front end cannot qualify a subscript in a binding of a component's member,
+            # nor reduce an iterator in any binding: `Real y = e[1]` is the equation `y = e[1]`
             c = dataclasses.replace(c, modification=dataclasses.replace(c.modification, value=None))
             moved.append(ir.Equal(ir.Ref((c.name,)), value, c.span))
         components.append(dataclasses.replace(c, modification=_modification(c.modification, ex, _where(c.span))))

@@ -33,12 +33,14 @@ from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
 from fmus.declarations import equations_from_declarations
 from fmus.der_expressions import differentiate_expressions
+from fmus.culprit import located
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.enumerations import enumeration_ordinals, enumeration_ranges
 from fmus.errors import ModelError
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
+from fmus.opensizes import fix_open_sizes
 from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
@@ -327,26 +329,32 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        program = split_records(redeclare_extends(equations_from_declarations(address_elements(enumeration_ranges(sources.program), model))), model)
+        # `each` first: an array addressed element by element gives each element its share of the modifiers
+        program = split_records(redeclare_extends(equations_from_declarations(address_elements(
+            spread_each(enumeration_ranges(sources.program), sources.texts), model))), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None
     used = check_classes(program, sources, model)
     check_encapsulated(sources, used, program)
     _check_whens(program, used, sources)
-    program, found = extract(spread_each(program, sources.texts), sources)
+    program, found = extract(fix_open_sizes(program, model), sources)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:
         clearer = explain(sources.program, str(exc), model)
         if clearer is not None:
             raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
+        at_equation = None if re.search(r"\.mo:\d+", str(exc)) else located(program, model, str(exc),
+                                                                             lambda p: _flatten(p, model))
+        if at_equation is not None:
+            raise at_equation from None
         raise _located(sources, str(exc), model, model) from None
     except RecursionError:  # a class that contains itself, directly or through its members
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
-    flat = enumeration_ordinals(index_array_modifiers(flat), lambda word: sources.locate(word, model))
+    flat = enumeration_ordinals(index_array_modifiers(flat, sources, model), lambda word: sources.locate(word, model))
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     flat = differentiate_expressions(flat, sources, model)

@@ -82,7 +82,7 @@ def all_cases() -> list[Case]:
 
 
 HELPERS = {"Ch07.Filter", "Ch07.FixedClass", "Ch07.FastFilter", "Ch09.Resistor", "Ch09.Capacitor", "Ch09.Ground", "Ch09.Integrator",
-           "Ch05.Nested.Gain", "Ch08.Damper", "Ch08.Support", "Ch08.Body"}
+           "Ch05.Nested.Gain", "Ch08.Damper", "Ch08.Support", "Ch08.Body", "Ch10.OpenGains"}
 
 exp = np.exp
 
@@ -337,6 +337,17 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.ArrayOfComponents": Expect({f"f[{k}].y": (lambda T: lambda t: 3 * (1 - exp(-t / T)))(T)
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
+    "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
+                                       "h.y[1]": lambda t: 2 * t, "f.y[4]": lambda t: 4 * t, "e[1].y[2]": lambda t: 2 * t,
+                                       "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t, "t.y[3]": lambda t: 9 * t}),
+    "Ch10.ComponentArrayMembers": Expect({"y": lambda t: 6 * t, "z[1]": lambda t: 4 * t, "z[2]": lambda t: 5 * t,
+                                          "out[1]": lambda t: 2 * t, "out[2]": lambda t: 3 * t}),
+    "Ch10.ArrayComprehension": Expect(_matrix("m", [["1 + t", "2 + t", "3 + t"], ["1 + 2 * t", "2 + 2 * t", "3 + 2 * t"]])
+                                      | _matrix("p", [[11, 21, 31], [12, 22, 32]]) | {"s": lambda t: 12 + 19 * t}),
+    "Ch10.BooleanArray": Expect({"n": lambda t: _steps(t, 0, 0.2, 1, 0.4, 2, 0.6, 3)}),
+    "Ch10.CatDiag": Expect(_matrix("v", ["t", 1, 2, 3]) | _matrix("d", [["t", 0], [0, 2]])
+                           | _matrix("e", [["1 + t", 3], [2, "4 + t"]]) | {"s": lambda t: 2 + t}
+                           | _matrix("w", [1, 2, "t"]) | _matrix("c", [["t"], [3]])),
     "Ch11.BreakInFor": Expect({"y": lambda t: 6 * t, "n": lambda t: 2 + 0 * t}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     # it ends at the fifth sample, t = 1: test_events

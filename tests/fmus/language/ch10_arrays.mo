@@ -230,4 +230,154 @@ package Ch10
   equation
     x = fill(time, 2);
   end NonIntegerDimension;
+  model OpenArrayParameter "open sizes k[:] fixed by the binding, by a modifier of a component or an extends, with each"
+    block Gains
+      parameter Real k[:] = {1};
+      input Real u;
+      output Real y[size(k, 1)];
+    equation
+      y = k * u;
+    end Gains;
+    block Triple
+      extends Gains(k = {1, 2, 3});
+    end Triple;
+    parameter Real k[:] = {1, 2, 3, 4};
+    parameter Integer n = size(k, 1);
+    Real y[n];
+    Real s;
+    Gains g(k = {1, 2, 3}), h, f(k = k), e[2](each k = {1, 2});
+    Triple t;
+  equation
+    y = k * time;
+    s = sum(y);
+    g.u = time;
+    h.u = 2 * time;
+    f.u = time;
+    e.u = {time, 2 * time};
+    t.u = 3 * time;
+  end OpenArrayParameter;
+  model ComponentArrayMembers "g.y of an array of components is {g[1].y, g[2].y, g[3].y}, in equations and connect()"
+    block Gain
+      parameter Real k = 1;
+      input Real u;
+      output Real y;
+    equation
+      y = k * u;
+    end Gain;
+    connector RealInput = input Real;
+    connector RealOutput = output Real;
+    block Amp
+      parameter Real k = 1;
+      RealInput u;
+      RealOutput y;
+    equation
+      y = k * u;
+    end Amp;
+    Gain g[3](k = {1, 2, 3}), h[2](k = {4, 5});
+    Amp a[2](k = {2, 3}), b[2];
+    Real y;
+    Real z[2];
+    RealOutput out[2];
+  equation
+    for i in 1:3 loop
+      g[i].u = time;
+    end for;
+    y = sum(g.y);
+    h.u = fill(time, 2);
+    z = h.y;
+    a[1].u = time;
+    a[2].u = time;
+    connect(a.y, b.u);
+    connect(b.y, out);
+  end ComponentArrayMembers;
+
+  model ArrayComprehension "constructors with iterators; {e for i in I, j in J} has size [size(J), size(I)]"
+    Real v[4] = {i * time for i in 1:4};
+    Real m[2, 3] = {i + j * time for i in 1:3, j in 1:2};
+    parameter Real p[2, 3] = {10 * i + j for i in 1:3, j in 1:2};
+    Real s = sum(v) + sum(m);
+  end ArrayComprehension;
+
+  model BooleanArray "a reduction over an if-expression of Booleans, in a binding"
+    Boolean b[3] = {time > 0.2, time > 0.4, time > 0.6};
+    Integer n = sum(if b[i] then 1 else 0 for i in 1:3);
+  end BooleanArray;
+  model CatDiag "cat, diagonal, identity, transpose, ndims, scalar, vector and matrix in equations"
+    Real v[4];
+    Real d[2, 2];
+    Real e[2, 2];
+    Real s;
+    Real w[3];
+    Real c[2, 1];
+  equation
+    v = cat(1, {time, 1}, {2, 3});
+    d = diagonal({time, 2});
+    e = identity(2) * time + transpose([1, 2; 3, 4]);
+    s = ndims(d) + scalar({{time}});
+    w = vector([1; 2; time]);
+    c = matrix({time, 3});
+  end CatDiag;
+
+  model ScalarSize "scalar() of an array with more than one element"
+    Real s;
+  equation
+    s = scalar({time, 1}); // invalid: size 1 in every dimension
+  end ScalarSize;
+
+  model ShapeAtEquation "a mismatch the front end finds is reported at the equation"
+    model Sub
+      Real v[3] = {time, 1, 2};
+    end Sub;
+    Sub sub;
+    Real d[2, 2];
+  equation
+    d = sub.v; // invalid: do not match in an equation
+  end ShapeAtEquation;
+
+  model UnknownFunction "a library function called with no library loaded"
+    Real A[2, 2] = [1, time; 0, 2];
+    Real x[2];
+  equation
+    x = Modelica.Math.Matrices.solve(A, {1, 2}); // invalid: 'Modelica.Math.Matrices.solve' is unknown
+  end UnknownFunction;
+  model OpenSizeFromFunction "an open size whose value is a function's result"
+    function ones3
+      output Real y[3];
+    algorithm
+      y := {1, 1, 1};
+    end ones3;
+    parameter Real k[:] = ones3(); // unsupported: the size of its value is not known
+    Real y = sum(k) * time;
+  end OpenSizeFromFunction;
+
+  model OpenSizeWithoutValue "an open size with nothing to take it from"
+    parameter Real k[:]; // invalid: no value to take the size from
+    Real y = time;
+  end OpenSizeWithoutValue;
+  model WholeArrayOfRecords "an array of records equated as a whole beside its elements"
+    record P
+      Real a;
+    end P;
+    P rs[2], qs[2];
+  equation
+    rs[1].a = time;
+    rs[2].a = 1;
+    qs = rs; // unsupported: used as a whole
+  end WholeArrayOfRecords;
+  block OpenGains "helper: gains of an open size"
+    parameter Real k[:] = {1};
+    input Real u;
+    output Real y[size(k, 1)];
+  equation
+    y = k * u;
+  end OpenGains;
+
+  model NestedOpenSize "an open size given by a modifier two levels up"
+    model Outer
+      OpenGains g;
+    end Outer;
+    Outer o(g(k = {1, 2})); // unsupported: a size declared ':' is taken only from
+  equation
+    o.g.u = time;
+  end NestedOpenSize;
 end Ch10;
