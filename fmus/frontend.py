@@ -31,9 +31,9 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
+from fmus.culprit import located
 from fmus.declarations import equations_from_declarations
 from fmus.der_expressions import differentiate_expressions
-from fmus.culprit import located
 from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.enumerations import enumeration_ordinals, enumeration_ranges
