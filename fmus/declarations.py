@@ -5,7 +5,9 @@ of a variable:
 
 * a user function's call: ``Real y = f(time)`` reached the flat model as ``y = f(time)`` with
   ``f`` not inlined, whatever the function's annotations;
-* an ``outer`` component: ``Real f = world.g * 2`` flattened to the unknown ``b.world.g``.
+* an ``outer`` component: ``Real f = world.g * 2`` flattened to the unknown ``b.world.g``;
+* an element of an array of components or records: ``Real y = ps[1].k`` (quoted ``'ps[1]'.k`` by
+  :mod:`fmus.source`), which :mod:`fmus.elements` addresses in equations only.
 
 For a scalar variable that is not a parameter or constant, the declaration equation *is* an
 equation of its class (specification 4.4.1), so :func:`equations_from_declarations` moves it
@@ -23,6 +25,7 @@ parameter's binding).
 from __future__ import annotations
 
 import dataclasses
+import re
 from collections.abc import Iterator
 
 from modelica.ir import nodes as ir
@@ -34,6 +37,7 @@ __all__ = ["equations_from_declarations"]
 
 _BUILTIN = SUPPORTED_CALLS | {"pre", "edge", "change", "initial", "terminal", "sample"}
 _SCALARS = frozenset({"Real", "Integer", "Boolean"})
+_ELEMENT = re.compile(r"^'\w+\[.*\]'$")  # 'ps[1]' in 'ps[1]'.k
 
 
 def _short(name: str) -> str:
@@ -89,9 +93,10 @@ class _Program:
 
 
 def _unresolved(value: ir.Expr, outer: set[str], program: _Program) -> bool:
-    """Whether ``value`` calls one of the program's functions or reads an ``outer`` component."""
+    """Whether ``value`` calls one of the program's functions, reads an ``outer`` component or an element."""
     return any((isinstance(n, ir.Call) and n.name not in _BUILTIN and _short(n.name) in program.functions)
-               or (isinstance(n, ir.Ref) and n.parts[0] in outer) for n in nodes(value))
+               or (isinstance(n, ir.Ref) and (n.parts[0] in outer or _ELEMENT.match(n.parts[0]) is not None))
+               for n in nodes(value))
 
 
 def _class(cls: ir.Class, program: _Program) -> ir.Class:
@@ -124,7 +129,7 @@ def equations_from_declarations(program: ir.Program) -> ir.Program:
     -------
     modelica.ir.Program
         Each class's scalar non-parameter variables whose declaration equation calls a function
-        of the program or reads an ``outer`` component, and that no modifier may replace,
+        of the program, reads an ``outer`` component or an element, and that no modifier may replace,
         declared without it, and the equation ``name = value`` added to the class's equations.
     """
     known = _Program.of(program.classes)

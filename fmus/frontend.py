@@ -330,8 +330,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
         # `each` first: an array addressed element by element gives each element its share of the modifiers
-        program = split_records(redeclare_extends(equations_from_declarations(address_elements(
-            spread_each(enumeration_ranges(sources.program), sources.texts), model))), model)
+        program = split_records(redeclare_extends(address_elements(equations_from_declarations(
+            spread_each(enumeration_ranges(sources.program), sources.texts)), model)), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None

@@ -337,6 +337,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.ArrayOfComponents": Expect({f"f[{k}].y": (lambda T: lambda t: 3 * (1 - exp(-t / T)))(T)
                                       for k, T in ((1, 0.1), (2, 0.2), (3, 0.5))}
                                    | {f"h[{k}].y": (lambda k: lambda t: k * (1 - exp(-t)))(k) for k in (1, 2)}),
+    "Ch10.ElementsInBindings": Expect({"y": lambda t: 2 * exp(-2 * t), "z": lambda t: t + 2}),
     "Ch10.OpenArrayParameter": Expect({"y[4]": lambda t: 4 * t, "s": lambda t: 10 * t, "g.y[3]": lambda t: 3 * t,
                                        "h.y[1]": lambda t: 2 * t, "f.y[4]": lambda t: 4 * t, "e[1].y[2]": lambda t: 2 * t,
                                        "e[2].y[1]": lambda t: 2 * t, "e[2].y[2]": lambda t: 4 * t, "t.y[3]": lambda t: 9 * t}),

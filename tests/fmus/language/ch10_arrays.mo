@@ -380,4 +380,19 @@ package Ch10
   equation
     o.g.u = time;
   end NestedOpenSize;
+  model ElementsInBindings "declaration equations that read elements of arrays of components and of records"
+    record Gain
+      Real k;
+    end Gain;
+    model Decay
+      parameter Real k = 1;
+      Real x(start = 1, fixed = true);
+    equation
+      der(x) = -k * x;
+    end Decay;
+    parameter Gain g[2] = {Gain(k = 1), Gain(k = 2)};
+    Decay d[2](each k = 2);
+    Real y = d[1].x + d[2].x;
+    Real z = g[1].k * time + g[2].k;
+  end ElementsInBindings;
 end Ch10;
