@@ -49,6 +49,7 @@ from fmus.input_chain import through_inputs
 from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
+from fmus.scalarize import scalarize_arrays
 from fmus.source import Sources
 from fmus.strings import StringParameter, split_strings
 from fmus.validate import check_classes, validate
@@ -354,7 +355,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
-    flat = enumeration_ordinals(index_array_modifiers(flat, sources, model), lambda word: sources.locate(word, model))
+    flat = enumeration_ordinals(index_array_modifiers(scalarize_arrays(flat), sources, model),
+                                lambda word: sources.locate(word, model))
     c_functions = c_source(found, flat)
     validate(flat, sources, model)
     flat = differentiate_expressions(flat, sources, model)

@@ -307,6 +307,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch08.FixedFalseParameter": Expect({"p": lambda t: 4 + 0 * t, "q": lambda t: 12 + 0 * t, "x": lambda t: 2 * exp(-4 * t),
                                         "y": lambda t: 12 + 2 * exp(-4 * t)}, tol=1e-8),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),
+    "Ch09.ArrayConnector": Expect({"l1.b.i[2]": lambda t: 2 * t, "l2.b.i[2]": lambda t: t, "d.b.i[1]": lambda t: -1.5 * t,
+                                   "d.b.i[2]": lambda t: -3 * t, "l2.b.v[1]": lambda t: t}),
     "Ch09.RC": Expect({"c.v": lambda t: exp(-t)}),
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),
     "Ch09.RecordConnector": Expect({"b.p.x": lambda t: t, "b.p.y": lambda t: 2 * t, "b.f": lambda t: -1 + 0 * t}),

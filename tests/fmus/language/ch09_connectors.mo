@@ -107,4 +107,26 @@ package Ch09
     a.p = Position(time, 2 * time);
     a.f = 1;
   end RecordConnector;
+  model ArrayConnector "a connector with array members, three on one node"
+    connector Bus
+      Real v[2];
+      flow Real i[2];
+    end Bus;
+    model Load
+      parameter Real r = 1;
+      Bus b;
+    equation
+      b.v = r * b.i;
+    end Load;
+    model Drive
+      Bus b;
+    equation
+      b.v = {time, 2 * time};
+    end Drive;
+    Drive d;
+    Load l1(r = 1), l2(r = 2);
+  equation
+    connect(d.b, l1.b);
+    connect(d.b, l2.b);
+  end ArrayConnector;
 end Ch09;
