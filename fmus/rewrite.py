@@ -29,6 +29,7 @@ import dataclasses
 from collections.abc import Callable
 
 from modelica.ir import nodes as ir
+from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.lang import unparse_expr
 
 from fmus.arrays import expand_arrays
@@ -98,11 +99,29 @@ def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
                               for x in _unroll(tuple(_substitute(b, index, value) for b in body))]
                 out.extend(_cut(tuple(iterations), ir.Break))  # the loop's own breaks: inner ones are gone
             case ir.IfStatement(branches=branches, otherwise=otherwise):
-                out.append(ir.IfStatement(tuple(ir.StatementBranch(b.condition, _unroll(b.body)) for b in branches),
-                                          _unroll(otherwise)))
+                out.extend(_decided(tuple(ir.StatementBranch(b.condition, _unroll(b.body)) for b in branches),
+                                    _unroll(otherwise)))
             case _:
                 out.append(s)
     return tuple(out)
+
+
+def _decided(branches: tuple[ir.StatementBranch, ...], otherwise: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
+    """An ``if`` statement without its branches whose condition is a constant (``2 > 1`` once a loop is unrolled).
+
+    Folding them here keeps an unrolled loop with a ``break`` flat, instead of nested once per iteration.
+    """
+    kept = []
+    for b in branches:
+        try:
+            value = evaluate(b.condition, {})
+        except (EvaluationError, TypeError, ValueError):
+            value = None
+        if not isinstance(value, bool):  # not a constant, or not a Boolean (refused later, as written)
+            kept.append(b)
+        elif value:
+            return (ir.IfStatement(tuple(kept), b.body),) if kept else b.body
+    return (ir.IfStatement(tuple(kept), otherwise),) if kept else otherwise
 
 
 def _has(s: ir.Statement, kind: type) -> bool:
