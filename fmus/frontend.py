@@ -52,6 +52,7 @@ from fmus.rewrite import restate
 from fmus.scalarize import scalarize_arrays
 from fmus.source import Sources
 from fmus.strings import StringParameter, split_strings
+from fmus.structural import structural_parameters
 from fmus.validate import check_classes, validate
 from fmus.whenstatements import WhenStatementError, check_whens
 
@@ -91,6 +92,8 @@ class Frontend:
     """If-chains solved branch by branch (:mod:`fmus.branchwise`): the self-check covers each branch."""
     strings: tuple[StringParameter, ...] = ()
     """String parameters (:mod:`fmus.strings`): not in ``flat``, exposed as FMI String parameters."""
+    structural: frozenset[str] = frozenset()
+    """Parameters that fix sizes, ranges or branches (:mod:`fmus.structural`): constants of the FMU."""
 
 
 def _wrap(node: ir.Expr) -> ir.Expr:
@@ -237,15 +240,19 @@ def _guarded(flat: FlatModel) -> FlatModel:
                                          for e in flat.equations))
 
 
-def _flatten(program: ir.Program, model: str) -> FlatModel:
-    """The front end's flatten on our restated program (see :mod:`fmus.rewrite`)."""
+def _flatten(program: ir.Program, model: str) -> tuple[FlatModel, bool]:
+    """The front end's flatten on our restated program (see :mod:`fmus.rewrite`).
+
+    Also whether the front end decided the if-equations' conditions itself (so they are
+    parameter expressions, evaluated now: :mod:`fmus.structural`), rather than our restatement.
+    """
     try:
-        return flatten(restate(program, if_equations=False, model=model), model)
+        return flatten(restate(program, if_equations=False, model=model), model), True
     except FlattenError as exc:
         if "condition of an if-equation must be known" not in str(exc):
             raise
     try:
-        return flatten(restate(program, if_equations=True, model=model), model)
+        return flatten(restate(program, if_equations=True, model=model), model), False
     except FlattenError as exc:
         if "condition of an if-equation must be known" in str(exc):
             raise FlattenError(f"{exc}; an if-equation whose condition changes during the simulation must have "
@@ -341,13 +348,13 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     _check_whens(program, used, sources)
     program, found = extract(fix_open_sizes(program, model), sources)
     try:
-        flat = _flatten(program, model)
+        flat, decided = _flatten(program, model)
     except FlattenError as exc:
         clearer = explain(sources.program, str(exc), model)
         if clearer is not None:
             raise ModelError(str(clearer), *sources.locate(clearer.word, clearer.scope)) from None
         at_equation = None if re.search(r"\.mo:\d+", str(exc)) else located(program, model, str(exc),
-                                                                             lambda p: _flatten(p, model))
+                                                                             lambda p: _flatten(p, model)[0])
         if at_equation is not None:
             raise at_equation from None
         raise _located(sources, str(exc), model, model) from None
@@ -364,4 +371,4 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     flat, input_derivatives, discrete, system, switches = _causalize_through_inputs(flat, sources, model, guard)
     _refuse_switching_modes(system, sources, model)
     return Frontend(model, flat, system, _experiment(cls), cls.comment or "", sources, discrete, input_derivatives,
-                    c_functions, switches, strings)
+                    c_functions, switches, strings, structural_parameters(program, model, flat, if_equations=decided))

@@ -356,7 +356,7 @@ def _variable_table(fe: Frontend, params, independent, p_free, states, inputs, l
             nominal=_literal(var.nominal) if var else None, derivative_of=derivative_of))
 
     for i, v in enumerate(params):
-        if v.variability == "constant":
+        if v.variability == "constant" or v.name in fe.structural:
             add(v, v.name, "p", "local", "constant", "exact", p_default[i])
         elif i in p_free:  # computed by the initial equations; its start is Newton's guess (not declared)
             add(v, v.name, "p", "calculatedParameter", "fixed", "calculated", p_default[i])

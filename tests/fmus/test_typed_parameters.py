@@ -1,4 +1,5 @@
-"""Integer and Boolean parameters are declared with their own types and set through their own setters."""
+"""Integer and Boolean parameters are declared with their own types and set through their own setters;
+those that fix the structure (sizes, ranges, branches) are constants."""
 
 from __future__ import annotations
 
@@ -51,3 +52,19 @@ def test_an_integer_parameter_cannot_be_set_once_initialized(tmp_path):
     with pytest.raises(FMICallException):  # an error: the instance is unusable from here on (FMI 2.0.4, 4.2.4)
         slave.setInteger([vr["n"]], [2])
     slave.freeInstance()
+
+
+def test_parameters_that_fix_the_structure_are_constants(tmp_path):
+    """N sizes f.x (through f.n) and fast picks an if-equation's branch: setting them could not change that."""
+    path = build([Path(__file__).parent / "models" / "Structure.mo"], "Structure.Sized", tmp_path)
+    variables = {v.name: v for v in read_model_description(str(path)).modelVariables}
+    for name in ("N", "f.n", "fast"):
+        assert (variables[name].causality, variables[name].variability) == ("local", "constant"), name
+    assert variables["k"].causality == "parameter"  # an ordinary one stays settable
+    assert [n for n in variables if n.startswith("f.x[")] == ["f.x[1]", "f.x[2]", "f.x[3]"]
+    result = simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=1.0, output_interval=0.5,
+                          start_values={"k": 3.0}, output=["y", "f.x[3]"])
+    np.testing.assert_allclose(result["y"], 3.0 / 3 * result["time"], rtol=1e-9)
+    np.testing.assert_allclose(result["f.x[3]"], np.exp(-3 * result["time"]), rtol=1e-6)
+    with pytest.raises(Exception, match="N"):
+        simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=1.0, start_values={"N": 4})
