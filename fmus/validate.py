@@ -20,7 +20,7 @@ from fmus.arrays import integer, integer_constants
 from fmus.calls import check_calls, check_function_body
 from fmus.errors import ModelError
 from fmus.protected import ProtectedLines, check_access
-from fmus.exprs import subexpressions
+from fmus.exprs import nodes, subexpressions
 from fmus.source import Sources
 from fmus.symbolic import SUPPORTED_CALLS, is_external
 
@@ -355,7 +355,14 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
                     lambda item, word: at(item, qualified) if isinstance(item, ir.Component) else
                     (item.span.file, item.span.line) if getattr(item, "span", None) else sources.locate(word, qualified))
         ints = integer_constants(cls, qualified == model)
+        outer = {c.name for c in cls.components if c.scoping == "outer"}
         for component in cls.components:
+            read = {n.parts[0] for n in nodes(component.modification) if isinstance(n, ir.Ref)} & outer
+            if read and component.variability in ("parameter", "constant"):
+                raise ModelError(f"the binding of {component.variability} {component.name!r} reads the outer "
+                                 f"component {sorted(read)[0]!r}: not supported yet (the front end resolves outer "
+                                 f"components in equations only); read it in an equation of a variable instead",
+                                 *at(component, qualified))
             used = resolve(scope, component.type_name)
             if used is not None:
                 if used.cls.partial and not component.replaceable:

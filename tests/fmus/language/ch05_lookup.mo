@@ -161,4 +161,16 @@ package Ch05
     inner Real gain = 3;
     Assembly a;
   end OuterInBinding;
+  model OuterInParameter "a parameter bound to an element of an outer component"
+    model World
+      parameter Real g = 9.81;
+    end World;
+    model Body
+      outer World world;
+      parameter Real weight = 2 * world.g; // unsupported: reads the outer component 'world'
+      Real f = weight * time;
+    end Body;
+    inner World world;
+    Body b;
+  end OuterInParameter;
 end Ch05;
