@@ -76,6 +76,7 @@ def _code(line: str) -> str:
     return re.sub(r'"(?:[^"\\]|\\.)*"', '""', line.split("//", 1)[0])
 
 
+_ARRAY_TYPE = re.compile(r"^\s*(?:replaceable\s+)?type\s+\w+\s*=\s*[\w.]+\s*\[")
 _FOR_HEADER = re.compile(r"\bfor\b([^;]*?)\bloop\b")
 _END_FOR = re.compile(r"\bend\s+for\s*;")
 _ITERATOR = re.compile(r"^\s*\w+\s+in\b")
@@ -167,6 +168,11 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
     try:
         classes = parse(_quote_inner_subscripts(_split_for_iterators(text)), str(path)).classes
     except ModelicaSyntaxError as exc:
+        lines = text.splitlines()
+        line = lines[exc.lineno - 1] if exc.lineno and exc.lineno <= len(lines) else ""
+        if _ARRAY_TYPE.match(line):  # valid Modelica the parser does not read
+            raise ModelError("an array type (type T = Real[3]) is not supported yet: declare the arrays with their "
+                             "sizes (Real v[3])", str(path), exc.lineno) from None
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
     check_repeated(text, str(path))
     return classes
