@@ -9,7 +9,7 @@ of a variable:
 * an element of an array of components or records: ``Real y = ps[1].k`` (quoted ``'ps[1]'.k`` by
   :mod:`fmus.source`), which :mod:`fmus.elements` addresses in equations only.
 
-For a scalar variable that is not a parameter or constant, the declaration equation *is* an
+For a variable (scalar or array) that is not a parameter or constant, the declaration equation *is* an
 equation of its class (specification 4.4.1), so :func:`equations_from_declarations` moves it
 into the class's equation section, where the front end resolves both in the scope it was
 written in. A parameter's binding cannot move (its value must be known before the
@@ -106,7 +106,7 @@ def _class(cls: ir.Class, program: _Program) -> ir.Class:
     outer = {c.name for c in cls.components if c.scoping == "outer"}
     moved = [c for c in cls.components
              if c.variability in ("continuous", "discrete") and c.modification.value is not None
-             and c.type_name in _SCALARS and not c.dimensions and c.condition is None and c.scoping == "none"
+             and c.type_name in _SCALARS and c.condition is None and c.scoping == "none"
              and _unresolved(c.modification.value, outer, program) and not program.is_modified(cls.name, c.name)]
     if not moved and classes == cls.classes:
         return cls

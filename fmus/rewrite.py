@@ -26,13 +26,13 @@ it does accept, so we restate them:
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 from modelica.ir import nodes as ir
 from modelica.ir.evaluate import EvaluationError, evaluate
 from modelica.lang import unparse_expr
 
-from fmus.arrays import expand_arrays
+from fmus.arrays import expand_arrays, integer, integer_constants
 from fmus.loops import LoopError, unroll_whiles
 from fmus.whenstatements import lift_whens
 
@@ -69,38 +69,32 @@ def _substitute(node: object, index: str, value: int) -> object:
     return map_tree(node, lambda n: literal if isinstance(n, ir.Ref) and n.parts == (index,) else None)
 
 
-def _int(expr: ir.Expr | None) -> int | None:
-    match expr:
-        case ir.IntLiteral(value=v):
-            return int(v)
-        case ir.Unary(op="-", operand=ir.IntLiteral(value=v)):
-            return -int(v)
-        case _:
-            return None
-
-
-def _literal_range(over: ir.Expr) -> range | None:
+def _literal_range(over: ir.Expr, ints: Mapping[str, int]) -> range | None:
+    """The values of a range of Integer literals and known Integer parameters (``ints``), or None."""
     if not isinstance(over, ir.Range):
         return None
-    start, stop = _int(over.start), _int(over.stop)
-    step = 1 if over.step is None else _int(over.step)
+    start, stop = integer(over.start, ints), integer(over.stop, ints)
+    step = 1 if over.step is None else integer(over.step, ints)
     if start is None or stop is None or not step:
         return None
     return range(start, stop + (1 if step > 0 else -1), step)
 
 
-def _unroll(statements: tuple[ir.Statement, ...]) -> tuple[ir.Statement, ...]:
-    """Literal-range ``for`` loops written out; a ``break`` in one leaves its remaining iterations out."""
+def _unroll(statements: tuple[ir.Statement, ...], ints: Mapping[str, int]) -> tuple[ir.Statement, ...]:
+    """``for`` loops over known ranges written out; a ``break`` in one leaves its remaining iterations out.
+
+    ``ints``: the Integer parameters known here (the model built's, :func:`fmus.arrays.integer_constants`).
+    """
     out: list[ir.Statement] = []
     for s in statements:
         match s:
-            case ir.ForStatement(index=index, over=over, body=body) if _literal_range(over) is not None:
-                iterations = [x for value in _literal_range(over)
-                              for x in _unroll(tuple(_substitute(b, index, value) for b in body))]
+            case ir.ForStatement(index=index, over=over, body=body) if _literal_range(over, ints) is not None:
+                iterations = [x for value in _literal_range(over, ints)
+                              for x in _unroll(tuple(_substitute(b, index, value) for b in body), ints)]
                 out.extend(_cut(tuple(iterations), ir.Break))  # the loop's own breaks: inner ones are gone
             case ir.IfStatement(branches=branches, otherwise=otherwise):
-                out.extend(_decided(tuple(ir.StatementBranch(b.condition, _unroll(b.body)) for b in branches),
-                                    _unroll(otherwise)))
+                out.extend(_decided(tuple(ir.StatementBranch(b.condition, _unroll(b.body, ints)) for b in branches),
+                                    _unroll(otherwise, ints)))
             case _:
                 out.append(s)
     return tuple(out)
@@ -275,10 +269,11 @@ def _class(cls: ir.Class, if_equations: bool, model: str) -> ir.Class:
     head, _, rest = model.partition(".")
     inner = rest if head == cls.name else "\0"
     cls = lift_whens(expand_arrays(_iterators_in_order(cls), root=model == cls.name))
+    ints = integer_constants(cls, root=model == cls.name)
     changes: dict[str, object] = {"classes": tuple(_class(c, if_equations, inner) for c in cls.classes),
-                                  "algorithms": tuple(_cut(_unroll(_whiles(section, cls.name)), ir.Return)
+                                  "algorithms": tuple(_cut(_unroll(_whiles(section, cls.name), ints), ir.Return)
                                                       if cls.restriction == "function"
-                                                      else _unroll(_whiles(section, cls.name))
+                                                      else _unroll(_whiles(section, cls.name), ints)
                                                       for section in cls.algorithms)}
     if cls.restriction != "function" and if_equations:
         changes["equations"] = _equations(cls.equations)

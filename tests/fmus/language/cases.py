@@ -351,6 +351,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch10.CatDiag": Expect(_matrix("v", ["t", 1, 2, 3]) | _matrix("d", [["t", 0], [0, 2]])
                            | _matrix("e", [["1 + t", 3], [2, "4 + t"]]) | {"s": lambda t: 2 + t}
                            | _matrix("w", [1, 2, "t"]) | _matrix("c", [["t"], [3]])),
+    "Ch11.ForParameterRange": Expect({"y": lambda t: 6 * t}),
     "Ch11.BreakInFor": Expect({"y": lambda t: 6 * t, "n": lambda t: 2 + 0 * t}),
     "Ch11.Straight": Expect({"y": lambda t: 2 * exp(-t) + 1}),
     # it ends at the fifth sample, t = 1: test_events
@@ -366,6 +367,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch11.BreakOnVariable": Expect({"n": _each(_doublings), "y": _each(lambda t: 2.0 ** _doublings(t))}),
     "Ch11.NestedLoops": Expect({"i": lambda t: np.ceil(5 * t),
                                 "s": lambda t: np.ceil(5 * t) * (np.ceil(5 * t) + 1) * (np.ceil(5 * t) + 2) / 6}),
+    "Ch12.ArrayOutputInBinding": Expect(_matrix("y", [2, 4, "2 * t"])),
     "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
     "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),
     "Ch12.RecordConstructor": Expect({"q.x": lambda t: t, "q.y": lambda t: 2 + 0 * t, "q.w": lambda t: 3 + 0 * t,

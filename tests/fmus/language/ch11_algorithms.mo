@@ -192,4 +192,14 @@ package Ch11
       n := n + 1;
     end for;
   end BreakInFor;
+  model ForParameterRange "a for loop over 1:n, n a parameter of the model (a structural one)"
+    parameter Integer n = 3;
+    parameter Real w[n] = {1, 2, 3};
+    Real y;
+  algorithm
+    y := 0;
+    for i in 1:n loop
+      y := y + w[i] * time;
+    end for;
+  end ForParameterRange;
 end Ch11;

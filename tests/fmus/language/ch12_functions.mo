@@ -811,4 +811,13 @@ package Ch12
     end clamp;
     Real y = clamp(time);
   end AssignedInput;
+  model ArrayOutputInBinding "a declaration equation taking a function's array output"
+    function twice
+      input Real u[3];
+      output Real y[3];
+    algorithm
+      y := 2 * u;
+    end twice;
+    Real y[3] = twice({1, 2, time});
+  end ArrayOutputInBinding;
 end Ch12;
