@@ -140,6 +140,28 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
     return rewrite(node, fn)
 
 
+def _pre_starts(flat: FlatModel) -> FlatModel:
+    """``initial equation pre(k) = 3`` as the start value ``k(start = 3, fixed = true)`` it means.
+
+    Only where the value is known before initialization (literals and parameters); anything else
+    is left, and refused where ``pre()`` is read.
+    """
+    fixed = {v.name for v in flat.variables if v.is_constant}
+    starts, kept = {}, []
+    for eq in flat.initial_equations:
+        match eq:
+            case ir.Equal(lhs=ir.Call(name="pre", args=(ir.Ref() as target,)), rhs=value) \
+                    if all(n.name in fixed for n in _walk(value) if isinstance(n, ir.Ref)) and target.name not in starts:
+                starts[target.name] = value
+            case _:
+                kept.append(eq)
+    if not starts:
+        return flat
+    variables = tuple(replace(v, start=starts[v.name], fixed=True) if v.name in starts else v
+                      for v in flat.variables)
+    return replace(flat, variables=variables, initial_equations=tuple(kept))
+
+
 def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Discrete]:
     """The continuous part (for ``causalize``) and the discrete part of ``flat``.
 
@@ -153,7 +175,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     def refuse(message: str, word: str) -> ModelError:
         return ModelError(message, *sources.locate(word, model))
 
-    flat, delays = hide_delays(flat)
+    flat, delays = hide_delays(_pre_starts(flat))
     delayed = {d.name for d in delays}
 
     assigned = {s.target.name for w in flat.whens for b in w.branches for s in _statements(b.body)
@@ -188,7 +210,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     written = {e.lhs.name for e in flat.equations if isinstance(e.lhs, ir.Ref) and e.lhs.name in user}
     for eq in flat.equations:
         lhs, rhs = eq.lhs, eq.rhs
-        if (isinstance(rhs, ir.Ref) and rhs.name in user - written
+        if (isinstance(rhs, ir.Ref) and rhs.name in user - written - assigned
                 and not (isinstance(lhs, ir.Ref) and lhs.name in user)):  # `expr = k` defines k
             lhs, rhs = rhs, lhs
         if isinstance(lhs, ir.Ref) and lhs.name in user:

@@ -261,6 +261,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch07.ReplaceableClass": Expect({"f.y": lambda t: 1 - exp(-t)}),
     "Ch07.UseReplaceableClass": Expect({"f.y": lambda t: 1 - exp(-10 * t)}),
     "Ch07.RedeclareClassOnComponent": Expect({"r.f.y": lambda t: 1 - exp(-10 * t)}),
+    "Ch08.InitialPre": Expect({"k": lambda t: _steps(t, 3, 0.5, 4), "x": lambda t: np.where(t < 0.5, 3 * t, 1.5 + 4 * (t - 0.5))}),
     "Ch08.ForOne": Expect({f"x[{i}]": (lambda i: lambda t: exp(-i * t))(i) for i in (1, 2, 3)}),
     "Ch08.ForTwo": Expect({**{f"a[{i},{j}]": (lambda i, j: lambda t: 10 * i + j + t)(i, j)
                               for i in (1, 2) for j in (1, 2, 3)},

@@ -471,4 +471,15 @@ package Ch08
     s = ceiling(u); // unsupported: derivative of input 'u' needed through an expression without a derivative
     der(x) = der(s);
   end DerThroughCFunction;
+  model InitialPre "pre() of a when-assigned Integer set by an initial equation; der(x) = k with k from the when"
+    discrete Integer k;
+    Real x(start = 0, fixed = true);
+  initial equation
+    pre(k) = 3;
+  equation
+    der(x) = k;
+    when sample(0.5, 1) then
+      k = pre(k) + 1;
+    end when;
+  end InitialPre;
 end Ch08;
