@@ -177,6 +177,9 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
         return (span.file, span.line) if span is not None else sources.locate(word, model)
 
     for v in flat.variables:
+        if v.variability == "constant" and v.binding is None:
+            raise ModelError(f"constant {v.name!r} has no value: a constant must be given one where it is declared "
+                             f"or modified", *sources.locate(v.name, model))
         for attribute, expr in (("binding", v.binding), ("start", v.start)):
             if expr is None:
                 continue
@@ -355,6 +358,10 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
                     lambda item, word: at(item, qualified) if isinstance(item, ir.Component) else
                     (item.span.file, item.span.line) if getattr(item, "span", None) else sources.locate(word, qualified))
         ints = integer_constants(cls, qualified == model)
+        for eq in (*cls.equations, *cls.initial_equations):  # not inside a when: a when's body is its own node
+            if isinstance(eq, ir.CallEquation) and eq.call.name in ("reinit", "terminate") and not eq.targets:
+                raise ModelError(f"{eq.call.name}() is allowed only in the body of a 'when'",
+                                 *sources.locate(eq.call.name, qualified))
         outer = {c.name for c in cls.components if c.scoping == "outer"}
         for component in cls.components:
             read = {n.parts[0] for n in nodes(component.modification) if isinstance(n, ir.Ref)} & outer
@@ -365,6 +372,10 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
                                  *at(component, qualified))
             used = resolve(scope, component.type_name)
             if used is not None:
+                if used.cls.restriction in ("package", "function"):
+                    raise ModelError(f"{qualified}.{component.name} is declared of the {used.cls.restriction} "
+                                     f"{component.type_name!r}, which is not a class of components",
+                                     *at(component, qualified))
                 if used.cls.partial and not component.replaceable:
                     raise ModelError(f"{qualified}.{component.name} is of the partial class {component.type_name!r}, "
                                      f"which cannot be instantiated", *at(component, qualified))

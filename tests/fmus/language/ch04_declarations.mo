@@ -186,4 +186,16 @@ package Ch04
   model IntegerOfReal "Integer() converts enumeration values only"
     Real y = Integer(time); // invalid: takes an enumeration value
   end IntegerOfReal;
+  model ConstantWithoutValue "a constant must have a value"
+    constant Real c; // invalid: has no value
+    Real y = c * time;
+  end ConstantWithoutValue;
+
+  model PackageComponent "a package is not a class of components"
+    package Settings
+      constant Real gain = 2;
+    end Settings;
+    Settings s; // invalid: which is not a class of components
+    Real y = Settings.gain * time;
+  end PackageComponent;
 end Ch04;

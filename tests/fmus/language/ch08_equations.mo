@@ -482,4 +482,10 @@ package Ch08
       k = pre(k) + 1;
     end when;
   end InitialPre;
+  model ReinitOutsideWhen "reinit() belongs in a when"
+    Real x(start = 1, fixed = true);
+  equation
+    der(x) = -x;
+    reinit(x, 2); // invalid: allowed only in the body of a 'when'
+  end ReinitOutsideWhen;
 end Ch08;
