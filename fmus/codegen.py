@@ -15,7 +15,8 @@ from fmus.translate import Model
 
 __all__ = ["write_sources"]
 
-_SETTABLE = {"parameter": 1, "x": 2, "input": 3}
+_SETTABLE = {"parameter": 1, "x": 2, "input": 3, "discrete input": 4}
+_TYPES = {"Real": 0, "Integer": 1, "Boolean": 2}  # RT_REAL, RT_INTEGER, RT_BOOLEAN (runtime.h)
 
 
 def _c_double(value: float | None) -> str:
@@ -54,6 +55,8 @@ def _data_c(model: Model, token: str) -> str:
     for v in model.variables:
         if v.segment == "x":
             settable.append(_SETTABLE["x"])
+        elif v.segment == "d" and v.causality == "input":
+            settable.append(_SETTABLE["discrete input"])
         else:
             settable.append(_SETTABLE.get(v.causality, 0))
     nominal = [v.nominal or 1.0 for v in model.variables if v.segment == "x"]
@@ -77,6 +80,9 @@ def _data_c(model: Model, token: str) -> str:
         f"static const char *const TERMINATE_TEXT[] = {{{', '.join(_c_string(t) for t in model.terminations) or '0'}}};",
         _int_array("RELATION_WEAK", model.weak_relations),
         _int_array("INPUT_COMPANION", _input_companions(model)),
+        _int_array("DIN_SLOT", [k for k, v in enumerate(v for v in model.variables if v.segment == "d")
+                                if v.causality == "input"]),
+        _int_array("TYPES", [_TYPES[v.type] for v in model.variables]),
         f"static const char *const STR_START[] = {{{', '.join(_c_string(p.value) for p in model.strings) or '0'}}};",
         f"static const char *const STR_NAMES[] = {{{', '.join(_c_string(p.name) for p in model.strings) or '0'}}};",
         "const ModelInfo MODEL = {",
@@ -88,7 +94,8 @@ def _data_c(model: Model, token: str) -> str:
         f"    ASSERT_TEXT, ASSERT_WARNING, {len(model.asserts)}, TERMINATE_TEXT, {len(model.terminations)},",
         f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION, DELAY_SLOT, {len(model.delay_slots)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)},",
-        f"    {len(model.strings)}, STR_START, STR_NAMES",
+        f"    {len(model.strings)}, STR_START, STR_NAMES,",
+        f"    DIN_SLOT, {sum(v.segment == 'd' and v.causality == 'input' for v in model.variables)}, TYPES",
         "};",
     ]
     return "\n".join(lines) + "\n"

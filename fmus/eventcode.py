@@ -1,12 +1,14 @@
 """CasADi functions of a model's discrete part (see :mod:`fmus.events`), run by the C runtime.
 
-* ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre) → (d', x', c, stop)``: one event iteration. ``cpre``
+* ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre, ipre) → (d', x', c, stop)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
   iteration of initialization, terminal(), sample#0, sample#1, ...), ``m`` the values of the relations
   that have indicators: the runtime takes them from the indicators' signs, and for an
   indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to;
-  ``mpre`` their values after the previous event (``pre`` of a relation). A ``when`` branch fires on a
-  rising condition (any element of a vector condition); at initialization only branches
+  ``mpre`` their values after the previous event (``pre`` of a relation); ``ipre`` the Integer and
+  Boolean inputs' values before this iteration (their ``pre``: ``d`` holds the values the importer
+  set). A ``when`` branch fires on a rising condition (any element of a vector condition); at
+  initialization only branches
   whose condition uses ``initial()`` or ``sample()`` fire, in the first iteration. Its
   statements run in order: assignments give ``d'``, ``reinit`` gives ``x'``, ``stop`` is 1 for each
   ``terminate()`` that runs (the simulation ends after this event); ``elsewhen``
@@ -76,6 +78,9 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     top: dict[str, ca.SX] = {INITIAL: flags[0], FIRST: flags[1], TERMINAL: flags[2]}
     top.update({sample_name(k): flags[3 + k] for k in range(len(samples))})
     top.update({pre_name(n): d[i] for i, n in enumerate(d_names)})
+    inputs = [n for n, v in zip(d_names, discrete.variables) if v.causality == "input"]
+    inputs_before = ca.SX.sym("ipre", len(inputs))
+    top.update({pre_name(n): inputs_before[k] for k, n in enumerate(inputs)})
     top.update({pre_name(s): x[i] for i, s in enumerate(states)})
     top.update({mode_names[rel]: modes[k] for k, rel in enumerate(discrete.relations)})
     top.update({pre_name(mode_names[rel]): modes_before[k] for k, rel in enumerate(discrete.relations)})
@@ -151,8 +156,8 @@ def event_functions(discrete: Discrete, env: Mapping[str, ca.SX], args: list[ca.
     x_out = ca.vertcat(*[x_new[s] for s in states]) if states else ca.SX(0, 1)
     c_out = ca.vertcat(*c_parts) if c_parts else ca.SX(0, 1)
     stop = ca.vertcat(*stops) if stops else ca.SX(0, 1)
-    event = ca.Function("gm_event", [*args, cpre, flags, modes, modes_before], [d_new, x_out, c_out, stop],
-                        [*names, "cpre", "flags", "m", "mpre"],
+    event = ca.Function("gm_event", [*args, cpre, flags, modes, modes_before, inputs_before],
+                        [d_new, x_out, c_out, stop], [*names, "cpre", "flags", "m", "mpre", "ipre"],
                         ["d_next", "x_next", "c", "stop"])
 
     g = []

@@ -32,7 +32,7 @@ from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.stepping import discretize
 
-__all__ = ["Discrete", "split", "event_operators", "rewrite_equations"]
+__all__ = ["Discrete", "discrete_inputs", "split", "event_operators", "rewrite_equations"]
 
 _RELATIONS = frozenset({"<", "<=", ">", ">="})
 _STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})
@@ -140,6 +140,12 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
     return rewrite(node, fn)
 
 
+def discrete_inputs(flat: FlatModel) -> set[str]:
+    """Names of the Integer and Boolean inputs: discrete variables the importer sets (at events only)."""
+    return {v.name for v in flat.variables
+            if v.causality == "input" and not v.is_constant and v.base_type in ("Integer", "Boolean")}
+
+
 def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Discrete]:
     """The continuous part (for ``causalize``) and the discrete part of ``flat``.
 
@@ -170,15 +176,26 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                 if isinstance(s, ir.Assign) and not isinstance(s.target, ir.Ref):
                     raise refuse("a subscripted target in a 'when' is not supported yet", "when")
     discrete_names = []
+    inputs = discrete_inputs(flat)
     for v in flat.variables:
         if v.is_constant:
             continue
-        if v.causality == "input" and v.base_type != "Real":
+        if v.causality == "input" and v.base_type not in ("Real", "Integer", "Boolean"):
             raise refuse(f"{v.base_type} input {v.name!r} is not supported yet", v.name)
-        if v.causality != "input" and (v.variability == "discrete" or v.base_type != "Real" or v.name in assigned):
+        if v.name in inputs and v.name in assigned:
+            raise refuse(f"input {v.name!r} is assigned in a 'when': an input is set by the importer", v.name)
+        if v.name in inputs or (v.causality != "input"
+                                and (v.variability == "discrete" or v.base_type != "Real" or v.name in assigned)):
             if v.base_type == "String":
                 raise refuse(f"String variable {v.name!r} is not supported", v.name)
             discrete_names.append(v.name)
+    for eq in flat.equations:
+        for node in (*_walk(eq.lhs, skip_no_event=False), *_walk(eq.rhs, skip_no_event=False)):
+            if (isinstance(node, ir.Call) and node.name == "der" and node.args and isinstance(node.args[0], ir.Ref)
+                    and node.args[0].name in inputs):
+                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(node.args[0].name, model)
+                raise ModelError(f"der({node.args[0].name}): {node.args[0].name!r} is an Integer or Boolean input; "
+                                 f"der() takes a Real expression", file, line)
     flat, floors, bounds = discretize(flat, set(discrete_names) - delayed)  # a delay moves between events
     hidden = {e.lhs.name for e in floors}
     names = set(discrete_names) | hidden
@@ -192,6 +209,10 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                 and not (isinstance(lhs, ir.Ref) and lhs.name in user)):  # `expr = k` defines k
             lhs, rhs = rhs, lhs
         if isinstance(lhs, ir.Ref) and lhs.name in user:
+            if lhs.name in inputs:
+                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
+                raise ModelError(f"input {lhs.name!r} is given by an equation: an input is set by the importer",
+                                 file, line)
             if lhs.name in assigned:
                 file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
                 raise ModelError(f"{lhs.name!r} is given by a 'when' and by an equation", file, line)
@@ -217,7 +238,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                     raise ModelError(f"noEvent({node.name}()) of the time-varying {sorted(varying)[0]!r} defines the "
                                      f"discrete {eq.lhs.name!r}, which would then never change: drop the noEvent",
                                      file, line)
-    undefined = names - assigned - {e.lhs.name for e in defining}
+    undefined = names - assigned - {e.lhs.name for e in defining} - inputs
     for v in flat.variables:
         if v.name in undefined and v.variability != "discrete":
             raise refuse(f"discrete variable {v.name!r} must be defined by an equation 'v = expression' or in a "

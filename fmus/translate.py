@@ -385,7 +385,13 @@ def _variable_table(fe: Frontend, params, independent, p_free, states, inputs, l
         if v.name in delayed:  # set by the runtime at every evaluation (fmus.delays)
             add(v, v.name, "d", "local", "continuous", "calculated", None)
             continue
-        add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
+        if v.causality == "input":  # set by the importer at events (fmus.events)
+            if v.start is not None and _literal(v.start) is None:
+                file, line = fe.sources.locate(v.name, fe.model)
+                raise ModelError(f"the start value of input {v.name!r} must be a literal", file, line)
+            add(v, v.name, "d", "input", "discrete", None, _literal(v.start) or 0.0)
+        else:
+            add(v, v.name, "d", "output" if v.causality == "output" else "local", "discrete", "exact", start)
         variables[-1].type = v.base_type
     return variables
 
@@ -492,7 +498,8 @@ def translate(fe: Frontend) -> Model:
                                 x_free, discrete, d_default, indicators.numel())
 
     check, labels = _flat_check(fe, params, states, inputs, local_vars, der_names, discrete, indicators.numel())
-    dependencies = _dependencies(variables, dx, w, x, u, z, r)
+    d_inputs = [i for i, v in enumerate(discrete) if v.causality == "input"]
+    dependencies = _dependencies(variables, dx, w, x, u, z, r, _column([d[i] for i in d_inputs]))
     jac_rows = [v.vr for v in variables if v.segment == "dx" or v.causality == "output"]
     functions["jac"] = _jacobian(variables, jac_rows, args, names, dx, w, x, u, z, r)
     sizes = {"p": len(params), "x": len(states), "dx": len(states), "u": len(inputs), "w": len(local_vars) + indicators.numel(),
@@ -583,17 +590,24 @@ def _jacobian(variables: list[Variable], rows: list[int], args, names, dx, w, x,
 
 
 def _dependencies(variables: list[Variable], dx: ca.SX, w: ca.SX, x: ca.SX, u: ca.SX, z: ca.SX,
-                  r: ca.SX) -> dict[int, list[int]]:
+                  r: ca.SX, d_inputs: ca.SX) -> dict[int, list[int]]:
     """Structural dependencies of outputs and derivatives on states and inputs (by vr).
 
-    A variable that reads a nonlinear-loop unknown depends on everything the loop reads.
+    ``d_inputs`` are the symbols of the Integer and Boolean inputs (in ``d``). A variable that
+    reads a nonlinear-loop unknown depends on everything the loop reads.
     """
     known = ca.vertcat(x, u)
     known_vr = [v.vr for v in variables if v.segment in ("x", "u")]
-    loop = set(ca.jacobian(r, known).sparsity().get_col()) if z.numel() else set()
+    known_vr += [v.vr for v in variables if v.segment == "d" and v.causality == "input"]
+
+    def structural(expr: ca.SX) -> set[int]:  # a Boolean read in a condition has no derivative: depends_on
+        return set(ca.jacobian(expr, known).sparsity().get_col()) | {
+            known.numel() + k for k in range(d_inputs.numel()) if ca.depends_on(expr, d_inputs[k])}
+
+    loop = structural(r) if z.numel() else set()
 
     def reads(expr: ca.SX) -> set[int]:
-        direct = set(ca.jacobian(expr, known).sparsity().get_col())
+        direct = structural(expr)
         if z.numel() and ca.depends_on(expr, z):
             direct |= loop
         return direct

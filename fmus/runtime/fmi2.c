@@ -102,7 +102,7 @@ fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real value[]) {
     GUARD("fmi2SetReal", ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONT | ST_STEP)
-    return (fmi2Status)rt_set(RT(c), vr, n, value);
+    return (fmi2Status)rt_set(RT(c), vr, n, value, RT_REAL);
 }
 
 /* Integer and Boolean variables: discrete ones computed by the model, parameters settable before
@@ -125,7 +125,7 @@ fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n,
 GET_AS(fmi2GetInteger, fmi2Integer, AS_INT)
 GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
 
-#define SET_AS(fn, T, convert)                                                                 \
+#define SET_AS(fn, T, convert, type)                                                           \
     fmi2Status fn(fmi2Component c, const fmi2ValueReference vr[], size_t n, const T value[]) { \
         double buf[64];                                                                        \
         size_t i, k;                                                                           \
@@ -134,14 +134,14 @@ GET_AS(fmi2GetBoolean, fmi2Boolean, AS_BOOL)
         for (k = 0; k < n && status == fmi2OK; k += 64) {                                      \
             size_t m = n - k < 64 ? n - k : 64;                                                \
             for (i = 0; i < m; i++) buf[i] = convert(value[k + i]);                            \
-            status = rt_set(RT(c), vr + k, m, buf);                                            \
+            status = rt_set(RT(c), vr + k, m, buf, type);                                      \
         }                                                                                      \
         return (fmi2Status)status;                                                             \
     }
 #define FROM_INT(x) ((double)(x))
 #define FROM_BOOL(x) ((x) ? 1.0 : 0.0)
-SET_AS(fmi2SetInteger, fmi2Integer, FROM_INT)
-SET_AS(fmi2SetBoolean, fmi2Boolean, FROM_BOOL)
+SET_AS(fmi2SetInteger, fmi2Integer, FROM_INT, RT_INTEGER)
+SET_AS(fmi2SetBoolean, fmi2Boolean, FROM_BOOL, RT_BOOLEAN)
 
 fmi2Status fmi2GetString(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2String value[]) {
     GUARD("fmi2GetString", ST_ANY & ~ST_ERROR)
@@ -222,6 +222,11 @@ fmi2Status fmi2NewDiscreteStates(fmi2Component c, fmi2EventInfo *info) {
 
 fmi2Status fmi2EnterContinuousTimeMode(fmi2Component c) {
     GUARD("fmi2EnterContinuousTimeMode", ST_EVENT)
+    if (rt_inputs_pending(RT(c))) {  /* their events have not run: fmi2NewDiscreteStates is due */
+        rt_log(RT(c), RT_ERROR, "logStatusError", "fmi2EnterContinuousTimeMode: an Integer or Boolean input was set "
+               "in event mode; call fmi2NewDiscreteStates first");
+        return fmi2Error;
+    }
     rt_set_state(RT(c), ST_CONT);
     return fmi2OK;
 }

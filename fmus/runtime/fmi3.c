@@ -119,7 +119,7 @@ fmi3Status fmi3GetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t 
 fmi3Status fmi3SetFloat64(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[], size_t n) {
     GUARD("fmi3SetFloat64", ST_INSTANTIATED | ST_INIT | ST_EVENT | ST_CONT | ST_STEP)
     if (n != nvr) { REFUSE("fmi3SetFloat64", "nValues must equal nValueReferences (scalar variables only)") }
-    return (fmi3Status)rt_set(RT(c), vr, nvr, values);
+    return (fmi3Status)rt_set(RT(c), vr, nvr, values, RT_REAL);
 }
 
 /* The models have Float64, Int32, Boolean and String variables only. */
@@ -161,7 +161,7 @@ NO_TYPE(UInt16, fmi3UInt16)
 #define AS_BOOL(x) ((x) != 0 ? fmi3True : fmi3False)
 GET_AS(Int32, fmi3Int32, AS_INT)
 GET_AS(Boolean, fmi3Boolean, AS_BOOL)
-#define SET_AS(T, CT, convert)                                                                                 \
+#define SET_AS(T, CT, convert, type)                                                                           \
     fmi3Status fmi3Set##T(fmi3Instance c, const fmi3ValueReference vr[], size_t nvr, const CT values[], size_t n) { \
         double buf[64];                                                                                        \
         size_t i, k;                                                                                           \
@@ -171,14 +171,14 @@ GET_AS(Boolean, fmi3Boolean, AS_BOOL)
         for (k = 0; k < nvr && status == fmi3OK; k += 64) {                                                    \
             size_t m = nvr - k < 64 ? nvr - k : 64;                                                            \
             for (i = 0; i < m; i++) buf[i] = convert(values[k + i]);                                           \
-            status = rt_set(RT(c), vr + k, m, buf);                                                            \
+            status = rt_set(RT(c), vr + k, m, buf, type);                                                      \
         }                                                                                                      \
         return (fmi3Status)status;                                                                             \
     }
 #define FROM_INT(x) ((double)(x))
 #define FROM_BOOL(x) ((x) ? 1.0 : 0.0)
-SET_AS(Int32, fmi3Int32, FROM_INT)
-SET_AS(Boolean, fmi3Boolean, FROM_BOOL)
+SET_AS(Int32, fmi3Int32, FROM_INT, RT_INTEGER)
+SET_AS(Boolean, fmi3Boolean, FROM_BOOL, RT_BOOLEAN)
 NO_TYPE(UInt32, fmi3UInt32)
 NO_TYPE(Int64, fmi3Int64)
 NO_TYPE(UInt64, fmi3UInt64)
@@ -339,6 +339,11 @@ fmi3Status fmi3UpdateDiscreteStates(fmi3Instance c, fmi3Boolean *needUpdate, fmi
 
 fmi3Status fmi3EnterContinuousTimeMode(fmi3Instance c) {
     GUARD("fmi3EnterContinuousTimeMode", ST_EVENT)
+    if (rt_inputs_pending(RT(c))) {  /* their events have not run: fmi3UpdateDiscreteStates is due */
+        rt_log(RT(c), RT_ERROR, "logStatusError", "fmi3EnterContinuousTimeMode: an Integer or Boolean input was set "
+               "in event mode; call fmi3UpdateDiscreteStates first");
+        return fmi3Error;
+    }
     rt_set_state(RT(c), ST_CONT);
     return fmi3OK;
 }

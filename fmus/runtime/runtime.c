@@ -40,6 +40,7 @@ struct Instance {
     double *cpre, *cnew, *dnew, *xnew, *flags;  /* when conditions (previous iteration), gm_event results */
     double *ga, *gb, *gt, *xa, *k0a, *xhi;     /* indicators at step start / end / trial; step start */
     double *m, *mprev;                         /* relation values at this event, after the last one */
+    double *ipre;         /* Integer and Boolean inputs as the last event iteration saw them: their pre() */
     double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
     int reinit;           /* an event changed the continuous states */
     double *stop;         /* per terminate(): it ran in this event iteration */
@@ -292,6 +293,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->xa = zalloc(MODEL.nx, sizeof(double));
     c->m = zalloc(MODEL.ng, sizeof(double));
     c->mprev = zalloc(MODEL.ng, sizeof(double));
+    c->ipre = zalloc(MODEL.ndin, sizeof(double));
     c->k0a = zalloc(MODEL.nx, sizeof(double));
     c->xhi = zalloc(MODEL.nx, sizeof(double));
     c->s_start = zalloc(MODEL.nsample, sizeof(double));
@@ -314,7 +316,7 @@ void rt_free(Instance *c) {
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
     free(c->ok); free(c->warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
-    free(c->gt); free(c->m); free(c->mprev); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
+    free(c->gt); free(c->m); free(c->mprev); free(c->ipre); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut); free(c->stop);
     free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq);
     for (i = 0; i < MODEL.nstr; i++) free(c->strings[i]);
@@ -583,6 +585,7 @@ static int event_call(Instance *c) {
     c->arg[7] = c->flags;
     c->arg[8] = c->m;
     c->arg[9] = c->mprev;
+    c->arg[10] = c->ipre;
     c->res[0] = c->dnew;
     c->res[1] = c->xnew;
     c->res[2] = c->cnew;
@@ -605,6 +608,20 @@ static void note_terminations(Instance *c) {
 
 int rt_terminate_requested(Instance *c) { return c->stop_requested; }
 
+int rt_inputs_pending(Instance *c) {
+    int k;
+    for (k = 0; k < MODEL.ndin; k++) if (c->ipre[k] != c->v[OFF_D + MODEL.din_slot[k]]) return 1;
+    return 0;
+}
+
+/* The Integer and Boolean inputs as this iteration saw them become their pre() for the next; whether
+ * one was new (another iteration is due, in which pre() equals the value). */
+static int inputs_seen(Instance *c) {
+    int k, changed = rt_inputs_pending(c);
+    for (k = 0; k < MODEL.ndin; k++) c->ipre[k] = c->v[OFF_D + MODEL.din_slot[k]];
+    return changed;
+}
+
 /* One event at c->time: iterate the discrete part until discrete values, when-conditions and
  * states (reinit) stop changing. The sample and terminal flags are set by the caller;
  * init = initialization. */
@@ -619,7 +636,7 @@ static int event_iteration(Instance *c, int init) {
         if ((status = relation_modes(c, init)) != RT_OK) return status;
         if ((status = event_call(c)) != RT_OK) return status;
         note_terminations(c);
-        changed = 0;
+        changed = inputs_seen(c);
         for (i = 0; i < nd; i++) if (c->dnew[i] != d[i]) changed = 1;
         for (i = 0; i < nc; i++) if (c->cnew[i] != c->cpre[i]) changed = 1;
         for (i = 0; i < nx; i++) if (c->xnew[i] != x[i]) { changed = 1; c->reinit = 1; }
@@ -686,6 +703,7 @@ static int initial_event(Instance *c) {
         due_samples(c);
     }
     c->reinit = 0;
+    inputs_seen(c);  /* at initialization pre() of an input is its value */
     return event_iteration(c, 1);
 }
 
@@ -740,10 +758,12 @@ static int initialize(Instance *c) {
         }
         free(xs);
     }
-    /* discrete variables start from their (parameter-bound) start values */
+    /* discrete variables start from their (parameter-bound) start values; the inputs keep theirs */
+    for (i = 0; i < MODEL.ndin; i++) c->ipre[i] = c->v[OFF_D + MODEL.din_slot[i]];
     c->arg[0] = c->v + OFF_P;
     c->res[0] = c->v + OFF_D;
     if (gm_dstart(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "discrete start values failed");
+    for (i = 0; i < MODEL.ndin; i++) c->v[OFF_D + MODEL.din_slot[i]] = c->ipre[i];
     c->initialized = 1;
     /* initial equations: Newton over (free states, fixed=false parameters, loop unknowns); the
      * parameters bound to those then follow them */
@@ -802,18 +822,25 @@ int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value) {
     return RT_OK;
 }
 
-int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value) {
+int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value, int type) {
+    static const char *const type_name[] = {"Real", "Integer", "Boolean"};
     size_t i;
     for (i = 0; i < n; i++) {
         unsigned int r = vr[i];
         int kind;
         if (r >= (unsigned)MODEL.nvars) return fail(c, RT_ERROR, "set: unknown value reference %u", r);
+        if (MODEL.types[r] != type)
+            return fail(c, RT_ERROR, "variable %s is a %s: it cannot be set as a %s", MODEL.names[r],
+                        type_name[MODEL.types[r]], type_name[type]);
         kind = MODEL.settable[r];
         if (kind == 0)
             return fail(c, RT_ERROR, "variable %s cannot be set (it is computed by the model)", MODEL.names[r]);
         if ((kind == 1 || kind == 2) && !(c->state & (ST_INSTANTIATED | ST_INIT)))
             return fail(c, RT_ERROR, "%s %s can only be set before initialization ends",
                         kind == 1 ? "parameter" : "state start", MODEL.names[r]);
+        if (kind == 4 && c->state == ST_CONT)  /* FMI 2.0.4 3.2.3, FMI 3 3.2.3: discrete inputs change at events */
+            return fail(c, RT_ERROR, "discrete input %s cannot be set in continuous-time mode: enter event mode first",
+                        MODEL.names[r]);
         c->v[r] = value[i];
         c->user_set[r] = 1;
         if (c->is_cs && kind == 3) set_slope_of_companion(c, (int)r - OFF_U, value[i]);
@@ -1222,6 +1249,13 @@ int rt_do_step(Instance *c, double t, double H) {
     c->time = t;
     c->t_u = t;  /* the inputs as set are their values at the communication point */
     if (c->stop_requested) return RT_OK;
+    if (rt_inputs_pending(c)) {  /* an Integer or Boolean input changed: an event at the step's start */
+        c->dirty = 1;
+        if ((status = record_here(c)) != RT_OK) return status;
+        if ((status = event_iteration(c, 0)) != RT_OK) return status;
+        if ((status = record_here(c)) != RT_OK) return status;
+        if (c->stop_requested) return accepted_point(c);
+    }
     while (c->time < t_end - eps_time(t_end)) {
         double tn = next_sample(c), t_stop = tn < t_end - eps_time(t_end) ? tn : t_end;
         if (c->time + c->delay_cap < t_stop) t_stop = c->time + c->delay_cap;  /* each piece recorded for delay() */
@@ -1251,7 +1285,7 @@ int rt_do_step(Instance *c, double t, double H) {
 typedef struct { double time, h_next; int initialized, state, stop_requested; double data[]; } Snapshot;
 
 static size_t snapshot_doubles(void) {
-    return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu;
+    return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu + MODEL.ndin;
 }
 
 void *rt_get_fmu_state(Instance *c) {
@@ -1267,6 +1301,8 @@ void *rt_get_fmu_state(Instance *c) {
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, c->s_count, sizeof(double) * MODEL.nsample);
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, c->mprev, sizeof(double) * MODEL.ng);
     memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, c->du, sizeof(double) * MODEL.nu);
+    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu, c->ipre,
+           sizeof(double) * MODEL.ndin);
     return s;
 }
 
@@ -1282,6 +1318,8 @@ int rt_set_fmu_state(Instance *c, const void *state) {
     memcpy(c->s_count, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, sizeof(double) * MODEL.nsample);
     memcpy(c->mprev, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, sizeof(double) * MODEL.ng);
     memcpy(c->du, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, sizeof(double) * MODEL.nu);
+    memcpy(c->ipre, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu,
+           sizeof(double) * MODEL.ndin);
     for (i = 0, c->slopes = 0; i < MODEL.nu; i++) c->slopes = c->slopes || c->du[i] != 0;
     c->t_u = c->time;
     c->dirty = 1;

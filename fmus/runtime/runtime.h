@@ -41,7 +41,7 @@ typedef struct {
     const double *nominal_x;    /* one per state */
     const char *const *names;   /* one per variable */
     const char *const *z_names;
-    const int *settable;        /* one per variable: 1 parameter, 2 state, 3 input, 0 not */
+    const int *settable;        /* one per variable: 1 parameter, 2 state, 3 input, 4 discrete input, 0 not */
     const int *x_free; int nfree;
     const int *p_free; int npfree; /* parameters with fixed=false: unknowns of the initial equations after x_free */
     const int *param_start; int nparam_start;
@@ -57,6 +57,8 @@ typedef struct {
     int nstr;                   /* String parameters: value references nvars + 1 + k (after FMI 3's time) */
     const char *const *str_start;
     const char *const *str_names;
+    const int *din_slot; int ndin;
+    const int *types;           /* one per variable: RT_REAL, RT_INTEGER (also enumerations) or RT_BOOLEAN */ /* Integer and Boolean inputs: index in d of each (settable 4) */
 } ModelInfo;
 
 extern const ModelInfo MODEL;
@@ -82,7 +84,9 @@ int rt_enter_init(Instance *c);
 int rt_exit_init(Instance *c);
 
 int rt_get(Instance *c, const unsigned int *vr, size_t n, double *value);
-int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value);
+/* type: the setter's, RT_REAL, RT_INTEGER or RT_BOOLEAN (MODEL.types); another variable's is an error */
+enum { RT_REAL = 0, RT_INTEGER = 1, RT_BOOLEAN = 2 };
+int rt_set(Instance *c, const unsigned int *vr, size_t n, const double *value, int type);
 /* Co-Simulation: first derivatives of inputs, which extrapolate them inside doStep (FMI 2). */
 /* String parameters (used in messages only): read any time, set before initialization ends. */
 int rt_get_strings(Instance *c, const unsigned int *vr, size_t n, const char **value);
@@ -106,6 +110,8 @@ int rt_terminate(Instance *c);  /* the terminal() event, then state Terminated *
 /* A terminate() ran at an event: the simulation must end (ME: terminateSimulation; CS: doStep stops there). */
 int rt_terminate_requested(Instance *c);
 int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time);
+/* An Integer or Boolean input was set since the last event iteration (ME: fmi2NewDiscreteStates is due). */
+int rt_inputs_pending(Instance *c);
 
 /* Asserts at an accepted point (ME: completed integrator step, event mode). */
 int rt_completed_step(Instance *c);
