@@ -189,13 +189,6 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
             if v.base_type == "String":
                 raise refuse(f"String variable {v.name!r} is not supported", v.name)
             discrete_names.append(v.name)
-    for eq in flat.equations:
-        for node in (*_walk(eq.lhs, skip_no_event=False), *_walk(eq.rhs, skip_no_event=False)):
-            if (isinstance(node, ir.Call) and node.name == "der" and node.args and isinstance(node.args[0], ir.Ref)
-                    and node.args[0].name in inputs):
-                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(node.args[0].name, model)
-                raise ModelError(f"der({node.args[0].name}): {node.args[0].name!r} is an Integer or Boolean input; "
-                                 f"der() takes a Real expression", file, line)
     flat, floors, bounds = discretize(flat, set(discrete_names) - delayed)  # a delay moves between events
     hidden = {e.lhs.name for e in floors}
     names = set(discrete_names) | hidden

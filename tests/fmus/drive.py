@@ -21,6 +21,7 @@ class Driven:
         self.md = read_model_description(str(path))
         self.fmi3 = self.md.fmiVersion.startswith("3")
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types = {v.name: v.type for v in self.md.modelVariables}
         self.unzipdir = extract(str(path))
         ident = (self.md.coSimulation if kind == "cs" else self.md.modelExchange).modelIdentifier
         cls = {("cs", False): FMU2Slave, ("me", False): FMU2Model, ("cs", True): FMU3Slave, ("me", True): FMU3Model}[kind, self.fmi3]
@@ -55,10 +56,14 @@ class Driven:
         return np.array(self.fmu.getFloat64(vrs) if self.fmi3 else self.fmu.getReal(vrs))
 
     def set(self, name: str, value: float) -> None:
-        if self.fmi3:
-            self.fmu.setFloat64([self.vr[name]], [value])
+        """Set through the setter of the variable's type (the FMU refuses another)."""
+        kind = self.types[name]
+        if kind == "Boolean":
+            self.fmu.setBoolean([self.vr[name]], [bool(value)])
+        elif kind in ("Integer", "Int32", "Enumeration"):
+            (self.fmu.setInt32 if self.fmi3 else self.fmu.setInteger)([self.vr[name]], [int(value)])
         else:
-            self.fmu.setReal([self.vr[name]], [value])
+            (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)([self.vr[name]], [value])
 
     def free(self) -> None:
         self.fmu.terminate()

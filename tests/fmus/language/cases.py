@@ -238,6 +238,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch04.Protected": Expect({"y": lambda t: 6 * exp(-t)}),
     "Ch04.BlockIO": Expect({"y": lambda t: 2.0 + 0 * t}, start={"u": 0.5}),
     "Ch04.DiscreteReal": Expect({"y": lambda t: t}),
+    "Ch04.DiscreteInputs": Expect({"x": lambda t: -3 * t, "y": lambda t: -30 * t, "m": lambda t: 6 + 0 * t},
+                                  start={"b": False, "k": 3}),
     "Ch04.IntegerVariable": Expect({"k": lambda t: np.floor(2.5 * t), "y": lambda t: np.floor(2.5 * t)}),
     "Ch04.BooleanVariable": Expect({"late": lambda t: (t > 0.5) * 1.0, "k": lambda t: np.where(t > 0.5, 2.0, 1.0),
                                     "y": lambda t: np.where(t > 0.5, 2 * t, t)}),

@@ -134,6 +134,18 @@ package Ch04
     y = k * time;
   end BooleanVariable;
 
+  model DiscreteInputs "Integer and Boolean inputs at their start values (tests/fmus/test_discrete_inputs.py drives them)"
+    input Boolean b(start = true);
+    input Integer k(start = 2);
+    Real x(start = 0, fixed = true);
+    output Real y;
+    output Integer m;
+  equation
+    der(x) = if b then k else -k;
+    y = if b then x else 10 * x;
+    m = 2 * k;
+  end DiscreteInputs;
+
   model IntegerVariable "an Integer variable computed from a Real"
     Integer k;
     Real y;
