@@ -302,6 +302,10 @@ class ModelExchangeSlave(FmuSlave):
         return super().get_reals(handle)
 
     def set(self, name: str, value: Any) -> None:
+        var = self.variables.get(name)
+        if self._initialized and var is not None and var.causality == "input" and var.variability == "discrete":
+            self._set_discrete_input(name, value)
+            return
         super().set(name, value)
         i = self._input_index.get(name)
         if i is not None and self._initialized:
@@ -310,6 +314,24 @@ class ModelExchangeSlave(FmuSlave):
             self._restart |= bool(jump and self._integrator is not None)   # an event's jump: as a held input's
         elif self._integrator is not None:
             # a tunable parameter changes the right-hand side: restart the integrator there
+            self._restart = True
+        elif getattr(self, "_dopri", None) is not None:
+            self._dopri.fresh = 1
+
+    def _set_discrete_input(self, name: str, value: Any) -> None:
+        """A discrete input changes at an event only (FMI 2.0.4 §3.2.3, FMI 3 §3.2.3: set in event
+        mode, then the event iteration): a new value is an event at the current time."""
+        if self._terminated or self.get(name) == value:
+            return
+        self._call("enterEventMode")
+        super().set(name, value)
+        self.events += 1
+        if self._event_iteration():
+            self._terminated_at(self._time)
+            return
+        self._call("enterContinuousTimeMode")
+        self._read_states()
+        if self._integrator is not None:
             self._restart = True
         elif getattr(self, "_dopri", None) is not None:
             self._dopri.fresh = 1

@@ -134,11 +134,13 @@ def test_der_of_an_integer_input_is_refused(tmp_path):
         build([MODELS], "DiscreteInputs.DerOfInteger", tmp_path)
 
 
-def test_a_boolean_connection_from_another_fmu_through_the_master(tmp_path):
+@pytest.mark.parametrize("plant", [{}, {"interface": "me"}, {"interface": "me", "solver": {"method": "DOPRI5"}}],
+                         ids=["cs", "me-cvode", "me-dopri5"])
+def test_a_boolean_connection_from_another_fmu_through_the_master(tmp_path, plant):
     fmu = build([MODELS], "DiscreteInputs.Switch", tmp_path)
     source = build([MODELS], "DiscreteInputs.Toggle", tmp_path)
     sc = {"experiment": {"stop_time": 1.0, "step_size": 0.05},
-          "slaves": {"src": {"fmu": str(source)}, "plant": {"fmu": str(fmu)}},
+          "slaves": {"src": {"fmu": str(source)}, "plant": {"fmu": str(fmu), **plant}},
           "connections": [{"from": "src.on", "to": "plant.b"}],
           "outputs": {"variables": ["src.on", "plant.x", "plant.n"]}}
     r = cosim.simulate(sc, progress=False)
