@@ -146,6 +146,14 @@ package Ch04
     m = 2 * k;
   end DiscreteInputs;
 
+  model DiscreteInputEquation "an equation for a Boolean input: the importer sets it"
+    input Boolean b;
+    Real x(start = 0, fixed = true);
+  equation
+    der(x) = 1;
+    b = x > 0.5; // invalid: input 'b' is given by an equation
+  end DiscreteInputEquation;
+
   model IntegerVariable "an Integer variable computed from a Real"
     Integer k;
     Real y;
