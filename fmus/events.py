@@ -12,6 +12,9 @@ them. We split the flat model in two:
   event-generating built-ins become relations and hidden discrete variables first
   (:mod:`fmus.stepping`).
 
+Integer and Boolean inputs are discrete variables the importer sets, at events only (FMI's
+discrete inputs): nothing in the model may define them.
+
 Between events, relations in continuous equations are evaluated as written; the event
 indicators make the integrator stop where they change, so no step crosses a
 discontinuity (``noEvent(...)`` relations have no indicator).
@@ -32,7 +35,7 @@ from fmus.exprs import subexpressions
 from fmus.source import Sources
 from fmus.stepping import discretize
 
-__all__ = ["Discrete", "discrete_inputs", "split", "event_operators", "rewrite_equations"]
+__all__ = ["Discrete", "split", "event_operators", "rewrite_equations"]
 
 _RELATIONS = frozenset({"<", "<=", ">", ">="})
 _STEPPING = frozenset({"integer", "floor", "ceil", "div", "mod", "rem"})
@@ -140,7 +143,7 @@ def event_operators(node: ir.Expr, samples: tuple[ir.Call, ...] | None) -> ir.Ex
     return rewrite(node, fn)
 
 
-def discrete_inputs(flat: FlatModel) -> set[str]:
+def _discrete_inputs(flat: FlatModel) -> set[str]:
     """Names of the Integer and Boolean inputs: discrete variables the importer sets (at events only)."""
     return {v.name for v in flat.variables
             if v.causality == "input" and not v.is_constant and v.base_type in ("Integer", "Boolean")}
@@ -154,7 +157,8 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     ModelError
         For what the event machinery does not translate (loops or nested
         ``when`` in a ``when``, a discrete variable not defined by ``v = expr``, ``noEvent(integer())``
-        of a time-varying expression defining a discrete variable), at file:line.
+        of a time-varying expression defining a discrete variable), and an Integer or Boolean input
+        given by an equation or a ``when``, at file:line.
     """
     def refuse(message: str, word: str) -> ModelError:
         return ModelError(message, *sources.locate(word, model))
@@ -176,7 +180,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                 if isinstance(s, ir.Assign) and not isinstance(s.target, ir.Ref):
                     raise refuse("a subscripted target in a 'when' is not supported yet", "when")
     discrete_names = []
-    inputs = discrete_inputs(flat)
+    inputs = _discrete_inputs(flat)
     for v in flat.variables:
         if v.is_constant:
             continue

@@ -42,8 +42,7 @@ def companion_inputs(flat: FlatModel) -> tuple[FlatModel, dict[str, str]]:
     FlatModel, dict
         The restated model, and companion name → the input it is the derivative of.
     """
-    inputs = {v.name: v for v in flat.variables  # an Integer or Boolean input has no derivative (fmus.events)
-              if v.causality == "input" and not v.is_constant and v.base_type == "Real"}
+    inputs = {v.name: v for v in flat.variables if v.causality == "input" and not v.is_constant}
     companions: dict[str, str] = {}
 
     def fn(node: ir.Expr) -> ir.Expr | None:
