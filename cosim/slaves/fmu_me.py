@@ -303,8 +303,8 @@ class ModelExchangeSlave(FmuSlave):
 
     def set(self, name: str, value: Any) -> None:
         var = self.variables.get(name)
-        if self._initialized and var is not None and var.causality == "input" and var.variability == "discrete":
-            self._set_discrete_input(name, value)
+        if self._initialized and var is not None and var.causality == "input" and name not in self._input_index:
+            self._set_discrete_input(name, value)  # Integer, Boolean, Enumeration, String: discrete (FMI)
             return
         super().set(name, value)
         i = self._input_index.get(name)
