@@ -12,6 +12,9 @@ them. We split the flat model in two:
   event-generating built-ins become relations and hidden discrete variables first
   (:mod:`fmus.stepping`).
 
+Integer and Boolean inputs are discrete variables the importer sets, at events only (FMI's
+discrete inputs): nothing in the model may define them.
+
 Between events, relations in continuous equations are evaluated as written; the event
 indicators make the integrator stop where they change, so no step crosses a
 discontinuity (``noEvent(...)`` relations have no indicator).
@@ -162,6 +165,12 @@ def _pre_starts(flat: FlatModel) -> FlatModel:
     return replace(flat, variables=variables, initial_equations=tuple(kept))
 
 
+def _discrete_inputs(flat: FlatModel) -> set[str]:
+    """Names of the Integer and Boolean inputs: discrete variables the importer sets (at events only)."""
+    return {v.name for v in flat.variables
+            if v.causality == "input" and not v.is_constant and v.base_type in ("Integer", "Boolean")}
+
+
 def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Discrete]:
     """The continuous part (for ``causalize``) and the discrete part of ``flat``.
 
@@ -170,7 +179,8 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
     ModelError
         For what the event machinery does not translate (loops or nested
         ``when`` in a ``when``, a discrete variable not defined by ``v = expr``, ``noEvent(integer())``
-        of a time-varying expression defining a discrete variable), at file:line.
+        of a time-varying expression defining a discrete variable), and an Integer or Boolean input
+        given by an equation or a ``when``, at file:line.
     """
     def refuse(message: str, word: str) -> ModelError:
         return ModelError(message, *sources.locate(word, model))
@@ -192,12 +202,16 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                 if isinstance(s, ir.Assign) and not isinstance(s.target, ir.Ref):
                     raise refuse("a subscripted target in a 'when' is not supported yet", "when")
     discrete_names = []
+    inputs = _discrete_inputs(flat)
     for v in flat.variables:
         if v.is_constant:
             continue
-        if v.causality == "input" and v.base_type != "Real":
+        if v.causality == "input" and v.base_type not in ("Real", "Integer", "Boolean"):
             raise refuse(f"{v.base_type} input {v.name!r} is not supported yet", v.name)
-        if v.causality != "input" and (v.variability == "discrete" or v.base_type != "Real" or v.name in assigned):
+        if v.name in inputs and v.name in assigned:
+            raise refuse(f"input {v.name!r} is assigned in a 'when': an input is set by the importer", v.name)
+        if v.name in inputs or (v.causality != "input"
+                                and (v.variability == "discrete" or v.base_type != "Real" or v.name in assigned)):
             if v.base_type == "String":
                 raise refuse(f"String variable {v.name!r} is not supported", v.name)
             discrete_names.append(v.name)
@@ -214,6 +228,10 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                 and not (isinstance(lhs, ir.Ref) and lhs.name in user)):  # `expr = k` defines k
             lhs, rhs = rhs, lhs
         if isinstance(lhs, ir.Ref) and lhs.name in user:
+            if lhs.name in inputs:
+                file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
+                raise ModelError(f"input {lhs.name!r} is given by an equation: an input is set by the importer",
+                                 file, line)
             if lhs.name in assigned:
                 file, line = (eq.span.file, eq.span.line) if eq.span else sources.locate(lhs.name, model)
                 raise ModelError(f"{lhs.name!r} is given by a 'when' and by an equation", file, line)
@@ -239,7 +257,7 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                     raise ModelError(f"noEvent({node.name}()) of the time-varying {sorted(varying)[0]!r} defines the "
                                      f"discrete {eq.lhs.name!r}, which would then never change: drop the noEvent",
                                      file, line)
-    undefined = names - assigned - {e.lhs.name for e in defining}
+    undefined = names - assigned - {e.lhs.name for e in defining} - inputs
     for v in flat.variables:
         if v.name in undefined and v.variability != "discrete":
             raise refuse(f"discrete variable {v.name!r} must be defined by an equation 'v = expression' or in a "
