@@ -38,7 +38,7 @@ struct Instance {
     double *ok;           /* assert conditions */
     /* events */
     double *cpre, *cnew, *dnew, *xnew, *flags;  /* when conditions (previous iteration), gm_event results */
-    double *ga, *gb, *gt, *xa, *k0a, *xlo;     /* indicators at step start / end / trial; step start; event bisection */
+    double *ga, *gb, *gt, *xa, *k0a, *xhi;     /* indicators at step start / end / trial; step start */
     double *m, *mprev;                         /* relation values at this event, after the last one */
     double *ipre;         /* Integer and Boolean inputs as the last event iteration saw them: their pre() */
     double *s_start, *s_interval, *s_count;    /* sample(): next instant = start + count * interval */
@@ -295,7 +295,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->mprev = zalloc(MODEL.ng, sizeof(double));
     c->ipre = zalloc(MODEL.ndin, sizeof(double));
     c->k0a = zalloc(MODEL.nx, sizeof(double));
-    c->xlo = zalloc(MODEL.nx, sizeof(double));
+    c->xhi = zalloc(MODEL.nx, sizeof(double));
     c->s_start = zalloc(MODEL.nsample, sizeof(double));
     c->s_interval = zalloc(MODEL.nsample, sizeof(double));
     c->s_count = zalloc(MODEL.nsample, sizeof(double));
@@ -316,7 +316,7 @@ void rt_free(Instance *c) {
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
     free(c->ok); free(c->warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
-    free(c->gt); free(c->m); free(c->mprev); free(c->ipre); free(c->xa); free(c->k0a); free(c->xlo); free(c->s_start); free(c->s_interval); free(c->s_count);
+    free(c->gt); free(c->m); free(c->mprev); free(c->ipre); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut); free(c->stop);
     free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq);
     for (i = 0; i < MODEL.nstr; i++) free(c->strings[i]);
@@ -1019,24 +1019,21 @@ static int step_crossed(Instance *c, double t, int *hit) {
 }
 
 /* A step [ta, ta + h] from c->xa changed a relation (ga -> gb): bisect with Dormand-Prince steps from
- * (ta, xa) for the earliest instant after which one has changed. Leaves in c->xs the state at the last
- * instant before it (lo, within 1e-13 of the event): every stage of that step lies before the switch,
- * while a step to just after it would put its last stages past it, and a jump of the derivatives there
- * would weigh on the state with the step's length. */
+ * (ta, xa) for the earliest instant after which one has changed. Leaves the state there in c->xs. */
 static int locate_event(Instance *c, double ta, double h, double *t_event) {
     const int n = MODEL.nx;
     double lo = 0, hi = h;
     int it, status;
-    memcpy(c->xlo, c->xa, sizeof(double) * n);
+    memcpy(c->xhi, c->xs, sizeof(double) * n);
     for (it = 0; it < 100 && hi - lo > 1e-13 * (1.0 + fabs(ta)); it++) {
         double mid = 0.5 * (lo + hi);
         memcpy(c->k[0], c->k0a, sizeof(double) * n);
         if ((status = dp_stages(c, ta, c->xa, mid)) != RT_OK) return status;
         if ((status = indicators(c, ta + mid, c->xe, c->gt)) != RT_OK) return status;
-        if (crossed(c->ga, c->gt) >= 0) hi = mid;
-        else { lo = mid; memcpy(c->xlo, c->xe, sizeof(double) * n); }
+        if (crossed(c->ga, c->gt) >= 0) { hi = mid; memcpy(c->xhi, c->xe, sizeof(double) * n); }
+        else lo = mid;
     }
-    memcpy(c->xs, c->xlo, sizeof(double) * n);
+    memcpy(c->xs, c->xhi, sizeof(double) * n);
     *t_event = ta + hi;
     return RT_OK;
 }
@@ -1081,17 +1078,6 @@ static int dopri(Instance *c, double *t_io, double t_end, int *event) {
             if (!last || h * factor > c->h_next) c->h_next = h * factor;
             h *= factor;
         } else {
-            /* Relations are evaluated as written between events, so a step whose last stages lie past a
-             * switching one sees the jump and is rejected, ever smaller, without reaching the crossing
-             * (at rtol 1e-10 it never would). A tiny rejected step that switches a relation is the event,
-             * located inside it (on steps that short, unchecked, from states before the switch). */
-            if (MODEL.ng && h < 1e-6 * (1.0 + fabs(t))) {
-                if ((status = indicators(c, t + h, c->xe, c->gb)) != RT_OK) return status;
-                if (crossed(c->ga, c->gb) >= 0) {
-                    *event = 1;
-                    return locate_event(c, t, h, t_io);
-                }
-            }
             h *= fmax(0.1, 0.9 * pow(err, -0.2));
             if (h < 1e-14 * (1.0 + fabs(t))) return fail(c, RT_ERROR, "doStep: step size underflow at t=%g", t);
         }
