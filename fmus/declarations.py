@@ -1,17 +1,20 @@
 """Declaration equations the front end does not resolve, restated as equations.
 
-``modelica`` 0.0.205 resolves two things in equations but not in the declaration equation
+``modelica`` 0.0.205 resolves these in equations but not in the declaration equation
 of a variable:
 
 * a user function's call: ``Real y = f(time)`` reached the flat model as ``y = f(time)`` with
   ``f`` not inlined, whatever the function's annotations;
 * an ``outer`` component: ``Real f = world.g * 2`` flattened to the unknown ``b.world.g``;
 * an element of an array of components or records: ``Real y = ps[1].k`` (quoted ``'ps[1]'.k`` by
-  :mod:`fmus.source`), which :mod:`fmus.elements` addresses in equations only.
+  :mod:`fmus.source`), which :mod:`fmus.elements` addresses in equations only;
+* a record returned by a function: ``State s = step(s0, time)`` was taken for a constructor of
+  another record (a redeclaration); as an equation, :mod:`fmus.records` splits it field by field.
 
-For a scalar variable that is not a parameter or constant, the declaration equation *is* an
-equation of its class (specification 4.4.1), so :func:`equations_from_declarations` moves it
-into the class's equation section, where the front end resolves both in the scope it was
+For a scalar variable (or a record bound to a function's call) that is not a parameter or
+constant, the declaration equation *is* an equation of its class (specification 4.4.1), so
+:func:`equations_from_declarations` moves it into the class's equation section, where the
+front end resolves them in the scope it was
 written in. A parameter's binding cannot move (its value must be known before the
 simulation): a call there is translated to C (:mod:`fmus.cfunctions`), an ``outer`` is refused
 by the front end.
@@ -99,6 +102,11 @@ def _unresolved(value: ir.Expr, outer: set[str], program: _Program) -> bool:
                for n in nodes(value))
 
 
+def _record_call(value: ir.Expr, program: _Program) -> bool:
+    """Whether a record's binding is a call of one of the program's functions (for :mod:`fmus.records`)."""
+    return isinstance(value, ir.Call) and value.name not in _BUILTIN and _short(value.name) in program.functions
+
+
 def _class(cls: ir.Class, program: _Program) -> ir.Class:
     classes = tuple(_class(c, program) for c in cls.classes)
     if cls.restriction in ("function", "record", "package", "type", "connector"):
@@ -106,8 +114,10 @@ def _class(cls: ir.Class, program: _Program) -> ir.Class:
     outer = {c.name for c in cls.components if c.scoping == "outer"}
     moved = [c for c in cls.components
              if c.variability in ("continuous", "discrete") and c.modification.value is not None
-             and c.type_name in _SCALARS and not c.dimensions and c.condition is None and c.scoping == "none"
-             and _unresolved(c.modification.value, outer, program) and not program.is_modified(cls.name, c.name)]
+             and not c.dimensions and c.condition is None and c.scoping == "none"
+             and (_unresolved(c.modification.value, outer, program) if c.type_name in _SCALARS
+                  else _record_call(c.modification.value, program))
+             and not program.is_modified(cls.name, c.name)]
     if not moved and classes == cls.classes:
         return cls
     ids = {id(c) for c in moved}
@@ -129,7 +139,8 @@ def equations_from_declarations(program: ir.Program) -> ir.Program:
     -------
     modelica.ir.Program
         Each class's scalar non-parameter variables whose declaration equation calls a function
-        of the program, reads an ``outer`` component or an element, and that no modifier may replace,
+        of the program, reads an ``outer`` component or an element, and its records bound to a call of
+        a function of the program, that no modifier may replace,
         declared without it, and the equation ``name = value`` added to the class's equations.
     """
     known = _Program.of(program.classes)

@@ -38,6 +38,7 @@ from fmus.elements import ElementError, address_elements
 from fmus.encapsulated import check_encapsulated
 from fmus.enumerations import enumeration_ordinals, enumeration_ranges
 from fmus.errors import ModelError
+from fmus.function_records import split_function_records
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.opensizes import fix_open_sizes
@@ -340,6 +341,7 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
     check_encapsulated(sources, used, program)
     _check_whens(program, used, sources)
     program, found = extract(fix_open_sizes(program, model), sources)
+    program = split_function_records(program, found)
     try:
         flat = _flatten(program, model)
     except FlattenError as exc:

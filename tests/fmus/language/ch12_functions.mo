@@ -665,6 +665,42 @@ package Ch12
     h = halvings(1 + 10 * time, Bounds(most = 50));
   end RecordWhile;
 
+  model RecordInlined "functions the front end inlines, with record inputs, outputs and locals"
+    record State
+      Real p;
+      Real v;
+    end State;
+    function step "a constructor returned"
+      input State s;
+      input Real dt;
+      output State r;
+    algorithm
+      r := State(p = s.p + dt * s.v, v = s.v);
+    end step;
+    function swap "field assignments, a local record bound to the input, a whole assignment reading itself"
+      input State s;
+      output State r;
+    protected
+      State w = s;
+    algorithm
+      w := State(w.v, w.p);
+      r.p := w.p;
+      r.v := 2 * w.v;
+    end swap;
+    function energy "a record input read field by field"
+      input State s;
+      output Real e;
+    algorithm
+      e := s.p * s.v;
+    end energy;
+    State s;
+    State b = step(State(p = 1, v = 2), time);
+    State w = swap(b);
+    Real e = energy(b);
+  equation
+    s = step(State(p = 1, v = 2), time);
+  end RecordInlined;
+
   model RecordArrayInC "an array of records in a function translated to C"
     function norms
       input Pair p[2]; // unsupported: an array of records
