@@ -496,12 +496,22 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
     qualified = _resolve(index, scope, component.type_name, "record")
     if qualified is None:
         return None
+    if component.modification.entries or component.dimensions:
+        raise _Refusal(f"record {component.name!r}: an array of records or a modification of its fields is not "
+                       f"supported in a function translated to C", scope, component.name, component.span)
+    return _Record(qualified, tuple(_record_fields(index, qualified)))
+
+
+def _record_fields(index: dict[str, ir.Class], qualified: str) -> list[tuple[str, ir.Component, _Record | None]]:
+    """The fields of record ``qualified`` for :class:`_Record`: those of the records it extends first."""
     cls = index[qualified]
-    if cls.extends or component.modification.entries or component.dimensions:
-        raise _Refusal(f"record {component.name!r}: a record that extends another, an array of records or a "
-                       f"modification of its fields is not supported in a function translated to C",
-                       scope, component.name, component.span)
     fields = []
+    for e in cls.extends:
+        base = _resolve(index, qualified, e.type_name, "record")
+        if base is None or e.modification.entries:
+            raise _Refusal(f"record {qualified!r} extends {e.type_name!r}: in a function translated to C a record "
+                           f"may extend another record only, unmodified", qualified, e.type_name.split(".")[-1])
+        fields += _record_fields(index, base)
     for c in cls.components:
         nested = _record(index, qualified, c)
         if nested is None and (c.type_name not in _TYPES or c.variability == "constant" or c.modification.entries
@@ -509,8 +519,11 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
             raise _Refusal(f"field {c.name!r} of record {qualified!r} is not supported in a function translated to "
                            f"C (Real, Integer and Boolean scalars, arrays of integer literal sizes and such records "
                            f"are)", qualified, c.name, c.span)
+        if any(name == c.name for name, _, _ in fields):
+            raise _Refusal(f"field {c.name!r} of record {qualified!r} is declared again (also in a record it "
+                           f"extends): not supported in a function translated to C", qualified, c.name, c.span)
         fields.append((c.name, c, nested))
-    return _Record(qualified, tuple(fields))
+    return fields
 
 
 def _recursive(index: dict[str, ir.Class], qualified: str) -> bool:

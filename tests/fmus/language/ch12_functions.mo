@@ -719,6 +719,26 @@ package Ch12
     y = norms({Pair(time, 1), Pair(1, time)});
   end RecordArrayInC;
 
+  model RecordExtendsInC "a record extending another, in a function translated to C"
+    record Scaled "a Pair and a scale"
+      extends Pair;
+      Real k;
+    end Scaled;
+    function grow "k (a, b), halved while a > 1"
+      input Scaled s;
+      output Scaled r;
+    algorithm
+      r := Scaled(s.a * s.k, s.b * s.k, 1);
+      while r.a > 1 loop
+        r.a := r.a / 2;
+        r.b := r.b / 2;
+      end while;
+    end grow;
+    Scaled z;
+  equation
+    z = grow(Scaled(a = 1.2 + 0.5 * time, b = time, k = 2));
+  end RecordExtendsInC;
+
   model RecordStringFieldInC "a record with a String field in a function translated to C"
     record Named
       Real x;
