@@ -54,9 +54,13 @@ outputs and locals: each stands for its leaves (``r.a``, ``r.w.b``: :class:`_Rec
 and arrays like any other, so a record input is passed and a record output returned as its
 fields; ``r := R(...)`` (positional, named, the fields' defaults), ``r := r2`` and ``r := f(x)``
 assign every field, the values computed first (:meth:`_Emitter.record`). A function taking a
-record result of a C function is C too, since inlined it would read one scalar of it.
+record result of a C function is C too, since inlined it would read one scalar of it. An array of
+records (one dimension, an integer literal size) is an input or a local: each leaf an array with
+that size first, ``p[k].a`` read and assigned as ``p.a[k]`` (:func:`_record_elements`); in the
+model it takes an array literal of constructor calls.
 
-What the C emission cannot translate faithfully (other records, sizes not known at translation
+What the C emission cannot translate faithfully (other records, arrays of records as outputs or
+whole elements ``p[k]``, sizes not known at translation
 time, such as an input's value, a slice's bound or an argument the call's class does not size
 with literals, an array or record output inside an expression, ``when``, warning-level ``assert``, names
 that are not the function's own, a scalar read before any assignment) is refused with
@@ -82,6 +86,7 @@ from pathlib import Path
 import casadi as ca
 from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel
+from modelica.lang import ModelicaSyntaxError, parse_expression
 
 from fmus.errors import BuildError, ModelError
 from fmus.exprs import nodes, subexpressions
@@ -154,6 +159,7 @@ class _Record:
 
     name: str
     fields: tuple[tuple[str, ir.Component, _Record | None], ...]  # field name, declaration, nested record
+    size: int = 0  # an array of records (one dimension): each leaf an array of that many, prefixed
 
     def leaves(self, prefix: str) -> list[tuple[str, ir.Component]]:
         """The scalars and arrays a record variable ``prefix`` stands for (``prefix.a``, ``prefix.w.b``), declared."""
@@ -177,6 +183,8 @@ class _Record:
             Any other value, or a constructor with too many arguments or an unknown field.
         """
         names = [name for name, _, _ in self.fields]
+        if self.size:
+            return self.array_values(value, what)
         match value:
             case None:
                 given: dict[str, ir.Expr] = {}
@@ -201,6 +209,20 @@ class _Record:
                                  f"supported in a function translated to C")  # they are the record's, not ours
             out += nested.values(v, f"{what}.{name}") if nested else [v]
         return out
+
+    def array_values(self, value: ir.Expr | None, what: str) -> list[ir.Expr | None]:
+        """:meth:`values` of an array of records: a variable's leaves, or an array literal's, element by element."""
+        element = dataclasses.replace(self, size=0)
+        match value:
+            case ir.Ref(parts=parts):  # in a C function (the model's are refused by _Renamer.call)
+                return [ir.Ref((*parts, *leaf.split(".")[1:])) for leaf, _ in self.leaves(parts[-1])]
+            case ir.Array(elements=elements) if len(elements) == self.size:
+                columns = zip(*(element.values(e, f"{what}[{k + 1}]") for k, e in enumerate(elements)))
+                return [None if None in column else ir.Array(tuple(column)) for column in columns]
+            case None:
+                return [None] * len(self.leaves(""))
+        raise ValueError(f"{what} is an array of {self.size} records {self.name}: it takes a variable or an array "
+                         f"literal of {self.size} constructor calls in a function translated to C")
 
 
 @dataclass
@@ -496,10 +518,13 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
     qualified = _resolve(index, scope, component.type_name, "record")
     if qualified is None:
         return None
-    if component.modification.entries or component.dimensions:
-        raise _Refusal(f"record {component.name!r}: an array of records or a modification of its fields is not "
-                       f"supported in a function translated to C", scope, component.name, component.span)
-    return _Record(qualified, tuple(_record_fields(index, qualified)))
+    dims = component.dimensions
+    if component.modification.entries or len(dims) > 1 or (dims and not (isinstance(dims[0], ir.IntLiteral)
+                                                                           and dims[0].value >= 1)):
+        raise _Refusal(f"record {component.name!r}: a modification of its fields, or an array of records of more "
+                       f"than one dimension or of a size other than an integer literal, is not supported in a "
+                       f"function translated to C", scope, component.name, component.span)
+    return _Record(qualified, tuple(_record_fields(index, qualified)), dims[0].value if dims else 0)
 
 
 def _record_fields(index: dict[str, ir.Class], qualified: str) -> list[tuple[str, ir.Component, _Record | None]]:
@@ -564,15 +589,52 @@ def _spread_records(index: dict[str, ir.Class], qualified: str, cls: ir.Class) -
         if record is None:
             components.append(c)
             continue
-        records.update(record.nested(c.name))
+        if record.size and c.causality == "output":
+            raise _Refusal(f"function {qualified!r}: an array of records as an output is not supported in a function "
+                           f"translated to C", qualified, c.name, c.span)
+        # an array of records is its own only: its nested records' leaves are arrays, which they do not assign
+        records.update({c.name: record} if record.size else record.nested(c.name))
         try:
             values = record.values(c.modification.value, repr(c.name))
         except ValueError as exc:
             raise _Refusal(f"function {qualified!r}: {exc}", qualified, c.name, c.span) from None
+        size = (ir.IntLiteral(record.size),) if record.size else ()
         components += [dataclasses.replace(f, name=leaf, causality=c.causality, span=c.span,
+                                           dimensions=size + tuple(f.dimensions),
                                            modification=dataclasses.replace(f.modification, value=v))
                        for (leaf, f), v in zip(record.leaves(c.name), values)]
     return components, records
+
+
+_NONE = _Record("", ())
+_ELEMENT = re.compile(r"^'(\w+)\[(.*)\]'$")  # 'p[k]' in 'p[k]'.a: fmus.source quotes a subscript on a non-last name
+
+
+def _record_elements(node: object, records: dict[str, _Record], qualified: str) -> object:
+    """``p[k].a`` of an array of records ``p`` as ``p.a[k]`` (``p[k].w[j]`` as ``p.w[k, j]``): its leaves' elements."""
+    def element(ref: ir.Ref) -> tuple[ir.Ref, ir.Expr] | None:
+        match = _ELEMENT.match(ref.parts[0])
+        record = records.get(match.group(1)) if match else None
+        if record is None or not record.size:
+            return None
+        try:
+            index = parse_expression(match.group(2))
+        except ModelicaSyntaxError:
+            raise _Refusal(f"the subscript [{match.group(2)}] of array of records {match.group(1)!r} is not one "
+                           f"index", qualified, match.group(1), ref.span) from None
+        return ir.Ref((match.group(1), *ref.parts[1:]), ref.span), index
+
+    def visit(n: object) -> object | None:
+        if isinstance(n, ir.Subscript) and isinstance(n.base, ir.Ref) and (found := element(n.base)):
+            return ir.Subscript(found[0], (found[1], *map_tree(n.indices, visit)))
+        if isinstance(n, ir.Ref) and (found := element(n)):
+            return ir.Subscript(*found[:1], (found[1],))
+        if isinstance(n, ir.Subscript) and isinstance(n.base, ir.Ref) and records.get(n.base.name, _NONE).size:
+            raise _Refusal(f"{n.base.name}[...]: an element of an array of records is read and assigned field by "
+                           f"field ({n.base.name}[k].{records[n.base.name].fields[0][0]}) in a function translated "
+                           f"to C", qualified, n.base.name, n.base.span)
+        return None
+    return map_tree(node, visit)
 
 
 def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: str, cls: ir.Class) -> _Routine:
@@ -621,7 +683,8 @@ def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: s
                 outputs.append(c.name)
     if not outputs:
         raise _Refusal(f"function {qualified!r} declares no output", qualified, cls.name)
-    return _Routine(qualified, inputs, outputs, local, cls.algorithms[0], sources.locate(cls.name, qualified),
+    body = _record_elements(cls.algorithms[0], records, qualified)
+    return _Routine(qualified, inputs, outputs, local, body, sources.locate(cls.name, qualified),
                     qualified, defaults, shapes, sized, records,
                     *(tuple(c.name for c in cls.components if c.causality == k) for k in ("input", "output")))
 
@@ -737,6 +800,12 @@ class _Renamer:
             return dataclasses.replace(call, args=args, named=named)
         if isinstance(routine, str):  # a function we refuse: its calls carry the refusal
             return ir.Call(routine, args)
+        whole = next((a for name, a in (*zip(routine.signature, args), *named) if isinstance(a, ir.Ref)
+                      and routine.records.get(name, _NONE).size), None)
+        if whole is not None:  # the front end cannot address its elements' fields in an equation
+            return self.refused(call, f"{whole.name}: an array of records of the model is passed to "
+                                      f"{routine.qualified!r}, which is translated to C: pass an array literal "
+                                      f"of constructor calls {{R(...), ...}}", args)
         try:
             return ir.Call(routine.call_name(slot),
                            routine.spread(_arguments(routine, dataclasses.replace(call, args=args, named=named))))

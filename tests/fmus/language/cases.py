@@ -399,6 +399,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.RecordInlined": Expect({"s.p": lambda t: 1 + 2 * t, "s.v": lambda t: 2 + 0 * t, "b.p": lambda t: 1 + 2 * t,
                                   "b.v": lambda t: 2 + 0 * t, "w.p": lambda t: 2 + 0 * t, "w.v": lambda t: 2 + 4 * t,
                                   "e": lambda t: 2 + 4 * t}),
+    "Ch12.RecordArrayInC": Expect({"y": lambda t: 2 + 2 * t ** 2}),
     "Ch12.RecordExtendsInC": Expect({"z.a": lambda t: (1.2 + 0.5 * t) / 2, "z.b": lambda t: t / 2,
                                      "z.k": lambda t: 1 + 0 * t}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),

@@ -701,23 +701,44 @@ package Ch12
     s = step(State(p = 1, v = 2), time);
   end RecordInlined;
 
-  model RecordArrayInC "an array of records in a function translated to C"
+  model RecordArrayInC "arrays of records in a function translated to C (an input, a local), field by field"
     function norms
-      input Pair p[2]; // unsupported: an array of records
+      input Pair p[2];
       output Real y;
     protected
       Integer k = 0;
+      Pair w[2] "the squares";
     algorithm
-      y := 0;
       while k < 2 loop
         k := k + 1;
-        y := y + p[k].a ^ 2 + p[k].b ^ 2;
+        w[k].a := p[k].a ^ 2;
+        w[k].b := p[k].b ^ 2;
       end while;
+      y := w[1].a + w[2].a + w[1].b + w[2].b;
     end norms;
     Real y;
   equation
     y = norms({Pair(time, 1), Pair(1, time)});
   end RecordArrayInC;
+
+  model RecordArrayElementInC "a whole element of an array of records in a function translated to C"
+    function first
+      input Pair p[2];
+      output Real y;
+    protected
+      Pair w[2];
+      Integer k = 0;
+    algorithm
+      while k < 2 loop
+        k := k + 1;
+        w[k] := p[k]; // unsupported: an element of an array of records is read and assigned field by field
+      end while;
+      y := w[1].a;
+    end first;
+    Real y;
+  equation
+    y = first({Pair(time, 1), Pair(1, time)});
+  end RecordArrayElementInC;
 
   model RecordExtendsInC "a record extending another, in a function translated to C"
     record Scaled "a Pair and a scale"
