@@ -32,7 +32,8 @@ call chain deeper than :data:`DEPTH_CAP`, makes the call fail: the FMU returns
 
 Arrays are C arrays of doubles (row-major) of sizes known at translation time; the external's
 arguments and results are their elements (:meth:`_Routine.spread`, one equation per element
-of an array output), so the rest of the pipeline sees scalars only. An input of open size
+of an array output; inside an expression, the array literal of its elements' calls), so the rest
+of the pipeline sees scalars only. An input of open size
 (``input Real v[:]``) takes its size from each call's argument (an array literal, or a
 variable the calling class declares with integer literals): the function is specialized per
 set of argument sizes (:meth:`_Routine.specialize`, one C function each, the sizes in its
@@ -62,7 +63,7 @@ model it takes an array literal of constructor calls.
 What the C emission cannot translate faithfully (other records, arrays of records as outputs or
 whole elements ``p[k]``, sizes not known at translation
 time, such as an input's value, a slice's bound or an argument the call's class does not size
-with literals, an array or record output inside an expression, ``when``, warning-level ``assert``, names
+with literals, a record output inside an expression, ``when``, warning-level ``assert``, names
 that are not the function's own, a scalar read before any assignment) is refused with
 file:line when the model uses it; a class the model does not use is never refused.
 """
@@ -812,13 +813,19 @@ class _Renamer:
         except ValueError as exc:
             return self.refused(call, str(exc), args)
 
-    def scalar(self, call: ir.Call) -> ir.Call:
-        """A call inside an expression, which reads the first output: a scalar."""
+    def scalar(self, call: ir.Call) -> ir.Expr:
+        """A call inside an expression, which reads the first output: a scalar, or an array of its elements."""
         routine = self.routine(call)
-        if isinstance(routine, _Routine) and not routine.scalar():
-            return self.refused(call, f"the first output of {routine.qualified!r} is an array or a record, used in an "
-                                      f"expression: a function translated to C gives them only to equations "
+        if isinstance(routine, _Routine) and routine.returns[0] in routine.records:
+            return self.refused(call, f"the first output of {routine.qualified!r} is a record, used in an "
+                                      f"expression: a function translated to C gives it only to equations "
                                       f"'v = f(...)' and '(..., v, ...) = f(...)' with v a variable")
+        if isinstance(routine, _Routine) and not routine.scalar():  # an array: the array literal of its elements
+            calls = iter(self.call(call, k) for k in range(routine.width(routine.returns[0])))
+
+            def literal(shape: tuple[int, ...]) -> ir.Expr:
+                return ir.Array(tuple(literal(shape[1:]) for _ in range(shape[0]))) if shape else next(calls)
+            return literal(routine.shapes[routine.returns[0]])
         return self.call(call)
 
     def expr(self, node: object) -> object:

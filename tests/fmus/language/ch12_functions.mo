@@ -760,6 +760,39 @@ package Ch12
     z = grow(Scaled(a = 1.2 + 0.5 * time, b = time, k = 2));
   end RecordExtendsInC;
 
+  model ArrayOutputInExpression "the array output of a function translated to C inside expressions"
+    function halves "x halved until at most 1, the number of halvings, x"
+      input Real x;
+      output Real w[3];
+    protected
+      Real v = x;
+      Integer k = 0;
+    algorithm
+      while v > 1 loop
+        v := v / 2;
+        k := k + 1;
+      end while;
+      w := {v, k, x};
+    end halves;
+    function grid "a matrix, through a while loop"
+      input Real x;
+      output Real m[2, 2];
+    protected
+      Integer k = 0;
+    algorithm
+      while k < 1 loop
+        k := k + 1;
+      end while;
+      m := [x, 1; 2, 3 * x];
+    end grid;
+    Real y, z;
+    Real q[2];
+  equation
+    y = sum(halves(1.2 + time)) + 2 * max(halves(3 + time));
+    z = sum(grid(time) * {1, 1});
+    q = grid(time) * {1, 2};
+  end ArrayOutputInExpression;
+
   model RecordStringFieldInC "a record with a String field in a function translated to C"
     record Named
       Real x;
