@@ -8,14 +8,16 @@ function declaring a record component (not an array of records) is rewritten to 
 
 * a record input, output or local ``s`` becomes one component per leaf (``s__p``, nested
   ``s__w__b``), in place, with its binding spread over them; ``s.p`` in the body reads ``s__p``;
-* ``r := R(a, b = ...)`` (positional, named, the fields' defaults) and ``r := r2`` assign every
-  leaf, the values computed first (through ``__new`` locals where one reads another);
-* a call of such a function passes a record argument (a record variable or a constructor call)
-  as its leaves, wherever the call is (model equations, other functions' bodies).
+* ``r := R(a, b = ...)`` (positional, named, the fields' defaults), ``r := r2`` and ``r := g(x)``
+  assign every leaf, the values computed first (through ``__new`` locals where one reads another);
+* a call of such a function passes a record argument (a record variable, a constructor call or a
+  call of such a function) as its leaves, wherever the call is (model equations, other bodies);
+* a record ``g(x)`` returns (its first output) is one call per leaf, of a copy ``g__r__a`` beside
+  ``g`` whose first output is that leaf (the front end reads a call's first output).
 
-A record-returning call given as a whole record inside a body, or a record in an expression, is
-refused at the call (only if the flat model keeps it: :meth:`fmus.cfunctions.CFunctions.refuse`).
-``r = f(x)`` in a model is :mod:`fmus.records`' (one copy of ``f`` per field).
+A record given otherwise, or a whole record in an expression, is refused at the call (only if the
+flat model keeps it: :meth:`fmus.cfunctions.CFunctions.refuse`). ``r = f(x)`` in a model is
+:mod:`fmus.records`' (one copy of ``f`` per field).
 """
 
 from __future__ import annotations
@@ -80,6 +82,8 @@ class _Restater:
         self.program, self.found = program, found
         self.records: dict[int, dict[str, Found]] = {}  # id(function class) -> its record inputs by name
         self.refusals: dict[int, str] = {}             # id(function class) -> refusal call name
+        self.firsts: dict[int, list[str]] = {}         # id(function class) -> the leaves of its first output, a record
+        self.copies: dict[tuple[int, str], Found] = {}  # (id(function class), leaf) -> the function, for its copy
 
     # values ------------------------------------------------------------------------------
 
@@ -88,10 +92,16 @@ class _Restater:
         if isinstance(value, ir.Ref):
             return [ir.Ref((*value.parts, *path), value.span) for path, _ in _leaves(self.program, record)]
         made = _resolve(scope, value.name) if isinstance(value, ir.Call) else None
+        if made is not None and id(made.cls) in self.firsts:  # a record a function returns: a copy per leaf
+            spread, head = self.spread(value, scope), value.name.rpartition(".")[0]
+            for leaf in self.firsts[id(made.cls)]:
+                self.copies[(id(made.cls), leaf)] = made
+            return [ir.Call(f"{head}.{made.cls.name}__{leaf}" if head else f"{made.cls.name}__{leaf}",
+                            spread.args, spread.named) for leaf in self.firsts[id(made.cls)]]
         if made is None or made.cls.restriction != "record":
             raise _Refused(f"a record {record.cls.name} is given here by an expression other than a record "
-                           f"variable or a constructor call {record.cls.name}(...), which a function the front "
-                           f"end inlines does not take", value)
+                           f"variable, a constructor call {record.cls.name}(...) or a call of a function the "
+                           f"front end inlines", value)
         fields = _fields(self.program, made)
         names = [name for name, _, _ in fields]
         if len(value.args) > len(names) or set(dict(value.named)) - set(names):
@@ -203,10 +213,6 @@ class _Restater:
             record = records[target.parts[0]]
             for part in target.parts[1:]:
                 record = next(nested for name, _, nested in _fields(self.program, record) if name == part)
-            if isinstance(value, ir.Call) and (called := self.function(scope, value.name)) is not None:
-                raise _Refused(f"{target.name} := {value.name}(...): a record returned by function "
-                               f"{called.cls.name} is assigned whole in function {shown}, which the front "
-                               f"end inlines; only 'r = f(x)' in a model's equations is restated", target)
             names = [leaf_names[(*target.parts, *path)] for path, _ in _leaves(self.program, record)]
             values = [self.calls(v, scope, where, rename) for v in self.values(value, record, scope)]
             read = {n.parts[0] for v in values for n in nodes(v) if isinstance(n, ir.Ref) and len(n.parts) == 1}
@@ -259,8 +265,12 @@ def split_function_records(program: ir.Program, found: CFunctions) -> ir.Program
             scope = Scope(program, chain)
             records = {c.name: r for c in cls.components if (r := _record(scope, c)) is not None}
             if records and not cls.extends:
-                restater.records[id(cls)] = {n: r for n, r in records.items()
-                                             if next(c for c in cls.components if c.name == n).causality == "input"}
+                restater.records[id(cls)] = {c.name: records[c.name] for c in cls.components
+                                             if c.name in records and c.causality == "input"}
+                first = next((c for c in cls.components if c.causality == "output"), None)
+                if first is not None and first.name in records:
+                    restater.firsts[id(cls)] = ["__".join((first.name, *path))
+                                                for path, _ in _leaves(program, records[first.name])]
                 functions.append((Found(cls, chain), path))
 
     for c in program.classes:
@@ -279,9 +289,25 @@ def split_function_records(program: ir.Program, found: CFunctions) -> ir.Program
     def rebuild(cls: ir.Class, chain: tuple[ir.Class, ...], path: str) -> ir.Class:
         classes = tuple(rebuild(c, (c, *chain), f"{path}.{c.name}") for c in cls.classes)
         scope = Scope(program, chain)
-        new = restated.get(id(cls), cls)
-        return dataclasses.replace(new, classes=classes, equations=restater.calls(new.equations, scope, path),
-                                   algorithms=restater.calls(new.algorithms, scope, path),
-                                   initial_equations=restater.calls(new.initial_equations, scope, path))
+        if id(cls) in restated:  # its calls restated with its body
+            return dataclasses.replace(restated[id(cls)], classes=classes)
+        return dataclasses.replace(cls, classes=classes, equations=restater.calls(cls.equations, scope, path),
+                                   algorithms=restater.calls(cls.algorithms, scope, path),
+                                   initial_equations=restater.calls(cls.initial_equations, scope, path))
 
-    return ir.Program(tuple(rebuild(c, (c,), c.name) for c in program.classes))
+    top = tuple(rebuild(c, (c,), c.name) for c in program.classes)
+    # the copies 'f__r__a' of a function whose first output is a record: its leaf 'r__a' first, the value of a call
+    copies: dict[int | None, list[ir.Class]] = {}
+    for (key, leaf), function in restater.copies.items():
+        if key in restated:
+            cls = restated[key]
+            wanted = next(c for c in cls.components if c.name == leaf)
+            copies.setdefault(id(function.chain[1]) if len(function.chain) > 1 else None, []).append(
+                dataclasses.replace(cls, name=f"{cls.name}__{leaf}",
+                                    components=(wanted, *(c for c in cls.components if c is not wanted))))
+
+    def place(cls: ir.Class, original: ir.Class) -> ir.Class:
+        classes = tuple(place(c, o) for c, o in zip(cls.classes, original.classes))
+        return dataclasses.replace(cls, classes=classes + tuple(copies.get(id(original), ())))
+
+    return ir.Program(tuple(place(c, o) for c, o in zip(top, program.classes)) + tuple(copies.get(None, ())))

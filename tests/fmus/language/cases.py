@@ -398,7 +398,7 @@ EXPECTED: dict[str, Expect] = {
                                 for k, name in enumerate(["n", "total", "last[1]", "last[2]", "w.a", "w.b"])}),
     "Ch12.RecordInlined": Expect({"s.p": lambda t: 1 + 2 * t, "s.v": lambda t: 2 + 0 * t, "b.p": lambda t: 1 + 2 * t,
                                   "b.v": lambda t: 2 + 0 * t, "w.p": lambda t: 2 + 0 * t, "w.v": lambda t: 2 + 4 * t,
-                                  "e": lambda t: 2 + 4 * t}),
+                                  "e": lambda t: 2 + 4 * t, "f": lambda t: 2 + 12 * t}),
     "Ch12.RecordArrayInC": Expect({"y": lambda t: 2 + 2 * t ** 2}),
     "Ch12.ArrayOutputInExpression": Expect({"y": lambda t: (1.2 + t) / np.where(t <= 0.8, 2, 4)
                                                    + np.where(t <= 0.8, 1, 2) + 1.2 + t + 2 * (3 + t),

@@ -693,10 +693,19 @@ package Ch12
     algorithm
       e := s.p * s.v;
     end energy;
+    function twice "a record a function returns, assigned whole"
+      input State s;
+      input Real dt;
+      output State r;
+    algorithm
+      r := step(s, dt);
+      r := step(r, dt);
+    end twice;
     State s;
     State b = step(State(p = 1, v = 2), time);
     State w = swap(b);
     Real e = energy(b);
+    Real f = energy(twice(b, time)) "a record result as an argument";
   equation
     s = step(State(p = 1, v = 2), time);
   end RecordInlined;
