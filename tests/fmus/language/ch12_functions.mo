@@ -710,6 +710,18 @@ package Ch12
     s = step(State(p = 1, v = 2), time);
   end RecordInlined;
 
+  model RecordChosenInlined "a record argument of an inlined function chosen by an if-expression"
+    function energy
+      input RecordInlined.State s;
+      output Real e;
+    algorithm
+      e := s.p * s.v;
+    end energy;
+    Real y;
+  equation
+    y = energy(if time > 0.5 then RecordInlined.State(1, 2) else RecordInlined.State(2, 1)); // unsupported: by an expression other than a record variable
+  end RecordChosenInlined;
+
   model RecordArrayInC "arrays of records in a function translated to C (an input, a local), field by field"
     function norms
       input Pair p[2];
