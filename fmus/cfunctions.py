@@ -5,7 +5,8 @@ execution (:mod:`fmus.loops` unrolls what it can first). A ``while`` loop whose 
 known only during the simulation, and a recursive function, have no such expression. Here
 they become C instead:
 
-* a **function** that is recursive, or holds such a loop, is emitted as a C function (together
+* a **function** that is recursive, holds such a loop, or assigns an array element (``w[2] := x``,
+  which the front end's inlining drops without a word), is emitted as a C function (together
   with every user function it calls), and every call of it is renamed
   ``gm_fn_<name>_<hash>__o<k>`` (its ``k``-th scalar result), a name the front end does not
   inline; ``(a, b) = f(x)`` becomes one equation per output (per element of an array output);
@@ -576,6 +577,11 @@ def _runtime_loop(section: tuple[ir.Statement, ...], scope: str) -> bool:
     return False
 
 
+def _assigns_element(algorithms: tuple[tuple[ir.Statement, ...], ...]) -> bool:
+    """Whether a body assigns an array element (``w[2] := x``), which the front end's inlining drops silently."""
+    return any(isinstance(n, ir.Assign) and isinstance(n.target, ir.Subscript) for n in nodes(algorithms))
+
+
 def _span_in(node: object) -> ir.Span | None:
     """Where the first located reference inside ``node`` is written."""
     return next((n.span for n in nodes(node) if isinstance(n, ir.Ref) and n.span is not None), None)
@@ -899,7 +905,8 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                 by_class[qualified] = _external_routine(sources, qualified, cls, external)
                 continue
             try:
-                if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
+                if (_recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms)
+                        or _assigns_element(cls.algorithms)):
                     by_class[qualified] = _function_routine(sources, index, qualified, cls)
             except _Refusal as exc:
                 by_class[qualified] = found.refuse(_located(sources, exc))

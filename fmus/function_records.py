@@ -32,7 +32,7 @@ from fmus.errors import ModelError
 from fmus.exprs import nodes, subexpressions
 from fmus.rewrite import map_tree
 
-__all__ = ["split_function_records"]
+__all__ = ["record_leaves", "split_function_records"]
 
 Path = tuple[str, ...]
 _BUILTIN = frozenset({"Real", "Integer", "Boolean", "String"})
@@ -69,10 +69,23 @@ def _fields(program: ir.Program, record: Found) -> list[tuple[str, ir.Component,
             if m.component.variability != "constant"]
 
 
-def _leaves(program: ir.Program, record: Found) -> list[tuple[Path, ir.Component]]:
-    """The scalars and arrays a record stands for: path below it, declaration."""
+def record_leaves(program: ir.Program, record: Found) -> list[tuple[Path, ir.Component]]:
+    """The scalars and arrays a record stands for (nested records' too), in order.
+
+    Parameters
+    ----------
+    program : modelica.ir.Program
+        Where the record's field types are resolved.
+    record : modelica.ir.flatten.Found
+        The record class.
+
+    Returns
+    -------
+    list of (tuple of str, modelica.ir.Component)
+        Each leaf's path below the record (``("w", "b")`` for ``r.w.b``) and declaration.
+    """
     return [(((name,) + path), leaf) for name, c, nested in _fields(program, record)
-            for path, leaf in (_leaves(program, nested) if nested else [((), c)])]
+            for path, leaf in (record_leaves(program, nested) if nested else [((), c)])]
 
 
 class _Restater:
@@ -90,7 +103,7 @@ class _Restater:
     def values(self, value: ir.Expr, record: Found, scope: Scope) -> list[ir.Expr]:
         """``value`` of record type ``record``, one expression per leaf."""
         if isinstance(value, ir.Ref):
-            return [ir.Ref((*value.parts, *path), value.span) for path, _ in _leaves(self.program, record)]
+            return [ir.Ref((*value.parts, *path), value.span) for path, _ in record_leaves(self.program, record)]
         made = _resolve(scope, value.name) if isinstance(value, ir.Call) else None
         if made is not None and id(made.cls) in self.firsts:  # a record a function returns: a copy per leaf
             spread, head = self.spread(value, scope), value.name.rpartition(".")[0]
@@ -143,7 +156,7 @@ class _Restater:
         for name, a in call.named:
             if name in records:
                 named += [("__".join((name, *path)), v) for (path, _), v in
-                          zip(_leaves(self.program, records[name]), self.values(a, records[name], scope))]
+                          zip(record_leaves(self.program, records[name]), self.values(a, records[name], scope))]
             else:
                 named.append((name, a))
         return dataclasses.replace(call, args=tuple(args), named=tuple(named))
@@ -171,7 +184,7 @@ class _Restater:
             if record is None:
                 components.append(c)
                 continue
-            leaves = _leaves(self.program, record)
+            leaves = record_leaves(self.program, record)
             bound = self.values(c.modification.value, record, scope) if c.modification.value is not None else None
             for k, (path, leaf) in enumerate(leaves):
                 leaf_names[(c.name, *path)] = name = "__".join((c.name, *path))
@@ -213,7 +226,7 @@ class _Restater:
             record = records[target.parts[0]]
             for part in target.parts[1:]:
                 record = next(nested for name, _, nested in _fields(self.program, record) if name == part)
-            names = [leaf_names[(*target.parts, *path)] for path, _ in _leaves(self.program, record)]
+            names = [leaf_names[(*target.parts, *path)] for path, _ in record_leaves(self.program, record)]
             values = [self.calls(v, scope, where, rename) for v in self.values(value, record, scope)]
             read = {n.parts[0] for v in values for n in nodes(v) if isinstance(n, ir.Ref) and len(n.parts) == 1}
             if not read & set(names):
@@ -270,7 +283,7 @@ def split_function_records(program: ir.Program, found: CFunctions) -> ir.Program
                 first = next((c for c in cls.components if c.causality == "output"), None)
                 if first is not None and first.name in records:
                     restater.firsts[id(cls)] = ["__".join((first.name, *path))
-                                                for path, _ in _leaves(program, records[first.name])]
+                                                for path, _ in record_leaves(program, records[first.name])]
                 functions.append((Found(cls, chain), path))
 
     for c in program.classes:

@@ -10,7 +10,8 @@ model class:
   then the fields' defaults);
 * ``r2 = r1`` becomes ``r2.a = r1.a; r2.b = r1.b``;
 * ``r = f(x)`` becomes ``r.a = f__a(x); r.b = f__b(x)``, where ``f__a`` is a copy of ``f``
-  beside it whose record output is a protected local and whose one output is ``r.a``.
+  beside it whose record output is a protected local and whose one output is ``r.a`` (a nested
+  record's leaves likewise: ``r.w.b = f__w__b(x)``).
 
 Nested records are split recursively. Names resolve as the front end resolves them. A
 constructor with an unknown field or too many arguments is refused, in the model being built.
@@ -25,6 +26,7 @@ from modelica.ir.flatten import FlattenError, Found, Scope, effective
 
 from fmus.errors import ModelError
 from fmus.exprs import subexpressions
+from fmus.function_records import record_leaves
 
 __all__ = ["split_records"]
 
@@ -91,7 +93,9 @@ class _Splitter:
             if made.cls.restriction == "record":
                 values = self.constructor(rhs, made, fields, eq)
             elif made.cls.restriction == "function":
-                values = self.field_calls(rhs, made, fields)
+                leaves = self.leaf_calls(rhs, made, record)
+                return [eq] if leaves is None else [ir.Equal(ir.Ref((*lhs.parts, *path)), call, eq.span)
+                                                    for path, call in leaves]
             else:
                 return [eq]
             if values is None:
@@ -123,30 +127,31 @@ class _Splitter:
                 values[name] = default
         return values
 
-    def field_calls(self, call: ir.Call, function: Found, fields) -> dict[str, ir.Expr] | None:
+    def leaf_calls(self, call: ir.Call, function: Found, record: Found) -> list[tuple[Path, ir.Call]] | None:
+        """``call`` of a function returning a record, as a call per leaf (path below the record) of a copy."""
         outputs = [c for c in function.cls.components if c.causality == "output"]
         if len(outputs) != 1 or function.cls.extends:
             return None
         out = outputs[0]
         package = tuple(c.name for c in reversed(function.chain[1:]))
         head = call.name.rsplit(".", 1)
-        values = {}
-        for name, component in fields:
-            if component.type_name not in _BUILTIN:
-                return None  # a nested record output: not restated
+        calls = []
+        for path, component in record_leaves(self.program, record):
+            name = "__".join(path)
             copy_name = f"{function.cls.name}__{name}"
             if (package, copy_name) not in self.functions:
                 local = dataclasses.replace(out, causality="none", scoping="protected")
-                result = ir.Component(f"{name}__", component.type_name, causality="output",
-                                      dimensions=component.dimensions)
+                result = dataclasses.replace(component, name=f"{name}__", causality="output",
+                                             modification=ir.Modification())
                 body = tuple(section for section in function.cls.algorithms)
-                last = (ir.Assign(ir.Ref((f"{name}__",)), ir.Ref((out.name, name))),)
+                last = (ir.Assign(ir.Ref((f"{name}__",)), ir.Ref((out.name, *path))),)
                 self.functions[(package, copy_name)] = dataclasses.replace(
                     function.cls, name=copy_name,
                     components=tuple(local if c is out else c for c in function.cls.components) + (result,),
                     algorithms=(*body[:-1], (body[-1] if body else ()) + last))
-            values[name] = ir.Call(f"{head[0]}.{copy_name}" if len(head) == 2 else copy_name, call.args, call.named)
-        return values
+            calls.append((path, ir.Call(f"{head[0]}.{copy_name}" if len(head) == 2 else copy_name, call.args,
+                                        call.named)))
+        return calls
 
     def refuse(self, message: str, eq: ir.Equal) -> None:
         if self.strict:

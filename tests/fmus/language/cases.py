@@ -403,6 +403,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.ArrayOutputInExpression": Expect({"y": lambda t: (1.2 + t) / np.where(t <= 0.8, 2, 4)
                                                    + np.where(t <= 0.8, 1, 2) + 1.2 + t + 2 * (3 + t),
                                             "z": lambda t: 3 + 4 * t, "q[1]": lambda t: t + 2, "q[2]": lambda t: 2 + 6 * t}),
+    "Ch12.NestedRecordOutput": Expect({"q.i.p": lambda t: t, "q.i.v": lambda t: t, "q.w[1]": lambda t: t,
+                                       "q.w[2]": lambda t: 3 + 0 * t, "w[1]": lambda t: t, "w[2]": lambda t: 2 * t}),
     "Ch12.RecordExtendsInC": Expect({"z.a": lambda t: (1.2 + 0.5 * t) / 2, "z.b": lambda t: t / 2,
                                      "z.k": lambda t: 1 + 0 * t}),
     "Ch12.Branching": Expect({"y": lambda t: _clip(4 * t - 2), "z": lambda t: _clip(2 * t, 0.5) + 6 * t}),

@@ -710,6 +710,32 @@ package Ch12
     s = step(State(p = 1, v = 2), time);
   end RecordInlined;
 
+  model NestedRecordOutput "a nested record returned by an inlined function; an array element assigned in a body"
+    record Outer
+      RecordInlined.State i;
+      Real w[2];
+    end Outer;
+    function nest
+      input Outer o;
+      output Outer r;
+    algorithm
+      r := o;
+      r.i.p := o.i.v;
+    end nest;
+    function twice "the element assignment, which the front end's inlining drops, makes it C"
+      input Real x;
+      output Real w[2];
+    algorithm
+      w := {x, 3};
+      w[2] := 2 * x;
+    end twice;
+    Outer q;
+    Real w[2];
+  equation
+    q = nest(Outer(RecordInlined.State(1, time), {time, 3}));
+    w = twice(time);
+  end NestedRecordOutput;
+
   model RecordChosenInlined "a record argument of an inlined function chosen by an if-expression"
     function energy
       input RecordInlined.State s;
