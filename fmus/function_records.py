@@ -139,6 +139,8 @@ class _Restater:
         """``call`` with the record arguments of a restated function given as their leaves (or refused)."""
         try:
             return self.spread(call, scope)
+        except (FlattenError, RecursionError) as exc:  # a record the front end cannot read: refused with its words
+            return ir.Call(self.refusal(_Refused(str(exc), call), where), ())
         except _Refused as exc:
             return ir.Call(self.refusal(exc, where), ())
 
@@ -225,7 +227,9 @@ class _Restater:
         def assign(target: ir.Ref, value: ir.Expr) -> list[ir.Statement]:
             record = records[target.parts[0]]
             for part in target.parts[1:]:
-                record = next(nested for name, _, nested in _fields(self.program, record) if name == part)
+                record = next((nested for name, _, nested in _fields(self.program, record) if name == part), None)
+                if record is None:
+                    raise _Refused(f"{target.name} is no record of function {shown}", target)
             names = [leaf_names[(*target.parts, *path)] for path, _ in record_leaves(self.program, record)]
             values = [self.calls(v, scope, where, rename) for v in self.values(value, record, scope)]
             read = {n.parts[0] for v in values for n in nodes(v) if isinstance(n, ir.Ref) and len(n.parts) == 1}
@@ -277,13 +281,16 @@ def split_function_records(program: ir.Program, found: CFunctions) -> ir.Program
         if cls.restriction == "function" and path not in found.by_class:
             scope = Scope(program, chain)
             records = {c.name: r for c in cls.components if (r := _record(scope, c)) is not None}
+            try:
+                leaves = {name: record_leaves(program, r) for name, r in records.items()}
+            except (FlattenError, RecursionError):
+                return  # left to the front end, which refuses it if the model uses it
             if records and not cls.extends:
                 restater.records[id(cls)] = {c.name: records[c.name] for c in cls.components
                                              if c.name in records and c.causality == "input"}
                 first = next((c for c in cls.components if c.causality == "output"), None)
                 if first is not None and first.name in records:
-                    restater.firsts[id(cls)] = ["__".join((first.name, *path))
-                                                for path, _ in record_leaves(program, records[first.name])]
+                    restater.firsts[id(cls)] = ["__".join((first.name, *path)) for path, _ in leaves[first.name]]
                 functions.append((Found(cls, chain), path))
 
     for c in program.classes:
