@@ -105,6 +105,8 @@ class _Restater:
         if isinstance(value, ir.Ref):
             return [ir.Ref((*value.parts, *path), value.span) for path, _ in record_leaves(self.program, record)]
         made = _resolve(scope, value.name) if isinstance(value, ir.Call) else None
+        if made is not None and id(made.cls) in self.refusals:
+            return [ir.Call(self.refusals[id(made.cls)], ())] * len(record_leaves(self.program, record))
         if made is not None and id(made.cls) in self.firsts:  # a record a function returns: a copy per leaf
             spread, head = self.spread(value, scope), value.name.rpartition(".")[0]
             for leaf in self.firsts[id(made.cls)]:
@@ -296,13 +298,18 @@ def split_function_records(program: ir.Program, found: CFunctions) -> ir.Program
     for c in program.classes:
         collect(c, (c,), c.name)
     restated: dict[int, ir.Class] = {}
-    for function, path in functions:
-        try:
-            restated[id(function.cls)] = restater.restate(function, path)
-        except (_Refused, FlattenError) as exc:
-            del restater.records[id(function.cls)]
-            restater.refusals[id(function.cls)] = restater.refusal(
-                exc if isinstance(exc, _Refused) else _Refused(str(exc), function.cls.components), path)
+    refused = -1
+    while refused != len(restater.refusals):  # again once a refusal is known: its callers' bodies carry it
+        refused, restated = len(restater.refusals), {}
+        for function, path in functions:
+            if id(function.cls) in restater.refusals:
+                continue
+            try:
+                restated[id(function.cls)] = restater.restate(function, path)
+            except (_Refused, FlattenError, RecursionError) as exc:
+                del restater.records[id(function.cls)]
+                restater.refusals[id(function.cls)] = restater.refusal(
+                    exc if isinstance(exc, _Refused) else _Refused(str(exc), function.cls.components), path)
     if not restated and not restater.refusals:
         return program
 
