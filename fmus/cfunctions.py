@@ -5,7 +5,8 @@ execution (:mod:`fmus.loops` unrolls what it can first). A ``while`` loop whose 
 known only during the simulation, and a recursive function, have no such expression. Here
 they become C instead:
 
-* a **function** that is recursive, or holds such a loop, is emitted as a C function (together
+* a **function** that is recursive, holds such a loop, or assigns an array element (``w[2] := x``,
+  which the front end's inlining drops without a word), is emitted as a C function (together
   with every user function it calls), and every call of it is renamed
   ``gm_fn_<name>_<hash>__o<k>`` (its ``k``-th scalar result), a name the front end does not
   inline; ``(a, b) = f(x)`` becomes one equation per output (per element of an array output);
@@ -32,7 +33,8 @@ call chain deeper than :data:`DEPTH_CAP`, makes the call fail: the FMU returns
 
 Arrays are C arrays of doubles (row-major) of sizes known at translation time; the external's
 arguments and results are their elements (:meth:`_Routine.spread`, one equation per element
-of an array output), so the rest of the pipeline sees scalars only. An input of open size
+of an array output; inside an expression, the array literal of its elements' calls), so the rest
+of the pipeline sees scalars only. An input of open size
 (``input Real v[:]``) takes its size from each call's argument (an array literal, or a
 variable the calling class declares with integer literals): the function is specialized per
 set of argument sizes (:meth:`_Routine.specialize`, one C function each, the sizes in its
@@ -54,11 +56,15 @@ outputs and locals: each stands for its leaves (``r.a``, ``r.w.b``: :class:`_Rec
 and arrays like any other, so a record input is passed and a record output returned as its
 fields; ``r := R(...)`` (positional, named, the fields' defaults), ``r := r2`` and ``r := f(x)``
 assign every field, the values computed first (:meth:`_Emitter.record`). A function taking a
-record result of a C function is C too, since inlined it would read one scalar of it.
+record result of a C function is C too, since inlined it would read one scalar of it. An array of
+records (one dimension, an integer literal size) is an input or a local: each leaf an array with
+that size first, ``p[k].a`` read and assigned as ``p.a[k]`` (:func:`_record_elements`); in the
+model it takes an array literal of constructor calls.
 
-What the C emission cannot translate faithfully (other records, sizes not known at translation
+What the C emission cannot translate faithfully (other records, arrays of records as outputs or
+whole elements ``p[k]``, sizes not known at translation
 time, such as an input's value, a slice's bound or an argument the call's class does not size
-with literals, an array or record output inside an expression, ``when``, warning-level ``assert``, names
+with literals, a record output inside an expression, ``when``, warning-level ``assert``, names
 that are not the function's own, a scalar read before any assignment) is refused with
 file:line when the model uses it; a class the model does not use is never refused.
 """
@@ -82,6 +88,7 @@ from pathlib import Path
 import casadi as ca
 from modelica.ir import nodes as ir
 from modelica.ir.flat import FlatModel
+from modelica.lang import ModelicaSyntaxError, parse_expression
 
 from fmus.errors import BuildError, ModelError
 from fmus.exprs import nodes, subexpressions
@@ -154,6 +161,7 @@ class _Record:
 
     name: str
     fields: tuple[tuple[str, ir.Component, _Record | None], ...]  # field name, declaration, nested record
+    size: int = 0  # an array of records (one dimension): each leaf an array of that many, prefixed
 
     def leaves(self, prefix: str) -> list[tuple[str, ir.Component]]:
         """The scalars and arrays a record variable ``prefix`` stands for (``prefix.a``, ``prefix.w.b``), declared."""
@@ -177,6 +185,8 @@ class _Record:
             Any other value, or a constructor with too many arguments or an unknown field.
         """
         names = [name for name, _, _ in self.fields]
+        if self.size:
+            return self.array_values(value, what)
         match value:
             case None:
                 given: dict[str, ir.Expr] = {}
@@ -201,6 +211,20 @@ class _Record:
                                  f"supported in a function translated to C")  # they are the record's, not ours
             out += nested.values(v, f"{what}.{name}") if nested else [v]
         return out
+
+    def array_values(self, value: ir.Expr | None, what: str) -> list[ir.Expr | None]:
+        """:meth:`values` of an array of records: a variable's leaves, or an array literal's, element by element."""
+        element = dataclasses.replace(self, size=0)
+        match value:
+            case ir.Ref(parts=parts):  # in a C function (the model's are refused by _Renamer.call)
+                return [ir.Ref((*parts, *leaf.split(".")[1:])) for leaf, _ in self.leaves(parts[-1])]
+            case ir.Array(elements=elements) if len(elements) == self.size:
+                columns = zip(*(element.values(e, f"{what}[{k + 1}]") for k, e in enumerate(elements)))
+                return [None if None in column else ir.Array(tuple(column)) for column in columns]
+            case None:
+                return [None] * len(self.leaves(""))
+        raise ValueError(f"{what} is an array of {self.size} records {self.name}: it takes a variable or an array "
+                         f"literal of {self.size} constructor calls in a function translated to C")
 
 
 @dataclass
@@ -496,12 +520,25 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
     qualified = _resolve(index, scope, component.type_name, "record")
     if qualified is None:
         return None
+    dims = component.dimensions
+    if component.modification.entries or len(dims) > 1 or (dims and not (isinstance(dims[0], ir.IntLiteral)
+                                                                           and dims[0].value >= 1)):
+        raise _Refusal(f"record {component.name!r}: a modification of its fields, or an array of records of more "
+                       f"than one dimension or of a size other than an integer literal, is not supported in a "
+                       f"function translated to C", scope, component.name, component.span)
+    return _Record(qualified, tuple(_record_fields(index, qualified)), dims[0].value if dims else 0)
+
+
+def _record_fields(index: dict[str, ir.Class], qualified: str) -> list[tuple[str, ir.Component, _Record | None]]:
+    """The fields of record ``qualified`` for :class:`_Record`: those of the records it extends first."""
     cls = index[qualified]
-    if cls.extends or component.modification.entries or component.dimensions:
-        raise _Refusal(f"record {component.name!r}: a record that extends another, an array of records or a "
-                       f"modification of its fields is not supported in a function translated to C",
-                       scope, component.name, component.span)
     fields = []
+    for e in cls.extends:
+        base = _resolve(index, qualified, e.type_name, "record")
+        if base is None or e.modification.entries:
+            raise _Refusal(f"record {qualified!r} extends {e.type_name!r}: in a function translated to C a record "
+                           f"may extend another record only, unmodified", qualified, e.type_name.split(".")[-1])
+        fields += _record_fields(index, base)
     for c in cls.components:
         nested = _record(index, qualified, c)
         if nested is None and (c.type_name not in _TYPES or c.variability == "constant" or c.modification.entries
@@ -509,8 +546,11 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
             raise _Refusal(f"field {c.name!r} of record {qualified!r} is not supported in a function translated to "
                            f"C (Real, Integer and Boolean scalars, arrays of integer literal sizes and such records "
                            f"are)", qualified, c.name, c.span)
+        if any(name == c.name for name, _, _ in fields):
+            raise _Refusal(f"field {c.name!r} of record {qualified!r} is declared again (also in a record it "
+                           f"extends): not supported in a function translated to C", qualified, c.name, c.span)
         fields.append((c.name, c, nested))
-    return _Record(qualified, tuple(fields))
+    return fields
 
 
 def _recursive(index: dict[str, ir.Class], qualified: str) -> bool:
@@ -537,6 +577,11 @@ def _runtime_loop(section: tuple[ir.Statement, ...], scope: str) -> bool:
     return False
 
 
+def _assigns_element(algorithms: tuple[tuple[ir.Statement, ...], ...]) -> bool:
+    """Whether a body assigns an array element (``w[2] := x``), which the front end's inlining drops silently."""
+    return any(isinstance(n, ir.Assign) and isinstance(n.target, ir.Subscript) for n in nodes(algorithms))
+
+
 def _span_in(node: object) -> ir.Span | None:
     """Where the first located reference inside ``node`` is written."""
     return next((n.span for n in nodes(node) if isinstance(n, ir.Ref) and n.span is not None), None)
@@ -551,15 +596,52 @@ def _spread_records(index: dict[str, ir.Class], qualified: str, cls: ir.Class) -
         if record is None:
             components.append(c)
             continue
-        records.update(record.nested(c.name))
+        if record.size and c.causality == "output":
+            raise _Refusal(f"function {qualified!r}: an array of records as an output is not supported in a function "
+                           f"translated to C", qualified, c.name, c.span)
+        # an array of records is its own only: its nested records' leaves are arrays, which they do not assign
+        records.update({c.name: record} if record.size else record.nested(c.name))
         try:
             values = record.values(c.modification.value, repr(c.name))
         except ValueError as exc:
             raise _Refusal(f"function {qualified!r}: {exc}", qualified, c.name, c.span) from None
+        size = (ir.IntLiteral(record.size),) if record.size else ()
         components += [dataclasses.replace(f, name=leaf, causality=c.causality, span=c.span,
+                                           dimensions=size + tuple(f.dimensions),
                                            modification=dataclasses.replace(f.modification, value=v))
                        for (leaf, f), v in zip(record.leaves(c.name), values)]
     return components, records
+
+
+_NONE = _Record("", ())
+_ELEMENT = re.compile(r"^'(\w+)\[(.*)\]'$")  # 'p[k]' in 'p[k]'.a: fmus.source quotes a subscript on a non-last name
+
+
+def _record_elements(node: object, records: dict[str, _Record], qualified: str) -> object:
+    """``p[k].a`` of an array of records ``p`` as ``p.a[k]`` (``p[k].w[j]`` as ``p.w[k, j]``): its leaves' elements."""
+    def element(ref: ir.Ref) -> tuple[ir.Ref, ir.Expr] | None:
+        match = _ELEMENT.match(ref.parts[0])
+        record = records.get(match.group(1)) if match else None
+        if record is None or not record.size:
+            return None
+        try:
+            index = parse_expression(match.group(2))
+        except ModelicaSyntaxError:
+            raise _Refusal(f"the subscript [{match.group(2)}] of array of records {match.group(1)!r} is not one "
+                           f"index", qualified, match.group(1), ref.span) from None
+        return ir.Ref((match.group(1), *ref.parts[1:]), ref.span), index
+
+    def visit(n: object) -> object | None:
+        if isinstance(n, ir.Subscript) and isinstance(n.base, ir.Ref) and (found := element(n.base)):
+            return ir.Subscript(found[0], (found[1], *map_tree(n.indices, visit)))
+        if isinstance(n, ir.Ref) and (found := element(n)):
+            return ir.Subscript(*found[:1], (found[1],))
+        if isinstance(n, ir.Subscript) and isinstance(n.base, ir.Ref) and records.get(n.base.name, _NONE).size:
+            raise _Refusal(f"{n.base.name}[...]: an element of an array of records is read and assigned field by "
+                           f"field ({n.base.name}[k].{records[n.base.name].fields[0][0]}) in a function translated "
+                           f"to C", qualified, n.base.name, n.base.span)
+        return None
+    return map_tree(node, visit)
 
 
 def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: str, cls: ir.Class) -> _Routine:
@@ -608,7 +690,8 @@ def _function_routine(sources: Sources, index: dict[str, ir.Class], qualified: s
                 outputs.append(c.name)
     if not outputs:
         raise _Refusal(f"function {qualified!r} declares no output", qualified, cls.name)
-    return _Routine(qualified, inputs, outputs, local, cls.algorithms[0], sources.locate(cls.name, qualified),
+    body = _record_elements(cls.algorithms[0], records, qualified)
+    return _Routine(qualified, inputs, outputs, local, body, sources.locate(cls.name, qualified),
                     qualified, defaults, shapes, sized, records,
                     *(tuple(c.name for c in cls.components if c.causality == k) for k in ("input", "output")))
 
@@ -724,19 +807,31 @@ class _Renamer:
             return dataclasses.replace(call, args=args, named=named)
         if isinstance(routine, str):  # a function we refuse: its calls carry the refusal
             return ir.Call(routine, args)
+        whole = next((a for name, a in (*zip(routine.signature, args), *named) if isinstance(a, ir.Ref)
+                      and routine.records.get(name, _NONE).size), None)
+        if whole is not None:  # the front end cannot address its elements' fields in an equation
+            return self.refused(call, f"{whole.name}: an array of records of the model is passed to "
+                                      f"{routine.qualified!r}, which is translated to C: pass an array literal "
+                                      f"of constructor calls {{R(...), ...}}", args)
         try:
             return ir.Call(routine.call_name(slot),
                            routine.spread(_arguments(routine, dataclasses.replace(call, args=args, named=named))))
         except ValueError as exc:
             return self.refused(call, str(exc), args)
 
-    def scalar(self, call: ir.Call) -> ir.Call:
-        """A call inside an expression, which reads the first output: a scalar."""
+    def scalar(self, call: ir.Call) -> ir.Expr:
+        """A call inside an expression, which reads the first output: a scalar, or an array of its elements."""
         routine = self.routine(call)
-        if isinstance(routine, _Routine) and not routine.scalar():
-            return self.refused(call, f"the first output of {routine.qualified!r} is an array or a record, used in an "
-                                      f"expression: a function translated to C gives them only to equations "
+        if isinstance(routine, _Routine) and routine.returns[0] in routine.records:
+            return self.refused(call, f"the first output of {routine.qualified!r} is a record, used in an "
+                                      f"expression: a function translated to C gives it only to equations "
                                       f"'v = f(...)' and '(..., v, ...) = f(...)' with v a variable")
+        if isinstance(routine, _Routine) and not routine.scalar():  # an array: the array literal of its elements
+            calls = iter(self.call(call, k) for k in range(routine.width(routine.returns[0])))
+
+            def literal(shape: tuple[int, ...]) -> ir.Expr:
+                return ir.Array(tuple(literal(shape[1:]) for _ in range(shape[0]))) if shape else next(calls)
+            return literal(routine.shapes[routine.returns[0]])
         return self.call(call)
 
     def expr(self, node: object) -> object:
@@ -810,7 +905,8 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
                 by_class[qualified] = _external_routine(sources, qualified, cls, external)
                 continue
             try:
-                if _recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms):
+                if (_recursive(index, qualified) or any(_runtime_loop(s, qualified) for s in cls.algorithms)
+                        or _assigns_element(cls.algorithms)):
                     by_class[qualified] = _function_routine(sources, index, qualified, cls)
             except _Refusal as exc:
                 by_class[qualified] = found.refuse(_located(sources, exc))

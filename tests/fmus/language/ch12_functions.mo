@@ -665,23 +665,180 @@ package Ch12
     h = halvings(1 + 10 * time, Bounds(most = 50));
   end RecordWhile;
 
-  model RecordArrayInC "an array of records in a function translated to C"
+  model RecordInlined "functions the front end inlines, with record inputs, outputs and locals"
+    record State
+      Real p;
+      Real v;
+    end State;
+    function step "a constructor returned"
+      input State s;
+      input Real dt;
+      output State r;
+    algorithm
+      r := State(p = s.p + dt * s.v, v = s.v);
+    end step;
+    function swap "field assignments, a local record bound to the input, a whole assignment reading itself"
+      input State s;
+      output State r;
+    protected
+      State w = s;
+    algorithm
+      w := State(w.v, w.p);
+      r.p := w.p;
+      r.v := 2 * w.v;
+    end swap;
+    function energy "a record input read field by field"
+      input State s;
+      output Real e;
+    algorithm
+      e := s.p * s.v;
+    end energy;
+    function twice "a record a function returns, assigned whole"
+      input State s;
+      input Real dt;
+      output State r;
+    algorithm
+      r := step(s, dt);
+      r := step(r, dt);
+    end twice;
+    State s;
+    State b = step(State(p = 1, v = 2), time);
+    State w = swap(b);
+    Real e = energy(b);
+    Real f = energy(twice(b, time)) "a record result as an argument";
+  equation
+    s = step(State(p = 1, v = 2), time);
+  end RecordInlined;
+
+  model NestedRecordOutput "a nested record returned by an inlined function; an array element assigned in a body"
+    record Outer
+      RecordInlined.State i;
+      Real w[2];
+    end Outer;
+    function nest
+      input Outer o;
+      output Outer r;
+    algorithm
+      r := o;
+      r.i.p := o.i.v;
+    end nest;
+    function twice "the element assignment, which the front end's inlining drops, makes it C"
+      input Real x;
+      output Real w[2];
+    algorithm
+      w := {x, 3};
+      w[2] := 2 * x;
+    end twice;
+    Outer q;
+    Real w[2];
+  equation
+    q = nest(Outer(RecordInlined.State(1, time), {time, 3}));
+    w = twice(time);
+  end NestedRecordOutput;
+
+  model RecordChosenInlined "a record argument of an inlined function chosen by an if-expression"
+    function energy
+      input RecordInlined.State s;
+      output Real e;
+    algorithm
+      e := s.p * s.v;
+    end energy;
+    Real y;
+  equation
+    y = energy(if time > 0.5 then RecordInlined.State(1, 2) else RecordInlined.State(2, 1)); // unsupported: by an expression other than a record variable
+  end RecordChosenInlined;
+
+  model RecordArrayInC "arrays of records in a function translated to C (an input, a local), field by field"
     function norms
-      input Pair p[2]; // unsupported: an array of records
+      input Pair p[2];
       output Real y;
     protected
       Integer k = 0;
+      Pair w[2] "the squares";
     algorithm
-      y := 0;
       while k < 2 loop
         k := k + 1;
-        y := y + p[k].a ^ 2 + p[k].b ^ 2;
+        w[k].a := p[k].a ^ 2;
+        w[k].b := p[k].b ^ 2;
       end while;
+      y := w[1].a + w[2].a + w[1].b + w[2].b;
     end norms;
     Real y;
   equation
     y = norms({Pair(time, 1), Pair(1, time)});
   end RecordArrayInC;
+
+  model RecordArrayElementInC "a whole element of an array of records in a function translated to C"
+    function first
+      input Pair p[2];
+      output Real y;
+    protected
+      Pair w[2];
+      Integer k = 0;
+    algorithm
+      while k < 2 loop
+        k := k + 1;
+        w[k] := p[k]; // unsupported: an element of an array of records is read and assigned field by field
+      end while;
+      y := w[1].a;
+    end first;
+    Real y;
+  equation
+    y = first({Pair(time, 1), Pair(1, time)});
+  end RecordArrayElementInC;
+
+  model RecordExtendsInC "a record extending another, in a function translated to C"
+    record Scaled "a Pair and a scale"
+      extends Pair;
+      Real k;
+    end Scaled;
+    function grow "k (a, b), halved while a > 1"
+      input Scaled s;
+      output Scaled r;
+    algorithm
+      r := Scaled(s.a * s.k, s.b * s.k, 1);
+      while r.a > 1 loop
+        r.a := r.a / 2;
+        r.b := r.b / 2;
+      end while;
+    end grow;
+    Scaled z;
+  equation
+    z = grow(Scaled(a = 1.2 + 0.5 * time, b = time, k = 2));
+  end RecordExtendsInC;
+
+  model ArrayOutputInExpression "the array output of a function translated to C inside expressions"
+    function halves "x halved until at most 1, the number of halvings, x"
+      input Real x;
+      output Real w[3];
+    protected
+      Real v = x;
+      Integer k = 0;
+    algorithm
+      while v > 1 loop
+        v := v / 2;
+        k := k + 1;
+      end while;
+      w := {v, k, x};
+    end halves;
+    function grid "a matrix, through a while loop"
+      input Real x;
+      output Real m[2, 2];
+    protected
+      Integer k = 0;
+    algorithm
+      while k < 1 loop
+        k := k + 1;
+      end while;
+      m := [x, 1; 2, 3 * x];
+    end grid;
+    Real y, z;
+    Real q[2];
+  equation
+    y = sum(halves(1.2 + time)) + 2 * max(halves(3 + time));
+    z = sum(grid(time) * {1, 1});
+    q = grid(time) * {1, 2};
+  end ArrayOutputInExpression;
 
   model RecordStringFieldInC "a record with a String field in a function translated to C"
     record Named
