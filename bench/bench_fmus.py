@@ -41,7 +41,7 @@ def _build_cache(tmp: Path) -> dict:
     for source, model in (MODELS[0], MODELS[3]):
         warm, cold = [], []
         for k in range(REPEATS):
-            for times, cache in ((cold, tmp / f"cold-cache-{k}"), (warm, fmus.package.CACHE)):
+            for times, cache in ((cold, tmp / f"cold-cache-{model}-{k}"), (warm, fmus.package.CACHE)):
                 default, fmus.package.CACHE = fmus.package.CACHE, cache
                 try:
                     started = time.perf_counter()
