@@ -17,8 +17,9 @@ branches together), and:
   every mode, and ``0 = if c then v - e1 else g(v, ...)`` for the others, so that in every
   mode the equations say what that mode's branches say, and no branch divides by zero.
 
-The conditions stay in the equations as written, so time-varying ones remain relations with
-event indicators (:mod:`fmus.events`). A block whose conditions read its own unknowns, or
+The conditions stay in the equations as they come: their time-varying relations are the
+hidden Booleans of :mod:`fmus.events` by then (their values since the last event), those in
+``noEvent`` are read as written. A block whose conditions read its own unknowns, or
 whose system is singular in some mode, is refused at the if-equation's line. The self-check
 verifies the compiled code against the flat equations as written before this pass.
 """

@@ -79,6 +79,7 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("ASSERT_WARNING", [int(a.level == "warning") for a in model.asserts]),
         f"static const char *const TERMINATE_TEXT[] = {{{', '.join(_c_string(t) for t in model.terminations) or '0'}}};",
         _int_array("RELATION_WEAK", model.weak_relations),
+        _int_array("RELATION_MODE", model.relation_modes),
         _int_array("INPUT_COMPANION", _input_companions(model)),
         _int_array("DIN_SLOT", [k for k, v in enumerate(v for v in model.variables if v.segment == "d")
                                 if v.causality == "input"]),
@@ -95,7 +96,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION, DELAY_SLOT, {len(model.delay_slots)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)},",
         f"    {len(model.strings)}, STR_START, STR_NAMES,",
-        f"    DIN_SLOT, {sum(v.segment == 'd' and v.causality == 'input' for v in model.variables)}, TYPES",
+        f"    DIN_SLOT, {sum(v.segment == 'd' and v.causality == 'input' for v in model.variables)}, TYPES, RELATION_MODE",
         "};",
     ]
     return "\n".join(lines) + "\n"

@@ -3,8 +3,9 @@
 * ``gm_event(t, x, u, p, z, d, cpre, flags, m, mpre, ipre) → (d', x', c, stop)``: one event iteration. ``cpre``
   are the ``when`` conditions of the previous iteration, ``flags`` = (initial(), first
   iteration of initialization, terminal(), sample#0, sample#1, ...), ``m`` the values of the relations
-  that have indicators: the runtime takes them from the indicators' signs, and for an
-  indicator at zero (the importer stopped exactly on the crossing) the side it is crossing to;
+  that have indicators, as written at the event (the runtime takes them from the indicators'
+  signs, at zero true for ``>=`` and ``<=``; the continuous equations read them through the
+  hidden ``_relation[k]`` until the next event);
   ``mpre`` their values after the previous event (``pre`` of a relation); ``ipre`` the Integer and
   Boolean inputs' values before this iteration (their ``pre``: ``d`` holds the values the importer
   set). A ``when`` branch fires on a rising condition (any element of a vector condition); at

@@ -15,9 +15,11 @@ them. We split the flat model in two:
 Integer and Boolean inputs are discrete variables the importer sets, at events only (FMI's
 discrete inputs): nothing in the model may define them.
 
-Between events, relations in continuous equations are evaluated as written; the event
-indicators make the integrator stop where they change, so no step crosses a
-discontinuity (``noEvent(...)`` relations have no indicator).
+Between events a relation keeps the value it had after the last event (MLS 8.5): each
+time-varying relation in a continuous equation is read there through a hidden discrete
+Boolean ``_relation[k]``, set at events from the relation's indicator. The integrator thus
+sees smooth equations up to and past a switch, and its event indicator makes it stop
+there and iterate (``noEvent(...)`` relations have no indicator and are evaluated as written).
 """
 
 from __future__ import annotations
@@ -67,6 +69,9 @@ class Discrete:
     """Every distinct ``sample(start, interval)``; the k-th reads ``sample#k`` at events."""
     delays: tuple[Delay, ...] = ()
     """The ``delay()`` calls, each read through its hidden variable among ``variables`` (:mod:`fmus.delays`)."""
+    modes: tuple[str | None, ...] = ()
+    """Per relation: the hidden Boolean among ``variables`` that holds its value between events, or None
+    (a relation of when conditions or discrete equations only, or of parameters and discrete variables)."""
 
     def __bool__(self) -> bool:
         return bool(self.variables or self.whens or self.relations)
@@ -163,6 +168,37 @@ def _pre_starts(flat: FlatModel) -> FlatModel:
     variables = tuple(replace(v, start=starts[v.name], fixed=True) if v.name in starts else v
                       for v in flat.variables)
     return replace(flat, variables=variables, initial_equations=tuple(kept))
+
+
+MODE_PREFIX = "_relation"
+
+
+def _freeze(node: ir.Expr, modes: dict[ir.Binary, str]) -> ir.Expr:
+    """``node`` with each relation of ``modes`` (outside ``noEvent``) read through its hidden Boolean."""
+    match node:
+        case ir.Binary() if node in modes:
+            return ir.Ref((modes[node],))
+        case ir.Call(name="noEvent"):
+            return node
+        case ir.Call(args=args):
+            return replace(node, args=tuple(_freeze(a, modes) for a in args))
+        case ir.Binary(lhs=a, rhs=b):
+            return replace(node, lhs=_freeze(a, modes), rhs=_freeze(b, modes))
+        case ir.Unary(operand=a):
+            return replace(node, operand=_freeze(a, modes))
+        case ir.IfExpr(condition=c, then=a, otherwise=b):
+            return ir.IfExpr(_freeze(c, modes), _freeze(a, modes), _freeze(b, modes))
+        case ir.Array(elements=items):
+            return ir.Array(tuple(_freeze(a, modes) for a in items))
+    return node
+
+
+def _modes(relations: list[ir.Binary], continuous: list[ir.Equal], steady: set[str]) -> dict[ir.Binary, str]:
+    """A hidden Boolean for each time-varying relation of the continuous equations, in the order of ``relations``."""
+    seen = {n for e in continuous for side in (e.lhs, e.rhs) for n in _walk(side)}
+    varying = [r for r in relations if r in seen
+               and any(isinstance(n, ir.Ref) and n.name not in steady for n in _walk(r))]
+    return {r: f"{MODE_PREFIX}[{k + 1}]" for k, r in enumerate(varying)}
 
 
 def _discrete_inputs(flat: FlatModel) -> set[str]:
@@ -281,11 +317,18 @@ def split(flat: FlatModel, sources: Sources, model: str) -> tuple[FlatModel, Dis
                     if isinstance(node, ir.Call) and node.name == "sample":
                         raise refuse(f"sample() in a 'when' body ({unparse_expr(node)})", "sample")
 
+    modes = _modes(relations, continuous, names | constant)
+    hidden_modes = tuple(FlatVariable(name=name, base_type="Boolean", variability="discrete",
+                                      comment=f"value of '{unparse_expr(rel)}' since the last event")
+                         for rel, name in modes.items())
+    defining = [ir.Equal(ir.Ref((name,)), rel, None) for rel, name in modes.items()] + defining
+    names |= set(modes.values())
+    all_variables = flat.variables + hidden_modes
     variables = tuple(replace(v, causality="input", variability="continuous", base_type="Real", binding=None)
-                      if v.name in names else v for v in flat.variables)
-    continuous_eqs = tuple(replace(e, lhs=event_operators(e.lhs, None), rhs=event_operators(e.rhs, None))
-                           for e in continuous)
+                      if v.name in names else v for v in all_variables)
+    continuous_eqs = tuple(replace(e, lhs=event_operators(_freeze(e.lhs, modes), None),
+                                   rhs=event_operators(_freeze(e.rhs, modes), None)) for e in continuous)
     part = replace(flat, variables=variables, equations=continuous_eqs, whens=())
-    discrete = Discrete(tuple(v for v in flat.variables if v.name in names), tuple(defining), flat.whens,
-                        tuple(relations), tuple(samples), delays)
+    discrete = Discrete(tuple(v for v in all_variables if v.name in names), tuple(defining), flat.whens,
+                        tuple(relations), tuple(samples), delays, tuple(modes.get(r) for r in relations))
     return part, discrete

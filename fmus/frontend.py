@@ -3,10 +3,11 @@
 * Trap 1 of ``shared/notes/fmu-pipeline.md``: alias elimination folds piecewise-constant
   expressions of unknowns (``if v > 0 then a else b``, ``sign(v)``) into constants. Wrapping
   the *whole* expression in ``noEvent(...)`` keeps it intact (measured: wrapping only the
-  condition does not), so :func:`guard_discontinuities` does that before causalization. We
-  evaluate relations as written between events (:mod:`fmus.events`), so ``noEvent``
-  semantics is what the FMU computes there anyway. The
-  self-check (:mod:`fmus.selfcheck`) still verifies the result against the flat equations.
+  condition does not), so :func:`guard_discontinuities` does that before causalization.
+  Relations outside ``noEvent`` are hidden Booleans by then (their values since the last
+  event, :mod:`fmus.events`); those inside are read as written, and the wrapping keeps
+  them from being folded. The self-check (:mod:`fmus.selfcheck`) still verifies the
+  result against the flat equations.
 * The discrete part (``when``, discrete variables) is split off before causalization
   (:mod:`fmus.events`); ``der(u)`` of an input becomes a companion input first
   (:mod:`fmus.input_derivatives`).

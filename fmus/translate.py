@@ -122,6 +122,8 @@ class Model:
     """Index in ``d`` of each ``delay()``'s hidden variable, in the order of ``gm_delay``'s outputs."""
     strings: list[StringParameter] = field(default_factory=list)
     """String parameters, value references ``len(variables) + 1 + k`` (after FMI 3's ``time``)."""
+    relation_modes: list[int] = field(default_factory=list)
+    """Per event indicator: index in ``d`` of the hidden Boolean holding its relation between events, or -1."""
 
     def string_vr(self, k: int) -> int:
         """Value reference of String parameter ``k``."""
@@ -472,6 +474,7 @@ def translate(fe: Frontend) -> Model:
         raise ModelError(str(exc), *fe.sources.locate("reinit", fe.model)) from None
     w = ca.vertcat(w, indicators)  # readable too: FMI 3 declares event indicators as variables
     delay_slots = [[v.name for v in discrete].index(dl.name) for dl in fe.discrete.delays]
+    relation_modes = [-1 if m is None else [v.name for v in discrete].index(m) for m in fe.discrete.modes]
     events.update(_delay_functions(fe, env, args, names, p, params, [x[i] for i in x_free], delay_slots))
     functions = {
         "assert": ca.Function("gm_assert", args, [conditions], names, ["ok"]),
@@ -511,7 +514,7 @@ def translate(fe: Frontend) -> Model:
                  fe.c_functions, list(fe.switches),
                  [i for i, v in enumerate(params) if v.base_type == "Boolean" and independent[i]],
                  p_free, [":".join(map(str, _where(fe, s, "terminate"))) + f": {s.call.args[0].value}" for s in stops],
-                 delay_slots, list(fe.strings))
+                 delay_slots, list(fe.strings), relation_modes)
 
 
 def _delay_functions(fe: Frontend, env: Mapping[str, ca.SX], args: list[ca.SX], names: list[str], p: ca.SX,

@@ -335,6 +335,7 @@ int rt_reset(Instance *c) {
     memset(c->warned, 0, MODEL.nassert ? MODEL.nassert : 1);
     memset(c->cpre, 0, sizeof(double) * (MODEL.ncond ? MODEL.ncond : 1));
     memset(c->s_count, 0, sizeof(double) * (MODEL.nsample ? MODEL.nsample : 1));
+    memset(c->mprev, 0, sizeof(double) * (MODEL.ng ? MODEL.ng : 1));
     memset(c->z, 0, sizeof(double) * (MODEL.nz ? MODEL.nz : 1));
     memset(c->du, 0, sizeof(double) * (MODEL.nu ? MODEL.nu : 1));
     c->slopes = 0;
@@ -518,25 +519,36 @@ int rt_completed_step(Instance *c) {
 
 /* ---- events ------------------------------------------------------------------------ */
 
-/* Event indicators at (t, x) with the loops solved there, into g. An indicator exactly at zero is
- * moved to the side of its relation's value there (true for >=, <=), by a margin no tolerance sees:
- * root finders such as CVODE's ignore an indicator that is zero where they start (floor(4*time) at
- * t = 0), and would miss its first crossing. */
+/* Event indicators at (t, x) with the loops solved there, into g (relation i holds where g[i] > 0). */
 static int indicators(Instance *c, double t, const double *x, double *g) {
-    int i;
     if (MODEL.ng == 0) return RT_OK;
     point_args(c, &t, x);
     c->res[0] = g;
-    if (gm_ind(c->arg, c->res, c->iw, c->w, 0)) return fail(c, RT_ERROR, "event indicator evaluation failed");
-    for (i = 0; i < MODEL.ng; i++) if (g[i] == 0) g[i] = MODEL.relation_weak[i] ? 1e-300 : -1e-300;
-    return RT_OK;
+    return gm_ind(c->arg, c->res, c->iw, c->w, 0) ? fail(c, RT_ERROR, "event indicator evaluation failed") : RT_OK;
 }
 
-/* The first indicator whose relation changed between ga and gb (a relation holds where g > 0), or -1. */
-static int crossed(const double *ga, const double *gb) {
+/* Whether relation i holds where its indicator is g: as written, so at zero for >= and <= only. */
+static int holds(int i, double g) { return g > 0 || (g == 0 && MODEL.relation_weak[i]); }
+
+/* The side of zero an integrator sees indicator i on: at zero, the side of its relation's value since
+ * the last event. So the relation changes only where its indicator changes sign (an integrator stops
+ * past the crossing, where the relation as written has its new value), and an indicator that starts
+ * at zero is not a crossing, nor one that stays there (a stuck v = 0 for v > 0). */
+static int side(Instance *c, int i, double g) { return g > 0 || (g == 0 && c->mprev[i] != 0); }
+
+/* The first indicator whose relation changed between ga and gb, or -1. */
+static int crossed(Instance *c, const double *ga, const double *gb) {
     int i;
-    for (i = 0; i < MODEL.ng; i++) if ((ga[i] > 0) != (gb[i] > 0)) return i;
+    for (i = 0; i < MODEL.ng; i++) if (side(c, i, ga[i]) != side(c, i, gb[i])) return i;
     return -1;
+}
+
+/* A relation whose value as written at indicators g is not its value since the last event: an event
+ * is due here (an input set at a communication point changed it, or it switches exactly at one). */
+static int relation_flipped(Instance *c, const double *g) {
+    int i;
+    for (i = 0; i < MODEL.ng; i++) if (holds(i, g[i]) != (c->mprev[i] != 0)) return 1;
+    return 0;
 }
 
 static double sample_time(Instance *c, int k) { return c->s_start[k] + c->s_count[k] * c->s_interval[k]; }
@@ -564,18 +576,10 @@ static int due_samples(Instance *c) {
     return due;
 }
 
-/* Relation values for the event iteration from the indicators at the current point; an indicator
- * at zero is a relation being crossed: it takes the value opposite to the one after the last event
- * (at initialization: its value at zero). */
-static int relation_modes(Instance *c, int init) {
+/* Relation values for the event iteration: as written at the current point. */
+static int relation_modes(Instance *c) {
     int i, status = indicators(c, c->time, c->v + OFF_X, c->gt);
-    for (i = 0; i < MODEL.ng && status == RT_OK; i++) {
-        double g = c->gt[i];
-        if (fabs(g) <= 1e-9 * (1.0 + fabs(c->time)))
-            c->m[i] = init ? (MODEL.relation_weak[i] || g > 0) : !(c->mprev[i] != 0);
-        else
-            c->m[i] = g > 0;
-    }
+    for (i = 0; i < MODEL.ng && status == RT_OK; i++) c->m[i] = holds(i, c->gt[i]);
     return status;
 }
 
@@ -633,7 +637,7 @@ static int event_iteration(Instance *c, int init) {
     c->flags[1] = init;
     for (it = 0; it < 100 && changed; it++) {
         if ((status = update(c)) != RT_OK) return status;
-        if ((status = relation_modes(c, init)) != RT_OK) return status;
+        if ((status = relation_modes(c)) != RT_OK) return status;
         if ((status = event_call(c)) != RT_OK) return status;
         note_terminations(c);
         changed = inputs_seen(c);
@@ -667,11 +671,16 @@ int rt_terminate(Instance *c) {
     return status;
 }
 
+/* The indicators for the importer: one exactly at zero moved to the side() it is on, by a margin no
+ * tolerance sees (root finders such as CVODE's ignore an indicator that is zero where they start:
+ * floor(4*time) at t = 0). */
 int rt_event_indicators(Instance *c, double *g, size_t n) {
-    int status;
+    int i, status;
     if (n != (size_t)MODEL.ng) return fail(c, RT_ERROR, "expected %d event indicators, got %zu", MODEL.ng, n);
     if ((status = update(c)) != RT_OK) return status;
-    return indicators(c, c->time, c->v + OFF_X, g);
+    if ((status = indicators(c, c->time, c->v + OFF_X, g)) != RT_OK) return status;
+    for (i = 0; i < MODEL.ng; i++) if (g[i] == 0) g[i] = side(c, i, 0) ? 1e-300 : -1e-300;
+    return RT_OK;
 }
 
 int rt_event_update(Instance *c, int *states_changed, int *next_defined, double *next_time) {
@@ -741,8 +750,22 @@ static int delay_times(Instance *c) {
     return RT_OK;
 }
 
+/* The relations' modes (their hidden Booleans in d) set to the relations as written at the current
+ * point, the loops taken as they are; *changed = 1 if one moved. */
+static int literal_modes(Instance *c, int *changed) {
+    int i, status = relation_modes(c);
+    *changed = 0;
+    for (i = 0; i < MODEL.ng && status == RT_OK; i++) {
+        double *mode = c->v + OFF_D + MODEL.relation_mode[i];
+        if (MODEL.relation_mode[i] < 0 || *mode == c->m[i]) continue;
+        *mode = c->m[i];
+        *changed = 1;
+    }
+    return status;
+}
+
 static int initialize(Instance *c) {
-    int i, status, nf = MODEL.nfree, np = MODEL.npfree;
+    int i, status, pass, changed, nf = MODEL.nfree, np = MODEL.npfree;
     if ((status = bind_parameters(c)) != RT_OK) return status;
     if ((status = delay_times(c)) != RT_OK) return status;
     /* parameter-bound state starts and loop guesses */
@@ -766,8 +789,12 @@ static int initialize(Instance *c) {
     for (i = 0; i < MODEL.ndin; i++) c->v[OFF_D + MODEL.din_slot[i]] = c->ipre[i];
     c->initialized = 1;
     /* initial equations: Newton over (free states, fixed=false parameters, loop unknowns); the
-     * parameters bound to those then follow them */
-    if (nf + np > 0) {
+     * parameters bound to those then follow them. The relations are read through their modes: these
+     * start as the relations at the start point, and the solve is repeated until they hold at its result */
+    for (pass = 0;; pass++) {
+        if ((status = literal_modes(c, &changed)) != RT_OK) return status;
+        if (nf + np == 0 || (pass > 0 && !changed)) break;
+        if (pass == 10) return fail(c, RT_ERROR, "initialization: the relations did not settle in 10 solves");
         for (i = 0; i < nf; i++) c->y[i] = c->v[OFF_X + MODEL.x_free[i]];
         for (i = 0; i < np; i++) c->y[nf + i] = c->v[OFF_P + MODEL.p_free[i]];
         memcpy(c->y + nf + np, c->z, sizeof(double) * MODEL.nz);
@@ -1013,7 +1040,7 @@ static int step_crossed(Instance *c, double t, int *hit) {
     *hit = 0;
     if (MODEL.ng == 0) return RT_OK;
     if ((status = indicators(c, t, c->xs, c->gb)) != RT_OK) return status;
-    if (crossed(c->ga, c->gb) >= 0) *hit = 1;
+    if (crossed(c, c->ga, c->gb) >= 0) *hit = 1;
     else memcpy(c->ga, c->gb, sizeof(double) * MODEL.ng);
     return RT_OK;
 }
@@ -1030,7 +1057,7 @@ static int locate_event(Instance *c, double ta, double h, double *t_event) {
         memcpy(c->k[0], c->k0a, sizeof(double) * n);
         if ((status = dp_stages(c, ta, c->xa, mid)) != RT_OK) return status;
         if ((status = indicators(c, ta + mid, c->xe, c->gt)) != RT_OK) return status;
-        if (crossed(c->ga, c->gt) >= 0) { hi = mid; memcpy(c->xhi, c->xe, sizeof(double) * n); }
+        if (crossed(c, c->ga, c->gt) >= 0) { hi = mid; memcpy(c->xhi, c->xe, sizeof(double) * n); }
         else lo = mid;
     }
     memcpy(c->xs, c->xhi, sizeof(double) * n);
@@ -1116,7 +1143,7 @@ static int rb_locate_event(Instance *c, double ta, double h, double *t_event) {
         double mid = 0.5 * (lo + hi);
         rb_dense(c, h, mid, c->xe);
         if ((status = indicators(c, ta + mid * h, c->xe, c->gt)) != RT_OK) return status;
-        if (crossed(c->ga, c->gt) >= 0) hi = mid; else lo = mid;
+        if (crossed(c, c->ga, c->gt) >= 0) hi = mid; else lo = mid;
     }
     rb_dense(c, h, hi, c->xs);
     *t_event = hi < 1 ? ta + hi * h : ta + h;
@@ -1184,33 +1211,31 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
     return RT_OK;
 }
 
-/* The inputs set since the last step changed a relation (c->ga, at c->time, against its value
- * after the last event): that is an event now, before integrating. Indicators at zero are left to
- * the integration (a relation being crossed there). */
-static int relation_flipped(Instance *c) {
-    int i;
-    for (i = 0; i < MODEL.ng; i++)
-        if ((c->ga[i] > 0) != (c->mprev[i] != 0) && fabs(c->ga[i]) > 1e-9 * (1.0 + fabs(c->time))) return 1;
-    return 0;
+/* Indicators at c->time (the loops solved there) into g. */
+static int indicators_now(Instance *c, double *g) {
+    int status = update(c);
+    return status == RT_OK ? indicators(c, c->time, c->v + OFF_X, g) : status;
 }
 
 /* From c->time towards t_stop: Dormand-Prince 5(4), switching for good to the Rosenbrock method
- * when one call takes more than STIFF_STEPS steps; stops early (*event = 1) where a relation changes. */
+ * when one call takes more than STIFF_STEPS steps; stops early (*event = 1) where a relation changes.
+ * An event is also due at the start (inputs set since the last step changed a relation) and at the end
+ * (a relation switching exactly there, >= at zero). */
 static int integrate(Instance *c, double t_stop, int *event) {
     double t = c->time;
     int status;
     *event = 0;
     if (MODEL.nx == 0) {  /* indicators depend on time alone: bisect on time */
         double lo = t, hi = t_stop;
-        if ((status = rt_event_indicators(c, c->ga, MODEL.ng)) != RT_OK) return status;
-        if ((*event = relation_flipped(c))) return RT_OK;
+        if ((status = indicators_now(c, c->ga)) != RT_OK) return status;
+        if ((*event = relation_flipped(c, c->ga))) return RT_OK;
         c->time = t_stop; c->dirty = 1;
-        if ((status = rt_event_indicators(c, c->gb, MODEL.ng)) != RT_OK) return status;
-        if (MODEL.ng == 0 || crossed(c->ga, c->gb) < 0) return RT_OK;
+        if ((status = indicators_now(c, c->gb)) != RT_OK) return status;
+        if (crossed(c, c->ga, c->gb) < 0) { *event = relation_flipped(c, c->gb); return RT_OK; }
         while (hi - lo > 1e-13 * (1.0 + fabs(lo))) {
             c->time = 0.5 * (lo + hi); c->dirty = 1;
-            if ((status = rt_event_indicators(c, c->gt, MODEL.ng)) != RT_OK) return status;
-            if (crossed(c->ga, c->gt) >= 0) hi = c->time; else lo = c->time;
+            if ((status = indicators_now(c, c->gt)) != RT_OK) return status;
+            if (crossed(c, c->ga, c->gt) >= 0) hi = c->time; else lo = c->time;
         }
         c->time = hi; c->dirty = 1;
         *event = 1;
@@ -1220,7 +1245,7 @@ static int integrate(Instance *c, double t_stop, int *event) {
     status = evaluate(c, t, c->xs, c->k[0], 0);
     if (status == RT_OK) status = indicators(c, t, c->xs, c->ga);
     if (status != RT_OK) return status;
-    if ((*event = relation_flipped(c))) return RT_OK;
+    if ((*event = relation_flipped(c, c->ga))) return RT_OK;
     if (!c->stiff) {
         status = dopri(c, &t, t_stop, event);
         if (status == NOT_DONE) {  /* no relation changed up to t: c->ga holds the indicators there */
@@ -1232,6 +1257,7 @@ static int integrate(Instance *c, double t_stop, int *event) {
     }
     if (status == RT_OK && c->stiff && !*event) status = rosenbrock(c, &t, t_stop, event);
     if (status != RT_OK) return status;
+    if (!*event) *event = relation_flipped(c, c->ga);  /* c->ga: the indicators at t */
     memcpy(c->v + OFF_X, c->xs, sizeof(double) * MODEL.nx);
     c->time = t;
     c->dirty = 1;
@@ -1284,42 +1310,44 @@ int rt_do_step(Instance *c, double t, double H) {
 
 typedef struct { double time, h_next; int initialized, state, stop_requested; double data[]; } Snapshot;
 
+/* The arrays an FMU state holds besides time and flags, in their order in the snapshot. */
+#define SNAPSHOT_PARTS 7
+static void snapshot_parts(Instance *c, double *part[SNAPSHOT_PARTS], size_t size[SNAPSHOT_PARTS]) {
+    double *p[SNAPSHOT_PARTS] = {c->v, c->z, c->cpre, c->s_count, c->mprev, c->du, c->ipre};
+    const int n[SNAPSHOT_PARTS] = {MODEL.nvars, MODEL.nz, MODEL.ncond, MODEL.nsample, MODEL.ng, MODEL.nu, MODEL.ndin};
+    int k;
+    for (k = 0; k < SNAPSHOT_PARTS; k++) { part[k] = p[k]; size[k] = (size_t)n[k]; }
+}
+
 static size_t snapshot_doubles(void) {
     return (size_t)MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu + MODEL.ndin;
 }
 
 void *rt_get_fmu_state(Instance *c) {
     Snapshot *s;
+    double *part[SNAPSHOT_PARTS];
+    size_t size[SNAPSHOT_PARTS], at = 0;
+    int k;
     if (MODEL.ndelay) { fail(c, RT_ERROR, "getFMUstate: the history of a delay() is not part of the FMU state"); return NULL; }
     s = malloc(sizeof *s + sizeof(double) * snapshot_doubles());
     if (!s) return NULL;
     s->time = c->time; s->h_next = c->h_next; s->initialized = c->initialized; s->state = c->state;
     s->stop_requested = c->stop_requested;
-    memcpy(s->data, c->v, sizeof(double) * MODEL.nvars);
-    memcpy(s->data + MODEL.nvars, c->z, sizeof(double) * MODEL.nz);
-    memcpy(s->data + MODEL.nvars + MODEL.nz, c->cpre, sizeof(double) * MODEL.ncond);
-    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, c->s_count, sizeof(double) * MODEL.nsample);
-    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, c->mprev, sizeof(double) * MODEL.ng);
-    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, c->du, sizeof(double) * MODEL.nu);
-    memcpy(s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu, c->ipre,
-           sizeof(double) * MODEL.ndin);
+    snapshot_parts(c, part, size);
+    for (k = 0; k < SNAPSHOT_PARTS; at += size[k++]) memcpy(s->data + at, part[k], sizeof(double) * size[k]);
     return s;
 }
 
 int rt_set_fmu_state(Instance *c, const void *state) {
     const Snapshot *s = state;
-    int i;
+    double *part[SNAPSHOT_PARTS];
+    size_t size[SNAPSHOT_PARTS], at = 0;
+    int i, k;
     if (!s) return fail(c, RT_ERROR, "setFMUstate: null state");
     c->time = s->time; c->h_next = s->h_next; c->initialized = s->initialized; c->state = s->state;
     c->stop_requested = s->stop_requested;
-    memcpy(c->v, s->data, sizeof(double) * MODEL.nvars);
-    memcpy(c->z, s->data + MODEL.nvars, sizeof(double) * MODEL.nz);
-    memcpy(c->cpre, s->data + MODEL.nvars + MODEL.nz, sizeof(double) * MODEL.ncond);
-    memcpy(c->s_count, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond, sizeof(double) * MODEL.nsample);
-    memcpy(c->mprev, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample, sizeof(double) * MODEL.ng);
-    memcpy(c->du, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng, sizeof(double) * MODEL.nu);
-    memcpy(c->ipre, s->data + MODEL.nvars + MODEL.nz + MODEL.ncond + MODEL.nsample + MODEL.ng + MODEL.nu,
-           sizeof(double) * MODEL.ndin);
+    snapshot_parts(c, part, size);
+    for (k = 0; k < SNAPSHOT_PARTS; at += size[k++]) memcpy(part[k], s->data + at, sizeof(double) * size[k]);
     for (i = 0, c->slopes = 0; i < MODEL.nu; i++) c->slopes = c->slopes || c->du[i] != 0;
     c->t_u = c->time;
     c->dirty = 1;

@@ -57,8 +57,9 @@ typedef struct {
     int nstr;                   /* String parameters: value references nvars + 1 + k (after FMI 3's time) */
     const char *const *str_start;
     const char *const *str_names;
-    const int *din_slot; int ndin;
-    const int *types;           /* one per variable: RT_REAL, RT_INTEGER (also enumerations) or RT_BOOLEAN */ /* Integer and Boolean inputs: index in d of each (settable 4) */
+    const int *din_slot; int ndin;   /* Integer and Boolean inputs: index in d of each (settable 4) */
+    const int *types;           /* one per variable: RT_REAL, RT_INTEGER (also enumerations) or RT_BOOLEAN */
+    const int *relation_mode;   /* per indicator: index in d of the Boolean its relation is read through between events, or -1 */
 } ModelInfo;
 
 extern const ModelInfo MODEL;

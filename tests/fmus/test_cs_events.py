@@ -111,3 +111,25 @@ def test_a_relation_flipped_by_an_input_is_an_event_at_the_step_start(fmu):
     assert counts == [0, 0, 1, 1, 1, 2, 2, 2, 2, 3]
     assert x == pytest.approx(1.0, abs=1e-12)       # the event left the continuous state alone
 
+
+@pytest.mark.parametrize("h", [0.05, 0.03])
+@pytest.mark.parametrize("tolerance", [1e-6, 1e-10])
+def test_a_time_switch_at_a_communication_point_is_crossed_at_a_tight_tolerance(fmu, h, tolerance):
+    """Derivatives that jump at t = 0.1. When relations were read as written between events, the
+    Dormand-Prince steps ending at 0.1 saw the jump in their last stage and were rejected ever smaller
+    (at 1e-10 the step never ended: 10^6 steps, fmi2Error); held at their values since the last event,
+    the step reaches 0.1 and the event follows there."""
+    def rhs(r):
+        return lambda t, s: [(4 * (r - s[0] + s[1]) - s[0]) / 0.2, (r - s[0]) / 0.5]
+    before = solve_ivp(rhs(0.0), (0, 0.1), [0, 0], rtol=1e-12, atol=1e-14)
+    after = solve_ivp(rhs(1.0), (0.1, 1), before.y[:, -1], rtol=1e-12, atol=1e-14, dense_output=True)
+    d = Driven(fmu("CsEvents.StepAtPoint", 2), "cs", tolerance=tolerance)
+    n = round(1 / h)
+    y = [d.get(["y"])[0]]
+    for k in range(n):
+        d.fmu.doStep(k * h, h)
+        y.append(d.get(["y"])[0])
+    d.free()
+    t = np.arange(n + 1) * h
+    want = np.where(t <= 0.1, 0.0, after.sol(np.maximum(t, 0.1))[0])
+    assert np.max(np.abs(np.array(y) - want)) < 1e3 * tolerance

@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import ctypes
 import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
+from scipy.integrate import solve_ivp
 
 from fmus import ModelError, SelfCheckError, build
 from tests.fmus.drive import Driven, simulate_me
@@ -18,7 +21,7 @@ LOOPS = MODELS / "Loops.mo"
 ROOT = Path(__file__).parents[2]
 
 ALL = ["PitchTest.Axis", "Loops.Gear", "Loops.LinearLoop", "Loops.NonlinearLoop", "Loops.NoRoot",
-       "Loops.Arrays", "Loops.SignTrap", "Loops.InitSteady", "Loops.Matrix2D"]
+       "Loops.Arrays", "Loops.SignTrap", "Loops.NoEventTrap", "Loops.InitSteady", "Loops.Matrix2D"]
 
 
 def test_self_check_refuses_a_mode_it_can_never_evaluate(tmp_path):
@@ -53,9 +56,9 @@ def _line_of(path: Path, text: str) -> int:
 
 
 def test_sign_trap_gives_the_right_derivatives(fmu):
-    """With v of either sign the friction is +c or -c, not the constant the front end folds to."""
-    d = Driven(fmu("Loops.SignTrap", 2), "me")
-    import ctypes
+    """noEvent(v > 0) is read as written at any state: with v of either sign the friction is +c or -c,
+    not the constant the front end folds to."""
+    d = Driven(fmu("Loops.NoEventTrap", 2), "me")
     for x, v in [(0.3, 0.7), (0.3, -0.7), (-0.2, 1e-3), (-0.2, -1e-3)]:
         d.fmu.setContinuousStates((ctypes.c_double * 2)(x, v), 2)
         f_if, f_sign, dv = d.get(["f_if", "f_sign", "der(v)"])
@@ -65,22 +68,53 @@ def test_sign_trap_gives_the_right_derivatives(fmu):
     d.free()
 
 
-def test_sign_trap_trajectory_before_the_first_stop(fmu):
-    from scipy.integrate import solve_ivp
-    t_eval = np.linspace(0, 0.7, 15)  # v < 0 throughout: analytic check of the branch taken
-    t, y = simulate_me(fmu("Loops.SignTrap", 2), 0.7, ["x"], t_eval=t_eval)
+def test_relations_keep_their_values_until_the_event_update(fmu):
+    """v > 0 and sign(v) without noEvent hold their values between events (MLS 8.5): a state set past
+    the switch changes the friction only when the importer updates the discrete states."""
+    d = Driven(fmu("Loops.SignTrap", 2), "me")
+    before = 0.0  # sign(v) at the start, v = 0
+    for x, v in [(0.3, 0.7), (0.3, -0.7), (-0.2, 1e-3), (-0.2, -1e-3)]:
+        d.fmu.setContinuousStates((ctypes.c_double * 2)(x, v), 2)
+        assert d.get(["f_sign"])[0] == before
+        d.fmu.enterEventMode()
+        d.fmu.newDiscreteStates()
+        d.fmu.enterContinuousTimeMode()
+        f_if, f_sign, dv = d.get(["f_if", "f_sign", "der(v)"])
+        before = 0.5 * np.sign(v)
+        assert (f_if, f_sign) == (before, before)
+        assert dv == pytest.approx(-4 * x - before, rel=1e-15)
+    d.free()
+
+
+def _friction(t):
+    """x of SignTrap up to the first stop (v < 0 throughout), by scipy."""
     sol = solve_ivp(lambda t, s: [s[1], -4 * s[0] - 0.5 * np.sign(s[1]) if s[1] != 0 else -4 * s[0] + 0.5],
-                    (0, 0.7), [1.0, 0.0], rtol=1e-12, atol=1e-14, t_eval=t_eval)
-    assert np.max(np.abs(y[:, 0] - sol.y[0])) < 1e-6
+                    (0, 0.7), [1.0, 0.0], rtol=1e-12, atol=1e-14, dense_output=True)
+    return sol.sol(np.asarray(t, float))[0]
+
+
+def test_sign_trap_trajectory_before_the_first_stop(fmu):
+    """Without events (noEvent), an importer's integrator alone gives the trajectory."""
+    t_eval = np.linspace(0, 0.7, 15)  # v < 0 throughout: analytic check of the branch taken
+    t, y = simulate_me(fmu("Loops.NoEventTrap", 2), 0.7, ["x"], t_eval=t_eval)
+    assert np.max(np.abs(y[:, 0] - _friction(t_eval))) < 1e-6
+
+
+@pytest.mark.parametrize("kind", ["ModelExchange", "CoSimulation"])
+def test_friction_with_events_before_the_first_stop(fmu, kind):
+    """With events, v leaving 0 at t = 0 switches sign(v) from 0 to -1 at once (fmpy's CVode loop in ME)."""
+    result = simulate_fmu(str(fmu("Loops.SignTrap", 2)), fmi_type=kind, stop_time=0.7, output_interval=0.05,
+                          output=["x"], relative_tolerance=1e-10)
+    assert np.max(np.abs(result["x"] - _friction(result["time"]))) < 1e-6
 
 
 def test_self_check_refuses_the_front_ends_folded_discontinuity(tmp_path):
-    """Without our guard the front end folds sign(v) to sign(0): the self-check must catch it."""
+    """Without our guard the front end folds noEvent(v > 0) inside an if to a constant: the self-check must catch it."""
     with pytest.raises(SelfCheckError) as info:
-        build([LOOPS], "Loops.SignTrap", tmp_path, guard=False)
+        build([LOOPS], "Loops.NoEventTrap", tmp_path, guard=False)
     err = info.value
     assert err.file == str(LOOPS)
-    assert err.line in (_line_of(LOOPS, "f_if = if v > 0"), _line_of(LOOPS, "f_sign = c*sign(v)"))
+    assert err.line in (_line_of(LOOPS, "f_if = if noEvent(v > 0)"), _line_of(LOOPS, "f_sign = c*noEvent(sign(v))"))
     assert "self-check failed" in str(err)
     assert not list(tmp_path.glob("*.fmu"))
 

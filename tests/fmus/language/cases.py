@@ -282,6 +282,7 @@ EXPECTED: dict[str, Expect] = {
                                         "y": lambda t: np.where(t < 0.5, 3 * t, 3 * t + 1)}),
     "Ch08.IfElseifResidual": Expect({"a": lambda t: np.where(t < 0.3, 1, np.where(t < 0.6, t - 2, 3)),
                                      "b": lambda t: np.where(t < 0.3, 1 + t, np.where(t < 0.6, 2, 3 * t))}),
+    "Ch08.IfConditionOnUnknown": Expect({"a": lambda t: np.ones_like(t), "b": lambda t: 1 + t}),
     "Ch08.IfStateDerivative": Expect({"x": lambda t: _switched_decay(t)[0], "y": lambda t: _switched_decay(t)[1]}),
     "Ch08.IfTime": Expect({"x": lambda t: np.where(t < 0.5, t, np.where(t < 0.8, 1 - t, 0.2)),
                            "y": lambda t: _steps(t, 1, 0.5, 2, 0.8, 3)}),

@@ -337,11 +337,11 @@ package Ch08
     end if;
   end IfSingularBranch;
 
-  model IfConditionOnUnknown "the condition reads a variable its branches determine"
+  model IfConditionOnUnknown "the condition reads a variable its branches determine: a mixed system the event iteration settles (at t = 0 the else-branch gives a = 2 > 0.5, the then-branch a = 1 holds)"
     Real a;
     Real b;
   equation
-    if a > 0.5 then // unsupported: condition
+    if a > 0.5 then
       a = 1;
       b = a + time;
     else

@@ -64,7 +64,7 @@ def test_the_nonlinear_branch_is_left_to_newton():
 
 def test_a_branch_no_random_point_reaches_is_refused(tmp_path):
     source = tmp_path / "Late.mo"
-    source.write_text("model Late\n  Real a;\n  Real b;\nequation\n  if time > 5 then\n    a = 1;\n    b = a + time;\n"
+    source.write_text("model Late\n  Real a;\n  Real b;\nequation\n  if noEvent(time > 5) then\n    a = 1;\n    b = a + time;\n"
                       "  else\n    b = 2;\n    0 = a - b + time;\n  end if;\nend Late;\n")
     with pytest.raises(SelfCheckError, match="branch 1 of the if-equation") as info:
         build([source], "Late", tmp_path / "out")

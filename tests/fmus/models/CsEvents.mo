@@ -50,4 +50,14 @@ package CsEvents "Compiler test models: events the Co-Simulation integrators loc
       n = pre(n) + 1;
     end when;
   end InputWhen;
+  model StepAtPoint "A PI loop on a first-order plant whose reference steps at t = 0.1, a communication point"
+    Real y(start = 0, fixed = true);
+    Real x(start = 0, fixed = true);
+    Real r = if time < 0.1 then 0 else 1;
+    Real u;
+  equation
+    u = 2 * (r - y + x);
+    der(x) = (r - y) / 0.5;
+    0.2 * der(y) = 2 * u - y;
+  end StepAtPoint;
 end CsEvents;

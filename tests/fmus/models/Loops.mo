@@ -111,6 +111,21 @@ package Loops "Compiler test models: index reduction, algebraic loops, arrays, t
     f_sign = c*sign(v);
   annotation(experiment(StartTime=0, StopTime=1, Tolerance=1e-8));
   end SignTrap;
+  model NoEventTrap "SignTrap with noEvent on the relations: read as written at any state, the front end's trap 1 reaches them"
+    parameter Real m = 1;
+    parameter Real k = 4;
+    parameter Real c = 0.5;
+    Real x(start=1, fixed=true);
+    Real v(start=0, fixed=true);
+    Real f_if "Friction by if-expression";
+    Real f_sign "Friction by sign()";
+  equation
+    der(x) = v;
+    m*der(v) = -k*x - f_if/2 - f_sign/2;
+    f_if = if noEvent(v > 0) then c else -c;
+    f_sign = c*noEvent(sign(v));
+  annotation(experiment(StartTime=0, StopTime=1, Tolerance=1e-8));
+  end NoEventTrap;
   model InitSteady "Initial equations: start at rest on the input (x = u, v = 0)"
     parameter Real k = 3;
     parameter Real d = 0.7;
