@@ -43,6 +43,7 @@ from fmus.function_records import split_function_records
 from fmus.loops import explain
 from fmus.modifiers import index_array_modifiers, spread_each
 from fmus.opensizes import fix_open_sizes
+from fmus.outer_attributes import resolve_outer_attributes
 from fmus.records import split_records
 from fmus.redeclare import redeclare_extends
 from fmus.events import Discrete, split
@@ -365,7 +366,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"{model} cannot be flattened: a class contains itself (a component or extends of its "
                          f"own class, directly or through another class)", file, line) from None
-    flat = enumeration_ordinals(index_array_modifiers(scalarize_arrays(flat), sources, model),
+    flat = enumeration_ordinals(index_array_modifiers(scalarize_arrays(resolve_outer_attributes(flat, program)),
+                                                      sources, model),
                                 lambda word: sources.locate(word, model))
     c_functions = c_source(found, flat)
     validate(flat, sources, model)

@@ -362,14 +362,7 @@ def check_classes(program: ir.Program, sources: Sources, model: str) -> set[int]
             if isinstance(eq, ir.CallEquation) and eq.call.name in ("reinit", "terminate") and not eq.targets:
                 raise ModelError(f"{eq.call.name}() is allowed only in the body of a 'when'",
                                  *sources.locate(eq.call.name, qualified))
-        outer = {c.name for c in cls.components if c.scoping == "outer"}
         for component in cls.components:
-            read = {n.parts[0] for n in nodes(component.modification) if isinstance(n, ir.Ref)} & outer
-            if read and component.variability in ("parameter", "constant"):
-                raise ModelError(f"the binding of {component.variability} {component.name!r} reads the outer "
-                                 f"component {sorted(read)[0]!r}: not supported yet (the front end resolves outer "
-                                 f"components in equations only); read it in an equation of a variable instead",
-                                 *at(component, qualified))
             used = resolve(scope, component.type_name)
             if used is not None:
                 if used.cls.restriction in ("package", "function"):

@@ -244,6 +244,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch04.BooleanVariable": Expect({"late": lambda t: (t > 0.5) * 1.0, "k": lambda t: np.where(t > 0.5, 2.0, 1.0),
                                     "y": lambda t: np.where(t > 0.5, 2 * t, t)}),
     "Ch05.QualifiedConstant": Expect({"y": lambda t: 9.81 * t + 2}),
+    "Ch05.OuterInParameter": Expect({"b.weight": lambda t: 19.62 + 0 * t, "b.f": lambda t: 19.62 * t}),
+    "Ch05.OuterNearest": Expect({"lab.b.x": lambda t: 1.62 + 3.24 * t, "b.x": lambda t: 9.81 + 19.62 * t}),
     "Ch05.ImportQualified": Expect({"y": lambda t: 2 * t}),
     "Ch05.ImportRenaming": Expect({"y": lambda t: 9.81 + t}),
     "Ch05.ImportWildcard": Expect({"y": lambda t: 19.62 + 0 * t}),

@@ -167,10 +167,29 @@ package Ch05
     end World;
     model Body
       outer World world;
-      parameter Real weight = 2 * world.g; // unsupported: reads the outer component 'world'
+      parameter Real weight = 2 * world.g;
       Real f = weight * time;
     end Body;
     inner World world;
     Body b;
   end OuterInParameter;
+  model OuterNearest "an outer in a parameter binding and a start value: the inner of the nearest enclosing instance"
+    model World
+      parameter Real g = 9.81;
+    end World;
+    model Body
+      outer World world;
+      parameter Real w = 2 * world.g;
+      Real x(start = world.g, fixed = true);
+    equation
+      der(x) = w;
+    end Body;
+    model Lab
+      inner World world(g = 1.62);
+      Body b;
+    end Lab;
+    inner World world;
+    Lab lab;
+    Body b;
+  end OuterNearest;
 end Ch05;
