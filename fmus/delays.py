@@ -3,16 +3,17 @@
 Each distinct ``delay`` call of the continuous equations becomes a hidden variable
 ``_delay[k]`` that the FMU runtime sets before every evaluation of the model at a time ``t``:
 the expression's value at ``t - delayTime``, or at the start time while ``t - delayTime`` is
-before it. The runtime keeps a history of the states (and discrete values) at its accepted
-steps and evaluates the expression at the delayed time on the states interpolated there
-(cubic Hermite, with their derivatives); an expression of time and parameters alone is thus
-exact. In Co-Simulation no step is longer than the shortest delay, so the delayed time is
+before it. The runtime keeps a history of the states, discrete values and inputs at its accepted
+steps (and at each step's start, with the inputs as set) and evaluates the expression at the
+delayed time on the states interpolated there (cubic Hermite, with their derivatives) and the
+inputs interpolated linearly (as Co-Simulation holds or extrapolates them over a step); an
+expression of time, parameters and inputs alone is thus exact. In Co-Simulation no step is longer than the shortest delay, so the delayed time is
 always in the recorded past.
 
 The hidden variable sits with the discrete variables (it is a known of the continuous part,
 like them) but is declared continuous. What the history cannot give is refused: a delay time
-that is not a parameter expression, and an expression that reads an input (its past values
-are not kept), an unknown of a nonlinear loop, or another delay.
+that is not a parameter expression, and an expression that reads an unknown of a nonlinear
+loop or another delay.
 """
 
 from __future__ import annotations

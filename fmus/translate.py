@@ -529,7 +529,7 @@ def _delay_functions(fe: Frontend, env: Mapping[str, ca.SX], args: list[ca.SX], 
     for delay in fe.discrete.delays:
         file, line = fe.sources.locate("delay", fe.model)
         e = _sx(fe, delay.expr, env, delay.call)
-        for what, symbols in (("an input", u), ("an unknown of a nonlinear loop", z),
+        for what, symbols in (("an unknown of a nonlinear loop", z),
                               ("another delay()", ca.vertcat(*[d[k] for k in slots]) if slots else ca.SX(0, 1)),
                               ("a state the initial equations determine", _column(free_states))):
             if symbols.numel() and ca.depends_on(e, symbols):

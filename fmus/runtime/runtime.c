@@ -47,7 +47,7 @@ struct Instance {
     int stop_requested;   /* a terminate() ran: the simulation ends at this event */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
     /* delay(): (t, x, dx, d) at accepted points, oldest first; the delays' times, their value scratch */
-    double *hist, *dT, *dTmax, *de, *xq, delay_cap, delay_span;
+    double *hist, *dT, *dTmax, *de, *xq, *uq, delay_cap, delay_span;
     int nhist, cap_hist, hold_delays, warned_delay;  /* hold_delays: the self-check gives the delays' values */
     /* Co-Simulation input extrapolation: u(t) = v[u] + du (t - t_u) inside a step */
     double *du, *ut, t_u;
@@ -71,18 +71,21 @@ static const double *inputs_at(Instance *c, double t) {
     return c->ut;
 }
 
-#define HIST_RECORD (1 + 2 * MODEL.nx + MODEL.nd)  /* t, x, dx, d */
+#define HIST_RECORD (1 + 2 * MODEL.nx + MODEL.nd + MODEL.nu)  /* t, x, dx, d, u */
+#define HIST_U (1 + 2 * MODEL.nx + MODEL.nd)
 
 /* Each delay()'s value at time t into its slot in d: its expression at t - T, from the states
- * interpolated on the history (cubic Hermite) with the discrete values recorded there; at the
- * first record while t - T is before it; without a history yet (initialization), at (t, x). */
+ * interpolated on the history (cubic Hermite) with the discrete values recorded there and the inputs
+ * interpolated linearly (in Co-Simulation they are held or extrapolated linearly over a step, and a
+ * step starts with a record of the inputs as set); at the first record while t - T is before it;
+ * without a history yet (initialization), at (t, x, u). */
 static void set_delays(Instance *c, double t, const double *x) {
     const int nx = MODEL.nx, R = HIST_RECORD;
     int k;
     if (!MODEL.ndelay || c->hold_delays) return;
     for (k = 0; k < MODEL.ndelay; k++) {
         double tq = t;
-        const double *xq = x, *dq = c->v + OFF_D;
+        const double *xq = x, *dq = c->v + OFF_D, *uq = inputs_at(c, t);
         if (c->nhist) {
             const double *a = c->hist;
             int lo = 0, hi = c->nhist - 1, i;
@@ -93,6 +96,7 @@ static void set_delays(Instance *c, double t, const double *x) {
             }
             a = c->hist + (size_t)lo * R;
             dq = a + 1 + 2 * nx;
+            uq = a + HIST_U;
             if (tq <= a[0]) {
                 tq = a[0];
                 xq = a + 1;
@@ -104,6 +108,12 @@ static void set_delays(Instance *c, double t, const double *x) {
                     c->xq[i] = h > 0 ? h00 * a[1 + i] + h10 * h * a[1 + nx + i] + h01 * b[1 + i] + h11 * h * b[1 + nx + i]
                                      : a[1 + i] + a[1 + nx + i] * (tq - a[0]);  /* past the history: extrapolated */
                 xq = c->xq;
+                if (h > 0) {
+                    for (i = 0; i < MODEL.nu; i++) c->uq[i] = a[HIST_U + i] + s * (b[HIST_U + i] - a[HIST_U + i]);
+                    uq = c->uq;
+                } else {
+                    uq = inputs_at(c, tq);
+                }
                 if (h == 0 && tq - a[0] > 1e-12 * (1 + fabs(tq)) && !c->warned_delay) {
                     c->warned_delay = 1;
                     rt_log(c, RT_WARNING, "logStatusWarning", "delay() at t=%g reads t=%g, after the last recorded "
@@ -111,7 +121,7 @@ static void set_delays(Instance *c, double t, const double *x) {
                 }
             }
         }
-        c->arg[0] = &tq; c->arg[1] = xq; c->arg[2] = c->v + OFF_U; c->arg[3] = c->v + OFF_P; c->arg[4] = c->z;
+        c->arg[0] = &tq; c->arg[1] = xq; c->arg[2] = uq; c->arg[3] = c->v + OFF_P; c->arg[4] = c->z;
         c->arg[5] = dq;
         c->res[0] = c->de;
         if (gm_delay(c->arg, c->res, c->iw, c->w, 0)) c->de[k] = NAN;
@@ -119,16 +129,18 @@ static void set_delays(Instance *c, double t, const double *x) {
     }
 }
 
-/* Append (t, x, dx, d) to the delay history (not a repeat of the last record), dropping the records no
- * delay reaches any more. */
+/* Append (t, x, dx, d, u) to the delay history (not a repeat of the last record), dropping the records
+ * no delay reaches any more. */
 static int record(Instance *c, double t, const double *x, const double *dx) {
     const int nx = MODEL.nx, R = HIST_RECORD;
+    const double *u = inputs_at(c, t);
     int drop = 0;
     double *r;
     if (!MODEL.ndelay) return RT_OK;
     if (c->nhist) {
         r = c->hist + (size_t)(c->nhist - 1) * R;
-        if (r[0] == t && !memcmp(r + 1, x, sizeof(double) * nx) && !memcmp(r + 1 + 2 * nx, c->v + OFF_D, sizeof(double) * MODEL.nd))
+        if (r[0] == t && !memcmp(r + 1, x, sizeof(double) * nx) && !memcmp(r + 1 + 2 * nx, c->v + OFF_D, sizeof(double) * MODEL.nd)
+            && !memcmp(r + HIST_U, u, sizeof(double) * MODEL.nu))
             return RT_OK;
     }
     while (drop + 1 < c->nhist && c->hist[(size_t)(drop + 1) * R] < t - c->delay_span) drop++;
@@ -148,6 +160,7 @@ static int record(Instance *c, double t, const double *x, const double *dx) {
     memcpy(r + 1, x, sizeof(double) * nx);
     memcpy(r + 1 + nx, dx, sizeof(double) * nx);
     memcpy(r + 1 + 2 * nx, c->v + OFF_D, sizeof(double) * MODEL.nd);
+    memcpy(r + HIST_U, u, sizeof(double) * MODEL.nu);
     c->nhist++;
     return RT_OK;
 }
@@ -286,6 +299,7 @@ Instance *rt_instantiate(const char *name, int is_cs, rt_logger log, void *log_e
     c->dTmax = zalloc(MODEL.ndelay, sizeof(double));
     c->de = zalloc(MODEL.ndelay, sizeof(double));
     c->xq = zalloc(MODEL.nx, sizeof(double));
+    c->uq = zalloc(MODEL.nu, sizeof(double));
     c->flags = zalloc(3 + MODEL.nsample, sizeof(double));
     c->ga = zalloc(MODEL.ng, sizeof(double));
     c->gb = zalloc(MODEL.ng, sizeof(double));
@@ -318,7 +332,7 @@ void rt_free(Instance *c) {
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->ipre); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut); free(c->stop);
-    free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq);
+    free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq); free(c->uq);
     for (i = 0; i < MODEL.nstr; i++) free(c->strings[i]);
     free(c->strings);
     free(c);
@@ -1275,6 +1289,7 @@ int rt_do_step(Instance *c, double t, double H) {
     c->time = t;
     c->t_u = t;  /* the inputs as set are their values at the communication point */
     if (c->stop_requested) return RT_OK;
+    if (MODEL.ndelay && (status = record_here(c)) != RT_OK) return status;  /* the inputs as set, for delay() */
     if (rt_inputs_pending(c)) {  /* an Integer or Boolean input changed: an event at the step's start */
         c->dirty = 1;
         if ((status = record_here(c)) != RT_OK) return status;

@@ -208,6 +208,7 @@ _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + in
 EXPECTED: dict[str, Expect] = {
     "Ch03.Delay": Expect({"y": lambda t: np.where(t > 0.2, np.sin(10 * (t - 0.2)), 0), "x": _delayed_decay,
                           "z": lambda t: 2 * _delayed_decay(t - 0.1)}, t_end=2.0),
+    "Ch03.DelayOfInput": Expect({"y": lambda t: 2 + 0 * t, "x": lambda t: 6 * t}),
     "Ch03.Builtins": Expect({"y": lambda t: _BUILTINS + 0 * t}),
     "Ch03.SteppingBuiltins": Expect({"x": _staircase_integral,
                                      "y1": lambda t: np.floor(3 * t - 0.5) + np.ceil(2.5 * t),

@@ -155,10 +155,12 @@ package Ch03
     z = delay(2 * x, 0.1);
   end Delay;
 
-  model DelayOfInput "delay() of an input: its past values are not kept"
-    input Real u;
+  model DelayOfInput "delay() of an input: the inputs as set at each communication point are in the history"
+    input Real u(start = 2);
+    Real x(start = 0, fixed = true);
     Real y;
   equation
-    y = delay(u, 0.1); // unsupported: reads an input
+    y = delay(u, 0.1);
+    der(x) = delay(3 * u, 0.25);
   end DelayOfInput;
 end Ch03;

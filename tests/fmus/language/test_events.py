@@ -178,3 +178,28 @@ def test_delay_is_exact_whatever_the_communication_step(fmus, fmi, h):
     t, y = simulate_cs(path, 2.0, h, ["y", "x", "z"])
     for k, (name, f) in enumerate(EXPECTED["Ch03.Delay"].outputs.items()):
         assert np.max(np.abs(y[:, k] - f(t))) < 1e-6, name
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+@pytest.mark.parametrize("h", [0.03, 0.35])
+def test_delay_of_an_input_reads_the_inputs_as_set(fmus, fmi, h):
+    """u set at each communication point and held over the step: delay(u, 0.1) is the value set at the
+    last point before t - 0.1 (exact, h = 0.03 puts no t - 0.1 on a point), and x = integral of
+    delay(3 u, 0.25) is the integral of that staircase, shifted. The first values are the start value, 2."""
+    from tests.fmus.drive import simulate_cs
+
+    def u(t):
+        return np.sin(3 * t) + 0.5
+    t, y = simulate_cs(fmus("Ch03.DelayOfInput", fmi), 2.1, h, ["y", "x"], inputs=lambda t: {"u": u(t)})
+
+    def held(s):  # the input at s: the value set at the last point at or before s (2 before any)
+        k = np.floor(np.asarray(s) / h + 1e-9)
+        return np.where(np.asarray(s) < 0, 2.0, u(k * h))
+    assert np.max(np.abs(y[:, 0] - held(t - 0.1))) < 1e-12
+
+    def integral(T):  # exact: the staircase's value on each piece between its jumps at 0.25 + k h
+        edges = np.unique(np.concatenate([[0.0, T], 0.25 + h * np.arange(round(T / h) + 1)]))
+        edges = edges[edges <= T]
+        return float(np.sum(3 * held((edges[:-1] + edges[1:]) / 2 - 0.25) * np.diff(edges)))
+    # the delayed staircase's jumps are no events: the steps over them are only error-controlled (7e-7 seen)
+    assert np.max(np.abs(y[:, 1] - [integral(T) for T in t])) < 1e-5
