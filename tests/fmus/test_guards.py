@@ -55,34 +55,26 @@ def _line_of(path: Path, text: str) -> int:
     return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if text in line)
 
 
-def test_sign_trap_gives_the_right_derivatives(fmu):
-    """noEvent(v > 0) is read as written at any state: with v of either sign the friction is +c or -c,
-    not the constant the front end folds to."""
-    d = Driven(fmu("Loops.NoEventTrap", 2), "me")
+@pytest.mark.parametrize("model", ["Loops.NoEventTrap", "Loops.SignTrap"])
+def test_sign_trap_gives_the_right_derivatives(fmu, model):
+    """With v of either sign the friction is +c or -c, not the constant the front end folds to.
+
+    noEvent(v > 0) is read as written at any state; v > 0 and sign(v) without noEvent hold their
+    values between events (MLS 8.5): a state set past the switch changes the friction only when the
+    importer updates the discrete states."""
+    d = Driven(fmu(model, 2), "me")
+    held = 0.0  # sign(v) at the start, v = 0
     for x, v in [(0.3, 0.7), (0.3, -0.7), (-0.2, 1e-3), (-0.2, -1e-3)]:
         d.fmu.setContinuousStates((ctypes.c_double * 2)(x, v), 2)
+        if model == "Loops.SignTrap":
+            assert d.get(["f_sign"])[0] == held
+            d.fmu.enterEventMode()
+            d.fmu.newDiscreteStates()
+            d.fmu.enterContinuousTimeMode()
         f_if, f_sign, dv = d.get(["f_if", "f_sign", "der(v)"])
-        c = 0.5 * np.sign(v)
-        assert (f_if, f_sign) == (c, c)
-        assert dv == pytest.approx(-4 * x - c, rel=1e-15)
-    d.free()
-
-
-def test_relations_keep_their_values_until_the_event_update(fmu):
-    """v > 0 and sign(v) without noEvent hold their values between events (MLS 8.5): a state set past
-    the switch changes the friction only when the importer updates the discrete states."""
-    d = Driven(fmu("Loops.SignTrap", 2), "me")
-    before = 0.0  # sign(v) at the start, v = 0
-    for x, v in [(0.3, 0.7), (0.3, -0.7), (-0.2, 1e-3), (-0.2, -1e-3)]:
-        d.fmu.setContinuousStates((ctypes.c_double * 2)(x, v), 2)
-        assert d.get(["f_sign"])[0] == before
-        d.fmu.enterEventMode()
-        d.fmu.newDiscreteStates()
-        d.fmu.enterContinuousTimeMode()
-        f_if, f_sign, dv = d.get(["f_if", "f_sign", "der(v)"])
-        before = 0.5 * np.sign(v)
-        assert (f_if, f_sign) == (before, before)
-        assert dv == pytest.approx(-4 * x - before, rel=1e-15)
+        held = 0.5 * np.sign(v)
+        assert (f_if, f_sign) == (held, held)
+        assert dv == pytest.approx(-4 * x - held, rel=1e-15)
     d.free()
 
 
