@@ -315,17 +315,20 @@ def _starts(fe: Frontend, params: list[FlatVariable], names: list[str], p: ca.SX
 
 
 def _initial_system(fe: Frontend, env: _Env, states: list[str], x: ca.SX, params: list[FlatVariable],
-                    p: ca.SX, p_free: list[int]) -> tuple[list[ca.SX], list[int]]:
+                    p: ca.SX, p_free: list[int], anchored: dict[int, ca.SX]) -> tuple[list[ca.SX], list[int]]:
     """Initial-equation residuals and the states they determine.
 
     The states are matched structurally among those without fixed=true; the others keep their
     start values (as Modelica tools do when initial conditions are under-specified). Every
-    parameter with fixed=false (``p_free``, indices in ``p``) must be determined by them.
+    parameter with fixed=false (``p_free``, indices in ``p``) must be determined by them. A state
+    with fixed=true whose start value reads such a parameter (``anchored``: index → start) is
+    one more unknown, with the initial equation ``x = start``.
     """
     system = fe.system
     by_name = {v.name: v for v in fe.flat.variables}
     ie = [_sx(fe, e.lhs, env, e) - _sx(fe, e.rhs, env, e) for e in system.initial_equations]
-    candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True] if ie else []
+    ie += [x[i] - start for i, start in anchored.items()]
+    candidates = [i for i, s in enumerate(states) if by_name[s].fixed is not True or i in anchored] if ie else []
     matched = _match_initial(ie, [x[i] for i in candidates] + [p[j] for j in p_free])
     x_free = [candidates[k] for k in matched if k < len(candidates)]
     undetermined = [params[j].name for k, j in enumerate(p_free) if len(candidates) + k not in matched]
@@ -449,19 +452,21 @@ def translate(fe: Frontend) -> Model:
     x0, z0 = _starts(fe, params, states, p), _starts(fe, params, z_names, p)
     by_name = {v.name: v for v in flat.variables}
     param_start = [i for i, s in enumerate(states) if _literal(by_name[s].start) is None and by_name[s].start is not None]
-    ie, x_free = _initial_system(fe, env, states, x, params, p, p_free)
+    free_p = _column([p[j] for j in p_free])
+    anchored = {k: x0[k] for k, s in enumerate(states)  # a start known only once those parameters are
+                if p_free and by_name[s].fixed is True and ca.depends_on(ca.substitute(x0[k], p, p_bound), free_p)}
+    ie, x_free = _initial_system(fe, env, states, x, params, p, p_free, anchored)
     y = ca.vertcat(*[x[i] for i in x_free], *[p[i] for i in p_free], z)
     # the parameters bound to a fixed=false one follow it while the initial equations are solved
     R = ca.vertcat(*ie, r) if ie else r
     R = ca.substitute(R, p, p_bound) if p_free else R
     d0 = _starts(fe, params, [v.name for v in discrete], p)
-    for j in p_free:  # start values are taken before the initial equations are solved
-        for owners, starts in ((states, x0), ([v.name for v in discrete], d0)):
-            late = [n for k, n in enumerate(owners) if ca.depends_on(ca.substitute(starts[k], p, p_bound), p[j])]
-            if late:
-                file, line = fe.sources.locate(late[0], fe.model)
-                raise ModelError(f"the start value of {late[0]!r} depends on {params[j].name!r}, a parameter with "
-                                 f"fixed=false: use an initial equation for {late[0]!r} instead", file, line)
+    for j in p_free:  # a discrete start is taken before the initial equations are solved
+        late = [v.name for k, v in enumerate(discrete) if ca.depends_on(ca.substitute(d0[k], p, p_bound), p[j])]
+        if late:
+            file, line = fe.sources.locate(late[0], fe.model)
+            raise ModelError(f"the start value of {late[0]!r} depends on {params[j].name!r}, a parameter with "
+                             f"fixed=false: use an initial equation for {late[0]!r} instead", file, line)
 
     args = [t, x, u, p, z, d]
     names = ["t", "x", "u", "p", "z", "d"]

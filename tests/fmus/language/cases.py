@@ -205,6 +205,9 @@ _BUILTINS = (2 ** 3 + 7 / 2 - 7 % 3 + math.fmod(-7, 3) + math.trunc(-7 / 2) + in
              + math.ceil(1.2) + abs(-2) + np.sign(-3) + math.sqrt(16) + max(1, 2) + min(1, 2) + math.exp(0)
              + math.log(1) + math.log10(100))
 
+_X_LOOP = (np.sqrt(13) - 1) / 2  # x = 3 - x^2, the root Newton reaches from the start x = 3 - 1
+
+
 EXPECTED: dict[str, Expect] = {
     "Ch03.Delay": Expect({"y": lambda t: np.where(t > 0.2, np.sin(10 * (t - 0.2)), 0), "x": _delayed_decay,
                           "z": lambda t: 2 * _delayed_decay(t - 0.1)}, t_end=2.0),
@@ -311,6 +314,8 @@ EXPECTED: dict[str, Expect] = {
                                       "t0": lambda t: 0 * t, "tLate": lambda t: np.where(t > 0.5, 0.5, -1.0)}),
     "Ch08.WhenTerminal": Expect({"x": lambda t: exp(-t), "last": lambda t: 0 * t}),  # after terminate: test_events
     "Ch08.Terminate": Expect({"x": lambda t: t}, t_end=0.45),  # it ends at t = 0.5: test_events
+    "Ch08.FreeParameterStart": Expect({"x": lambda t: 2 * exp(-t), "v": lambda t: 6 + 0 * t}),
+    "Ch08.FreeParameterLoop": Expect({"p": lambda t: _X_LOOP ** 2 + 0 * t, "x": lambda t: _X_LOOP * exp(-_X_LOOP ** 2 * t)}),
     "Ch08.FixedFalseParameter": Expect({"p": lambda t: 4 + 0 * t, "q": lambda t: 12 + 0 * t, "x": lambda t: 2 * exp(-4 * t),
                                         "y": lambda t: 12 + 2 * exp(-4 * t)}, tol=1e-8),
     "Ch08.InitialEquation": Expect({"x": lambda t: 1 - 0.5 * exp(-t)}),

@@ -72,14 +72,25 @@ package Ch08
     y = q + x;
   end FixedFalseParameter;
 
-  model FreeParameterStart "a start value that depends on a parameter the initial equations compute"
+  model FreeParameterStart "a fixed start value that depends on a parameter the initial equations compute"
     parameter Real p(fixed = false);
-    Real x(start = p, fixed = true); // unsupported: depends on 'p', a parameter with fixed=false
+    parameter Real q = p + 1;
+    Real x(start = p, fixed = true);
+    Real v(start = 2 * q, fixed = true);
   initial equation
     p = 2;
   equation
     der(x) = -x;
+    der(v) = 0;
   end FreeParameterStart;
+  model FreeParameterLoop "a fixed=false parameter the initial equations compute from a state whose start reads it"
+    parameter Real p(fixed = false, start = 1);
+    Real x(start = 3 - p, fixed = true);
+  initial equation
+    p = x * x;
+  equation
+    der(x) = -p * x;
+  end FreeParameterLoop;
 
   model AssertOk "an assert that holds"
     Real x(start = 1, fixed = true);
