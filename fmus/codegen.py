@@ -86,6 +86,7 @@ def _data_c(model: Model, token: str) -> str:
         _int_array("TYPES", [_TYPES[v.type] for v in model.variables]),
         f"static const char *const STR_START[] = {{{', '.join(_c_string(p.value) for p in model.strings) or '0'}}};",
         f"static const char *const STR_NAMES[] = {{{', '.join(_c_string(p.name) for p in model.strings) or '0'}}};",
+        _int_array("STR_CONSTANT", [int(p.constant) for p in model.strings]),
         "const ModelInfo MODEL = {",
         f"    {_c_string(model.name)}, {_c_string(token)},",
         f"    {s['p']}, {s['x']}, {s['u']}, {s['w']}, {s['z']}, {s['dv']}, {s['y']}, {s['R']},",
@@ -96,7 +97,7 @@ def _data_c(model: Model, token: str) -> str:
         f"    {s['d']}, {s['c']}, {s['g']}, {s['s']}, RELATION_WEAK, INPUT_COMPANION, DELAY_SLOT, {len(model.delay_slots)},",
         f"    {_c_double(exp.tolerance)}, {_c_double(exp.start_time)}, {_c_double(exp.stop_time)},",
         f"    {len(model.strings)}, STR_START, STR_NAMES,",
-        f"    DIN_SLOT, {sum(v.segment == 'd' and v.causality == 'input' for v in model.variables)}, TYPES, RELATION_MODE",
+        f"    DIN_SLOT, {sum(v.segment == 'd' and v.causality == 'input' for v in model.variables)}, TYPES, RELATION_MODE, STR_CONSTANT",
         "};",
     ]
     return "\n".join(lines) + "\n"

@@ -52,8 +52,9 @@ def _typed_start(v: Variable) -> str:
 def _string_attrs(model: Model, k: int) -> str:
     """The attributes of String parameter ``k`` (both FMI versions)."""
     p = model.strings[k]
-    return _attrs([("name", p.name), ("valueReference", model.string_vr(k)), ("description", p.description),
-                   ("causality", "parameter"), ("variability", "fixed")])
+    kind = [("causality", "local"), ("variability", "constant")] if p.constant else \
+        [("causality", "parameter"), ("variability", "fixed")]
+    return _attrs([("name", p.name), ("valueReference", model.string_vr(k)), ("description", p.description), *kind])
 
 
 def _initial(v: Variable) -> str | None:

@@ -909,6 +909,9 @@ int rt_set_strings(Instance *c, const unsigned int *vr, size_t n, const char *co
         int k = string_index(vr[i]);
         char *copy;
         if (k < 0) return fail(c, RT_ERROR, "setString: unknown value reference %u", vr[i]);
+        if (MODEL.str_constant[k])
+            return fail(c, RT_ERROR, "%s is a constant of this FMU: a comparison of its value decided the equations "
+                        "when the model was compiled", MODEL.str_names[k]);
         if (!(c->state & (ST_INSTANTIATED | ST_INIT)))
             return fail(c, RT_ERROR, "parameter %s can only be set before initialization ends", MODEL.str_names[k]);
         copy = copy_string(value[i] ? value[i] : "");

@@ -60,6 +60,7 @@ typedef struct {
     const int *din_slot; int ndin;   /* Integer and Boolean inputs: index in d of each (settable 4) */
     const int *types;           /* one per variable: RT_REAL, RT_INTEGER (also enumerations) or RT_BOOLEAN */
     const int *relation_mode;   /* per indicator: index in d of the Boolean its relation is read through between events, or -1 */
+    const int *str_constant;    /* per String parameter: 1 if a comparison decided it at translation (not settable) */
 } ModelInfo;
 
 extern const ModelInfo MODEL;

@@ -40,3 +40,22 @@ def test_string_parameter_start_get_and_set(fmi, tmp_path):
         fmu.setString(vrs[:1], ["yaw"])
     fmu.freeInstance()
     shutil.rmtree(folder)
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_compared_string_parameter_is_a_constant(fmi, tmp_path):
+    """mode == "fast" was decided at translation: mode is declared a constant, and setting it is an error."""
+    path = build([HERE / "ch04_declarations.mo"], "Ch04.StringInEquation", tmp_path, fmi_version=fmi)
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    strings = {v.name: (v.start, v.causality, v.variability) for v in md.modelVariables if v.type == "String"}
+    assert strings == {"mode": ("fast", "local", "constant"), "axis": ("pitch", "local", "constant")}
+    mode = next(v.valueReference for v in md.modelVariables if v.name == "mode")
+    folder = extract(str(path), unzipdir=tmp_path / "fmu")
+    fmu = (FMU2Slave if fmi == 2 else FMU3Slave)(guid=md.guid, unzipDirectory=folder, instanceName="s",
+                                                 modelIdentifier=md.coSimulation.modelIdentifier)
+    fmu.instantiate()
+    with pytest.raises(Exception, match="SetString"):
+        fmu.setString([mode], ["slow"])
+    fmu.freeInstance()
+    shutil.rmtree(folder)

@@ -234,6 +234,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch03.DerExpression": Expect({"x": lambda t: np.exp(-t), "y": lambda t: -2 * np.exp(-2 * t),
                                   "z": lambda t: 3 * np.cos(t) - np.exp(-t) / (1 + t) - np.exp(-t) / (1 + t) ** 2,
                                   "w": lambda t: np.where(t >= 0.5, 2 * (t - 0.5), 0.5 - t) - 3}),
+    "Ch04.StringInEquation": Expect({"y": lambda t: 2 * t, "z": lambda t: 3 + 0 * t}),
     "Ch04.StringParameter": Expect({"y": lambda t: 2 * t}),
     "Ch04.IntegerBoolean": Expect({"x": lambda t: exp(-3 * t)}),
     "Ch04.Enumeration": Expect({"x": lambda t: exp(-2 * t)}),

@@ -170,12 +170,22 @@ package Ch04
     assert(y < 10, "y too large on axis " + name);
   end StringParameter;
 
-  model StringInEquation "a String parameter whose value an equation needs"
+  model StringInEquation "String parameters compared in equations: decided when the model is compiled"
+    parameter String mode = "fast";
+    parameter String axis = "pitch";
+    constant String slow = "slow";
+    Real y;
+    Real z;
+  equation
+    y = if mode == "fast" then 2 * time else time;
+    z = if axis <> "roll" and mode <> slow then 3 else 4;
+  end StringInEquation;
+  model StringValueNeeded "a String parameter whose value an equation needs otherwise"
     parameter String mode = "fast";
     Real y;
   equation
-    y = if mode == "fast" then 2 * time else time; // unsupported: a String is supported only in assert messages
-  end StringInEquation;
+    y = if mode > "a" then 2 * time else time; // unsupported: a String is supported only in assert messages
+  end StringValueNeeded;
 
   model PartialComponent "a component of a partial class"
     partial model Sensor
