@@ -42,14 +42,18 @@ hashed name), and the sizes of outputs and locals written with ``size(v, k)`` fo
 from one C function to another passes its own sizes on, a slice's or an array expression's
 too. Inside a C function, slices whose bounds are known at translation time (``a:b``,
 ``a:s:b`` of literals and ``size(...)``, ``:``, missing trailing indices) are read, assigned
-and passed, element by element (:meth:`_Emitter.expand`); ``sum``, ``product``, ``min``,
-``max`` of an array or of ``expr for i in a:b``, an array with a scalar, and matrix and
-vector products are translated for the sizes known there. A branch whose condition compares
+and passed, element by element (:meth:`_Emitter.expand`); a range whose bounds are known only
+at run time takes its size from its use (a value of an array of known size, or assigned one),
+each element checking at run time that the range has that many elements (``gm_slice``);
+``sum``, ``product``, ``min``, ``max`` of an array or of ``expr for i in a:b``, an array with a
+scalar, and matrix and vector products are translated for the sizes known there. A branch whose condition compares
 sizes (:func:`_known`) is the only one translated, so that the recursion
 ``total(v[2:size(v, 1)])`` ends at a base case such as ``if size(v, 1) == 1``; a function
 needing more than :data:`SIZES_CAP` sets of sizes is refused. A subscript computed at run
-time out of range, an array element read before it is assigned, and a violated ``assert``
-(level error) fail the call the same way.
+time out of range, a run-time slice of another length than its use needs, an array element
+read before it is assigned, and a violated ``assert`` (level error) fail the call the same way;
+a violated warning-level ``assert`` calls the runtime's ``rt_fn_warning``, which logs each site
+once, and the call goes on.
 
 Records of Real, Integer and Boolean scalars and fixed-size arrays (nested too) are inputs,
 outputs and locals: each stands for its leaves (``r.a``, ``r.w.b``: :class:`_Record`), scalars
@@ -63,8 +67,8 @@ model it takes an array literal of constructor calls.
 
 What the C emission cannot translate faithfully (other records, arrays of records as outputs or
 whole elements ``p[k]``, sizes not known at translation
-time, such as an input's value, a slice's bound or an argument the call's class does not size
-with literals, a record output inside an expression, ``when``, warning-level ``assert``, names
+time, such as an input's value, a run-time slice where no size is given, or an argument the
+call's class does not size with literals, a record output inside an expression, ``when``, names
 that are not the function's own, a scalar read before any assignment) is refused with
 file:line when the model uses it; a class the model does not use is never refused.
 """
@@ -131,9 +135,11 @@ typedef double casadi_real;
 typedef long long int casadi_int;
 #ifdef GM_EXPORT /* the compiler's own copy, loaded with casadi.external */
 char rt_fn_error[512];
+void rt_fn_warning(const char *why) {{ (void)why; }} /* the translator's evaluations log nothing */
 #define GM_API
 #else
 extern char rt_fn_error[512]; /* reported by the runtime (runtime.c) */
+void rt_fn_warning(const char *why); /* logged by the runtime, once per site (runtime.c) */
 #define GM_API static
 #endif
 static int gm_fail(const char *why) {{
@@ -144,6 +150,19 @@ static int gm_fail(const char *why) {{
 static long gm_at(double i, long n, const char *where) {{
     if (i >= 1 && i <= n && i == floor(i)) return (long)i - 1;
     if (!rt_fn_error[0]) snprintf(rt_fn_error, sizeof rt_fn_error, "%s: index %.17g out of range 1:%ld", where, i, n);
+    return -1;
+}}
+/* 0-based offset of element k of the slice a:s:b, bounds known only at run time, along a dimension of n
+   elements; -1 (the call fails) if the slice has not the len elements where it is used, or out of range */
+static long gm_slice(double a, double s, double b, long len, long k, long n, const char *where) {{
+    double count = s != 0 && (b - a) / s >= 0 ? floor((b - a) / s) + 1 : 0;
+    if (count == len) return gm_at(a + k * s, n, where);
+    if (!rt_fn_error[0] && s == 1)
+        snprintf(rt_fn_error, sizeof rt_fn_error, "%s: slice %.17g:%.17g has %.17g element(s), where %ld are needed",
+                 where, a, b, count, len);
+    else if (!rt_fn_error[0])
+        snprintf(rt_fn_error, sizeof rt_fn_error, "%s: slice %.17g:%.17g:%.17g has %.17g element(s), where %ld are "
+                 "needed", where, a, s, b, count, len);
     return -1;
 }}
 static double gm_sign(double x) {{ return x > 0 ? 1.0 : x < 0 ? -1.0 : 0.0; }}
@@ -396,6 +415,28 @@ def _elements(value: ir.Expr, shape: tuple[int, ...], what: str) -> list[ir.Expr
     if len(rows) != shape[0]:
         raise ValueError(f"{what} has {shape[0]} elements along dimension 1, the value given {len(rows)}")
     return [e for r in rows for e in _elements(r, shape[1:], what)]
+
+
+@dataclass(frozen=True)
+class _SliceIndex:
+    """Index of element ``k`` (0-based) of ``over``, a range whose bounds are known only at run time, used where
+    ``length`` elements are needed: :meth:`_Emitter.offset` checks both (``gm_slice``)."""
+
+    over: ir.Range
+    length: int
+    k: int
+
+
+def _run_time_range(index: object, shapes: dict[str, tuple[int, ...]]) -> bool:
+    """Whether ``index`` is a range whose bounds are not known at translation time (:func:`_size`)."""
+    if not isinstance(index, ir.Range):
+        return False
+    try:
+        for bound in (index.start, index.stop, index.step or ir.IntLiteral(1)):
+            _size(bound, shapes)
+    except ValueError:
+        return True
+    return False
 
 
 class _Refusal(Exception):
@@ -1119,6 +1160,13 @@ class _Emitter:
                 if not 0 < index.value <= n:
                     raise self.refuse(f"index {index.value} of {name!r} is out of range 1:{n}", node, name)
                 k = str(index.value - 1)
+            elif isinstance(index, _SliceIndex):
+                k = self.temp("k")
+                over = index.over
+                bounds = (over.start, over.step or ir.IntLiteral(1), over.stop)
+                head.append(f"long {k} = gm_slice({', '.join(self.expr(b, defined) for b in bounds)}, "
+                            f"{index.length}, {index.k}, {n}, {where});")
+                failed.append(f"{k} < 0")
             else:
                 k = self.temp("k")
                 head.append(f"long {k} = gm_at({self.expr(index, defined)}, {n}, {where});")
@@ -1160,12 +1208,21 @@ class _Emitter:
                 return *x[:-1], *y[1:]
         return ()
 
-    def expand(self, node: ir.Subscript) -> tuple[tuple[int, ...], list[ir.Subscript]]:
+    def run_time(self, node: ir.Expr) -> bool:
+        """Whether ``node`` is a slice of an array of the function with a range known only at run time."""
+        return (isinstance(node, ir.Subscript) and isinstance(node.base, ir.Ref) and node.base.name in self.r.shapes
+                and any(_run_time_range(i, self.r.shapes) for i in node.indices))
+
+    def expand(self, node: ir.Subscript,
+               given: tuple[int, ...] | None = None) -> tuple[tuple[int, ...], list[ir.Subscript]]:
         """Size of the subscripted ``node`` and its elements (row-major), each subscripted with one index per dimension.
 
-        A slice's ranges (``a:b``, ``a:s:b``, ``:``, missing trailing indices) must have bounds
-        known at translation time; a scalar index may be known only at run time (it stays in
-        every element, where :meth:`offset` checks it).
+        A slice's ranges (``a:b``, ``a:s:b``, ``:``, missing trailing indices) have bounds known
+        at translation time, or a range's are known only at run time (:meth:`run_time`) and its
+        size is the one its use needs, ``given`` (the sizes of the result): each element's
+        index checks at run time that the range has that many elements (:class:`_SliceIndex`).
+        A scalar index may be known only at run time (it stays in every element, where
+        :meth:`offset` checks it).
         """
         name = node.base.name
         shape = self.r.shapes.get(name)
@@ -1180,18 +1237,38 @@ class _Emitter:
             else:
                 picks.append([index])
                 continue
-            try:
-                a, b, by = (_size(e, self.r.shapes) for e in bounds)
-            except ValueError:
-                raise self.refuse(f"a slice of {name!r} whose bounds are not known at translation time (integer "
-                                  f"literals, size(a, k) and + - * of them are)", node, name) from None
+            if _run_time_range(index, self.r.shapes):
+                if given is None or len(given) <= len(size):
+                    raise self.refuse(f"a slice of {name!r} whose bounds are not known at translation time, where "
+                                      f"its size is not known either (it is read as a value of an array of known "
+                                      f"size, or assigned one)", node, name)
+                length = given[len(size)]
+                size.append(length)
+                picks.append([_SliceIndex(index, length, k) for k in range(length)])
+                continue
+            a, b, by = (_size(e, self.r.shapes) for e in bounds)
             indices = range(a, b + (1 if by > 0 else -1), by) if by else range(0)
             if not indices:
                 raise self.refuse(f"an empty slice of {name!r} (a function translated to C takes sizes of at least 1)",
                                   node, name)
             size.append(len(indices))
             picks.append([ir.IntLiteral(k) for k in indices])
+        if given is not None and tuple(size) != tuple(given):
+            raise self.refuse(f"a slice of {name!r} of size {size} where size {list(given)} is needed", node, name)
         return tuple(size), [ir.Subscript(node.base, tuple(p)) for p in itertools.product(*picks)]
+
+    def array(self, node: ir.Expr) -> bool:
+        """Whether ``node`` is an array value (a slice of run-time bounds is, its size given where it is used)."""
+        match node:
+            case ir.Subscript() if self.run_time(node):
+                return True
+            case ir.Unary(operand=a):
+                return self.array(a)
+            case ir.Binary(op=op, lhs=a, rhs=b) if op in _ELEMENTWISE:
+                x, y = self.array(a), self.array(b)
+                if op != "*" or not (x and y):  # a product of two arrays may be a scalar
+                    return x or y
+        return bool(self.shape(node))
 
     def product(self, a: ir.Expr, b: ir.Expr, defined: set[str]) -> list[str]:
         """C of the elements of ``a * b``, a matrix or vector product (of :meth:`shape`'s sizes)."""
@@ -1213,15 +1290,17 @@ class _Emitter:
                 return [v for row in rows for v in self.values(ir.Array(row), shape[1:], defined)]
             case ir.Ref(name=name) if self.r.shapes.get(name) == shape:
                 return [self.read(name, "", str(k), node) for k in range(math.prod(shape))]
+            case ir.Subscript() if self.run_time(node):
+                return [self.expr(e, defined) for e in self.expand(node, shape)[1]]
             case ir.Subscript() if self.shape(node) == shape:
                 return [self.expr(e, defined) for e in self.expand(node)[1]]
             case ir.Unary(op="-" | "+" as op, operand=a):
                 return [f"({op}{v})" for v in self.values(a, shape, defined)]
-            case ir.Binary(op="*", lhs=a, rhs=b) if self.shape(a) and self.shape(b) and self.shape(node) == shape:
+            case ir.Binary(op="*", lhs=a, rhs=b) if self.array(a) and self.array(b) and self.shape(node) == shape:
                 return self.product(a, b, defined)
             case ir.Binary(op=op, lhs=a, rhs=b) if op in _ELEMENTWISE:
                 c = _C_BINARY[op.lstrip(".")]
-                match bool(self.shape(a)), bool(self.shape(b)):
+                match self.array(a), self.array(b):
                     case True, True if op not in ("*", "/"):  # '*' of two arrays is a matrix product
                         return [f"({x} {c} {y})" for x, y in zip(self.values(a, shape, defined),
                                                                  self.values(b, shape, defined))]
@@ -1328,9 +1407,9 @@ class _Emitter:
             if defined is None:
                 break  # after a break or return: never runs
             match s:
-                case ir.Assign(target=ir.Subscript(base=base) as target, value=value) if self.shape(target):
+                case ir.Assign(target=ir.Subscript(base=base) as target, value=value) if self.array(target):
                     self.target(base)
-                    size, elements = self.expand(target)
+                    size, elements = self.expand(target, self.shape(value) if self.run_time(target) else None)
                     new = self.temp("t")  # every value is computed first ('v[1:2] := v[2:3]' shifts)
                     lines.append(f"{indent}{{ double {new}[{len(elements)}] = "
                                  f"{{{', '.join(self.values(value, size, defined))}}}; "
@@ -1360,11 +1439,15 @@ class _Emitter:
                     if not isinstance(message, ir.StringLiteral):
                         raise self.refuse("an assert message that is not a string literal is not supported", s,
                                           "assert")
-                    if level is not None and not (isinstance(level, ir.Ref) and level.parts[-1] == "error"):
-                        raise self.refuse("only assert level AssertionLevel.error is supported", s, "assert")
+                    kind = level.parts[-1] if isinstance(level, ir.Ref) else "error" if level is None else None
+                    if kind not in ("error", "warning"):
+                        raise self.refuse("an assert level other than AssertionLevel.error or AssertionLevel.warning "
+                                          "is not supported", s, "assert")
                     text = _c_text(f"{self.where(condition, 'assert')}: assert failed in {self.r.qualified}: "
                                    f"{message.value}")
-                    lines.append(f"{indent}if (!{self.expr(condition, defined)}) return gm_fail({text});")
+                    # a warning goes on: the runtime logs it, once per site (its string)
+                    act = f"return gm_fail({text});" if kind == "error" else f"rt_fn_warning({text});"
+                    lines.append(f"{indent}if (!{self.expr(condition, defined)}) {act}")
                 case ir.IfStatement(branches=branches, otherwise=otherwise):
                     branches, otherwise = self.live(branches, otherwise)
                     if not branches:  # known at translation time

@@ -46,6 +46,7 @@ struct Instance {
     double *stop;         /* per terminate(): it ran in this event iteration */
     int stop_requested;   /* a terminate() ran: the simulation ends at this event */
     char *warned;         /* per warning-level assert: violated and logged, not yet holding again */
+    const char **fn_warned; int nfn_warned, cap_fn_warned;  /* the C functions' warning sites logged (rt_fn_warning) */
     /* delay(): (t, x, dx, d) at accepted points, oldest first; the delays' times, their value scratch */
     double *hist, *dT, *dTmax, *de, *xq, *uq, delay_cap, delay_span;
     int nhist, cap_hist, hold_delays, warned_delay;  /* hold_delays: the self-check gives the delays' values */
@@ -208,8 +209,28 @@ static int fail(Instance *c, int status, const char *fmt, ...) {
     return status;
 }
 
+/* The instance whose FMI call runs (every FMI call passes rt_allowed; one per process, like rt_fn_error):
+ * the functions translated to C, called from CasADi's code, have no instance of their own to log through. */
+static Instance *running;
+
+void rt_fn_warning(const char *why) {
+    Instance *c = running;
+    int i;
+    if (!c) return;
+    for (i = 0; i < c->nfn_warned; i++)
+        if (!strcmp(c->fn_warned[i], why)) return;  /* once per site: the solvers call a function many times */
+    if (c->nfn_warned == c->cap_fn_warned) {
+        int cap = 2 * c->cap_fn_warned + 8;
+        const char **grown = realloc(c->fn_warned, cap * sizeof *grown);
+        if (grown) { c->fn_warned = grown; c->cap_fn_warned = cap; }
+    }
+    if (c->nfn_warned < c->cap_fn_warned) c->fn_warned[c->nfn_warned++] = why;
+    rt_log(c, RT_WARNING, "logStatusWarning", "assert (warning) in a function, logged once: %s", why);
+}
+
 int rt_allowed(Instance *c, const char *fn, int states) {
     if (!c) return 0;
+    running = c;
     if (c->state & states) return 1;
     rt_log(c, RT_ERROR, "logStatusError", "%s: illegal call sequence", fn);
     return 0;
@@ -328,13 +349,14 @@ void rt_free(Instance *c) {
     free(c->piv);
     for (i = 0; i < 7; i++) free(c->k[i]);
     free(c->xs); free(c->xe); free(c->x0); free(c->err); free(c->jac); free(c->W); free(c->pivx);
-    free(c->ok); free(c->warned);
+    free(c->ok); free(c->warned); free(c->fn_warned);
     free(c->cpre); free(c->cnew); free(c->dnew); free(c->xnew); free(c->flags); free(c->ga); free(c->gb);
     free(c->gt); free(c->m); free(c->mprev); free(c->ipre); free(c->xa); free(c->k0a); free(c->xhi); free(c->s_start); free(c->s_interval); free(c->s_count);
     free(c->du); free(c->ut); free(c->stop);
     free(c->hist); free(c->dT); free(c->dTmax); free(c->de); free(c->xq); free(c->uq);
     for (i = 0; i < MODEL.nstr; i++) free(c->strings[i]);
     free(c->strings);
+    if (running == c) running = NULL;
     free(c);
 }
 
@@ -347,6 +369,7 @@ int rt_reset(Instance *c) {
     }
     memset(c->user_set, 0, MODEL.nvars);
     memset(c->warned, 0, MODEL.nassert ? MODEL.nassert : 1);
+    c->nfn_warned = 0;
     memset(c->cpre, 0, sizeof(double) * (MODEL.ncond ? MODEL.ncond : 1));
     memset(c->s_count, 0, sizeof(double) * (MODEL.nsample ? MODEL.nsample : 1));
     memset(c->mprev, 0, sizeof(double) * (MODEL.ng ? MODEL.ng : 1));

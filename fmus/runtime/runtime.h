@@ -65,6 +65,9 @@ typedef struct {
 extern const ModelInfo MODEL;
 /* Why a function translated to C (model_functions.c) failed: its .mo file:line; read and cleared by fail(). */
 extern char rt_fn_error[512];
+/* A violated warning-level assert of a function translated to C, why its "file:line: message" (a string
+ * literal, which names the site): the instance whose FMI call runs logs each site's first violation. */
+void rt_fn_warning(const char *why);
 
 typedef void (*rt_logger)(void *env, int status, const char *category, const char *message);
 

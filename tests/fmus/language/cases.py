@@ -401,6 +401,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch12.Slice": Expect({"y": lambda t: 4 * t + 6, **_matrix("w", [12, "10 + 5 * t", "15 + t"])}),
     "Ch12.ArrayExpressions": Expect({f"s[{k + 1}]": (lambda k: _each(lambda t: _stats(t)[k]))(k) for k in range(6)}),
     "Ch12.AssertInFunction": Expect({"y": lambda t: np.sqrt(1.2 - t)}),
+    "Ch12.SliceAtRunTime": Expect({"y": lambda t: 1 + 0 * t}),  # w = {1, 2 t}: the loop counts to w[1] = 1
+    "Ch12.WarningAssert": Expect({"y": lambda t: np.ceil(10 * t)}),  # warns from t = 0.5 on (u >= 5)
     "Ch12.RecordRecursion": Expect({"z.a": lambda t: t ** 3 - 3 * t, "z.b": lambda t: 3 * t ** 2 - 1,
                                     "s.a": lambda t: 1 - t ** 2, "s.b": lambda t: 2 * t}),
     "Ch12.RecordWhile": Expect({f"h.{name}": (lambda k: _each(lambda t: _halvings(t)[k]))(k)

@@ -499,7 +499,7 @@ package Ch12
     protected
       Real w[2];
     algorithm
-      w := v[1:n]; // unsupported: whose bounds are not known at translation time
+      w := v[1:n];
       s := 0;
       while s < w[1] loop
         s := s + 1;
@@ -574,7 +574,7 @@ package Ch12
       input Real u;
       output Real n;
     algorithm
-      assert(u < 100, "large u", AssertionLevel.warning); // unsupported: only assert level AssertionLevel.error
+      assert(u < 5, "large u", AssertionLevel.warning);
       n := 0;
       while n < u loop
         n := n + 1;

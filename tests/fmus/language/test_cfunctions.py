@@ -9,7 +9,7 @@ from fmpy.fmi1 import FMICallException
 
 from fmus import ModelError, build
 from fmus.cfunctions import DEPTH_CAP, WHILE_CAP
-from tests.fmus.drive import Driven, simulate_me
+from tests.fmus.drive import Driven, simulate_cs, simulate_me
 from tests.fmus.language.cases import EXPECTED, all_cases
 
 CASES = {c.model: c for c in all_cases()}
@@ -189,3 +189,113 @@ end A;
     line = source.read_text().splitlines().index("    y = total(x);") + 1
     assert (info.value.file, info.value.line) == (str(source), line)
     assert build([source], "A.Unused", tmp_path).exists()
+
+
+_SLICES = """package S
+  function twice
+    input Real x[2];
+    output Real y[2];
+  algorithm
+    y := 2 * x;
+  end twice;
+  function head "twice v[1:n] plus twice v[n + 1:4]: two elements each, as w and twice need, for n = 2"
+    input Real v[4];
+    input Integer n;
+    output Real w[2];
+  algorithm
+    w[1] := 0; // an element assigned: the function is translated to C
+    w := twice(v[n + 1:4]);
+    w := v[1:n] * 2 + w;
+  end head;
+  function place "u and 2 u at i and i + 1 of a vector of zeros"
+    input Real u;
+    input Integer i;
+    output Real w[4];
+  algorithm
+    w := {0, 0, 0, 0};
+    w[i:i + 1] := {u, 2 * u};
+  end place;
+  model Fits
+    Real w[2];
+    Real p[4];
+  equation
+    w = head({1, time, 3, 4 * time}, 2);
+    p = place(time, if time < 0.5 then 1 else 3);
+  end Fits;
+  model TooLong "from t = 0.5 on, v[4:4] where twice takes two elements (noEvent: no mode fails)"
+    Real w[2];
+  equation
+    w = head({1, time, 3, 4}, noEvent(if time < 0.5 then 2 else 3));
+  end TooLong;
+  model OutOfRange "from t = 0.5 on, w[4:5] of a w of four elements"
+    Real p[4];
+  equation
+    p = place(time, noEvent(if time < 0.5 then 1 else 4));
+  end OutOfRange;
+end S;
+"""
+
+
+def test_slices_with_run_time_bounds_are_read_and_assigned(tmp_path):
+    source = tmp_path / "slices.mo"
+    source.write_text(_SLICES)
+    names = ["w[1]", "w[2]", *(f"p[{k}]" for k in range(1, 5))]
+    t, y = simulate_cs(build([source], "S.Fits", tmp_path), 1.0, 1 / 37, names)
+    late = t >= 0.5
+    want = np.column_stack([8 + 0 * t, 10 * t, np.where(late, 0, t), np.where(late, 0, 2 * t),
+                            np.where(late, t, 0), np.where(late, 2 * t, 0)])
+    assert np.allclose(y, want, rtol=1e-12, atol=1e-12)
+
+
+def test_a_run_time_slice_of_the_wrong_length_or_out_of_range_is_an_fmi_error_naming_its_line(tmp_path):
+    source = tmp_path / "slices.mo"
+    source.write_text(_SLICES)
+    lines = _SLICES.splitlines()
+    message = _fails_from(build([source], "S.TooLong", tmp_path / "long"), 0.5)
+    where = f"{source}:{lines.index('    w := twice(v[n + 1:4]);') + 1}: v in S.head"
+    assert where in message and "slice 4:4 has 1 element(s), where 2 are needed" in message, message
+    message = _fails_from(build([source], "S.OutOfRange", tmp_path / "range"), 0.5)
+    where = f"{source}:{lines.index('    w[i:i + 1] := {u, 2 * u};') + 1}: w in S.place"
+    assert where in message and "index 5 out of range 1:4" in message, message
+
+
+@pytest.mark.parametrize("fmi", [2, 3])
+def test_a_warning_assert_in_a_c_function_is_logged_once_and_the_run_goes_on(tmp_path, fmi):
+    case = CASES["Ch12.WarningAssert"]  # count(10 t) warns from t = 0.5 on (u >= 5)
+    log: list = []
+    d = Driven(build([case.path], case.model, tmp_path, fmi_version=fmi), "cs", log=log)
+    h, y = 1 / 37, []
+    for k in range(37):
+        warned = [m for s, m in log if s == 1]
+        assert len(warned) == (k * h >= 0.5), (k, warned)  # logged at the step that reaches u = 5, then never
+        d.fmu.doStep(k * h, h)
+        y.append(d.get(["y"])[0])
+    d.free()
+    assert np.array_equal(y, np.ceil(10 * h * np.arange(1, 38)))
+    where = f"{case.path}:{_line(case, 'assert(u < 5', 'function count')}:"
+    assert where in warned[0] and "assert failed in Ch12.WarningAssert.count: large u" in warned[0], warned[0]
+
+
+@pytest.mark.parametrize(("statement", "line"), [("s := sum(v[1:n]);", 10), ("w[1:n] := v[1:n];", 10)])
+def test_a_run_time_slice_whose_size_nothing_gives_is_refused_where_it_is_written(tmp_path, statement, line):
+    source = tmp_path / "unsized.mo"
+    source.write_text(f"""package R
+  function f
+    input Real v[4];
+    input Integer n;
+    output Real s;
+  protected
+    Real w[4] = v;
+  algorithm
+    w[2] := 0; // an element assigned: the function is translated to C
+    {statement}
+    s := w[1];
+  end f;
+  model Model
+    Real y = f({{1, 2, 3, time}}, 2);
+  end Model;
+end R;
+""")
+    with pytest.raises(ModelError, match="bounds are not known at translation time, where its size is not") as info:
+        build([source], "R.Model", tmp_path)
+    assert (info.value.file, info.value.line) == (str(source), line)
