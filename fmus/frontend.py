@@ -30,6 +30,7 @@ from modelica.ir.rewrite import names
 from modelica.ir.system import System
 from modelica.sim import CausalizationError, causalize, flatten
 
+from fmus.array_types import expand_array_types
 from fmus.branchwise import Switch, solve_branchwise
 from fmus.cfunctions import c_source, extract
 from fmus.culprit import located
@@ -340,9 +341,10 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         file, line = sources.locate(model.split(".")[-1])
         raise ModelError(f"no class named {model!r} in the given sources", file, line)
     try:
-        # `each` first: an array addressed element by element gives each element its share of the modifiers
-        program = split_records(redeclare_extends(address_elements(equations_from_declarations(
-            spread_each(enumeration_ranges(sources.program), sources.texts)), model)), model)
+        # `each` first: an array addressed element by element gives each element its share of the modifiers,
+        # and before array types add their sizes to the components (an `each` value repeats over the component's own)
+        program = split_records(redeclare_extends(address_elements(equations_from_declarations(expand_array_types(
+            spread_each(enumeration_ranges(sources.program), sources.texts), model)), model)), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None

@@ -4,7 +4,8 @@ The front end parses one text at a time and drops ``within`` clauses, so a libra
 out like the MSL (one class per file, sub-packages as folders with ``package.mo``) is
 re-nested here: each file's class is put inside the class of its folder's ``package.mo``.
 Its parser takes one iterator per ``for``: several are rewritten as nested loops first; and
-a subscript only on the last name of a reference: ``r[k].p`` is quoted first.
+a subscript only on the last name of a reference: ``r[k].p`` is quoted first; and no array
+type: ``type Vec3 = Real[3]`` is marked first (:mod:`fmus.array_types`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from pathlib import Path
 from modelica.ir import nodes as ir
 from modelica.lang import ModelicaSyntaxError, parse
 
+from fmus.array_types import mark_array_types
 from fmus.errors import ModelError
 from fmus.repeated import check_repeated
 
@@ -76,7 +78,6 @@ def _code(line: str) -> str:
     return re.sub(r'"(?:[^"\\]|\\.)*"', '""', line.split("//", 1)[0])
 
 
-_ARRAY_TYPE = re.compile(r"^\s*(?:replaceable\s+)?type\s+\w+\s*=\s*[\w.]+\s*\[")
 _FOR_HEADER = re.compile(r"\bfor\b([^;]*?)\bloop\b")
 _END_FOR = re.compile(r"\bend\s+for\s*;")
 _ITERATOR = re.compile(r"^\s*\w+\s+in\b")
@@ -166,13 +167,9 @@ def _parse_file(path: Path, texts: dict[str, str]) -> tuple[ir.Class, ...]:
         raise ModelError(f"cannot read Modelica source: {exc}", str(path)) from None
     texts[str(path)] = text
     try:
-        classes = parse(_quote_inner_subscripts(_split_for_iterators(text)), str(path)).classes
+        marked = mark_array_types(text, _masked(text))
+        classes = parse(_quote_inner_subscripts(_split_for_iterators(marked)), str(path)).classes
     except ModelicaSyntaxError as exc:
-        lines = text.splitlines()
-        line = lines[exc.lineno - 1] if exc.lineno and exc.lineno <= len(lines) else ""
-        if _ARRAY_TYPE.match(line):  # valid Modelica the parser does not read
-            raise ModelError("an array type (type T = Real[3]) is not supported yet: declare the arrays with their "
-                             "sizes (Real v[3])", str(path), exc.lineno) from None
         raise ModelError(f"syntax error: {exc.msg}", str(path), exc.lineno or 0) from None
     check_repeated(text, str(path))
     return classes

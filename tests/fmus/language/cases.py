@@ -140,7 +140,7 @@ def _matrix(name: str, entries: list) -> dict:
     """Expected outputs ``name[i]`` / ``name[i,j]`` from nested lists of numbers or formulas in ``t``."""
     table = np.array(entries, dtype=object)
     return {f"{name}[{','.join(str(i + 1) for i in index)}]":
-            eval(f"lambda t: {table[index]} + 0 * t", {"cos": np.cos, "sin": np.sin})  # noqa: S307 -- our own formulas
+            eval(f"lambda t: {table[index]} + 0 * t", {"cos": np.cos, "sin": np.sin, "exp": np.exp})  # noqa: S307 -- our own formulas
             for index in np.ndindex(table.shape)}
 
 
@@ -254,6 +254,19 @@ EXPECTED: dict[str, Expect] = {
     "Ch05.SealedNested": Expect({"part.y": lambda t: 9.81 * t}),
     "Ch05.Nested": Expect({"gain.y": lambda t: 4 * t}),
     "Ch05.OuterInBinding": Expect({"a.b.f": lambda t: 30 * t}),
+    "Ch04.ArrayTypeMotion": Expect({"x[1]": lambda t: 1 + t, "x[2]": lambda t: 2 + t ** 2,
+                                    "x[3]": lambda t: 3 * exp(-t), "v[2]": lambda t: 2 * t}),
+    "Ch04.ArrayTypeModifier": Expect(_matrix("x", ["exp(-t)", "2 * exp(-t)", "4 * exp(-t)"])
+                                     | _matrix("z", ["3 * exp(-2 * t)", "2 * exp(-2 * t)", "exp(-2 * t)"])
+                                     | _matrix("p", ["t", "1 + t", "2 + t"])),
+    "Ch04.ArrayTypeOwnDims": Expect(_matrix("r", [["exp(-t)", "2 * exp(-t)", "3 * exp(-t)"],
+                                                  ["4 * exp(-t)", "5 * exp(-t)", "6 * exp(-t)"]])
+                                    | {"e[2,3]": lambda t: 3 * exp(-2 * t), "e[1,1]": lambda t: exp(-2 * t),
+                                       "s[1,2]": lambda t: 2 * exp(-t), "s[2,3]": lambda t: 4 * exp(-t)}
+                                    | _matrix("m", [[1, 2, 3], [4, 5, "t"]])),
+    "Ch04.ArrayTypeQualified": Expect({"y": lambda t: 6 * t + 3, "p[2]": lambda t: 2 * t, "w[2]": lambda t: 2 * t}),
+    "Ch04.ArrayTypeFunction": Expect(_matrix("y", [2, 4, "2 * t"]) | _matrix("f.r", [-1, -2, "-t"])
+                                     | {"z": lambda t: -2 * t}),
     "Ch04.EnumerationArrays": Expect({"y[1]": lambda t: t, "y[2]": lambda t: 2 * t, "y[3]": lambda t: 3 * t,
                                       "s": lambda t: 6 * t, "p": lambda t: 2 * t, "k": lambda t: 3 + 0 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),

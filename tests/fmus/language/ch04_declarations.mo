@@ -218,4 +218,87 @@ package Ch04
     Settings s; // invalid: which is not a class of components
     Real y = Settings.gain * time;
   end PackageComponent;
+
+  package Vectors "array types (specification 4.5.1), used by the cases below"
+    constant Integer n = 2;
+    type Vec3 = Real[3];
+    type Start3 = Real[3](start = {1, 2, 4}, each fixed = true);
+    type Pos3 = Vec3(each unit = "m");
+    type M23 = Vec3[2];
+    type VecN = Real[n];
+    function scaled "an array type as input and output"
+      input Vec3 a;
+      input Real k;
+      output Vec3 b;
+    algorithm
+      b := k * a;
+    end scaled;
+    record Frame
+      Vec3 r;
+      Real m = 1;
+    end Frame;
+  end Vectors;
+
+  model ArrayTypeMotion "components of a local array type, a vector equation between them"
+    type Vec3 = Real[3];
+    Vec3 x(start = {1, 2, 3}, each fixed = true);
+    Vec3 v;
+  equation
+    v = {1, 2 * time, -x[3]};
+    der(x) = v;
+  end ArrayTypeMotion;
+
+  model ArrayTypeModifier "a type's modifiers apply to its components, below their own"
+    Vectors.Start3 x;
+    Vectors.Start3 z(start = {3, 2, 1});
+    Vectors.Pos3 p(start = {0, 1, 2}, each fixed = true);
+  equation
+    der(x) = -x;
+    der(z) = -2 * z;
+    der(p) = {1, 1, 1};
+  end ArrayTypeModifier;
+
+  model ArrayTypeOwnDims "a component's own sizes come before its type's: Vec3 r[2] is Real r[2, 3]"
+    Vectors.Vec3 r[2](start = {{1, 2, 3}, {4, 5, 6}}, each fixed = true);
+    Vectors.Vec3 e[2](each start = {1, 2, 3}, each fixed = true);
+    Vectors.Start3 s[2];
+    Vectors.M23 m = {{1, 2, 3}, {4, 5, time}};
+  equation
+    der(r) = -r;
+    der(e) = -2 * e;
+    der(s) = -s;
+  end ArrayTypeOwnDims;
+
+  model ArrayTypeQualified "types of a package by qualified name, a size from a package constant"
+    Ch04.Vectors.Pos3 p = {time, 2 * time, 3};
+    Vectors.VecN w = {time, 2 * time};
+    Real y = sum(p) + sum(w);
+  end ArrayTypeQualified;
+
+  model ArrayTypeFunction "a function taking and returning an array type, a record field of one"
+    Vectors.Vec3 y = Vectors.scaled({1, 2, time}, 2);
+    Vectors.Frame f;
+    Real z = f.r[2] * time;
+  equation
+    f.r = Vectors.scaled({1, 2, time}, -1);
+  end ArrayTypeFunction;
+
+  model ArrayTypeValueTooShort "a value of fewer elements than the type's size"
+    Vectors.Vec3 r = {1, 2}; // invalid: its value lists 2
+  end ArrayTypeValueTooShort;
+
+  model ArrayTypeStartTooShort "a start value of fewer elements than the type's size"
+    Vectors.Vec3 r(start = {1, 2}, each fixed = true); // invalid: lists 2
+  equation
+    der(r) = {1, 1, 1};
+  end ArrayTypeStartTooShort;
+
+  model ArrayTypeArgumentTooShort "a function argument of fewer elements than the input's type"
+    Vectors.Vec3 y = Vectors.scaled({1, 2}, time); // invalid: do not match
+  end ArrayTypeArgumentTooShort;
+
+  model ArrayTypeReplaceable "a replaceable array type"
+    replaceable type V = Real[2];
+    V v = {time, 1}; // unsupported: a replaceable array type
+  end ArrayTypeReplaceable;
 end Ch04;
