@@ -7,20 +7,20 @@ flattens a component of such a type. Two steps make them ordinary arrays:
   (``type Vec3 = Real(__fmus_dims = {3})``), which the parser reads; lines stay where they were;
 * before flattening, :func:`expand_array_types` gives every component of an array type the
   type's dimensions after its own (``Vec3 r[2]`` is ``Real r[2, 3]``, specification 10.1), and
-  makes the type scalar. Its array-valued modifiers (``start = {1, 2, 3}``) move to the
-  components, below their own modifiers and repeated over their own dimensions; scalar ones
-  (``each unit = "m"``) stay on the type, which applies them to every element. A type
-  extending an array type (``type Pos3 = Vec3(each unit = "m")``, ``type M = Vec3[2]``) adds
-  its own dimensions in front of its base's.
+  makes the type scalar. A type extending an array type (``type Pos3 = Vec3(each unit = "m")``,
+  ``type M = Vec3[2]``) adds its own dimensions in front of its base's. The type's array-valued
+  modifiers (``start = {1, 2, 3}``) move to the components, below their own modifiers and
+  repeated over their own dimensions; its scalar ones (``each unit = "m"``) apply to every element.
 
-Where no modifier of the chain reads a name, the component is declared of the predefined type
-at its end, with the modifiers of the whole chain (``Real r[2, 3](unit = "m")``): the passes
-that know the shapes of predefined arrays only then know its shape. A size of the type that is
-a name reads in the type's scope: an enumeration is its number of literals, an Integer constant
-with a literal value that value. What cannot be restated so is refused at the component: another
-size that is not an Integer literal (unless the type is declared in the component's own scope), a
-replaceable array type, an array-valued modifier of the type that reads a name, or one to repeat
-over a size that is not a literal.
+Where no modifier of the chain of types reads a name, the component is declared of the
+predefined type at its end with all of the chain's modifiers (``Real r[2, 3](unit = "m")``), so
+the passes that know the shapes of predefined arrays only (:mod:`fmus.arrays`) know its shape;
+else the scalar modifiers stay on the type, read in its scope. A size of the type that is a name
+reads in the type's scope: an enumeration is its number of literals, an Integer constant with a
+literal value that value. What cannot be restated so is refused at a component of a class the
+model uses: another size that is not an Integer literal (unless the type is declared in the
+component's own scope), a replaceable array type, an array-valued modifier of the type that reads
+a name, or one to repeat over a size that is not a literal.
 """
 
 from __future__ import annotations

@@ -264,9 +264,10 @@ EXPECTED: dict[str, Expect] = {
                                     | {"e[2,3]": lambda t: 3 * exp(-2 * t), "e[1,1]": lambda t: exp(-2 * t),
                                        "s[1,2]": lambda t: 2 * exp(-t), "s[2,3]": lambda t: 4 * exp(-t)}
                                     | _matrix("m", [[1, 2, 3], [4, 5, "t"]])),
-    "Ch04.ArrayTypeQualified": Expect({"y": lambda t: 6 * t + 3, "p[2]": lambda t: 2 * t, "w[2]": lambda t: 2 * t}),
+    "Ch04.ArrayTypeQualified": Expect({"y": lambda t: 7 * t + 3, "p[2]": lambda t: 2 * t, "w[2]": lambda t: 2 * t,
+                                       "g[1]": lambda t: 1 + 0 * t}),
     "Ch04.ArrayTypeFunction": Expect(_matrix("y", [2, 4, "2 * t"]) | _matrix("f.r", [-1, -2, "-t"])
-                                     | {"z": lambda t: -2 * t}),
+                                     | {"z": lambda t: -2 * t, "s": lambda t: 3 + t}),
     "Ch04.EnumerationArrays": Expect({"y[1]": lambda t: t, "y[2]": lambda t: 2 * t, "y[3]": lambda t: 3 * t,
                                       "s": lambda t: 6 * t, "p": lambda t: 2 * t, "k": lambda t: 3 + 0 * t}),
     "Ch05.InnerOuter": Expect({"probe.y": lambda t: 250 * t}),

@@ -226,6 +226,14 @@ package Ch04
     type Pos3 = Vec3(each unit = "m");
     type M23 = Vec3[2];
     type VecN = Real[n];
+    type PerMode = Real[Mode];
+    type Open = Real[:];
+    function total "an open array type as input"
+      input Open a;
+      output Real s;
+    algorithm
+      s := sum(a);
+    end total;
     function scaled "an array type as input and output"
       input Vec3 a;
       input Real k;
@@ -269,16 +277,18 @@ package Ch04
     der(s) = -s;
   end ArrayTypeOwnDims;
 
-  model ArrayTypeQualified "types of a package by qualified name, a size from a package constant"
+  model ArrayTypeQualified "types of a package by qualified name, sizes from a package constant, an enumeration"
     Ch04.Vectors.Pos3 p = {time, 2 * time, 3};
     Vectors.VecN w = {time, 2 * time};
-    Real y = sum(p) + sum(w);
+    Vectors.PerMode g = {1, time};
+    Real y = sum(p) + sum(w) + g[Mode.fast];
   end ArrayTypeQualified;
 
   model ArrayTypeFunction "a function taking and returning an array type, a record field of one"
     Vectors.Vec3 y = Vectors.scaled({1, 2, time}, 2);
     Vectors.Frame f;
     Real z = f.r[2] * time;
+    Real s = Vectors.total({1, 2, time});
   equation
     f.r = Vectors.scaled({1, 2, time}, -1);
   end ArrayTypeFunction;
