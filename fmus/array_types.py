@@ -235,7 +235,7 @@ class _Expander:
             if found is None or id(found.cls) in seen:
                 continue
             seen.add(id(found.cls))
-            names = [base.type_name for base in found.cls.extends]
+            names: list[str] = []
 
             def visit(node: object) -> None:
                 if isinstance(node, ir.Component | ir.Extends):
