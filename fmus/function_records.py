@@ -104,6 +104,9 @@ class _Restater:
         """``value`` of record type ``record``, one expression per leaf."""
         if isinstance(value, ir.Ref):
             return [ir.Ref((*value.parts, *path), value.span) for path, _ in record_leaves(self.program, record)]
+        if isinstance(value, ir.IfExpr):  # a record chosen by a condition: each leaf chosen alike
+            return [ir.IfExpr(value.condition, a, b) for a, b in
+                    zip(self.values(value.then, record, scope), self.values(value.otherwise, record, scope))]
         made = _resolve(scope, value.name) if isinstance(value, ir.Call) else None
         if made is not None and id(made.cls) in self.refusals:
             return [ir.Call(self.refusals[id(made.cls)], ())] * len(record_leaves(self.program, record))
@@ -115,8 +118,8 @@ class _Restater:
                             spread.args, spread.named) for leaf in self.firsts[id(made.cls)]]
         if made is None or made.cls.restriction != "record":
             raise _Refused(f"a record {record.cls.name} is given here by an expression other than a record "
-                           f"variable, a constructor call {record.cls.name}(...) or a call of a function the "
-                           f"front end inlines", value)
+                           f"variable, a constructor call {record.cls.name}(...), a call of a function the "
+                           f"front end inlines or an if-expression of those", value)
         fields = _fields(self.program, made)
         names = [name for name, _, _ in fields]
         if len(value.args) > len(names) or set(dict(value.named)) - set(names):

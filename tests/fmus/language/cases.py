@@ -394,6 +394,7 @@ EXPECTED: dict[str, Expect] = {
     "Ch11.BreakOnVariable": Expect({"n": _each(_doublings), "y": _each(lambda t: 2.0 ** _doublings(t))}),
     "Ch11.NestedLoops": Expect({"i": lambda t: np.ceil(5 * t),
                                 "s": lambda t: np.ceil(5 * t) * (np.ceil(5 * t) + 1) * (np.ceil(5 * t) + 2) / 6}),
+    "Ch12.RecordChosenInlined": Expect({"y": lambda t: np.where(t > 0.5, 2.0, 6.0)}),
     "Ch12.ArrayOutputInBinding": Expect(_matrix("y", [2, 4, "2 * t"])),
     "Ch12.Defaults": Expect({"y1": lambda t: 6 * t, "y2": lambda t: 9 * t, "y3": lambda t: 3 * t}),
     "Ch12.TwoOutputs": Expect({"r": lambda t: np.hypot(1 + t, 1), "phi": lambda t: np.arctan2(1, 1 + t)}),

@@ -745,7 +745,7 @@ package Ch12
     end energy;
     Real y;
   equation
-    y = energy(if time > 0.5 then RecordInlined.State(1, 2) else RecordInlined.State(2, 1)); // unsupported: by an expression other than a record variable
+    y = energy(if time > 0.5 then RecordInlined.State(1, 2) else RecordInlined.State(2, 3));
   end RecordChosenInlined;
 
   model RecordArrayInC "arrays of records in a function translated to C (an input, a local), field by field"
