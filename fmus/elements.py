@@ -10,8 +10,10 @@ A member of the whole array, ``g.y`` (which the front end does not know), is the
 the elements' members ``{g[1].y, g[2].y, g[3].y}``; ``connect(g.y, h.u)`` is one ``connect``
 per element.
 
-Refused at the equation: an index that is not known when the model is compiled, an index
-out of range, and a class that also uses the array otherwise as a whole (``qs = rs``).
+An equation of two whole arrays of one size, ``qs = rs``, is one equation per element
+(``qs[1] = rs[1]``, record equations where they hold records). Refused at the equation: an
+index that is not known when the model is compiled, an index out of range, and a class that
+also uses the array otherwise as a whole (``size(rs, 1)``).
 """
 
 from __future__ import annotations
@@ -95,6 +97,23 @@ def _whole_members(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[i
         return None
 
     return map_tree(equations, visit)
+
+
+def _element_equations(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[int, ...]],
+                       used: set[str]) -> tuple[tuple[ir.Equation, ...], set[str]]:
+    """``qs = rs`` of two whole arrays of one size, one of them addressed element by element, as one equation
+    per element (``'qs[1]' = 'rs[1]'``, a record equation where they hold records); and the arrays paired so."""
+    out, paired = [], set()
+    for eq in equations:
+        match eq:
+            case ir.Equal(lhs=ir.Ref(parts=(a,)), rhs=ir.Ref(parts=(b,))) \
+                    if {a, b} & used and a in arrays and arrays[a] == arrays.get(b):
+                out += [ir.Equal(ir.Ref((f"'{a}[{','.join(map(str, k))}]'",)), ir.Ref((f"'{b}[{','.join(map(str, k))}]'",)),
+                                 eq.span) for k in product(*(range(1, n + 1) for n in arrays[a]))]
+                paired |= {a, b}
+            case _:
+                out.append(eq)
+    return tuple(out), paired
 
 
 def _connect_elements(equations: tuple[ir.Equation, ...], arrays: dict[str, tuple[int, ...]],
@@ -202,7 +221,9 @@ def _class(cls: ir.Class, root: bool) -> ir.Class:
     used |= members
     if not used:
         return cls
-    equations = _connect_elements(_quote_subscripts(cls.equations, used), arrays, members)
+    equations, paired = _element_equations(cls.equations, arrays, used)
+    used |= paired
+    equations = _connect_elements(_quote_subscripts(equations, used), arrays, members)
     cls = dataclasses.replace(cls, equations=_whole_members(equations, {k: arrays[k] for k in members}))
     whole = [eq for eq in cls.equations for r in _parts(eq) if r.parts[0] in used]
     if whole:

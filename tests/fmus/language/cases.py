@@ -340,6 +340,8 @@ EXPECTED: dict[str, Expect] = {
     "Ch09.Causal": Expect({"a.y": lambda t: t, "b.y": lambda t: t ** 2 / 2}),
     "Ch09.RecordConnector": Expect({"b.p.x": lambda t: t, "b.p.y": lambda t: 2 * t, "b.f": lambda t: -1 + 0 * t}),
     "Ladder": Expect({"r[1].p.i": lambda t: t / 3, "r[2].p.v": lambda t: 2 * t / 3, "r[3].p.v": lambda t: t / 3}),
+    "Ch10.WholeArrayOfRecords": Expect({"qs[1].a": lambda t: t, "qs[1].b": lambda t: 2 + 0 * t,
+                                        "qs[2].a": lambda t: 1 + 0 * t, "qs[2].b": lambda t: 3 * t}),
     "Ch10.ArrayOfRecords": Expect({"y": lambda t: 4 * t, "rs[1].b": lambda t: 1 + 0 * t}),
     "Ch10.Slices": Expect({"x[1]": lambda t: exp(-t), "x[4]": lambda t: exp(-2 * t),
                            "s": lambda t: 2 * exp(-t) + 2 * exp(-2 * t)}),

@@ -357,13 +357,27 @@ package Ch10
   model WholeArrayOfRecords "an array of records equated as a whole beside its elements"
     record P
       Real a;
+      Real b;
     end P;
     P rs[2], qs[2];
   equation
     rs[1].a = time;
+    rs[1].b = 2;
     rs[2].a = 1;
-    qs = rs; // unsupported: used as a whole
+    rs[2].b = 3 * time;
+    qs = rs;
   end WholeArrayOfRecords;
+  model WholeArrayInExpression "an array whose elements are addressed, used whole in an expression"
+    record P
+      Real a;
+    end P;
+    P rs[2];
+    Real s;
+  equation
+    rs[1].a = time;
+    rs[2].a = 1;
+    s = sum(rs.a) + size(rs, 1); // unsupported: used as a whole
+  end WholeArrayInExpression;
   block OpenGains "helper: gains of an open size"
     parameter Real k[:] = {1};
     input Real u;
