@@ -177,6 +177,9 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
         return ModelError(message, match.group(1), int(match.group(2)))
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
+    if quoted[0] == "Modelica" and message.startswith("nothing named"):
+        message += ("; the Modelica Standard Library is not shipped with fmus: declare what the model uses "
+                    "(e.g. type Angle = Real(unit = \"rad\"), constant Real pi = 3.141592653589793)")
     return ModelError(message, file, line)
 
 

@@ -192,4 +192,9 @@ package Ch05
     Lab lab;
     Body b;
   end OuterNearest;
+  model StandardLibraryType "a type of the Modelica Standard Library, which is not shipped"
+    Modelica.Units.SI.Angle phi(start = 0, fixed = true); // unsupported: the Modelica Standard Library is not shipped
+  equation
+    der(phi) = 1;
+  end StandardLibraryType;
 end Ch05;
