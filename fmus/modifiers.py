@@ -75,8 +75,8 @@ def _check_sizes(name: str, value: ir.Array, subscripts: tuple[int, ...], siblin
         if len(value.elements) != size:
             base = _SUBSCRIPT.sub("", name)
             raise ModelError(f"the value given to {base!r} lists {len(value.elements)} entries for its {size} "
-                             f"elements (a size declared ':' is taken only from the declaration's own value or the "
-                             f"modifier of the component itself)", *sources.locate(name, model))
+                             f"elements (a size declared ':' is taken only from the declaration's own value or a "
+                             f"modifier of a component that is no array)", *sources.locate(name, model))
         value = value.elements[subscripts[p] - 1]
 
 

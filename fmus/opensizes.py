@@ -9,7 +9,10 @@
 * for a component that modifies it, ``Gains g(k = {1, 2})``, the size of the modifier's value:
   ``g`` gets its own copy of the class (placed beside it, so names resolve as before) with
   ``k[2]`` and without its own binding, which the modifier replaces; the same for
-  ``extends Gains(k = {1, 2})``.
+  ``extends Gains(k = {1, 2})``;
+* for a modifier levels further up, ``Outer o(g(k = {1, 2}))``, ``o`` gets its own copy of
+  ``Outer`` whose ``g`` is declared ``g(k = zeros(2))``: a stand-in of the value's size (read where
+  the modifier is written), which the modifier still overrides, and the case above from there.
 
 Then ``size(k, i)`` of an array whose size is now written out becomes that number in the
 declarations (dimensions, bindings, modifiers, ``extends`` modifiers), where the front end
@@ -49,6 +52,16 @@ def _sized(component: ir.Component, shape: Shape | None, keep_binding: bool) -> 
     new = tuple(ir.IntLiteral(n) if isinstance(d, ir.Colon) else d for d, n in zip(dims, shape))
     modification = component.modification if keep_binding else dataclasses.replace(component.modification, value=None)
     return dataclasses.replace(component, dimensions=new, modification=modification)
+
+
+def _merged(mod: ir.Modification, stand_in: ir.Modification) -> ir.Modification:
+    """``mod`` overridden by ``stand_in`` (a value replaces the declared one, as the modifier it stands for
+    would; entries recursively)."""
+    entries = dict(mod.entries)
+    for name, sub in stand_in.entries.items():
+        entries[name] = _merged(entries[name], sub) if name in entries else sub
+    value = stand_in.value if stand_in.value is not None else mod.value
+    return dataclasses.replace(mod, value=value, entries=entries)
 
 
 def _fold_sizes(cls: ir.Class, root: bool) -> ir.Class:
@@ -126,8 +139,6 @@ class _Sizer:
             return type_name
         modified = [m for m in found.cls.components if _open(m) and m.name in modification.entries
                     and modification.entries[m.name].value is not None]
-        if not modified:
-            return type_name
         ints = integer_constants(cls, root)
         outer = [integer(d, ints) for d in dimensions]
         given = {}
@@ -137,17 +148,49 @@ class _Sizer:
                     or list(shape[:len(outer)]) != outer:
                 continue  # not read off here: the front end refuses the open size
             given[member.name] = shape[len(outer):]
-        if not given:
+        nested = {m.name: stand_in for m in found.cls.components if not _open(m) and not outer
+                  and m.name in modification.entries
+                  and (stand_in := self._stand_in(modification.entries[m.name], m, found, cls, root)) is not None}
+        if not given and not nested:
             return type_name
         path = tuple(c.name for c in reversed(found.chain))
-        key = (path, tuple(sorted(given.items())))
+        key = (path, tuple(sorted(given.items())), tuple(sorted((k, repr(v)) for k, v in nested.items())))
         if key not in self.copies:
-            name = f"{found.cls.name}__" + "_".join(f"{k}{'x'.join(map(str, s))}" for k, s in key[1])
+            parts = [f"{k}{'x'.join(map(str, s))}" for k, s in key[1]] + [k for k, _ in key[2]]
+            name = f"{found.cls.name}__" + "_".join(parts)
             self.copies[key] = name
-            copy = self.visit(dataclasses.replace(found.cls, name=name), found.chain, (*path[:-1], name), given)
+            source = dataclasses.replace(found.cls, name=name, components=tuple(
+                dataclasses.replace(c, modification=_merged(c.modification, nested[c.name])) if c.name in nested else c
+                for c in found.cls.components))
+            copy = self.visit(source, found.chain, (*path[:-1], name), given)
             self.extra.setdefault(path[:-1], []).append(copy)
         # by its full name: the copy is beside the class, which the written name may reach through an import
         return ".".join((*path[:-1], self.copies[key]))
+
+    def _stand_in(self, mod: ir.Modification, member: ir.Component, owner: Found, cls: ir.Class,
+                  root: bool) -> ir.Modification | None:
+        """What of ``member``'s modifier ``mod`` (written in ``cls``) fixes an open size below it, as stand-ins of
+        the values' sizes (``k = zeros(2)``); None if nothing does."""
+        try:
+            found = Scope(self.program, owner.chain).resolve(member.type_name)
+        except (FlattenError, RecursionError):
+            return None
+        if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
+            return None
+        entries = {}
+        for inner in found.cls.components:
+            sub = mod.entries.get(inner.name)
+            if sub is None:
+                continue
+            if _open(inner) and sub.value is not None:
+                shape = shape_of(sub.value, cls, root)
+                if shape is not None and len(shape) == len(inner.dimensions):
+                    entries[inner.name] = ir.Modification(value=ir.Call("zeros", tuple(ir.IntLiteral(n) for n in shape)))
+            elif not _open(inner) and not inner.dimensions:
+                deeper = self._stand_in(sub, inner, found, cls, root)
+                if deeper is not None:
+                    entries[inner.name] = deeper
+        return ir.Modification(entries=entries) if entries else None
 
     def place(self, cls: ir.Class, path: Path) -> ir.Class:
         """``cls`` with the copies made of its nested classes beside them."""

@@ -390,10 +390,31 @@ package Ch10
     model Outer
       OpenGains g;
     end Outer;
-    Outer o(g(k = {1, 2})); // unsupported: a size declared ':' is taken only from
+    Outer o(g(k = {1, 2}));
   equation
     o.g.u = time;
   end NestedOpenSize;
+  model DeepOpenSize "an open size given three levels up by a parameter, the declaration's own value overridden"
+    model Mid
+      OpenGains g(k = {5});
+    end Mid;
+    model Top
+      Mid m;
+    end Top;
+    parameter Real kk[3] = {1, 2, 3};
+    Top t(m(g(k = kk)));
+  equation
+    t.m.g.u = time;
+  end DeepOpenSize;
+  model NestedOpenSizeArray "open sizes given two levels up, to each element of an array of components"
+    model Outer
+      OpenGains g;
+    end Outer;
+    Outer o[2](g(k = {{1, 2}, {3, 4}}));
+  equation
+    o[1].g.u = time;
+    o[2].g.u = 2 * time;
+  end NestedOpenSizeArray;
   model ElementsInBindings "declaration equations that read elements of arrays of components and of records"
     record Gain
       Real k;
