@@ -102,7 +102,8 @@ from fmus.rewrite import map_tree
 from fmus.source import Sources
 from fmus.symbolic import register_external
 
-__all__ = ["DEPTH_CAP", "PREFIX", "SIZES_CAP", "WHILE_CAP", "CFunctions", "c_source", "extract"]
+__all__ = ["DEPTH_CAP", "PREFIX", "SIZES_CAP", "WHILE_CAP", "CFunctions", "c_source", "extract", "resolve_class",
+           "walk_classes"]
 
 WHILE_CAP = 1_000_000
 """Iterations one execution of a ``while`` loop may take before the call fails (the FMU never hangs)."""
@@ -524,13 +525,14 @@ class CFunctions:
 # --------------------------------------------------------------------------------------
 
 
-def _walk(classes: tuple[ir.Class, ...], prefix: str = ""):
+def walk_classes(classes: tuple[ir.Class, ...], prefix: str = ""):
+    """Every class below ``classes`` with its qualified name, outermost first."""
     for c in classes:
         yield prefix + c.name, c
-        yield from _walk(c.classes, prefix + c.name + ".")
+        yield from walk_classes(c.classes, prefix + c.name + ".")
 
 
-def _resolve(index: dict[str, ir.Class], scope: str, name: str, restriction: str = "function") -> str | None:
+def resolve_class(index: dict[str, ir.Class], scope: str, name: str, restriction: str = "function") -> str | None:
     """Qualified name of the function (or ``restriction``) ``name`` seen from ``scope``: lexical lookup, imports."""
     parts = scope.split(".")
     head, _, rest = name.partition(".")
@@ -558,7 +560,7 @@ def _record(index: dict[str, ir.Class], scope: str, component: ir.Component) -> 
         A record that extends another, declares something else than Real, Integer and Boolean
         scalars and arrays of literal sizes and such records, or a component modifying its fields.
     """
-    qualified = _resolve(index, scope, component.type_name, "record")
+    qualified = resolve_class(index, scope, component.type_name, "record")
     if qualified is None:
         return None
     dims = component.dimensions
@@ -575,7 +577,7 @@ def _record_fields(index: dict[str, ir.Class], qualified: str) -> list[tuple[str
     cls = index[qualified]
     fields = []
     for e in cls.extends:
-        base = _resolve(index, qualified, e.type_name, "record")
+        base = resolve_class(index, qualified, e.type_name, "record")
         if base is None or e.modification.entries:
             raise _Refusal(f"record {qualified!r} extends {e.type_name!r}: in a function translated to C a record "
                            f"may extend another record only, unmodified", qualified, e.type_name.split(".")[-1])
@@ -600,7 +602,7 @@ def _recursive(index: dict[str, ir.Class], qualified: str) -> bool:
     while todo:
         current = todo.pop()
         for node in nodes(index[current].algorithms):
-            target = _resolve(index, current, node.name) if isinstance(node, ir.Call) else None
+            target = resolve_class(index, current, node.name) if isinstance(node, ir.Call) else None
             if target == qualified:
                 return True
             if target is not None and target not in seen:
@@ -813,7 +815,7 @@ class _Renamer:
 
     def routine(self, call: ir.Call) -> _Routine | str | None:
         """The routine ``call`` calls, for its arguments' sizes, or the call name of its refusal (None: not C)."""
-        target = _resolve(self.index, self.scope, call.name)
+        target = resolve_class(self.index, self.scope, call.name)
         routine = self.by_class.get(target) if target is not None else None
         if not isinstance(routine, _Routine):
             return routine
@@ -932,7 +934,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
         The routines, for :func:`c_source` once the model is flattened.
     """
     found = CFunctions(sources)
-    index = dict(_walk(program.classes))
+    index = dict(walk_classes(program.classes))
     by_class: dict[str, _Routine | str] = {}  # a function's routine, or the call name of its refusal
     sections: dict[tuple[str, int], _Routine | str] = {}  # a model's section's routine, or its refusal
     for qualified, cls in index.items():
@@ -963,7 +965,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     for qualified, cls in index.items():
         whens = tuple(e for e in (*cls.equations, *cls.initial_equations) if isinstance(e, ir.When))
         for node in nodes((tuple(c.modification for c in cls.components), whens)):
-            target = _resolve(index, qualified, node.name) if isinstance(node, ir.Call) else None
+            target = resolve_class(index, qualified, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:
                     by_class[target] = _function_routine(sources, index, target, index[target])
@@ -972,7 +974,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     # a function taking a record from a C function is C too: inlined, the call would give one scalar
     # (records.py's copy 'f__a' of a record-returning 'f', whose record output became a local)
     def takes_record(qualified: str) -> bool:
-        called = (by_class.get(_resolve(index, qualified, n.name) or "") for n in nodes(index[qualified].algorithms)
+        called = (by_class.get(resolve_class(index, qualified, n.name) or "") for n in nodes(index[qualified].algorithms)
                   if isinstance(n, ir.Call))
         return any(isinstance(r, _Routine) and set(r.returns) & set(r.records) for r in called)
 
@@ -988,7 +990,7 @@ def extract(program: ir.Program, sources: Sources) -> tuple[ir.Program, CFunctio
     while todo:
         routine = todo.pop()
         for node in nodes((routine.body, routine.locals)):
-            target = _resolve(index, routine.scope, node.name) if isinstance(node, ir.Call) else None
+            target = resolve_class(index, routine.scope, node.name) if isinstance(node, ir.Call) else None
             if target is not None and target not in by_class:
                 try:
                     by_class[target] = _function_routine(sources, index, target, index[target])
@@ -1058,7 +1060,7 @@ class _Emitter:
                         self.r.scope, word, _span_in(node))
 
     def callee(self, call: ir.Call) -> _Routine | None:
-        target = _resolve(self.found.index, self.r.scope, call.name)
+        target = resolve_class(self.found.index, self.r.scope, call.name)
         if target is None:
             return None
         routine = self.found.by_class[target]

@@ -24,8 +24,9 @@ from modelica.lang import ModelicaSyntaxError, parse
 
 from fmus.errors import ModelError
 from fmus.source import Sources, _masked
+from fmus.symbolic import SUPPORTED_CALLS
 
-__all__ = ["External", "external_call"]
+__all__ = ["External", "builtin_of", "external_call", "external_clause"]
 
 _C_TYPES = {"Real": "double", "Integer": "int", "Boolean": "int"}
 _QUOTED_INCLUDE = re.compile(r'^[ \t]*#[ \t]*include[ \t]*"([^"]+)"[ \t]*$', re.M)
@@ -107,14 +108,9 @@ def _inlined(code: str, folders: list[Path], where: tuple[str, int], seen: froze
     return _QUOTED_INCLUDE.sub(one, code)
 
 
-def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External | None:
-    """The external C function function ``qualified`` calls (None: it has no external clause).
-
-    Raises
-    ------
-    ModelError
-        A clause or signature this translator does not support (module docstring), with file:line.
-    """
+def external_clause(sources: Sources, cls: ir.Class) -> tuple[str, str, tuple[str, int]] | None:
+    """The language of a function's external clause (default ``"C"``), the text after it, and where it is
+    (None: the function has no external clause)."""
     spans = [c.span for c in cls.components if c.span is not None]
     if cls.algorithms or not spans:
         return None
@@ -124,12 +120,60 @@ def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External |
     if clause is None:
         return None
     offset, body = clause
-    where = (file, text.count("\n", 0, offset) + 1)
     head = re.match(r'\s*(?:"((?:[^"\\]|\\.)*)")?\s*', body)
-    language = head.group(1) if head.group(1) is not None else "C"
+    return (head.group(1) if head.group(1) is not None else "C"), body[head.end():], \
+        (file, text.count("\n", 0, offset) + 1)
+
+
+_FORM = re.compile(r"\s*(?:(\w+)\s*=\s*)?(\w+)\s*\(([^()]*)\)\s*")
+
+
+def builtin_of(sources: Sources, qualified: str, cls: ir.Class) -> tuple[str, tuple[int, ...]] | None:
+    """The built-in an ``external "builtin"`` function names and, for each of its arguments, the index of the
+    function's input (None: the function has no such clause).
+
+    Raises
+    ------
+    ModelError
+        A clause of another form, or one naming no built-in :mod:`fmus.symbolic` translates, at file:line.
+    """
+    clause = external_clause(sources, cls)
+    if clause is None or clause[0] != "builtin":
+        return None
+    _, text, where = clause
+    inputs = [c.name for c in cls.components if c.causality == "input"]
+    text = text.split("annotation")[0]
+    form = _FORM.fullmatch(text)
+    if not text.strip():
+        name, args = cls.name, inputs
+    elif form is None or not all(a.strip() in inputs for a in form.group(3).split(",") if a.strip()):
+        raise ModelError(f"external \"builtin\" function {qualified!r}: only 'external \"builtin\";' and "
+                         f"'external \"builtin\" y = f(inputs)' are supported", *where)
+    else:
+        name, args = form.group(2), [a.strip() for a in form.group(3).split(",") if a.strip()]
+    if name not in SUPPORTED_CALLS:
+        raise ModelError(f"external \"builtin\" function {qualified!r} names {name!r}, which is no built-in "
+                         f"function this translator knows", *where)
+    return name, tuple(inputs.index(a) for a in args)
+
+
+def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External | None:
+    """The external C function function ``qualified`` calls (None: it has no external clause, or one of
+    ``"builtin"``, which :mod:`fmus.builtin_externals` restates).
+
+    Raises
+    ------
+    ModelError
+        A clause or signature this translator does not support (module docstring), with file:line.
+    """
+    clause = external_clause(sources, cls)
+    if clause is None or (clause[0] == "builtin" and builtin_of(sources, qualified, cls)):
+        return None
+    language, rest, where = clause
+    file = where[0]
     if language != "C":
-        raise ModelError(f"external {language!r} function {qualified!r}: only external \"C\" is supported", *where)
-    rest = body[head.end():]
+        raise ModelError(f"external {language!r} function {qualified!r}: only external \"C\" and \"builtin\" are "
+                         f"supported", *where)
     split = re.search(r"\bannotation\s*\(", _masked(rest))
     call_text, annotation = (rest[:split.start()], rest[split.end() - 1:]) if split else (rest, "")
     # the specification puts them on the external clause; some libraries put them on the function

@@ -32,6 +32,7 @@ from modelica.sim import CausalizationError, causalize, flatten
 
 from fmus.array_types import expand_array_types
 from fmus.branchwise import Switch, solve_branchwise
+from fmus.builtin_externals import restate_builtin_calls
 from fmus.cfunctions import c_source, extract
 from fmus.culprit import located
 from fmus.declarations import equations_from_declarations
@@ -54,7 +55,7 @@ from fmus.input_derivatives import companion_inputs
 from fmus.piecewise import vanishes_in_a_branch
 from fmus.rewrite import restate
 from fmus.scalarize import scalarize_arrays
-from fmus.source import Sources
+from fmus.source import Sources, shipped_msl_hint
 from fmus.strings import StringParameter, split_strings
 from fmus.structural import structural_parameters
 from fmus.validate import check_classes, validate
@@ -177,9 +178,8 @@ def _located(sources: Sources, message: str, fallback: str, scope: str) -> Model
         return ModelError(message, match.group(1), int(match.group(2)))
     quoted = re.findall(r"'([^']+)'", message) or [fallback]
     file, line = sources.locate(quoted[0], scope)
-    if quoted[0] == "Modelica" and message.startswith("nothing named"):
-        message += ("; the Modelica Standard Library is not shipped with fmus: declare what the model uses "
-                    "(e.g. type Angle = Real(unit = \"rad\"), constant Real pi = 3.141592653589793)")
+    if "no nested class" in message or message.startswith("nothing named"):
+        message += shipped_msl_hint(quoted[0])
     return ModelError(message, file, line)
 
 
@@ -347,7 +347,8 @@ def analyse(sources: Sources, model: str, *, guard: bool = True) -> Frontend:
         # `each` first: an array addressed element by element gives each element its share of the modifiers,
         # and before array types add their sizes to the components (an `each` value repeats over the component's own)
         program = split_records(redeclare_extends(address_elements(equations_from_declarations(expand_array_types(
-            spread_each(enumeration_ranges(sources.program), sources.texts), model)), model)), model)
+            spread_each(enumeration_ranges(restate_builtin_calls(sources.program, sources)), sources.texts), model)),
+            model)), model)
     except ElementError as exc:
         where = (exc.span.file, exc.span.line) if exc.span is not None else sources.locate(exc.word, model)
         raise ModelError(str(exc), *where) from None

@@ -204,6 +204,20 @@ def _load_package(folder: Path, texts: dict[str, str]) -> ir.Class:
     return replace(package, classes=package.classes + tuple(nested))
 
 
+SHIPPED_MSL = Path(__file__).parent / "msl" / "Modelica"
+"""The part of the Modelica Standard Library fmus ships, loaded when a model names ``Modelica.``
+and the paths give no ``Modelica`` library of their own."""
+_USES_MSL = re.compile(r"(?<![\w.])Modelica\.")
+
+
+def shipped_msl_hint(name: str) -> str:
+    """What to add to a refusal of the class or function ``name``: that fmus ships part of the MSL only."""
+    if name != "Modelica" and not name.startswith("Modelica."):
+        return ""
+    return ("; fmus ships only part of the Modelica Standard Library (Units.SI, SIunits, Units.Conversions, "
+            "Constants, Math's elementary functions, Icons, Blocks.Interfaces): declare what else the model uses")
+
+
 def load(paths: list[str | Path]) -> Sources:
     """Parse ``.mo`` files and library folders into one program.
 
@@ -211,7 +225,8 @@ def load(paths: list[str | Path]) -> Sources:
     ----------
     paths : list of str or Path
         Each a ``.mo`` file, or a folder holding ``package.mo`` (a library laid out like
-        the Modelica Standard Library).
+        the Modelica Standard Library). Where they name ``Modelica.`` but give no ``Modelica``
+        library, the part of it fmus ships is loaded too (:data:`SHIPPED_MSL`).
 
     Raises
     ------
@@ -230,4 +245,6 @@ def load(paths: list[str | Path]) -> Sources:
             classes.extend(_parse_file(path, texts))
         else:
             raise ModelError("no such file or library folder", str(path))
+    if all(c.name != "Modelica" for c in classes) and any(_USES_MSL.search(_masked(t)) for t in texts.values()):
+        classes.append(_load_package(SHIPPED_MSL, texts))  # the part of the MSL fmus ships
     return Sources(ir.Program(tuple(classes)), texts)

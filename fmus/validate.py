@@ -21,7 +21,7 @@ from fmus.calls import check_calls, check_function_body
 from fmus.errors import ModelError
 from fmus.protected import ProtectedLines, check_access
 from fmus.exprs import nodes, subexpressions
-from fmus.source import Sources
+from fmus.source import Sources, shipped_msl_hint
 from fmus.symbolic import SUPPORTED_CALLS, is_external
 
 __all__ = ["expression_type", "validate"]
@@ -197,7 +197,7 @@ def validate(flat: FlatModel, sources: Sources, model: str) -> None:
             if call.name not in _KNOWN_CALLS and not is_external(call.name):
                 file, line = where(eq, call.name)
                 raise ModelError(f"function {call.name!r} is not supported (the front end neither knows nor "
-                                 f"inlines it)", file, line)
+                                 f"inlines it){shipped_msl_hint(call.name)}", file, line)
         for ref in (*_refs(eq.lhs), *_refs(eq.rhs)):
             if ref.name not in types and ref.name != "time":
                 file, line = where(eq, ref.name)

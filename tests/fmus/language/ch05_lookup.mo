@@ -192,9 +192,23 @@ package Ch05
     Lab lab;
     Body b;
   end OuterNearest;
-  model StandardLibraryType "a type of the Modelica Standard Library, which is not shipped"
-    Modelica.Units.SI.Angle phi(start = 0, fixed = true); // unsupported: the Modelica Standard Library is not shipped
+  model StandardLibraryPart "the part of the Modelica Standard Library fmus ships: types, constants, functions, connectors"
+    import SI = Modelica.Units.SI;
+    import Modelica.Constants.pi;
+    import Modelica.Math.*;
+    parameter SI.Inertia J = 0.5;
+    parameter Modelica.SIunits.Torque tau = 2;
+    parameter Real a_deg = 30;
+    SI.Angle phi(start = 0, fixed = true);
+    SI.AngularVelocity w(start = 0, fixed = true);
+    Real s = sin(Modelica.Units.Conversions.from_deg(a_deg)) + Modelica.Math.atan2(1, 1) * 4 / pi;
+    Modelica.Blocks.Interfaces.RealOutput y;
   equation
-    der(phi) = 1;
-  end StandardLibraryType;
+    der(phi) = w;
+    J * der(w) = tau;
+    y = cos(phi) + Modelica.Constants.g_n * exp(-time);
+  end StandardLibraryPart;
+  model StandardLibraryBeyond "a class of the Modelica Standard Library fmus does not ship"
+    Modelica.Mechanics.Rotational.Components.Inertia inertia(J = 1); // unsupported: fmus ships only part of the Modelica Standard Library
+  end StandardLibraryBeyond;
 end Ch05;

@@ -919,11 +919,41 @@ package Ch12
     der(x) = -cubicHeader(x);
   end ExternalC;
 
+  model ExternalBuiltin "external \"builtin\" functions (the MSL's way to name a built-in), called qualified and through an import"
+    package Fns
+      function sine
+        input Real u;
+        output Real y;
+      external "builtin" y = sin(u);
+      end sine;
+      function angle
+        input Real u1;
+        input Real u2;
+        output Real y;
+      external "builtin" y = atan2(u1, u2);
+      end angle;
+      function tanh
+        input Real u;
+        output Real y;
+      external "builtin";
+      end tanh;
+    end Fns;
+    import Ch12.ExternalBuiltin.Fns.*;
+    Real y = Fns.sine(time) + angle(u2 = 1 + time, u1 = 1) + tanh(2 * time);
+  end ExternalBuiltin;
+  model ExternalBuiltinUnknown "an external \"builtin\" function naming no built-in"
+    function f
+      input Real u;
+      output Real y;
+    external "builtin" y = frobnicate(u); // unsupported: which is no built-in function
+    end f;
+    Real y = f(time);
+  end ExternalBuiltinUnknown;
   model ExternalFortran "an external FORTRAN 77 function"
     function f
       input Real x;
       output Real y;
-    external "FORTRAN 77" y = f(x); // unsupported: only external "C" is supported
+    external "FORTRAN 77" y = f(x); // unsupported: only external "C" and "builtin" are supported
     end f;
     Real y = f(time);
   end ExternalFortran;
