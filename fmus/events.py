@@ -34,6 +34,7 @@ from modelica.lang import unparse_expr
 from fmus.delays import Delay, hide_delays
 from fmus.errors import ModelError
 from fmus.exprs import subexpressions
+from fmus.rewrite import map_tree
 from fmus.source import Sources
 from fmus.stepping import discretize
 
@@ -175,22 +176,12 @@ MODE_PREFIX = "_relation"
 
 def _freeze(node: ir.Expr, modes: dict[ir.Binary, str]) -> ir.Expr:
     """``node`` with each relation of ``modes`` (outside ``noEvent``) read through its hidden Boolean."""
-    match node:
-        case ir.Binary() if node in modes:
-            return ir.Ref((modes[node],))
-        case ir.Call(name="noEvent"):
-            return node
-        case ir.Call(args=args):
-            return replace(node, args=tuple(_freeze(a, modes) for a in args))
-        case ir.Binary(lhs=a, rhs=b):
-            return replace(node, lhs=_freeze(a, modes), rhs=_freeze(b, modes))
-        case ir.Unary(operand=a):
-            return replace(node, operand=_freeze(a, modes))
-        case ir.IfExpr(condition=c, then=a, otherwise=b):
-            return ir.IfExpr(_freeze(c, modes), _freeze(a, modes), _freeze(b, modes))
-        case ir.Array(elements=items):
-            return ir.Array(tuple(_freeze(a, modes) for a in items))
-    return node
+    def visit(n: object) -> object | None:
+        if isinstance(n, ir.Binary) and n in modes:
+            return ir.Ref((modes[n],))
+        return n if isinstance(n, ir.Call) and n.name == "noEvent" else None
+
+    return map_tree(node, visit)
 
 
 def _modes(relations: list[ir.Binary], continuous: list[ir.Equal], steady: set[str]) -> dict[ir.Binary, str]:
