@@ -125,7 +125,13 @@ def external_clause(sources: Sources, cls: ir.Class) -> tuple[str, str, tuple[st
         (file, text.count("\n", 0, offset) + 1)
 
 
-_FORM = re.compile(r"\s*(?:(\w+)\s*=\s*)?(\w+)\s*\(([^()]*)\)\s*")
+_FORM = re.compile(r"\s*(?:(\w+)\s*=\s*)?(\w+)\s*\(([^()]*)\)\s*")  # [y =] f(a, b)
+
+
+def _call_and_annotation(rest: str) -> tuple[str, str]:
+    """The text after an external clause's language: its call, and its ``annotation(...)`` ("" if none)."""
+    split = re.search(r"\bannotation\s*\(", _masked(rest))
+    return (rest[:split.start()], rest[split.end() - 1:]) if split else (rest, "")
 
 
 def builtin_of(sources: Sources, qualified: str, cls: ir.Class) -> tuple[str, tuple[int, ...]] | None:
@@ -142,7 +148,7 @@ def builtin_of(sources: Sources, qualified: str, cls: ir.Class) -> tuple[str, tu
         return None
     _, text, where = clause
     inputs = [c.name for c in cls.components if c.causality == "input"]
-    text = text.split("annotation")[0]
+    text, _ = _call_and_annotation(text)
     form = _FORM.fullmatch(text)
     if not text.strip():
         name, args = cls.name, inputs
@@ -174,8 +180,7 @@ def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External |
     if language != "C":
         raise ModelError(f"external {language!r} function {qualified!r}: only external \"C\" and \"builtin\" are "
                          f"supported", *where)
-    split = re.search(r"\bannotation\s*\(", _masked(rest))
-    call_text, annotation = (rest[:split.start()], rest[split.end() - 1:]) if split else (rest, "")
+    call_text, annotation = _call_and_annotation(rest)
     # the specification puts them on the external clause; some libraries put them on the function
     entries = {k: v for k, v in cls.annotation.entries.items() if k in ("Include", "IncludeDirectory", "Library")}
     entries |= _annotation(annotation, where) if annotation else {}
@@ -190,7 +195,7 @@ def external_call(sources: Sources, qualified: str, cls: ir.Class) -> External |
     if len(outputs) != 1:
         raise ModelError(f"external function {qualified!r} has {len(outputs)} outputs: one scalar output is supported",
                          *where)
-    explicit = re.fullmatch(r"\s*(?:(\w+)\s*=\s*)?(\w+)\s*\(([^()]*)\)\s*", call_text)
+    explicit = _FORM.fullmatch(call_text)
     if not call_text.strip():
         function, args = cls.name, [c.name for c in inputs]
     elif explicit is None or explicit.group(1) != outputs[0].name:

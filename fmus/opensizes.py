@@ -131,11 +131,8 @@ class _Sizer:
     def _retyped(self, type_name: str, modification: ir.Modification, dimensions: tuple[ir.Expr, ...],
                  cls: ir.Class, chain: tuple[ir.Class, ...], root: bool) -> str:
         """The class a component (or ``extends``) takes: its own copy when its modifier fixes an open size there."""
-        try:
-            found = Scope(self.program, chain).resolve(type_name)
-        except (FlattenError, RecursionError):
-            return type_name
-        if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
+        found = self._model_class(chain, type_name)
+        if found is None:
             return type_name
         modified = [m for m in found.cls.components if _open(m) and m.name in modification.entries
                     and modification.entries[m.name].value is not None]
@@ -167,15 +164,22 @@ class _Sizer:
         # by its full name: the copy is beside the class, which the written name may reach through an import
         return ".".join((*path[:-1], self.copies[key]))
 
+    def _model_class(self, chain: tuple[ir.Class, ...], type_name: str) -> Found | None:
+        """The class of components ``type_name`` names, seen from ``chain`` (None: not one, or not found)."""
+        try:
+            found = Scope(self.program, chain).resolve(type_name)
+        except (FlattenError, RecursionError):
+            return None
+        if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
+            return None
+        return found
+
     def _stand_in(self, mod: ir.Modification, member: ir.Component, owner: Found, cls: ir.Class,
                   root: bool) -> ir.Modification | None:
         """What of ``member``'s modifier ``mod`` (written in ``cls``) fixes an open size below it, as stand-ins of
         the values' sizes (``k = zeros(2)``); None if nothing does."""
-        try:
-            found = Scope(self.program, owner.chain).resolve(member.type_name)
-        except (FlattenError, RecursionError):
-            return None
-        if not isinstance(found, Found) or found.cls.restriction in ("function", "package", "type"):
+        found = self._model_class(owner.chain, member.type_name)
+        if found is None:
             return None
         entries = {}
         for inner in found.cls.components:

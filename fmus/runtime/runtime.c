@@ -708,14 +708,19 @@ int rt_terminate(Instance *c) {
     return status;
 }
 
+/* Indicators at c->time (the loops solved there) into g. */
+static int indicators_now(Instance *c, double *g) {
+    int status = update(c);
+    return status == RT_OK ? indicators(c, c->time, c->v + OFF_X, g) : status;
+}
+
 /* The indicators for the importer: one exactly at zero moved to the side() it is on, by a margin no
  * tolerance sees (root finders such as CVODE's ignore an indicator that is zero where they start:
  * floor(4*time) at t = 0). */
 int rt_event_indicators(Instance *c, double *g, size_t n) {
     int i, status;
     if (n != (size_t)MODEL.ng) return fail(c, RT_ERROR, "expected %d event indicators, got %zu", MODEL.ng, n);
-    if ((status = update(c)) != RT_OK) return status;
-    if ((status = indicators(c, c->time, c->v + OFF_X, g)) != RT_OK) return status;
+    if ((status = indicators_now(c, g)) != RT_OK) return status;
     for (i = 0; i < MODEL.ng; i++) if (g[i] == 0) g[i] = side(c, i, 0) ? 1e-300 : -1e-300;
     return RT_OK;
 }
@@ -1249,12 +1254,6 @@ static int rosenbrock(Instance *c, double *t_io, double t_end, int *event) {
     }
     *t_io = t;
     return RT_OK;
-}
-
-/* Indicators at c->time (the loops solved there) into g. */
-static int indicators_now(Instance *c, double *g) {
-    int status = update(c);
-    return status == RT_OK ? indicators(c, c->time, c->v + OFF_X, g) : status;
 }
 
 /* From c->time towards t_stop: Dormand-Prince 5(4), switching for good to the Rosenbrock method
